@@ -1,0 +1,332 @@
+"""Message definitions. Tagged msgspec Structs with one base; msgpack on the wire."""
+from __future__ import annotations
+
+import time
+import uuid
+
+import msgspec
+
+SCHEMA_VERSION = 1
+
+__all__ = [
+    "SCHEMA_VERSION", "Message", "new_id", "stamp",
+    "AudioChunk", "SpeechStarted", "SpeechEnded", "UtteranceAudio",
+    "Transcript", "TextCommand", "ParseResult", "PlanStep",
+    "DialogPrompt", "SpokenReply", "ReplyAudio",
+    "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
+    "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState",
+    "RobotState", "WorldState", "EStop", "ControlCommand", "Health", "ALL_MESSAGES",
+]
+
+
+def new_id() -> str:
+    """A short unique id for utterances and goals."""
+    return uuid.uuid4().hex[:12]
+
+
+def stamp() -> tuple[float, float]:
+    """(monotonic, wall) timestamps for a new message."""
+    return time.monotonic(), time.time()
+
+
+class Message(msgspec.Struct, tag_field="type", kw_only=True, omit_defaults=False):
+    """Base of every message: who, when, and which utterance it belongs to."""
+
+    robot: str = "robot1"
+    t_mono: float = msgspec.field(default_factory=time.monotonic)
+    t_wall: float = msgspec.field(default_factory=time.time)
+    utterance_id: str = ""
+    schema_version: int = SCHEMA_VERSION
+
+
+# ---- hearing -------------------------------------------------------------
+
+class AudioChunk(Message, tag="audio_chunk"):
+    """PCM from a microphone or file: float32 little-endian mono at `sample_rate`."""
+
+    seq: int = 0
+    sample_rate: int = 16000
+    dtype: str = "float32"
+    pcm: bytes = b""
+    source: str = ""
+    t_audio: float = 0.0  # seconds since the stream started, of the chunk's first sample
+    end_of_stream: bool = False
+
+
+class SpeechStarted(Message, tag="speech_started"):
+    """The VAD heard speech begin (published at once, before the utterance ends)."""
+
+    t_audio: float = 0.0
+
+
+class SpeechEnded(Message, tag="speech_ended"):
+    """The VAD's end-of-speech decision."""
+
+    t_audio: float = 0.0
+    duration_s: float = 0.0
+
+
+class UtteranceAudio(Message, tag="utterance_audio"):
+    """A complete (or, with partial=True, growing) utterance, 16 kHz mono float32."""
+
+    sample_rate: int = 16000
+    pcm: bytes = b""
+    t_start: float = 0.0  # stream time of the first sample (pre-roll included)
+    t_end: float = 0.0  # stream time where the VAD ended speech
+    partial: bool = False
+    clipped: bool = False
+    peak: float = 0.0
+    rms: float = 0.0
+    t_speech_end_mono: float = 0.0  # monotonic time the end of speech was detected
+
+
+class Transcript(Message, tag="transcript"):
+    """What the ASR heard. No transcript at all is published for non-speech."""
+
+    text: str = ""
+    partial: bool = False
+    confidence: float = 0.0
+    avg_logprob: float = 0.0
+    no_speech_prob: float = 0.0
+    compression_ratio: float = 0.0
+    alternatives: list[str] = []
+    language: str = "en"
+    asr_ms: float = 0.0
+    audio_s: float = 0.0
+    t_speech_end_mono: float = 0.0
+    source: str = "asr"  # "asr" | "text"
+
+
+class TextCommand(Message, tag="text_command"):
+    """A typed command that skips the ASR (`vta run --text`)."""
+
+    text: str = ""
+
+
+# ---- understanding / dialog ---------------------------------------------
+
+class PlanStep(msgspec.Struct, kw_only=True):
+    """One action of a plan with its arguments (canonical strings, floats)."""
+
+    action: str
+    args: dict[str, str | float | int | bool | None] = {}
+
+
+class ParseResult(Message, tag="parse_result"):
+    """The understood command and the decision about it."""
+
+    text: str = ""
+    outcome: str = "reject"  # act | confirm | clarify | reject
+    intent: str = ""
+    slots: dict[str, str | float | int | bool | None] = {}
+    plan: list[PlanStep] = []
+    confidence: float = 0.0
+    reply: str = ""
+    missing: list[str] = []
+    parse_ms: float = 0.0
+    t_speech_end_mono: float = 0.0
+
+
+class DialogPrompt(Message, tag="dialog_prompt"):
+    """The recovery actor asks something and waits for a short answer."""
+
+    kind: str = "clarify"  # clarify | confirm | notice | help
+    text: str = ""
+    expects: list[str] = []
+    timeout_s: float = 8.0
+
+
+class SpokenReply(Message, tag="spoken_reply"):
+    """Text the robot says."""
+
+    text: str = ""
+
+
+class ReplyAudio(Message, tag="reply_audio"):
+    """The synthesized voice of a SpokenReply (float32 mono)."""
+
+    text: str = ""
+    sample_rate: int = 22050
+    pcm: bytes = b""
+
+
+class Plan(Message, tag="plan"):
+    """An ordered list of actions for the controller to execute."""
+
+    plan_id: str = ""
+    steps: list[PlanStep] = []
+    text: str = ""
+    t_speech_end_mono: float = 0.0
+
+
+class PlanResult(Message, tag="plan_result"):
+    """The end of a plan: every step's result."""
+
+    plan_id: str = ""
+    status: str = "succeeded"  # succeeded | failed | cancelled | rejected
+    results: list[dict[str, str]] = []
+
+
+# ---- actions -------------------------------------------------------------
+
+class ActionGoal(Message, tag="action_goal"):
+    """A skill for the humanoid: navigate, move, turn, pick, place, give, ..."""
+
+    goal_id: str = ""
+    plan_id: str = ""
+    action: str = ""
+    args: dict[str, str | float | int | bool | None] = {}
+
+
+class ActionAccepted(Message, tag="action_accepted"):
+    """A goal's acceptance, or its refusal with a reason."""
+
+    goal_id: str = ""
+    action: str = ""
+    accepted: bool = True
+    reason: str = ""
+
+
+class ActionFeedback(Message, tag="action_feedback"):
+    """Progress of a running goal."""
+
+    goal_id: str = ""
+    action: str = ""
+    progress: float = 0.0
+    text: str = ""
+
+
+class ActionResult(Message, tag="action_result"):
+    """The end of a goal."""
+
+    goal_id: str = ""
+    plan_id: str = ""
+    action: str = ""
+    status: str = "succeeded"  # succeeded | failed | cancelled | rejected
+    reason: str = ""
+
+
+class ActionCancel(Message, tag="action_cancel"):
+    """Cancel a goal (empty goal_id: whatever runs), or pause/resume it."""
+
+    goal_id: str = ""
+    mode: str = "cancel"  # cancel | pause | resume
+
+
+class ControlCommand(Message, tag="control_command"):
+    """Pause/resume/cancel-all from the controller to the body."""
+
+    command: str = "cancel"
+
+
+class EStop(Message, tag="estop"):
+    """Stop everything now. Handled before anything else, by every actor that moves."""
+
+    reason: str = ""
+    source: str = ""
+    t_speech_end_mono: float = 0.0
+
+
+# ---- world ---------------------------------------------------------------
+
+class Pose2D(msgspec.Struct, kw_only=True):
+    """A planar pose in metres and degrees."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+
+
+class Place(msgspec.Struct, kw_only=True):
+    """A named place the robot can go to."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    room: str = ""
+
+
+class Furniture(msgspec.Struct, kw_only=True):
+    """A piece of furniture: its centre, half sizes and top height."""
+
+    x: float = 0.0
+    y: float = 0.0
+    room: str = ""
+    half_x: float = 0.0
+    half_y: float = 0.0
+    top_z: float = 0.0
+
+
+class WorldObject(msgspec.Struct, kw_only=True):
+    """A movable object; `name` is "<color> <kind>" or the kind alone."""
+
+    kind: str = ""
+    color: str = ""
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    room: str = ""
+    on: str = ""  # furniture it rests on, "" if none
+    held: bool = False
+    visible: bool = False
+
+
+class UserState(msgspec.Struct, kw_only=True):
+    """The person the robot serves."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    room: str = ""
+
+
+class RobotState(Message, tag="robot_state"):
+    """The humanoid's state, published at >= 30 Hz."""
+
+    sim_time: float = 0.0
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+    speed: float = 0.0
+    held_object: str = ""
+    room: str = ""
+    activity: str = "idle"
+    goal_id: str = ""
+    paused: bool = False
+    stopped: bool = False
+
+
+class WorldState(Message, tag="world_state"):
+    """Everything nameable in the scene, published by the humanoid."""
+
+    sim_time: float = 0.0
+    places: dict[str, Place] = {}
+    furniture: dict[str, Furniture] = {}
+    objects: dict[str, WorldObject] = {}
+    user: UserState = msgspec.field(default_factory=UserState)
+    robot_pose: Pose2D = msgspec.field(default_factory=Pose2D)
+    held_object: str = ""
+
+
+class Health(Message, tag="health"):
+    """An actor's heartbeat with its counters."""
+
+    actor: str = ""
+    state: str = "running"
+    received: int = 0
+    published: int = 0
+    decode_errors: int = 0
+    handler_errors: int = 0
+    dropped: int = 0
+    pid: int = 0
+
+
+ALL_MESSAGES = (
+    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, TextCommand,
+    ParseResult, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
+    ActionGoal, ActionAccepted, ActionFeedback, ActionResult, ActionCancel, ControlCommand,
+    EStop, RobotState, WorldState, Health,
+)
