@@ -11,7 +11,7 @@ SCHEMA_VERSION = 1
 __all__ = [
     "SCHEMA_VERSION", "Message", "new_id", "stamp",
     "AudioChunk", "SpeechStarted", "SpeechEnded", "UtteranceAudio",
-    "Transcript", "TextCommand", "ParseResult", "PlanStep",
+    "Transcript", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
     "DialogPrompt", "SpokenReply", "ReplyAudio",
     "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
     "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState",
@@ -97,6 +97,14 @@ class Transcript(Message, tag="transcript"):
     source: str = "asr"  # "asr" | "text"
 
 
+class UtteranceDropped(Message, tag="utterance_dropped"):
+    """The ASR heard no speech in an utterance (silence, noise, music): no transcript follows."""
+
+    reason: str = ""
+    no_speech_prob: float = 0.0
+    audio_s: float = 0.0
+
+
 class TextCommand(Message, tag="text_command"):
     """A typed command that skips the ASR (`vta run --text`)."""
 
@@ -134,6 +142,19 @@ class DialogPrompt(Message, tag="dialog_prompt"):
     text: str = ""
     expects: list[str] = []
     timeout_s: float = 8.0
+
+
+class DialogTurn(Message, tag="dialog_turn"):
+    """The recovery actor's decision for one utterance: what happens now."""
+
+    action: str = "none"  # execute | ask | reject | stop | cancelled | timeout | none
+    outcome: str = ""  # the parse outcome that led here
+    intent: str = ""
+    slots: dict[str, str | float | int | bool | None] = {}
+    plan_id: str = ""
+    plan: list[PlanStep] = []
+    reply: str = ""
+    text: str = ""
 
 
 class SpokenReply(Message, tag="spoken_reply"):
@@ -325,8 +346,8 @@ class Health(Message, tag="health"):
 
 
 ALL_MESSAGES = (
-    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, TextCommand,
-    ParseResult, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
+    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, UtteranceDropped, TextCommand,
+    ParseResult, DialogTurn, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
     ActionGoal, ActionAccepted, ActionFeedback, ActionResult, ActionCancel, ControlCommand,
     EStop, RobotState, WorldState, Health,
 )

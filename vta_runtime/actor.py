@@ -1,0 +1,276 @@
+"""The one shape of every actor: declared name, settings, inputs and outputs; setup -> run -> cleanup.
+
+Isolation: a payload that fails to decode, or a handler that raises, is logged with its key and
+counted, and the actor keeps running. Urgent messages (the e-stop) are handled on their own task,
+so they never wait behind a data handler, and `drop_queued()` lets an actor discard data that was
+queued before a stop.
+"""
+from __future__ import annotations
+
+import asyncio
+import collections
+import logging
+import os
+import time
+import tomllib
+from pathlib import Path
+from typing import Any, ClassVar
+
+import msgspec
+
+from vta_runtime import keys
+from vta_runtime.bus import Bus, DecodeFailure
+from vta_runtime.keys import QoS, Stream
+from vta_runtime import messages as m
+
+
+class NoSettings(msgspec.Struct, kw_only=True):
+    """An actor without settings."""
+
+
+class SettingsError(ValueError):
+    """A settings table that does not fit an actor's settings record."""
+
+
+def load_settings(settings_type: type, table: dict[str, Any] | None, *, origin: str = "settings") -> Any:
+    """Build a settings record from a TOML table, with a clear error naming the bad field."""
+    try:
+        return msgspec.convert(table or {}, type=settings_type, strict=False)
+    except msgspec.ValidationError as exc:
+        raise SettingsError(f"{origin}: {exc}") from None
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file with an error that names the file."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise SettingsError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SettingsError(f"{path}: {exc}") from None
+
+
+class Inbox:
+    """Queued data messages: reliable ones unbounded, droppable ones bounded (oldest dropped, counted)."""
+
+    def __init__(self, lossy_limit: int = 256) -> None:
+        self.reliable: collections.deque[tuple[str, Any]] = collections.deque()
+        self.lossy: collections.deque[tuple[str, Any]] = collections.deque()
+        self.lossy_limit = lossy_limit
+        self.dropped = 0
+        self._ready = asyncio.Event()
+
+    def put(self, key: str, msg: Any, droppable: bool) -> None:
+        if droppable:
+            if len(self.lossy) >= self.lossy_limit:
+                self.lossy.popleft()
+                self.dropped += 1
+            self.lossy.append((key, msg))
+        else:
+            self.reliable.append((key, msg))
+        self._ready.set()
+
+    async def get(self) -> tuple[str, Any]:
+        while True:
+            if self.reliable:
+                return self.reliable.popleft()
+            if self.lossy:
+                return self.lossy.popleft()
+            self._ready.clear()
+            await self._ready.wait()
+
+    def clear(self) -> int:
+        n = len(self.reliable) + len(self.lossy)
+        self.reliable.clear()
+        self.lossy.clear()
+        return n
+
+    def __len__(self) -> int:
+        return len(self.reliable) + len(self.lossy)
+
+
+class Actor:
+    """Base class. Subclasses set `name`, `settings_type`, `subscribes`, `publishes`, and override
+    `setup`, `handle`, `run`, `cleanup` as needed."""
+
+    name: ClassVar[str] = "actor"
+    settings_type: ClassVar[type] = NoSettings
+    subscribes: ClassVar[tuple[Stream, ...]] = ()
+    publishes: ClassVar[tuple[Stream, ...]] = ()
+    heartbeat_s: ClassVar[float] = 1.0
+
+    def __init__(self, bus: Bus, settings: Any = None) -> None:
+        self.bus = bus
+        self.robot = bus.robot
+        self.settings = settings if settings is not None else self.settings_type()
+        self.log = logging.getLogger(f"vta.{self.name}")
+        self.counters = collections.Counter()
+        self.inbox = Inbox()
+        self._urgent: asyncio.Queue[tuple[str, Any]] = asyncio.Queue()
+        self._tasks: list[asyncio.Task[Any]] = []
+        self._subs: list[Any] = []
+        self._token: Any = None
+        self.stopping = asyncio.Event()
+        self.state = "created"
+
+    # ---- to override ----------------------------------------------------
+    async def setup(self) -> None:
+        """Load models, open devices. May fail loudly."""
+
+    async def handle(self, key: str, msg: Any) -> None:
+        """Handle one decoded message (a `match` over the stream's union)."""
+
+    async def handle_urgent(self, key: str, msg: Any) -> None:
+        """Handle an urgent message (e-stop). Defaults to `handle`."""
+        await self.handle(key, msg)
+
+    async def run(self) -> None:
+        """The actor's own loop, if it has one (a source, a simulation). Returns when done."""
+        await self.stopping.wait()
+
+    async def cleanup(self) -> None:
+        """Flush and close."""
+
+    # ---- helpers ----------------------------------------------------------
+    def publish(self, stream: Stream, msg: m.Message) -> None:
+        """Publish one message, stamped with this robot's id."""
+        msg.robot = self.robot
+        self.bus.publish(stream, msg, actor=self.name)
+        self.counters["published"] += 1
+
+    def estop(self, reason: str, utterance_id: str = "", t_speech_end_mono: float = 0.0) -> None:
+        """Publish a stop on this actor's own e-stop key."""
+        self.publish(keys.ESTOP, m.EStop(reason=reason, source=self.name, utterance_id=utterance_id,
+                                         t_speech_end_mono=t_speech_end_mono))
+
+    def drop_queued(self) -> int:
+        """Discard queued data messages (after a stop, nothing queued before it may act)."""
+        n = self.inbox.clear()
+        self.counters["dropped_after_stop"] += n
+        return n
+
+    def spawn(self, coro: Any, name: str) -> asyncio.Task[Any]:
+        """Start a named task that is kept and cancelled at shutdown."""
+        task = asyncio.get_running_loop().create_task(coro, name=f"{self.name}:{name}")
+        self._tasks.append(task)
+        task.add_done_callback(self._task_done)
+        return task
+
+    def _task_done(self, task: asyncio.Task[Any]) -> None:
+        if task.cancelled():
+            return
+        exc = task.exception()
+        if exc is not None:
+            self.counters["task_errors"] += 1
+            self.log.error("task %s failed: %r", task.get_name(), exc, exc_info=exc)
+
+    def health(self) -> m.Health:
+        c = self.counters
+        return m.Health(actor=self.name, state=self.state, received=c["received"], published=c["published"],
+                        decode_errors=c["decode_errors"], handler_errors=c["handler_errors"],
+                        dropped=self.inbox.dropped, pid=os.getpid())
+
+    # ---- lifecycle ----------------------------------------------------------
+    def _on_message(self, stream: Stream, key: str, msg: Any) -> None:
+        self.counters["received"] += 1
+        if isinstance(msg, DecodeFailure):
+            self.counters["decode_errors"] += 1
+            self.log.warning("undecodable payload on %s (%d bytes): %s", key, msg.size, msg.error)
+            return
+        if stream.urgent:
+            self._urgent.put_nowait((key, msg))
+        else:
+            self.inbox.put(key, msg, droppable=stream.qos is QoS.DROPPABLE)
+
+    async def _dispatch(self, handler: Any, key: str, msg: Any) -> None:
+        try:
+            await handler(key, msg)
+        except asyncio.CancelledError:
+            raise
+        except Exception as exc:  # isolation: one bad message never kills the actor
+            self.counters["handler_errors"] += 1
+            self.log.error("handler failed on %s (%s): %r", key, type(msg).__name__, exc, exc_info=True)
+
+    async def _inbox_loop(self) -> None:
+        while True:
+            key, msg = await self.inbox.get()
+            await self._dispatch(self.handle, key, msg)
+
+    async def _urgent_loop(self) -> None:
+        while True:
+            key, msg = await self._urgent.get()
+            await self._dispatch(self.handle_urgent, key, msg)
+
+    async def _heartbeat_loop(self) -> None:
+        while True:
+            self.bus.publish(keys.HEALTH, self.health(), actor=self.name)
+            await asyncio.sleep(self.heartbeat_s)
+
+    async def start(self) -> None:
+        """setup, then subscribe, declare liveliness and start the loops."""
+        self.state = "setup"
+        await self.setup()
+        loop = asyncio.get_running_loop()
+        for stream in self.subscribes:
+            self._subs.append(self.bus.subscribe(
+                stream, loop=loop, on_message=lambda k, msg, s=stream: self._on_message(s, k, msg)))
+        self._token = self.bus.liveliness_token(self.name)
+        self.spawn(self._urgent_loop(), "urgent")
+        self.spawn(self._inbox_loop(), "inbox")
+        self.spawn(self._heartbeat_loop(), "heartbeat")
+        self.state = "running"
+        self.log.debug("started")
+
+    async def main(self) -> None:
+        """The actor's run() — returns when the actor is done or asked to stop."""
+        run = asyncio.get_running_loop().create_task(self.run(), name=f"{self.name}:run")
+        stop = asyncio.get_running_loop().create_task(self.stopping.wait(), name=f"{self.name}:stopwait")
+        try:
+            await asyncio.wait({run, stop}, return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            for t in (run, stop):
+                if not t.done():
+                    t.cancel()
+            for t in (run, stop):
+                try:
+                    await t
+                except asyncio.CancelledError:
+                    pass
+                except Exception as exc:
+                    self.counters["task_errors"] += 1
+                    self.log.error("run failed: %r", exc, exc_info=exc)
+
+    async def drain(self, timeout: float = 2.0) -> None:
+        """Wait until the inbox is empty (bounded)."""
+        deadline = time.monotonic() + timeout
+        while len(self.inbox) and time.monotonic() < deadline:
+            await asyncio.sleep(0.01)
+
+    async def shutdown(self, drain_timeout: float = 2.0) -> None:
+        """drain -> cancel loops -> cleanup -> undeclare."""
+        if self.state in ("stopped", "created"):
+            self.state = "stopped"
+            return
+        self.state = "stopping"
+        self.stopping.set()
+        for sub in self._subs:
+            sub.close()
+        await self.drain(drain_timeout)
+        for t in self._tasks:
+            t.cancel()
+        for t in self._tasks:
+            try:
+                await t
+            except (asyncio.CancelledError, Exception):
+                pass
+        try:
+            await self.cleanup()
+        except Exception as exc:
+            self.log.error("cleanup failed: %r", exc, exc_info=True)
+        if self._token is not None:
+            try:
+                self._token.undeclare()
+            except Exception:  # zenoh may already be closed
+                pass
+        self.state = "stopped"

@@ -1,0 +1,258 @@
+"""A thin async layer over one zenoh session: typed publish, typed subscriptions, QoS per stream.
+
+Zenoh callbacks run on zenoh's own threads; they never block and never call zenoh:
+they hand the raw bytes to the asyncio loop with ``call_soon_threadsafe``.
+msgpack on the wire, encoders and decoders built once.
+"""
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import msgspec
+import zenoh
+
+from vta_runtime import keys
+from vta_runtime.keys import QoS, Stream
+
+log = logging.getLogger(__name__)
+
+_ENCODER = msgspec.msgpack.Encoder()
+_DECODERS: dict[Any, msgspec.msgpack.Decoder] = {}
+
+
+def encode(msg: msgspec.Struct) -> bytes:
+    """Encode one message for the wire."""
+    return _ENCODER.encode(msg)
+
+
+def decoder_for(stream: Stream) -> msgspec.msgpack.Decoder:
+    """The (cached) decoder accepting exactly the message types of one stream."""
+    dec = _DECODERS.get(stream.types)
+    if dec is None:
+        dec = _DECODERS[stream.types] = msgspec.msgpack.Decoder(stream.union)
+    return dec
+
+
+def decode(stream: Stream, payload: bytes) -> Any:
+    """Decode a payload as one of the stream's types; raises msgspec.DecodeError/ValidationError."""
+    return decoder_for(stream).decode(payload)
+
+
+_QOS = {
+    QoS.DROPPABLE: dict(congestion_control=zenoh.CongestionControl.DROP, priority=zenoh.Priority.DATA),
+    QoS.RELIABLE: dict(congestion_control=zenoh.CongestionControl.BLOCK, priority=zenoh.Priority.DATA),
+    QoS.COMMAND: dict(congestion_control=zenoh.CongestionControl.BLOCK, priority=zenoh.Priority.INTERACTIVE_HIGH,
+                      express=True),
+    QoS.URGENT: dict(congestion_control=zenoh.CongestionControl.BLOCK, priority=zenoh.Priority.REAL_TIME,
+                     express=True),
+}
+
+
+@dataclass
+class BusConfig:
+    """How to reach the other actors.
+
+    mode: "embedded" (an in-process peer, no scouting, no listening: no network at all),
+    "peer" or "client" (connect to the endpoints in ``connect``), or "router".
+    """
+
+    robot: str = "robot1"
+    mode: str = "embedded"
+    connect: list[str] = field(default_factory=list)
+    listen: list[str] = field(default_factory=list)
+    config_file: str | None = None
+    user: str | None = None
+    password: str | None = None
+    tls_root_ca: str | None = None
+
+    def zenoh_config(self) -> zenoh.Config:
+        """Build the zenoh configuration for this mode."""
+        if self.config_file:
+            conf = zenoh.Config.from_file(self.config_file)
+        else:
+            conf = zenoh.Config()
+        mode = "peer" if self.mode == "embedded" else self.mode
+        conf.insert_json5("mode", json.dumps(mode))
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        if self.mode == "embedded":
+            conf.insert_json5("listen/endpoints", "[]")
+            conf.insert_json5("scouting/gossip/enabled", "false")
+        if self.connect:
+            conf.insert_json5("connect/endpoints", json.dumps(self.connect))
+            # keep retrying a router that is down or restarting, instead of failing the actor
+            conf.insert_json5("connect/timeout_ms", "-1")
+            conf.insert_json5("connect/exit_on_failure", "false")
+        if self.listen:
+            conf.insert_json5("listen/endpoints", json.dumps(self.listen))
+        if self.user:
+            conf.insert_json5("transport/auth/usrpwd/user", json.dumps(self.user))
+            conf.insert_json5("transport/auth/usrpwd/password", json.dumps(self.password or ""))
+        if self.tls_root_ca:
+            conf.insert_json5("transport/link/tls/root_ca_certificate", json.dumps(self.tls_root_ca))
+        return conf
+
+
+class Subscription:
+    """An async iterator of (key, message) on one stream; bad payloads come out as DecodeFailure."""
+
+    def __init__(self, maxsize: int = 0) -> None:
+        self.queue: asyncio.Queue[tuple[str, Any]] = asyncio.Queue(maxsize)
+        self.dropped = 0
+        self.handle: Any = None
+
+    def __aiter__(self) -> "Subscription":
+        return self
+
+    async def __anext__(self) -> tuple[str, Any]:
+        return await self.queue.get()
+
+    def close(self) -> None:
+        if self.handle is not None:
+            try:
+                self.handle.undeclare()
+            except zenoh.ZError:
+                pass
+            self.handle = None
+
+
+@dataclass
+class DecodeFailure:
+    """A payload on a key that did not decode as that stream's types."""
+
+    key: str
+    error: str
+    size: int
+
+
+class Bus:
+    """One zenoh session for one robot, shared by every actor of a process."""
+
+    def __init__(self, session: zenoh.Session, config: BusConfig) -> None:
+        self.session = session
+        self.config = config
+        self.robot = config.robot
+        self._publishers: dict[str, zenoh.Publisher] = {}
+        self._closed = False
+
+    @classmethod
+    def open(cls, config: BusConfig | None = None) -> "Bus":
+        """Open the zenoh session described by ``config``."""
+        config = config or BusConfig()
+        return cls(zenoh.open(config.zenoh_config()), config)
+
+    # ---- publishing ---------------------------------------------------
+    def publish(self, stream: Stream, msg: msgspec.Struct, *, actor: str | None = None) -> None:
+        """Publish a message on a stream with that stream's QoS (never blocks the loop for droppable data)."""
+        if self._closed:
+            return
+        if isinstance(stream, keys.AnyPublisherStream):
+            key = stream.key_for(self.robot, actor or "operator")
+        else:
+            key = stream.key(self.robot)
+        pub = self._publishers.get(key)
+        if pub is None:
+            pub = self._publishers[key] = self.session.declare_publisher(key, **_QOS[stream.qos])
+        pub.put(encode(msg))
+
+    def put_raw(self, key: str, payload: bytes) -> None:
+        """Publish raw bytes on a key (replay, tests of bad input)."""
+        self.session.put(key, payload)
+
+    # ---- subscribing --------------------------------------------------
+    def subscribe(self, stream: Stream, *, maxsize: int = 0, loop: asyncio.AbstractEventLoop | None = None,
+                  on_message: Callable[[str, Any], None] | None = None) -> Subscription:
+        """Subscribe to a stream; decoding happens on the event loop, never in zenoh's thread.
+
+        With ``on_message`` the callback is called on the loop for each (key, message | DecodeFailure);
+        otherwise iterate the returned Subscription. A full queue drops the oldest item (counted).
+        """
+        loop = loop or asyncio.get_running_loop()
+        sub = Subscription(maxsize)
+
+        def deliver(key: str, payload: bytes) -> None:
+            try:
+                msg: Any = decode(stream, payload)
+            except (msgspec.DecodeError, msgspec.ValidationError) as exc:
+                msg = DecodeFailure(key, str(exc), len(payload))
+            if on_message is not None:
+                on_message(key, msg)
+                return
+            if sub.queue.full():
+                try:
+                    sub.queue.get_nowait()
+                except asyncio.QueueEmpty:
+                    pass
+                sub.dropped += 1
+            sub.queue.put_nowait((key, msg))
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            # zenoh thread: copy the bytes and hand over, nothing else
+            try:
+                loop.call_soon_threadsafe(deliver, str(sample.key_expr), sample.payload.to_bytes())
+            except RuntimeError:
+                pass  # loop closed during shutdown
+
+        sub.handle = self.session.declare_subscriber(stream.key_expr(self.robot), on_sample)
+        return sub
+
+    def subscribe_raw(self, key_expr: str, on_sample: Callable[[str, bytes, float], None],
+                      loop: asyncio.AbstractEventLoop | None = None) -> Any:
+        """Every sample on a key expression as raw bytes, on the loop (recorder)."""
+        import time
+
+        loop = loop or asyncio.get_running_loop()
+
+        def cb(sample: zenoh.Sample) -> None:
+            try:
+                loop.call_soon_threadsafe(on_sample, str(sample.key_expr), sample.payload.to_bytes(),
+                                          time.time())
+            except RuntimeError:
+                pass
+
+        return self.session.declare_subscriber(key_expr, cb)
+
+    # ---- liveliness ---------------------------------------------------
+    def liveliness_token(self, actor: str) -> zenoh.LivelinessToken:
+        """Declare that an actor is alive (its token vanishes when the process dies)."""
+        return self.session.liveliness().declare_token(keys.liveliness_key(self.robot, actor))
+
+    def watch_liveliness(self, on_change: Callable[[str, bool], None],
+                         loop: asyncio.AbstractEventLoop | None = None) -> Any:
+        """Call on_change(actor, alive) on the loop when an actor's token appears or goes."""
+        loop = loop or asyncio.get_running_loop()
+
+        def cb(sample: zenoh.Sample) -> None:
+            actor = str(sample.key_expr).rsplit("/", 1)[-1]
+            alive = sample.kind == zenoh.SampleKind.PUT
+            try:
+                loop.call_soon_threadsafe(on_change, actor, alive)
+            except RuntimeError:
+                pass
+
+        return self.session.liveliness().declare_subscriber(keys.liveliness_expr(self.robot), cb, history=True)
+
+    def alive_actors(self, timeout: float = 1.0) -> set[str]:
+        """The actors whose liveliness token is present now (blocking query; use in a thread)."""
+        out: set[str] = set()
+        for reply in self.session.liveliness().get(keys.liveliness_expr(self.robot), timeout=timeout):
+            if reply.ok is not None:
+                out.add(str(reply.ok.key_expr).rsplit("/", 1)[-1])
+        return out
+
+    def close(self) -> None:
+        """Undeclare everything and close the session."""
+        if self._closed:
+            return
+        self._closed = True
+        for pub in self._publishers.values():
+            try:
+                pub.undeclare()
+            except zenoh.ZError:
+                pass
+        self._publishers.clear()
+        self.session.close()
