@@ -1,0 +1,195 @@
+"""Endpointing on Silero probabilities: speech start at once, partials while speaking, the utterance at its end."""
+from __future__ import annotations
+
+import collections
+import math
+
+import msgspec
+import numpy as np
+
+from .audio import SAMPLE_RATE, AudioError, as_float32_pcm
+from .vad import FRAME, SileroVAD
+
+__all__ = ["EndpointerSettings", "VadEvent", "Endpointer"]
+
+_FRAME_S = FRAME / SAMPLE_RATE
+
+
+class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
+    """Endpointer settings (times are rounded to whole 32 ms frames).
+
+    start_threshold / end_threshold: Silero probability that opens / keeps an utterance
+        (hysteresis: a dip below start but above end does not end speech).
+    start_ms: speech this long above start_threshold opens an utterance ('start' is published then).
+    min_speech_ms: utterances with less speech than this are dropped ('discard'): clicks, coughs.
+    hangover_ms: silence after speech that ends the utterance. The latency floor of the whole
+        pipeline; 250 ms keeps words like "stop ... now" together while meeting a 350 ms budget.
+    pre_roll_ms: audio kept before the start so the first phoneme reaches the ASR.
+    max_utterance_s: an utterance is ended (forced=True) at this length: bounded memory and latency.
+    partial_interval_ms: a 'partial' event with the growing audio is emitted this often while speaking.
+    """
+
+    start_threshold: float = 0.5
+    end_threshold: float = 0.35
+    start_ms: float = 64.0
+    min_speech_ms: float = 150.0
+    hangover_ms: float = 250.0
+    pre_roll_ms: float = 320.0
+    max_utterance_s: float = 15.0
+    partial_interval_ms: float = 320.0
+
+    def __post_init__(self):
+        if not (0.0 < self.end_threshold <= self.start_threshold < 1.0):
+            raise ValueError("need 0 < end_threshold <= start_threshold < 1")
+        for name in ("start_ms", "min_speech_ms", "hangover_ms", "pre_roll_ms", "partial_interval_ms"):
+            if not (0.0 <= getattr(self, name) <= 60000.0) or math.isnan(getattr(self, name)):
+                raise ValueError(f"{name} must be within 0..60000 ms")
+        if not (0.5 <= self.max_utterance_s <= 120.0):
+            raise ValueError("max_utterance_s must be within 0.5..120 s")
+
+
+class VadEvent(msgspec.Struct, kw_only=True):
+    """An endpointer decision.
+
+    kind: 'start' (speech began; at once), 'partial' (growing utterance audio while speaking),
+        'end' (the complete utterance), 'discard' (a start that proved too short to be speech:
+        forget it; no 'end' follows).
+    t_audio: stream time (s) the event refers to: speech start for 'start', the current time for
+        'partial', the estimated true end of speech for 'end'/'discard'.
+    t_detect: stream time (s) when the decision was made (t_audio + hangover for 'end').
+    audio: 16 kHz float32, pre-roll included ('partial', 'end'); None for 'start'/'discard'.
+    """
+
+    kind: str
+    t_audio: float
+    t_detect: float
+    t_start: float = 0.0  # stream time of audio[0]
+    t_end: float = 0.0  # estimated end of speech
+    audio: np.ndarray | None = None
+    speech_s: float = 0.0
+    clipped: bool = False
+    forced: bool = False  # ended by max_utterance_s
+    peak: float = 0.0
+    rms: float = 0.0
+
+
+def _frames(ms: float) -> int:
+    return int(round(ms / 1000.0 / _FRAME_S))
+
+
+class Endpointer:
+    """Feed 16 kHz mono audio in chunks of any size; get VadEvents back."""
+
+    def __init__(self, settings: EndpointerSettings | None = None, vad: SileroVAD | None = None):
+        self.settings = s = settings or EndpointerSettings()
+        self.vad = vad or SileroVAD()
+        self._start_n = max(1, _frames(s.start_ms))
+        self._hang_n = max(1, _frames(s.hangover_ms))
+        self._pre_n = _frames(s.pre_roll_ms)
+        self._max_n = max(self._start_n + 1, int(s.max_utterance_s / _FRAME_S))
+        self._partial_n = max(1, _frames(s.partial_interval_ms))
+        self._min_n = _frames(s.min_speech_ms)
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a new stream (stream time back to 0)."""
+        self.vad.reset()
+        self._pending = np.zeros(0, np.float32)
+        self._frame_i = 0  # index of the next frame
+        self._ring: collections.deque[np.ndarray] = collections.deque(maxlen=self._pre_n + self._start_n)
+        self._above = 0
+        self._utt: list[np.ndarray] | None = None
+        self._clip_hint = False
+        self.last_prob = 0.0
+
+    @property
+    def in_speech(self) -> bool:
+        """True while an utterance is open."""
+        return self._utt is not None
+
+    @property
+    def t_stream(self) -> float:
+        """Stream time (s) of the audio consumed so far (whole frames)."""
+        return self._frame_i * _FRAME_S
+
+    def feed(self, samples: np.ndarray, clipped: bool = False) -> list[VadEvent]:
+        """Consume samples (any length; int or float, NaN/inf -> 0). clipped: the source saw clipping."""
+        a = np.asarray(samples)
+        if a.ndim != 1:
+            raise AudioError(f"endpointer takes mono 1-D audio, got shape {a.shape}")
+        x = as_float32_pcm(a)
+        self._clip_hint |= bool(clipped)
+        buf = np.concatenate([self._pending, x]) if self._pending.size else x
+        n = buf.size // FRAME
+        self._pending = buf[n * FRAME:].copy()
+        events: list[VadEvent] = []
+        for i in range(n):
+            events.extend(self._step(buf[i * FRAME:(i + 1) * FRAME]))
+        return events
+
+    def flush(self) -> list[VadEvent]:
+        """End of stream: pad the last partial frame with silence and close an open utterance."""
+        events: list[VadEvent] = []
+        if self._pending.size:
+            events += self.feed(np.zeros(FRAME - self._pending.size, np.float32))
+        if self._utt is not None:
+            events.append(self._close(forced=False))
+        return events
+
+    # -- internals -----------------------------------------------------------
+
+    def _step(self, frame: np.ndarray) -> list[VadEvent]:
+        s = self.settings
+        p = self.last_prob = self.vad(frame)
+        i = self._frame_i
+        self._frame_i += 1
+        t_now = self._frame_i * _FRAME_S
+        if self._utt is None:
+            self._ring.append(frame)
+            self._above = self._above + 1 if p >= s.start_threshold else 0
+            if self._above < self._start_n:
+                return []
+            self._utt = list(self._ring)
+            self._ring.clear()
+            self._utt_first = i + 1 - len(self._utt)  # frame index of audio[0]
+            self._speech_first = i + 1 - self._start_n
+            self._speech_last = i  # last frame at or above end_threshold
+            self._speech_frames = self._start_n
+            self._since_partial = 0
+            self._clip_hint = False
+            return [VadEvent(kind="start", t_audio=self._speech_first * _FRAME_S, t_detect=t_now,
+                             t_start=self._utt_first * _FRAME_S)]
+        self._utt.append(frame)
+        if p >= s.end_threshold:
+            self._speech_last = i
+            self._speech_frames += 1
+        events: list[VadEvent] = []
+        if i - self._speech_last >= self._hang_n:
+            events.append(self._close(forced=False))
+        elif len(self._utt) >= self._max_n:
+            events.append(self._close(forced=True))
+        else:
+            self._since_partial += 1
+            if self._since_partial >= self._partial_n and self._speech_frames >= self._min_n:
+                self._since_partial = 0
+                audio = np.concatenate(self._utt)
+                events.append(VadEvent(kind="partial", t_audio=t_now, t_detect=t_now,
+                                       t_start=self._utt_first * _FRAME_S, t_end=t_now, audio=audio,
+                                       speech_s=self._speech_frames * _FRAME_S))
+        return events
+
+    def _close(self, forced: bool) -> VadEvent:
+        utt, self._utt = self._utt, None
+        self._above = 0
+        t_now = self._frame_i * _FRAME_S
+        t_end = t_now if forced else (self._speech_last + 1) * _FRAME_S
+        speech_s = self._speech_frames * _FRAME_S
+        if self._speech_frames < self._min_n:
+            return VadEvent(kind="discard", t_audio=t_end, t_detect=t_now,
+                            t_start=self._utt_first * _FRAME_S, t_end=t_end, speech_s=speech_s)
+        audio = np.concatenate(utt)
+        peak = float(np.abs(audio).max())
+        clipped = self._clip_hint or int(np.count_nonzero(np.abs(audio) >= 0.99)) >= max(1, audio.size // 1000)
+        return VadEvent(kind="end", t_audio=t_end, t_detect=t_now, t_start=self._utt_first * _FRAME_S,
+                        t_end=t_end, audio=audio, speech_s=speech_s, clipped=clipped, forced=forced,
+                        peak=peak, rms=float(np.sqrt(np.mean(audio * audio, dtype=np.float64))))
