@@ -318,6 +318,8 @@ class RobotState(Message, tag="robot_state"):
     goal_id: str = ""
     paused: bool = False
     stopped: bool = False
+    wall_contacts: int = 0
+    distance_travelled: float = 0.0
 
 
 class WorldState(Message, tag="world_state"):

@@ -1,0 +1,64 @@
+"""Malformed bytes and wrong message types on every subscribed key crash nothing and are counted."""
+from __future__ import annotations
+
+import asyncio
+import math
+
+from vta_runtime import bus as busmod
+from vta_runtime import keys
+from vta_runtime import messages as m
+from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.keys import AnyPublisherStream
+from vta_runtime.runtime import DriveOptions, build_actor, drive, start_all, stop_all
+from vta_runtime.session import SessionObserver
+
+GARBAGE = [b"", b"\x00", b"\xff" * 64, b"\x81\xa4type\xa9not_a_msg", b"not msgpack at all \x00\x01",
+           busmod.encode(m.Health(actor="intruder"))]
+
+
+def bad_payloads_for(stream) -> list[bytes]:
+    wrong = [busmod.encode(t()) for t in (m.Health, m.AudioChunk, m.EStop) if t not in stream.types]
+    return GARBAGE[:-1] + wrong
+
+
+async def test_garbage_on_every_key_crashes_nothing(tmp_path):
+    bus = Bus.open(BusConfig(mode="embedded"))
+    obs = SessionObserver(bus)
+    obs.start()
+    names = ["humanoid", "controller", "recovery", "intent", "vad", "recorder"]
+    over = {"humanoid": {"fast": True}, "recovery": {"speak": False, "history_dir": str(tmp_path / "h")},
+            "recorder": {"path": str(tmp_path / "r.rrd")}}
+    actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
+    await start_all(actors)
+    mains = [asyncio.ensure_future(a.main()) for a in actors]
+    try:
+        await asyncio.wait_for(obs.world_ready.wait(), 60)
+        home = (obs.robot.x, obs.robot.y) if obs.robot else None
+        sent: dict[str, int] = {a.name: 0 for a in actors}
+        streams = {s for a in actors for s in a.subscribes}
+        for stream in streams:
+            key = (stream.key_for(bus.robot, "fuzzer") if isinstance(stream, AnyPublisherStream)
+                   else stream.key(bus.robot))
+            for payload in bad_payloads_for(stream):
+                bus.put_raw(key, payload)
+                for a in actors:
+                    if stream in a.subscribes:
+                        sent[a.name] += 1
+        await asyncio.sleep(1.0)
+        for a in actors:
+            assert a.state == "running", a.name
+            assert a.counters["decode_errors"] >= sent[a.name], (a.name, a.counters, sent[a.name])
+            assert a.counters["handler_errors"] == 0, (a.name, a.counters)
+        assert obs.robot is not None and home is not None
+        assert math.hypot(obs.robot.x - home[0], obs.robot.y - home[1]) < 0.02, "garbage moved the robot"
+        # and the pipeline still works
+        ok = await drive(bus, obs, DriveOptions(texts=["go to the kitchen"], settle_timeout_s=180), asyncio.Event())
+        assert ok
+        k = obs.world.places["kitchen"]
+        assert math.hypot(obs.robot.x - k.x, obs.robot.y - k.y) < 0.3
+    finally:
+        obs.close()
+        await stop_all(actors)
+        for t in mains:
+            t.cancel()
+        bus.close()

@@ -1,0 +1,131 @@
+"""Humanoid actor: the MuJoCo home and robot body, stepping on its own clock.
+
+Executes goals with its onboard skill controllers, publishes robot state at the control rate
+(>= 30 Hz of sim time) and the world's names and poses. The e-stop goes straight to the body:
+zero velocity is commanded on the next control tick, whatever else is queued.
+Real time by default; `fast` steps as fast as possible while something moves.
+"""
+from __future__ import annotations
+
+import asyncio
+import time
+from typing import Any
+
+import msgspec
+
+from vta_runtime import keys
+from vta_runtime import messages as m
+from vta_runtime.actor import Actor
+
+
+class HumanoidSettings(msgspec.Struct, kw_only=True):
+    """Simulation pacing and publishing.
+
+    fast: step as fast as possible while a goal runs (default False: real time).
+    world_period_s: sim seconds between world-state publications (default 0.5).
+    state_every: publish robot state every N control ticks (default 1; 50 Hz at the default control rate).
+    """
+
+    fast: bool = False
+    world_period_s: float = 0.5
+    state_every: int = 1
+
+
+class HumanoidActor(Actor):
+    """The simulated body."""
+
+    name = "humanoid"
+    settings_type = HumanoidSettings
+    subscribes = (keys.GOAL, keys.ESTOP)
+    publishes = (keys.ACTION, keys.ROBOT_STATE, keys.WORLD)
+
+    async def setup(self) -> None:
+        from vta_runtime.sim import HomeSim, SimSettings
+
+        self.sim = await asyncio.to_thread(HomeSim, SimSettings())
+        self._goal_utt: dict[str, tuple[str, str]] = {}  # goal_id -> (utterance_id, plan_id)
+        self._say_until: dict[str, float] = {}
+        self._last_world = -1e9
+        self.estops = 0
+
+    async def handle(self, key: str, msg: Any) -> None:
+        match msg:
+            case m.ActionGoal(action="say"):
+                self._accept(msg, True, "")
+                text = str(msg.args.get("text", ""))
+                self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
+                self._say_until[msg.goal_id] = self.sim.robot_state()["sim_time"] + 0.4 + 0.06 * len(text)
+            case m.ActionGoal():
+                ok, reason = self.sim.submit(msg.goal_id, msg.action, dict(msg.args))
+                self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
+                self._accept(msg, ok, reason)
+                if not ok:
+                    self._result(msg.goal_id, msg.action, "rejected", reason)
+            case m.ActionCancel(mode="pause"):
+                self.sim.pause()
+            case m.ActionCancel(mode="resume"):
+                self.sim.resume()
+            case m.ActionCancel():
+                self.sim.cancel(msg.goal_id)
+                self._flush_events()
+
+    async def handle_urgent(self, key: str, msg: Any) -> None:
+        if isinstance(msg, m.EStop):
+            self.estops += 1
+            self.sim.estop(msg.reason or "stop")
+            self._say_until.clear()
+            self.drop_queued()
+            self._flush_events()
+
+    def _accept(self, goal: m.ActionGoal, ok: bool, reason: str) -> None:
+        self.publish(keys.ACTION, m.ActionAccepted(goal_id=goal.goal_id, action=goal.action, accepted=ok,
+                                                   reason=reason, utterance_id=goal.utterance_id))
+
+    def _result(self, goal_id: str, action: str, status: str, reason: str) -> None:
+        utt, plan = self._goal_utt.pop(goal_id, ("", ""))
+        self.publish(keys.ACTION, m.ActionResult(goal_id=goal_id, plan_id=plan, action=action, status=status,
+                                                 reason=reason, utterance_id=utt))
+
+    def _flush_events(self, events: list[Any] | None = None) -> None:
+        for ev in events if events is not None else self.sim.drain_events():
+            if ev.kind == "result":
+                self._result(ev.goal_id, ev.action, ev.status, ev.reason)
+            elif ev.kind == "feedback":
+                utt, _ = self._goal_utt.get(ev.goal_id, ("", ""))
+                self.publish(keys.ACTION, m.ActionFeedback(goal_id=ev.goal_id, action=ev.action,
+                                                           progress=ev.progress, text=ev.text, utterance_id=utt))
+
+    def publish_world(self) -> None:
+        self.publish(keys.WORLD, self.sim.world_state())
+
+    async def run(self) -> None:
+        sim = self.sim
+        self.publish_world()
+        tick = 0
+        wall0, sim0 = time.monotonic(), sim.robot_state()["sim_time"]
+        while not self.stopping.is_set():
+            events = sim.step_control()
+            self._flush_events(events)
+            st = sim.robot_state()
+            now_sim = st["sim_time"]
+            for gid, until in list(self._say_until.items()):
+                if now_sim >= until:
+                    del self._say_until[gid]
+                    self._result(gid, "say", "succeeded", "")
+            tick += 1
+            if tick % max(1, self.settings.state_every) == 0:
+                self.publish(keys.ROBOT_STATE, m.RobotState(**st))
+            if now_sim - self._last_world >= self.settings.world_period_s:
+                self._last_world = now_sim
+                self.publish_world()
+            busy = bool(st.get("goal_id")) or st.get("speed", 0.0) > 1e-3 or bool(self._say_until)
+            if self.settings.fast and busy:
+                await asyncio.sleep(0)
+                wall0, sim0 = time.monotonic(), now_sim
+            else:
+                # real-time pacing against the sim clock (no drift accumulation)
+                ahead = (now_sim - sim0) - (time.monotonic() - wall0)
+                if ahead < -0.5:  # fell far behind (a slow machine): re-anchor instead of racing
+                    wall0, sim0 = time.monotonic(), now_sim
+                    ahead = 0.0
+                await asyncio.sleep(max(0.0, ahead))

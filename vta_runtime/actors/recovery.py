@@ -1,0 +1,145 @@
+"""Recovery actor: the dialog. Asks when unsure, takes short answers, never acts after "no",
+explains failures, speaks its replies, and keeps the history.
+
+For each parse it publishes one DialogTurn (what happens now): execute (a Plan to the controller),
+ask (a DialogPrompt), reject, stop (the e-stop), cancelled, or timeout.
+"""
+from __future__ import annotations
+
+import asyncio
+import time
+from typing import Any
+
+import msgspec
+import numpy as np
+
+from vta_runtime import keys
+from vta_runtime import messages as m
+from vta_runtime.actor import Actor
+
+
+class RecoverySettings(msgspec.Struct, kw_only=True):
+    """Dialog settings.
+
+    domain: the domain whose parser merges answers (default "home_robot").
+    answer_timeout_s: how long a question waits for its answer (default 8 s).
+    speak: synthesize replies with espeak-ng and publish the audio (default True).
+    voice: espeak-ng voice (default "en-us").
+    history_dir: where the JSONL history goes (default "out/history"; "" to disable).
+    """
+
+    domain: str = "home_robot"
+    answer_timeout_s: float = 8.0
+    speak: bool = True
+    voice: str = "en-us"
+    history_dir: str = "out/history"
+
+
+class RecoveryActor(Actor):
+    """Dialog state per robot."""
+
+    name = "recovery"
+    settings_type = RecoverySettings
+    subscribes = (keys.PARSE, keys.WORLD, keys.PLAN_RESULT, keys.ESTOP)
+    publishes = (keys.TURN, keys.PROMPT, keys.REPLY, keys.REPLY_AUDIO, keys.PLAN, keys.ESTOP)
+
+    async def setup(self) -> None:
+        from vta_runtime.understanding import DialogManager, DialogSettings, Parser, load_domain
+
+        self.parser = Parser(await asyncio.to_thread(load_domain, self.settings.domain))
+        self.dm = DialogManager(self.parser, DialogSettings(answer_timeout_s=self.settings.answer_timeout_s))
+        self.speaker: Any = None
+        if self.settings.speak:
+            from vta_runtime.hearing import Speaker
+
+            self.speaker = Speaker(voice=self.settings.voice)
+        self.history: Any = None
+        if self.settings.history_dir:
+            from vta_runtime.history import History
+
+            self.history = History(self.settings.history_dir)
+        self._plans: dict[str, m.DialogTurn] = {}
+        self._pending_uid = ""
+        self.spawn(self._ticker(), "ticker")
+
+    async def _ticker(self) -> None:
+        while True:
+            await asyncio.sleep(0.25)
+            turn = self.dm.on_tick(time.monotonic())
+            if turn is not None and turn.action != "none":
+                self._emit(turn, self._pending_uid, text="")
+
+    async def handle(self, key: str, msg: Any) -> None:
+        match msg:
+            case m.WorldState():
+                self.parser.update_world(msg)
+                self.dm.update_world(msg) if hasattr(self.dm, "update_world") else None
+            case m.ParseResult():
+                turn = self.dm.on_utterance(msg.text, time.monotonic(), asr_confidence=msg.confidence)
+                self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
+            case m.PlanResult():
+                done = self._plans.pop(msg.plan_id, None)
+                failed = next((r for r in msg.results if r.get("status") not in ("succeeded",)), None)
+                if failed and msg.status in ("failed", "rejected"):
+                    reply = self.dm.on_action_result(failed.get("action", ""), failed.get("status", ""),
+                                                     failed.get("reason", ""))
+                    if reply:
+                        self._say(reply, msg.utterance_id)
+                if self.history is not None and done is not None:
+                    self.history.append_result(msg.utterance_id, done, msg)
+
+    async def handle_urgent(self, key: str, msg: Any) -> None:
+        if isinstance(msg, m.EStop):
+            self.dm.on_stop(time.monotonic()) if hasattr(self.dm, "on_stop") else None
+
+    def _emit(self, turn: Any, uid: str, text: str, t_ref: float = 0.0) -> None:
+        parse = getattr(turn, "parse", None)
+        plan_steps = [m.PlanStep(action=s["action"], args={k: v for k, v in s.items() if k != "action"})
+                      for s in (turn.plan or [])]
+        action = turn.action
+        plan_id = ""
+        control = [s for s in plan_steps if s.action in ("stop", "pause", "resume")]
+        if action == "stop" or (action == "execute" and control and control[0].action == "stop"):
+            self.estop("stop command", uid, t_ref)
+            action = "stop"
+            plan_steps = []
+        elif action == "execute" and control:
+            self.publish(keys.PLAN, m.ControlCommand(command=control[0].action, utterance_id=uid))
+            plan_steps = [s for s in plan_steps if s.action not in ("stop", "pause", "resume")]
+            if not plan_steps:
+                action = control[0].action
+        if action == "execute" and plan_steps:
+            plan_id = m.new_id()
+            self.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=plan_steps, text=text, utterance_id=uid,
+                                           t_speech_end_mono=t_ref))
+        elif action == "execute":
+            action = "none"
+        pj = parse.to_json() if parse is not None else {}
+        dt = m.DialogTurn(action=action, outcome=pj.get("outcome", ""), intent=pj.get("intent") or "",
+                          slots=dict(pj.get("slots") or {}), plan_id=plan_id, plan=plan_steps,
+                          reply=turn.reply or "", text=text, utterance_id=uid)
+        if plan_id:
+            self._plans[plan_id] = dt
+        self.publish(keys.TURN, dt)
+        if action == "ask":
+            self._pending_uid = uid
+            self.publish(keys.PROMPT, m.DialogPrompt(kind=pj.get("outcome", "clarify"), text=turn.reply or "",
+                                                     timeout_s=self.settings.answer_timeout_s, utterance_id=uid))
+        if turn.reply:
+            self._say(turn.reply, uid)
+        if self.history is not None:
+            self.history.append_turn(uid, dt)
+
+    def _say(self, text: str, uid: str) -> None:
+        self.publish(keys.REPLY, m.SpokenReply(text=text, utterance_id=uid))
+        if self.speaker is not None:
+            self.spawn(self._voice(text, uid), "tts")
+
+    async def _voice(self, text: str, uid: str) -> None:
+        pcm, sr = await asyncio.to_thread(self.speaker.synthesize, text)
+        self.publish(keys.REPLY_AUDIO, m.ReplyAudio(text=text, sample_rate=sr,
+                                                    pcm=np.asarray(pcm, np.float32).tobytes(), utterance_id=uid))
+
+    async def cleanup(self) -> None:
+        if self.history is not None:
+            self.history.close()

@@ -1,0 +1,101 @@
+"""VAD actor: Silero VAD endpointing on the audio key.
+
+Publishes speech-start at once (with a fresh utterance id), the growing utterance while the person
+speaks (droppable; for partial transcripts and the stop spotter), and the complete utterance,
+pre-roll included, when the end-of-speech hangover has passed. Bad chunks (wrong dtype, odd length,
+NaN/inf) are refused and counted; they never reach the model.
+"""
+from __future__ import annotations
+
+import asyncio
+import time
+from typing import Any
+
+import msgspec
+import numpy as np
+
+from vta_runtime import keys
+from vta_runtime import messages as m
+from vta_runtime.actor import Actor
+
+
+class VadSettings(msgspec.Struct, kw_only=True):
+    """Endpointing settings (see hearing.EndpointerSettings for each one's meaning)."""
+
+    start_threshold: float = 0.5
+    end_threshold: float = 0.35
+    start_ms: float = 64.0
+    min_speech_ms: float = 150.0
+    hangover_ms: float = 250.0
+    pre_roll_ms: float = 320.0
+    max_utterance_s: float = 15.0
+    partial_interval_ms: float = 320.0
+    preprocess: bool = True
+
+
+class VadActor(Actor):
+    """Turns a stream of audio chunks into utterances."""
+
+    name = "vad"
+    settings_type = VadSettings
+    subscribes = (keys.AUDIO,)
+    publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO)
+
+    async def setup(self) -> None:
+        from vta_runtime.hearing import Endpointer, EndpointerSettings, Preprocessor, SileroVAD
+
+        s = msgspec.structs.asdict(self.settings)
+        pre = s.pop("preprocess")
+        self.endpointer = Endpointer(EndpointerSettings(**s), vad=await asyncio.to_thread(SileroVAD))
+        self.pre = Preprocessor() if pre else None
+        self.inbox.lossy_limit = 8192  # 260 s of audio: fast file playback must never drop
+        self.utterance_id = ""
+        self.bad_chunks = 0
+        self._clipped = False
+
+    async def handle(self, key: str, msg: Any) -> None:
+        from vta_runtime.hearing import AudioError, pcm_from_bytes
+
+        if not isinstance(msg, m.AudioChunk):
+            return
+        if msg.end_of_stream:
+            self._emit(self.endpointer.flush())
+            return
+        if msg.sample_rate != 16000:
+            self.bad_chunks += 1
+            self.log.warning("refused audio chunk on %s: sample rate %d, need 16000", key, msg.sample_rate)
+            return
+        try:
+            pcm = pcm_from_bytes(msg.pcm, msg.dtype)
+        except AudioError as exc:
+            self.bad_chunks += 1
+            self.counters["bad_chunks"] += 1
+            self.log.warning("refused audio chunk on %s: %s", key, exc)
+            return
+        clipped = False
+        if self.pre is not None:
+            pcm, info = self.pre.process(pcm)
+            clipped = info.clipped
+        self._emit(self.endpointer.feed(pcm, clipped=clipped))
+
+    def _emit(self, events: list[Any]) -> None:
+        for ev in events:
+            now = time.monotonic()
+            if ev.kind == "start":
+                self.utterance_id = m.new_id()
+                self.publish(keys.SPEECH, m.SpeechStarted(t_audio=ev.t_audio, utterance_id=self.utterance_id))
+            elif ev.kind == "partial" and self.utterance_id:
+                self.publish(keys.PARTIAL_AUDIO, self._audio(ev, partial=True, now=now))
+            elif ev.kind == "end" and self.utterance_id:
+                self.publish(keys.SPEECH, m.SpeechEnded(t_audio=ev.t_end, duration_s=ev.speech_s,
+                                                        utterance_id=self.utterance_id))
+                self.publish(keys.UTTERANCE, self._audio(ev, partial=False, now=now))
+                self.utterance_id = ""
+            elif ev.kind == "discard":
+                self.utterance_id = ""
+
+    def _audio(self, ev: Any, partial: bool, now: float) -> m.UtteranceAudio:
+        audio = ev.audio if ev.audio is not None else np.zeros(0, np.float32)
+        return m.UtteranceAudio(pcm=np.ascontiguousarray(audio, np.float32).tobytes(), t_start=ev.t_start,
+                                t_end=ev.t_end, partial=partial, clipped=ev.clipped, peak=ev.peak, rms=ev.rms,
+                                t_speech_end_mono=now, utterance_id=self.utterance_id)

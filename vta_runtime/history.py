@@ -1,0 +1,109 @@
+"""The dialog history: every utterance's transcript, outcome, plan and result, one JSON line each.
+
+Lines are flushed one by one (a crash loses nothing already written) and the file rotates at a
+size limit. Rejected and not-understood utterances also go to `rejected.jsonl`: data to improve
+the grammar. `vta history [-n N]` prints the latest.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import msgspec
+
+MAIN = "history.jsonl"
+REJECTED = "rejected.jsonl"
+
+
+class JsonlLog:
+    """An append-only JSONL file, flushed and fsync-free per line, rotated at `max_bytes`."""
+
+    def __init__(self, path: Path, max_bytes: int = 5_000_000, keep: int = 5) -> None:
+        self.path = path
+        self.max_bytes = max_bytes
+        self.keep = keep
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._f = open(path, "a", encoding="utf-8")
+
+    def write(self, record: dict[str, Any]) -> None:
+        self._f.write(json.dumps(record, ensure_ascii=False, default=str) + "\n")
+        self._f.flush()
+        if self._f.tell() >= self.max_bytes:
+            self._rotate()
+
+    def _rotate(self) -> None:
+        self._f.close()
+        for i in range(self.keep - 1, 0, -1):
+            src = self.path.with_name(f"{self.path.name}.{i}")
+            if src.exists():
+                os.replace(src, self.path.with_name(f"{self.path.name}.{i + 1}"))
+        os.replace(self.path, self.path.with_name(f"{self.path.name}.1"))
+        self._f = open(self.path, "a", encoding="utf-8")
+
+    def close(self) -> None:
+        self._f.close()
+
+
+class History:
+    """The recovery actor's log of turns and results."""
+
+    def __init__(self, directory: str | Path) -> None:
+        d = Path(directory)
+        self.main = JsonlLog(d / MAIN)
+        self.rejected = JsonlLog(d / REJECTED)
+
+    def append_turn(self, utterance_id: str, turn: Any) -> None:
+        rec = {"time": time.time(), "kind": "turn", "utterance_id": utterance_id,
+               **msgspec.to_builtins(turn)}
+        for k in ("t_mono", "t_wall", "schema_version", "type"):
+            rec.pop(k, None)
+        self.main.write(rec)
+        if turn.action in ("reject", "none", "timeout") or turn.outcome in ("reject", ""):
+            self.rejected.write(rec)
+
+    def append_result(self, utterance_id: str, turn: Any, result: Any) -> None:
+        self.main.write({"time": time.time(), "kind": "result", "utterance_id": utterance_id,
+                         "text": turn.text, "intent": turn.intent, "plan_id": result.plan_id,
+                         "status": result.status, "results": list(result.results)})
+
+    def close(self) -> None:
+        self.main.close()
+        self.rejected.close()
+
+
+def read_latest(path: Path, n: int) -> list[dict[str, Any]]:
+    """The last n readable lines (a torn last line after a crash is skipped, not fatal)."""
+    if not path.is_file():
+        return []
+    out: list[dict[str, Any]] = []
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for line in f:
+            try:
+                out.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue
+    return out[-n:] if n > 0 else out
+
+
+def print_history(directory: str, n: int, rejected: bool = False) -> int:
+    path = Path(directory) / (REJECTED if rejected else MAIN)
+    rows = read_latest(path, n)
+    if not rows:
+        print(f"no history in {path}")
+        return 0
+    for r in rows:
+        when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(r.get("time", 0)))
+        if r.get("kind") == "result":
+            print(f"{when}  [{r.get('utterance_id')}] result {r.get('status')}: "
+                  + "; ".join(f"{x.get('action')} {x.get('status')} {x.get('reason', '')}".strip()
+                              for x in r.get("results", [])))
+        else:
+            print(f"{when}  [{r.get('utterance_id')}] {r.get('text')!r} -> {r.get('action')} "
+                  f"{r.get('intent') or ''} {json.dumps(r.get('slots') or {})}"
+                  + (f"  says: {r.get('reply')!r}" if r.get("reply") else ""))
+    sys.stdout.flush()
+    return 0

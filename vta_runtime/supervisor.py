@@ -1,0 +1,199 @@
+"""`vta up`: the zenoh router plus one OS process per actor, watched and restarted with backoff.
+
+Status lines go to stdout (`[up] asr: running (pid 123)`, `[up] asr exited (rc -9); restart in 0.5 s`).
+Ctrl-C (or SIGTERM) stops the actors in reverse order, then the router.
+"""
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vta_runtime.actor import read_toml
+
+
+@dataclass
+class Child:
+    """One supervised process."""
+
+    name: str
+    argv: list[str]
+    proc: asyncio.subprocess.Process | None = None
+    restarts: int = 0
+    started_at: float = 0.0
+    stopping: bool = False
+    task: asyncio.Task[Any] | None = None
+
+
+@dataclass
+class Supervisor:
+    """Starts, watches and stops a deployment."""
+
+    config_path: str
+    config: dict[str, Any]
+    fast: bool = False
+    children: dict[str, Child] = field(default_factory=dict)
+    log: Any = None
+
+    @classmethod
+    def from_file(cls, path: str, fast: bool = False) -> "Supervisor":
+        return cls(path, read_toml(path), fast=fast)
+
+    @property
+    def endpoint(self) -> str:
+        return self.config.get("router", {}).get("endpoint", "tcp/127.0.0.1:7447")
+
+    @property
+    def robot(self) -> str:
+        return self.config.get("robot", "robot1")
+
+    def _say(self, text: str) -> None:
+        print(f"[up] {text}", flush=True)
+
+    def _argv(self, *args: str) -> list[str]:
+        return [sys.executable, "-m", "vta_runtime.cli", *args]
+
+    def plan(self) -> list[Child]:
+        up = self.config.get("up", {})
+        router = self.config.get("router", {})
+        kids = []
+        if router.get("start", True):
+            argv = self._argv("router", "--listen", self.endpoint)
+            if router.get("config"):
+                argv += ["--config", router["config"]]
+            kids.append(Child("router", argv))
+        for name in up.get("actors", []):
+            argv = self._argv("actor", name, "--connect", self.endpoint, "--robot", self.robot,
+                              "--config", self.config_path)
+            if name == "humanoid" and self.fast:
+                argv += ["--set", json.dumps({"fast": True})]
+            kids.append(Child(name, argv))
+        return kids
+
+    async def _spawn(self, child: Child) -> None:
+        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        child.proc = await asyncio.create_subprocess_exec(*child.argv, env=env, start_new_session=True)
+        child.started_at = time.monotonic()
+        self._say(f"{child.name}: started (pid {child.proc.pid})")
+
+    async def _watch(self, child: Child) -> None:
+        backoff = list(self.config.get("up", {}).get("restart_backoff_s", [0.5, 1.0, 2.0, 5.0]))
+        while not child.stopping:
+            assert child.proc is not None
+            rc = await child.proc.wait()
+            if child.stopping:
+                return
+            # a process that ran a while before dying starts its backoff afresh
+            if time.monotonic() - child.started_at > 30:
+                child.restarts = 0
+            delay = backoff[min(child.restarts, len(backoff) - 1)]
+            child.restarts += 1
+            self._say(f"{child.name}: exited (rc {rc}); restart #{child.restarts} in {delay:g} s")
+            await asyncio.sleep(delay)
+            if not child.stopping:
+                await self._spawn(child)
+
+    async def start(self) -> None:
+        for child in self.plan():
+            self.children[child.name] = child
+            await self._spawn(child)
+            if child.name == "router":
+                await wait_port(self.endpoint, 10.0)
+            child.task = asyncio.get_running_loop().create_task(self._watch(child), name=f"watch:{child.name}")
+
+    async def stop(self) -> None:
+        for child in reversed(list(self.children.values())):
+            child.stopping = True
+            if child.proc and child.proc.returncode is None:
+                try:
+                    child.proc.send_signal(signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+        for child in reversed(list(self.children.values())):
+            if child.proc and child.proc.returncode is None:
+                try:
+                    await asyncio.wait_for(child.proc.wait(), 8.0)
+                except asyncio.TimeoutError:
+                    child.proc.kill()
+                    await child.proc.wait()
+            if child.task:
+                child.task.cancel()
+            self._say(f"{child.name}: stopped")
+
+    async def wait_alive(self, bus: Any, timeout: float) -> set[str]:
+        """Wait until every actor's liveliness token is seen."""
+        want = {n for n in self.children if n != "router"}
+        deadline = time.monotonic() + timeout
+        alive: set[str] = set()
+        while time.monotonic() < deadline:
+            alive = await asyncio.to_thread(bus.alive_actors, 1.0)
+            if want <= alive:
+                return alive
+            await asyncio.sleep(0.3)
+        return alive
+
+    async def main(self, texts: list[str] | None, report: str | None, timeout: float, once: bool) -> int:
+        from vta_runtime.bus import Bus, BusConfig
+        from vta_runtime.runtime import DriveOptions, drive, install_signal_handlers
+        from vta_runtime.session import SessionObserver
+
+        stop = asyncio.Event()
+        install_signal_handlers(stop)
+        await self.start()
+        bus = Bus.open(BusConfig(robot=self.robot, mode="client", connect=[self.endpoint]))
+        rc = 0
+        try:
+            alive = await self.wait_alive(bus, 120.0)
+            missing = {n for n in self.children if n != "router"} - alive
+            self._say("all actors alive: " + ", ".join(sorted(alive)) if not missing
+                      else f"actors not alive after 120 s: {', '.join(sorted(missing))}")
+            if once:
+                obs = SessionObserver(bus)
+                obs.start()
+                ok = await drive(bus, obs, DriveOptions(texts=list(texts or []), settle_timeout_s=timeout), stop)
+                obs.close()
+                obs.print_summary(sys.stdout)
+                if report:
+                    Path(report).write_text(json.dumps(obs.report(), indent=2))
+                rc = 0 if ok else 1
+            else:
+                last = ""
+                while not stop.is_set():
+                    try:
+                        await asyncio.wait_for(stop.wait(), 5.0)
+                    except asyncio.TimeoutError:
+                        alive = await asyncio.to_thread(bus.alive_actors, 1.0)
+                        line = "alive: " + ", ".join(sorted(alive))
+                        if line != last:
+                            self._say(line)
+                            last = line
+        finally:
+            bus.close()
+            await self.stop()
+        return rc
+
+    def run(self, texts: list[str] | None = None, report: str | None = None, timeout: float = 240.0,
+            once: bool = False) -> int:
+        return asyncio.run(self.main(texts, report, timeout, once))
+
+
+async def wait_port(endpoint: str, timeout: float) -> bool:
+    """Wait until a tcp/HOST:PORT endpoint accepts connections."""
+    hostport = endpoint.split("/", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    host = host.strip("[]")
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            _, w = await asyncio.open_connection(host, int(port))
+            w.close()
+            return True
+        except OSError:
+            await asyncio.sleep(0.1)
+    return False
