@@ -1,0 +1,533 @@
+"""HomeSim: the MuJoCo home with the humanoid and its onboard skill controllers."""
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ..messages.core import Furniture, Place, Pose2D, UserState, WorldObject, WorldState
+from .arm import ArmIK
+from .event import SimEvent
+from .grid import OccupancyGrid
+from .layout import HOUSE_X, HOUSE_Y, Layout, body_name, room_of
+from .scene import ARM_JOINTS, ROBOT_GROUP, shipped_mjcf_path
+from .settings import SimSettings
+from . import skills
+
+
+def wrap(a: float) -> float:
+    """Angle wrapped to (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class Goal:
+    """A running skill: its id, action, args and the generator that drives it tick by tick."""
+
+    def __init__(self, goal_id: str, action: str, args: dict, gen: Generator) -> None:
+        self.goal_id, self.action, self.args, self.gen = goal_id, action, args, gen
+        self.last_feedback = -1e9
+
+
+class HomeSim:
+    """The simulated home. Step it with `step_control()`; drive it with `submit()` and friends.
+
+    Submit/cancel/estop return at once; their events ('accepted', 'result') come back from the next
+    `step_control()` together with that tick's feedback and results.
+    """
+
+    def __init__(self, settings: SimSettings | None = None, layout: Layout | None = None) -> None:
+        self.settings = s = settings or SimSettings()
+        self.layout = layout or Layout()
+        path = Path(s.mjcf_path) if s.mjcf_path else shipped_mjcf_path()
+        self.model = m = mujoco.MjModel.from_xml_path(str(path))
+        m.opt.timestep = s.physics_dt
+        if s.sleep:
+            m.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        self.n_sub = max(1, round(s.control_dt / s.physics_dt))
+        self.data = d = mujoco.MjData(m)
+        self._index()
+        hx, hy, hyaw = self.layout.places["charging station"]
+        d.qpos[self.qx], d.qpos[self.qy], d.qpos[self.qyaw] = hx, hy, math.radians(hyaw)
+        mujoco.mj_forward(m, d)
+        self.grid = OccupancyGrid(m, d, s.grid_resolution)
+        self.inflation = s.robot_radius + s.inflation_margin
+        self.comfort = self.inflation + s.comfort_margin
+        self.ik = {side: ArmIK(m, side) for side in ("r", "l")}
+        self.places: dict[str, tuple[float, float, float]] = dict(self.layout.places)
+        self.furniture = {f.name: f for f in self.layout.furniture}
+        self.objects = {o.name: o for o in self.layout.objects}
+        # commands
+        self.cmd = np.zeros(3)  # desired body-frame (vx, vy, wz) from the running skill
+        self.vel = np.zeros(3)  # limited body-frame command actually sent
+        self.arm_q = {side: np.zeros(6) for side in ("r", "l")}
+        self.waist_q = 0.0
+        self.fingers = {side: 0.1 for side in ("r", "l")}
+        self.head = np.zeros(2)  # pan, tilt
+        self.gait_phase = 0.0
+        # goals and state
+        self.goal: Goal | None = None
+        self.pending: list[SimEvent] = []
+        self.paused = False
+        self.stopped = False
+        self.blocked = False
+        self.held: str = ""  # object in the robot's hand
+        self.held_side = "r"
+        self.user_has: set[str] = set()
+        self.user_path: list[tuple[float, float]] = []
+        self.user_speed = 0.0
+        self.stats: dict = {"wall_contacts": 0, "distance_travelled": 0.0, "planned_path": [],
+                            "collision_stops": 0, "goals": 0}
+        self._last_xy = np.array([hx, hy])
+        for _ in range(25):  # let the objects settle on their furniture
+            self._physics()
+
+    # ---- model indices ------------------------------------------------------
+    def _index(self) -> None:
+        m = self.model
+        jq = lambda n: int(m.jnt_qposadr[m.joint(n).id])  # noqa: E731
+        jv = lambda n: int(m.jnt_dofadr[m.joint(n).id])  # noqa: E731
+        self.qx, self.qy, self.qyaw = jq("base_x"), jq("base_y"), jq("base_yaw")
+        self.vx_i, self.vy_i, self.vyaw_i = jv("base_x"), jv("base_y"), jv("base_yaw")
+        act = lambda n: int(m.actuator(n).id)  # noqa: E731
+        self.a_base = [act("base_x"), act("base_y"), act("base_yaw")]
+        self.a_arm = {side: [act(f"{side}_{j}") for j in ARM_JOINTS] for side in ("r", "l")}
+        self.a_finger = {side: [act(f"{side}_finger_a"), act(f"{side}_finger_b")] for side in ("r", "l")}
+        self.a_waist, self.a_pan, self.a_tilt = act("waist"), act("head_pan"), act("head_tilt")
+        self.a_legs = [act(n) for n in ("l_hip", "l_knee", "r_hip", "r_knee")]
+        self.q_finger = {side: [jq(f"{side}_finger_a"), jq(f"{side}_finger_b")] for side in ("r", "l")}
+        self.q_arm = {side: [jq(f"{side}_{j}") for j in ARM_JOINTS] for side in ("r", "l")}
+        self.q_waist = jq("waist")
+        self.q_pan, self.q_tilt = jq("head_pan"), jq("head_tilt")
+        robot_body = m.body("robot").id
+        self.robot_geoms = np.array([m.body_rootid[m.geom_bodyid[g]] == robot_body
+                                     for g in range(m.ngeom)])
+        self.base_geom = m.geom("base_collision").id
+        static = np.zeros(m.ngeom, dtype=bool)
+        for g in range(m.ngeom):
+            b = m.geom_bodyid[g]
+            static[g] = m.body_weldid[b] == 0 and m.body_mocapid[b] < 0 and m.geom_conaffinity[g] & 4
+        self.static_geoms = static
+        self.finger_geoms = {side: (m.geom(f"{side}_finger_a").id, m.geom(f"{side}_finger_b").id)
+                             for side in ("r", "l")}
+        self.obj_geom = {o.name: m.geom(body_name(o.name)).id for o in self.layout.objects}
+        self.obj_body = {o.name: m.body(body_name(o.name)).id for o in self.layout.objects}
+        self.obj_qadr = {o.name: int(m.jnt_qposadr[m.joint(body_name(o.name)).id])
+                         for o in self.layout.objects}
+        self.user_mocap = int(m.body_mocapid[m.body("user").id])
+        self.user_hand_body = m.body("user_hand").id
+        self.eye_site = m.site("eye").id
+        self.grasp_site = {side: m.site(f"{side}_grasp").id for side in ("r", "l")}
+        self.hand_body = {side: m.body(f"{side}_hand").id for side in ("r", "l")}
+
+    # ---- public API ---------------------------------------------------------
+    @property
+    def physics_dt(self) -> float:
+        """Physics time step (s)."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def control_dt(self) -> float:
+        """Control period (s): the time one `step_control()` advances."""
+        return self.n_sub * self.physics_dt
+
+    @property
+    def time(self) -> float:
+        """Simulation time (s)."""
+        return float(self.data.time)
+
+    def step_control(self) -> list[SimEvent]:
+        """Advance the physics by one control period; returns the events of this tick."""
+        events, self.pending = self.pending, []
+        if self.goal is not None and not self.paused:
+            try:
+                out = next(self.goal.gen)
+                if out is not None:
+                    progress, text = out
+                    if self.time - self.goal.last_feedback >= self.settings.feedback_period_s:
+                        self.goal.last_feedback = self.time
+                        events.append(SimEvent(kind="feedback", goal_id=self.goal.goal_id,
+                                               action=self.goal.action, progress=float(progress),
+                                               text=text))
+            except StopIteration as stop:
+                status, reason, text = stop.value if stop.value else ("succeeded", "", "")
+                events.append(SimEvent(kind="result", goal_id=self.goal.goal_id,
+                                       action=self.goal.action, status=status, reason=reason,
+                                       progress=1.0 if status == "succeeded" else 0.0, text=text))
+                self.goal = None
+                self.cmd[:] = 0.0
+        if self.goal is None or self.paused:
+            self.cmd[:] = 0.0
+        self._apply_base()
+        self._apply_body()
+        self._move_user()
+        self._physics()
+        xy = np.array([self.data.qpos[self.qx], self.data.qpos[self.qy]])
+        self.stats["distance_travelled"] += float(np.linalg.norm(xy - self._last_xy))
+        self._last_xy = xy
+        return events
+
+    def submit(self, goal_id: str, action: str, args: dict | None = None) -> tuple[bool, str]:
+        """Validate and start a goal; a running goal is preempted (cancelled). -> (ok, reason)."""
+        goal_id = str(goal_id or "")
+        action = str(action or "").strip().lower()
+        if args is None:
+            args = {}
+        if not isinstance(args, dict):
+            return self._reject(goal_id, action, "the arguments must be a mapping")
+        try:
+            gen_or_reason = skills.make(self, action, args)
+        except (TypeError, ValueError, KeyError) as exc:  # malformed arguments: refuse, don't crash
+            gen_or_reason = f"I can't {action} with those arguments ({exc})"
+        if isinstance(gen_or_reason, str):
+            return self._reject(goal_id, action, gen_or_reason)
+        if action == "status":  # answers at once and never preempts the running goal
+            self.pending.append(SimEvent(kind="accepted", goal_id=goal_id, action=action))
+            text = skills.describe(self)
+            self.pending.append(SimEvent(kind="result", goal_id=goal_id, action=action,
+                                         status="succeeded", reason=text, progress=1.0, text=text))
+            return True, ""
+        if self.goal is not None:
+            self._finish(self.goal, "cancelled", f"preempted by a new goal ({action})")
+        self.stopped = False
+        self.paused = False
+        self.goal = Goal(goal_id, action, args, gen_or_reason)
+        self.stats["goals"] += 1
+        self.pending.append(SimEvent(kind="accepted", goal_id=goal_id, action=action))
+        return True, ""
+
+    def cancel(self, goal_id: str = "") -> bool:
+        """Cancel the running goal (if `goal_id` is "" or matches). -> whether one was cancelled."""
+        if self.goal is None or (goal_id and goal_id != self.goal.goal_id):
+            return False
+        self._finish(self.goal, "cancelled", "cancelled")
+        self.goal = None
+        self.cmd[:] = 0.0
+        return True
+
+    def estop(self, reason: str = "") -> None:
+        """Emergency stop: cancel everything, command zero base velocity now, brake hard."""
+        if self.goal is not None:
+            self._finish(self.goal, "cancelled", f"emergency stop{': ' + reason if reason else ''}")
+            self.goal = None
+        self.cmd[:] = 0.0
+        self.vel[:] = 0.0  # skip the acceleration limit: the actuators brake at full force
+        self.stopped = True
+        self.paused = False
+        self._write_base_ctrl()
+
+    def pause(self) -> None:
+        """Hold still; the running goal resumes with `resume()`."""
+        self.paused = True
+
+    def resume(self) -> None:
+        """Continue the paused goal (and clear an e-stop flag)."""
+        self.paused = False
+        self.stopped = False
+
+    def robot_state(self) -> dict:
+        """The humanoid's state; keys are the fields of messages.RobotState.
+
+        vx, vy are body-frame (forward, left) m/s, wz rad/s, yaw degrees.
+        """
+        d = self.data
+        x, y, yaw = self.pose()
+        vxw, vyw = d.qvel[self.vx_i], d.qvel[self.vy_i]
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        activity = "stopped" if self.stopped else ("paused" if self.paused and self.goal else
+                                                  (self.goal.action if self.goal else "idle"))
+        return {"sim_time": self.time, "x": x, "y": y, "yaw": math.degrees(wrap(yaw)),
+                "vx": c * vxw + s_ * vyw, "vy": -s_ * vxw + c * vyw, "wz": float(d.qvel[self.vyaw_i]),
+                "speed": math.hypot(vxw, vyw), "held_object": self.held, "room": room_of(x, y),
+                "activity": activity, "goal_id": self.goal.goal_id if self.goal else "",
+                "paused": self.paused, "stopped": self.stopped}
+
+    def world_state(self) -> WorldState:
+        """Everything nameable: places, furniture, objects (with room, support, visibility), user."""
+        places = {n: Place(x=p[0], y=p[1], yaw=p[2], room=room_of(p[0], p[1]))
+                  for n, p in self.places.items()}
+        furn = {f.name: Furniture(x=f.x, y=f.y, room=room_of(f.x, f.y), half_x=f.hx, half_y=f.hy,
+                                  top_z=f.top) for f in self.layout.furniture}
+        objs = {}
+        for name, spec in self.objects.items():
+            p = self.object_pos(name)
+            objs[name] = WorldObject(kind=spec.kind, color=spec.color, x=float(p[0]), y=float(p[1]),
+                                     z=float(p[2]), room=room_of(p[0], p[1]), on=self.support_of(name),
+                                     held=name == self.held, visible=self.visible(name))
+        ux, uy, uyaw = self.user_pose()
+        x, y, yaw = self.pose()
+        return WorldState(sim_time=self.time, places=places, furniture=furn, objects=objs,
+                          user=UserState(x=ux, y=uy, yaw=math.degrees(uyaw), room=room_of(ux, uy)),
+                          robot_pose=Pose2D(x=x, y=y, yaw=math.degrees(wrap(yaw))),
+                          held_object=self.held)
+
+    def scene_geoms(self) -> list[dict]:
+        """Static description of every geom (for 3D logging): name, body, type, size, rgba, group."""
+        m = self.model
+        out = []
+        for g in range(m.ngeom):
+            out.append({"name": m.geom(g).name or f"geom{g}",
+                        "body": m.body(m.geom_bodyid[g]).name,
+                        "type": mujoco.mjtGeom(m.geom_type[g]).name.removeprefix("mjGEOM_").lower(),
+                        "size": m.geom_size[g].tolist(), "rgba": m.geom_rgba[g].tolist(),
+                        "group": int(m.geom_group[g])})
+        return out
+
+    def geom_poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        """(names, positions Nx3, rotation matrices Nx3x3) of all geoms, in scene_geoms order."""
+        if not hasattr(self, "_geom_names"):
+            self._geom_names = [g["name"] for g in self.scene_geoms()]
+        return (self._geom_names, self.data.geom_xpos.copy(),
+                self.data.geom_xmat.reshape(-1, 3, 3).copy())
+
+    def set_user_path(self, points: list[tuple[float, float]], speed: float = 0.5) -> None:
+        """Script the user to walk through `points` at `speed` m/s (kinematic)."""
+        pts = []
+        for p in points:
+            x, y = float(p[0]), float(p[1])
+            if not (math.isfinite(x) and math.isfinite(y)) or not self._in_house(x, y):
+                raise ValueError(f"user path point {p!r} is outside the house")
+            pts.append((x, y))
+        speed = float(speed)
+        if not (0.0 < speed <= 2.0):
+            raise ValueError("user speed must be in (0, 2] m/s")
+        self.user_path, self.user_speed = pts, speed
+
+    def set_user_pose(self, x: float, y: float, yaw_deg: float = 0.0) -> None:
+        """Put the user somewhere at once (tests, scripted scenes)."""
+        if not self._in_house(x, y):
+            raise ValueError("the user must stand inside the house")
+        self.data.mocap_pos[self.user_mocap] = [x, y, 0.0]
+        a = math.radians(yaw_deg)
+        self.data.mocap_quat[self.user_mocap] = [math.cos(a / 2), 0, 0, math.sin(a / 2)]
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def add_place(self, name: str, x: float, y: float, yaw: float = 0.0) -> None:
+        """Add a named place (yaw degrees); it must be inside the house and free for the robot."""
+        name = skills.norm(name)
+        if not name:
+            raise ValueError("a place needs a name")
+        if not all(math.isfinite(v) for v in (x, y, yaw)) or not self._in_house(x, y):
+            raise ValueError(f"({x}, {y}) is outside the house")
+        if self.grid.clearance_at(x, y) < self.inflation:
+            raise ValueError(f"({x:.2f}, {y:.2f}) is too close to a wall or furniture")
+        self.places[name] = (float(x), float(y), float(yaw))
+
+    def set_object_position(self, name: str, x: float, y: float, z: float) -> None:
+        """Teleport a free object (tests, scripted scenes)."""
+        a = self.obj_qadr[name]
+        self.data.qpos[a:a + 7] = [x, y, z, 1, 0, 0, 0]
+        self.data.qvel[self.model.jnt_dofadr[self.model.joint(body_name(name)).id]:][:6] = 0
+        mujoco.mj_forward(self.model, self.data)
+
+    # ---- state helpers used by the skills ----------------------------------
+    def pose(self) -> tuple[float, float, float]:
+        """(x, y, yaw rad, unwrapped) of the base."""
+        q = self.data.qpos
+        return float(q[self.qx]), float(q[self.qy]), float(q[self.qyaw])
+
+    def speed(self) -> float:
+        """Base translational speed (m/s)."""
+        return float(math.hypot(self.data.qvel[self.vx_i], self.data.qvel[self.vy_i]))
+
+    def user_pose(self) -> tuple[float, float, float]:
+        """(x, y, yaw rad) of the user."""
+        p = self.data.mocap_pos[self.user_mocap]
+        q = self.data.mocap_quat[self.user_mocap]
+        return float(p[0]), float(p[1]), 2.0 * math.atan2(q[3], q[0])
+
+    def object_pos(self, name: str) -> np.ndarray:
+        """World position of an object's centre."""
+        return self.data.xpos[self.obj_body[name]].copy()
+
+    def support_of(self, name: str) -> str:
+        """Furniture the object rests on, "user" if the user holds it, "" otherwise."""
+        if name in self.user_has:
+            return "user"
+        if name == self.held:
+            return ""
+        p = self.object_pos(name)
+        hh = self.objects[name].half_height
+        for f in self.layout.furniture:
+            if abs(p[0] - f.x) <= f.hx + 0.02 and abs(p[1] - f.y) <= f.hy + 0.02 \
+                    and abs(p[2] - hh - f.top) < 0.04:
+                return f.name
+        return "floor" if p[2] < hh + 0.04 else ""
+
+    def visible(self, name: str) -> bool:
+        """In the head's field of view and in line of sight (mj_ray), no rendering."""
+        m, d = self.model, self.data
+        eye = d.site_xpos[self.eye_site]
+        rot = d.site_xmat[self.eye_site].reshape(3, 3)
+        target = self.object_pos(name)
+        v = target - eye
+        dist = float(np.linalg.norm(v))
+        if dist < 1e-6:
+            return True
+        local = rot.T @ v
+        if local[0] <= 0:
+            return False
+        h = math.degrees(math.atan2(local[1], local[0]))
+        vv = math.degrees(math.atan2(local[2], math.hypot(local[0], local[1])))
+        if abs(h) > self.settings.hfov_deg / 2 or abs(vv) > self.settings.vfov_deg / 2:
+            return False
+        groups = np.array([1, 1, 1, 0, 1, 1], dtype=np.uint8)
+        groups[ROBOT_GROUP] = 0
+        gid = np.array([-1], dtype=np.int32)
+        hit = mujoco.mj_ray(m, d, eye, v / dist, groups, 1, -1, gid)
+        return hit >= 0 and int(gid[0]) == self.obj_geom[name]
+
+    def finger_contacts(self, name: str, side: str) -> tuple[bool, bool]:
+        """Whether finger a / finger b touch the object."""
+        d = self.data
+        og = self.obj_geom[name]
+        fa, fb = self.finger_geoms[side]
+        a = b = False
+        if d.ncon:
+            g = d.contact.geom[:d.ncon]
+            for g1, g2 in g:
+                other = g2 if g1 == og else (g1 if g2 == og else -1)
+                if other == fa:
+                    a = True
+                elif other == fb:
+                    b = True
+        return a, b
+
+    def set_weld(self, hand: str, obj: str, on: bool) -> None:
+        """(De)activate the weld hand<->object, holding their current relative pose."""
+        m, d = self.model, self.data
+        eq = m.equality(f"{hand}:{body_name(obj)}").id
+        if on:
+            b1, b2 = m.eq_obj1id[eq], m.eq_obj2id[eq]
+            p1, q1 = d.xpos[b1], d.xquat[b1]
+            p2, q2 = d.xpos[b2], d.xquat[b2]
+            q1inv = np.zeros(4)
+            mujoco.mju_negQuat(q1inv, q1)
+            rel_p = np.zeros(3)
+            mujoco.mju_rotVecQuat(rel_p, p2 - p1, q1inv)
+            rel_q = np.zeros(4)
+            mujoco.mju_mulQuat(rel_q, q1inv, q2)
+            # eq_data for a weld: anchor(3), relpos(3), relquat(4), torquescale(1)
+            m.eq_data[eq, 0:3] = 0.0
+            m.eq_data[eq, 3:6] = rel_p
+            m.eq_data[eq, 6:10] = rel_q
+            m.eq_data[eq, 10] = 1.0
+        d.eq_active[eq] = 1 if on else 0
+
+    # ---- control internals -------------------------------------------------
+    def _finish(self, goal: Goal, status: str, reason: str) -> None:
+        self.pending.append(SimEvent(kind="result", goal_id=goal.goal_id, action=goal.action,
+                                     status=status, reason=reason))
+        goal.gen.close()
+
+    def _reject(self, goal_id: str, action: str, reason: str) -> tuple[bool, str]:
+        self.pending.append(SimEvent(kind="result", goal_id=goal_id, action=action,
+                                     status="rejected", reason=reason))
+        return False, reason
+
+    def _in_house(self, x: float, y: float) -> bool:
+        return 0.0 < x < HOUSE_X and 0.0 < y < HOUSE_Y
+
+    def _apply_base(self) -> None:
+        s = self.settings
+        dt = self.control_dt
+        want = self.cmd.copy()
+        sp = math.hypot(want[0], want[1])
+        if sp > s.max_speed:
+            want[:2] *= s.max_speed / sp
+        want[2] = float(np.clip(want[2], -s.max_yaw_rate, s.max_yaw_rate))
+        # Stop on a predicted collision (translation only: the round base can always turn).
+        self.blocked = self._predict_collision(want)
+        if self.blocked:
+            want[:2] = 0.0
+            if math.hypot(self.vel[0], self.vel[1]) > 0.05:
+                self.stats["collision_stops"] += 1
+            self.vel[:2] = 0.0  # brake at once, the actuators' force limit decelerates
+        dv = want[:2] - self.vel[:2]
+        n = float(np.linalg.norm(dv))
+        lim = s.max_accel * dt
+        if n > lim:
+            dv *= lim / n
+        self.vel[:2] += dv
+        self.vel[2] += float(np.clip(want[2] - self.vel[2], -s.max_yaw_accel * dt, s.max_yaw_accel * dt))
+        self._write_base_ctrl()
+
+    def _write_base_ctrl(self) -> None:
+        _, _, yaw = self.pose()
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        ctrl = self.data.ctrl
+        ctrl[self.a_base[0]] = c * self.vel[0] - s_ * self.vel[1]
+        ctrl[self.a_base[1]] = s_ * self.vel[0] + c * self.vel[1]
+        ctrl[self.a_base[2]] = self.vel[2]
+
+    def _predict_collision(self, want: np.ndarray) -> bool:
+        s = self.settings
+        v = max(math.hypot(want[0], want[1]), math.hypot(self.vel[0], self.vel[1]))
+        if v < 1e-3 or math.hypot(want[0], want[1]) < 1e-3:
+            return False
+        x, y, yaw = self.pose()
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        ux = (c * want[0] - s_ * want[1]) / math.hypot(want[0], want[1])
+        uy = (s_ * want[0] + c * want[1]) / math.hypot(want[0], want[1])
+        horizon = v * v / (2 * s.max_accel) + v * s.lookahead_time_s + 0.05
+        cx, cy, _ = self.user_pose()
+        c0 = self.grid.clearance_at(x, y)
+        u0 = math.hypot(x - cx, y - cy)
+        need_u = s.robot_radius + s.user_radius
+        for t in np.arange(0.04, horizon + 1e-9, 0.04):
+            px, py = x + ux * t, y + uy * t
+            c1 = self.grid.clearance_at(px, py)
+            if c1 < s.robot_radius + 0.01 and c1 < c0:
+                return True
+            u1 = math.hypot(px - cx, py - cy)
+            if u1 < need_u and u1 < u0:
+                return True
+        return False
+
+    def _apply_body(self) -> None:
+        ctrl = self.data.ctrl
+        for side in ("r", "l"):
+            ctrl[self.a_arm[side]] = self.arm_q[side]
+            ctrl[self.a_finger[side]] = self.fingers[side]
+        ctrl[self.a_waist] = self.waist_q
+        ctrl[self.a_pan], ctrl[self.a_tilt] = self.head
+        # Legs swing with the base speed (animation only; the base is a planar joint).
+        v = math.hypot(self.vel[0], self.vel[1]) + 0.15 * abs(self.vel[2])
+        self.gait_phase += 2 * math.pi * v * self.control_dt / 0.6
+        amp = min(1.0, v / 0.3)
+        sw = math.sin(self.gait_phase)
+        ctrl[self.a_legs] = [0.35 * amp * sw, 0.6 * amp * max(0.0, -sw),
+                             -0.35 * amp * sw, 0.6 * amp * max(0.0, sw)]
+
+    def _move_user(self) -> None:
+        if not self.user_path:
+            return
+        x, y, _ = self.user_pose()
+        tx, ty = self.user_path[0]
+        dx, dy = tx - x, ty - y
+        dist = math.hypot(dx, dy)
+        step = self.user_speed * self.control_dt
+        if dist <= step:
+            self.user_path.pop(0)
+            nx, ny = tx, ty
+        else:
+            nx, ny = x + dx / dist * step, y + dy / dist * step
+        yaw = math.atan2(dy, dx) if dist > 1e-6 else self.user_pose()[2]
+        self.data.mocap_pos[self.user_mocap] = [nx, ny, 0.0]
+        self.data.mocap_quat[self.user_mocap] = [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+
+    def _physics(self) -> None:
+        m, d = self.model, self.data
+        touched = False
+        for _ in range(self.n_sub):
+            mujoco.mj_step(m, d)
+            if d.ncon and not touched:
+                g = d.contact.geom[:d.ncon]
+                base = (g[:, 0] == self.base_geom) | (g[:, 1] == self.base_geom)
+                if base.any():
+                    other = np.where(g[:, 0] == self.base_geom, g[:, 1], g[:, 0])[base]
+                    touched = bool(self.static_geoms[other].any())
+        if touched:
+            self.stats["wall_contacts"] += 1
