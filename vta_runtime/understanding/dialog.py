@@ -1,0 +1,170 @@
+"""Dialog state (pure logic, clock injected): clarifications, confirmations, timeouts, help and failure replies."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .context import DialogContext
+from .parser import ParseOutcome, Parser
+from .vocabulary import normalize_name
+
+__all__ = ["DialogManager", "DialogSettings", "DialogTurn"]
+
+
+@dataclass
+class DialogSettings:
+    """Dialog behaviour."""
+
+    timeout_s: float = 8.0  # a pending question is dropped after this long without an answer
+    failures_before_help: int = 3  # consecutive not-understood utterances before example commands are offered
+    help_cooldown_s: float = 60.0  # offer examples at most this often
+
+
+@dataclass
+class DialogTurn:
+    """What to do after an utterance or a tick.
+
+    action: 'execute' (run `plan`) | 'ask' (say `reply`, wait for an answer) | 'reject' | 'stop' (e-stop now)
+    | 'cancelled' (the pending action is dropped) | 'timeout' | 'none'.
+    """
+
+    action: str
+    plan: list[dict] = field(default_factory=list)
+    reply: str = ""
+    parse: ParseOutcome | None = None
+    pending: ParseOutcome | None = None
+
+
+class DialogManager:
+    """Holds the pending parse of one robot and merges short answers into it."""
+
+    def __init__(self, parser: Parser, settings: DialogSettings | None = None, context: DialogContext | None = None):
+        self.parser, self.settings = parser, settings or DialogSettings()
+        self.context = context or DialogContext()
+        self.pending: ParseOutcome | None = None
+        self.pending_since = 0.0
+        self.failures = 0
+        self.last_help = float("-inf")
+        ans = parser.domain.get("answers") or {}
+        self._answers = {k: {normalize_name(x) for x in ans.get(k, [])} for k in ("yes", "no", "cancel")}
+
+    # ---- input --------------------------------------------------------------
+    def on_utterance(self, text: str, now: float, asr_confidence: float = 1.0,
+                     alternatives: list[str] | None = None) -> DialogTurn:
+        """One utterance (a transcript or typed text) at time `now` (seconds, any monotonic clock)."""
+        self._expire(now)
+        p = self.parser.parse(text, context=self.context, asr_confidence=asr_confidence,
+                              alternatives=alternatives, remember=False)
+        if p.intent == "stop" and p.outcome in ("act", "confirm"):
+            self.pending = None  # "stop" always wins, in any dialog state
+            self.failures = 0
+            return DialogTurn("stop", p.plan or [{"action": "stop"}], p.reply or "Stopping.", p)
+        norm = normalize_name(text if isinstance(text, str) else "").strip(" ,.!?")
+        if self.pending is not None:
+            if norm in self._answers["no"] or norm in self._answers["cancel"]:
+                self.pending = None
+                return DialogTurn("cancelled", [], "Okay, I won't.", p)
+            if norm in self._answers["yes"]:
+                if self.pending.outcome == "confirm":
+                    return self._execute(self.pending)
+                return self._ask(self.pending, now, repeat=True)
+            if p.outcome != "reject" and p.understood and not self._is_fragment(p):
+                return self._handle_new(p, now)  # a new full command replaces the pending one
+            merged = self._merge(text, now)
+            if merged is not None:
+                return merged
+            return self._ask(self.pending, now, repeat=True)
+        if norm in self._answers["yes"] or norm in self._answers["no"]:
+            return DialogTurn("none", [], "", p)
+        return self._handle_new(p, now)
+
+    def on_tick(self, now: float) -> DialogTurn:
+        """Call periodically; a pending question past its timeout is dropped with a notice."""
+        if self.pending is not None and now - self.pending_since > self.settings.timeout_s:
+            self.pending = None
+            return DialogTurn("timeout", [], "I didn't hear an answer, so I'm not doing it.")
+        return DialogTurn("none")
+
+    def on_action_result(self, action: str, status: str, reason: str = "") -> str | None:
+        """A controller result -> a spoken explanation (None when there is nothing to say)."""
+        if status in ("succeeded", "cancelled"):
+            return None
+        reason = (reason or status or "something went wrong").strip().rstrip(".")
+        low = reason.lower()
+        what = {"navigate": "get there", "pick": "pick it up", "place": "put it down", "give": "hand it over",
+                "move": "move", "turn": "turn", "find": "find it", "follow": "follow", "look_at": "look there",
+                "gesture": "do that gesture", "bring": "bring it"}.get(action, f"do '{action}'")
+        for f in self.parser.domain.get("failures") or []:
+            if not f["match"] or any(m in low for m in f["match"]):
+                msg = f["reply"].replace("{action}", what).replace("{reason}", reason)
+                alt = f.get("alternative") or ""
+                return f"{msg} {alt}".strip()
+        return f"I couldn't {what}: {reason}."
+
+    # ---- internals ----------------------------------------------------------
+    def _expire(self, now: float) -> None:
+        if self.pending is not None and now - self.pending_since > self.settings.timeout_s:
+            self.pending = None
+
+    @staticmethod
+    def _is_fragment(p: ParseOutcome) -> bool:
+        # "the red one" parsed on its own is not a new command
+        return p.outcome == "clarify" and not p.slots and p.intent in ("", None)
+
+    def _handle_new(self, p: ParseOutcome, now: float) -> DialogTurn:
+        if p.outcome == "act":
+            return self._execute(p)
+        if p.outcome in ("clarify", "confirm"):
+            self.failures = 0
+            return self._ask(p, now)
+        self.pending = None
+        self.failures += 1
+        reply = p.reply
+        if self.failures >= self.settings.failures_before_help:
+            if now - self.last_help >= self.settings.help_cooldown_s:
+                self.last_help = now
+                self.failures = 0
+                reply = "I'm having trouble understanding. " + self.parser.examples_reply(5)
+        elif now - self.last_help < self.settings.help_cooldown_s:
+            reply = reply.split(" You can say")[0]  # no nagging during the cooldown
+        return DialogTurn("reject", [], reply, p)
+
+    def _execute(self, p: ParseOutcome) -> DialogTurn:
+        self.pending = None
+        self.failures = 0
+        self.context.remember(p)
+        reply = p.act_reply if p.outcome == "confirm" and p.act_reply else p.reply
+        return DialogTurn("execute", list(p.plan), reply, p)
+
+    def _ask(self, p: ParseOutcome, now: float, repeat: bool = False) -> DialogTurn:
+        self.pending, self.pending_since = p, now
+        reply = p.reply if not repeat else (p.reply if p.outcome == "clarify" else "Please say yes or no.")
+        return DialogTurn("ask", [], reply, p, p)
+
+    def _merge(self, text: str, now: float) -> DialogTurn | None:
+        """Fill the pending parse's missing slot from a short answer ("the blue one", "kitchen", "two meters")."""
+        pend = self.pending
+        part, idx = pend, None
+        if pend.parts:
+            idx = next((k for k, q in enumerate(pend.parts) if q.outcome == "clarify"), None)
+            if idx is None:
+                return None
+            part = pend.parts[idx]
+        if part.outcome != "clarify" or not part.missing or not part.intent:
+            return None
+        intent = self.parser.domain.intents[part.intent]
+        values = self.parser.fill_slots(text, intent, part.missing)
+        if not values:
+            return None
+        slots = {k: v for k, v in part.slots.items() if k not in part.missing or k in values}
+        slots.update(values)
+        new = self.parser.complete(part.intent, slots, self.context, confidence=min(1.0, part.quality or 1.0))
+        new.text = f"{part.text} ({text})"
+        if idx is not None:
+            parts = list(pend.parts)
+            parts[idx] = new
+            new = self.parser._combine(pend.text, parts)
+        return self._handle_new(new, now) if new.outcome != "reject" else self._reject_merge(new)
+
+    def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
+        self.pending = None
+        return DialogTurn("reject", [], p.reply, p)

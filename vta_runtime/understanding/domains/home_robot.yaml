@@ -1,0 +1,316 @@
+# The default domain of a home humanoid. Format: docs/domain-format.md, schema: schemas/domain.schema.json.
+name: home_robot
+version: 1
+description: Navigation, manipulation, gestures and control for a humanoid in a home.
+
+# Words and phrases that carry no meaning for a command; removed before matching.
+fillers: [um, umm, uh, uhh, er, erm, hmm, ah, please, kindly, just, hey, okay, ok, so, well, robot, now, quickly,
+          alright, right away, go ahead and, could you, can you, would you, will you, could you please,
+          i want you to, i would like you to, i need you to, i'd like you to, id like you to, would you mind,
+          you should, why don't you, why dont you, thanks, thank you]
+# A clause that starts with one of these is never acted on (unless an expression says otherwise, e.g. "don't move").
+negations: [don't, dont, do not, never, not, no don't, stop going, no need to, you don't have to, do not ever]
+# Multi-intent utterances are split here into an ordered plan.
+separators: [and then, then, and after that, after that, afterwards, and, next, ", then", ","]
+answers:
+  "yes": ["yes", yeah, yep, yup, sure, correct, right, affirmative, do it, go ahead, please do, ok do it, yes please, that's right, okay]
+  "no": ["no", nope, nah, negative, don't, do not, no thanks, wrong, not that]
+  cancel: [cancel, never mind, nevermind, forget it, abort, stop, forget about it, cancel that]
+units:
+  m: {words: [m, meter, meters, metre, metres], dimension: length, scale: 1.0}
+  cm: {words: [cm, centimeter, centimeters, centimetre, centimetres], dimension: length, scale: 0.01}
+  ft: {words: [ft, foot, feet], dimension: length, scale: 0.3048}
+  deg: {words: [deg, degree, degrees, "°"], dimension: angle, scale: 1.0}
+# Used when the recognizer or the person gives no better list.
+examples: ["go to the kitchen", "bring me the red cup", "turn left", "move forward two meters", "wave"]
+# act if confidence >= act; confirm if >= confirm; else reject (calibrated: docs/domain-format.md#decision).
+decision: {act: 0.74, confirm: 0.5, asr_weight: 0.5}
+
+# Words that mean the person speaking ("user" in slots and plans).
+user_words: [me, us, myself, ourselves, where i am, my place, my position]
+# Words that refer back (resolved from the dialog history and the world).
+pronouns:
+  it: [it, that, this, them, that one, this one, that thing, this thing]
+  other: [other one, another one, the other one, other]
+  one: [one]
+  there: [there, over there, that place, back there]
+
+risk_classes:
+  low: {on_limit: confirm}
+  motion: {on_limit: confirm}
+  high: {on_limit: refuse, always_confirm: false}
+
+# Synonyms of names the world publishes (places, furniture, object kinds); any world name is speakable as is.
+synonyms:
+  living room: [lounge, sitting room, family room, livingroom]
+  bathroom: [restroom, washroom, toilet, loo]
+  hallway: [hall, corridor, entrance]
+  office: [study, workroom]
+  bedroom: [bed room]
+  charging station: [charger, charging dock, dock, docking station, base station]
+  kitchen counter: [counter, countertop, kitchen bench]
+  sofa: [couch, settee]
+  shelf: [shelves, bookshelf, book shelf, shelving]
+  cup: [mug]
+  glass: [glass of water, drinking glass, a glass of water]
+  water bottle: [bottle, bottle of water, water]
+  keys: [key, car keys, house keys, keychain]
+  ball: [toy ball]
+  book: [novel]
+
+# Before any WorldState arrives these are the world (the humanoid scene replaces them).
+world_defaults:
+  places:
+    kitchen: {room: kitchen}
+    living room: {room: living room}
+    bedroom: {room: bedroom}
+    bathroom: {room: bathroom}
+    office: {room: office}
+    hallway: {room: hallway}
+    charging station: {room: hallway}
+  furniture:
+    kitchen counter: {room: kitchen}
+    kitchen table: {room: kitchen}
+    sofa: {room: living room}
+    coffee table: {room: living room}
+    shelf: {room: office}
+    bed: {room: bedroom}
+    desk: {room: office}
+  objects:
+    red cup: {kind: cup, color: red, room: kitchen, "on": kitchen counter}
+    blue cup: {kind: cup, color: blue, room: kitchen, "on": kitchen counter}
+    blue book: {kind: book, color: blue, room: living room, "on": coffee table}
+    water bottle: {kind: water bottle, room: kitchen, "on": kitchen table}
+    glass: {kind: glass, room: kitchen, "on": kitchen table}
+    keys: {kind: keys, room: hallway}
+    green ball: {kind: ball, color: green, room: living room}
+
+slot_types:
+  location: {world: [places, furniture, user], pronouns: [there]}
+  surface: {world: [furniture, places, user], pronouns: [there]}
+  object: {world: [object_kinds], pronouns: [it, other, one]}
+  color:
+    world: [object_colors]
+    values: {red: [], blue: [], green: [], yellow: [], black: [], white: [], orange: [], purple: [], pink: [], brown: [], gray: [grey]}
+  thing: {world: [object_names, furniture, places, user], pronouns: [it, other, there]}
+  person: {world: [user]}
+  linear_direction:
+    values: {forward: [forwards, ahead, straight, straight ahead, front, onward], backward: [backwards, back, backward, in reverse, reverse], left: [to left, leftwards, sideways left], right: [to right, rightwards, sideways right]}
+  turn_direction:
+    values: {left: [to left, leftwards, counterclockwise, anticlockwise, counter clockwise], right: [to right, rightwards, clockwise]}
+  gesture:
+    values: {wave: [waving, wave hello, wave hi, wave goodbye, say hi with your hand], nod: [nodding, nod your head, nod yes], bow: [bowing, take a bow, bow down], point: [pointing]}
+  distance: {number: length, unit: m, min: 0.05, max: 3.0, hard_max: 20.0}
+  angle: {number: angle, unit: deg, min: 1.0, max: 360.0, hard_max: 720.0}
+  text: {free: true}
+
+intents:
+  stop:
+    risk: low
+    expressions: [stop, stop it, stop now, halt, freeze, emergency stop, stop moving, stop everything, don't move, do not move,
+                  stop right there, stop robot, hold it, abort, stop stop, whoa, cut it out]
+    replies: {act: Stopping.}
+  pause:
+    risk: low
+    expressions: [pause, wait, hold on, hang on, wait a moment, wait a second, wait a minute, pause for a moment, give me a moment, one moment, hold on a second]
+    replies: {act: Pausing.}
+  resume:
+    risk: low
+    expressions: [resume, continue, go on, carry on, keep going, go ahead, proceed, unpause, continue what you were doing, you can continue]
+    replies: {act: Resuming.}
+  return_home:
+    risk: low
+    expressions: ["[go, return, head, come, drive] [home, back home, back to base, to base, back to your base, back to charger]",
+                  "[go, return] to your [base, dock, home, charging station, charger]", return home, go charge, go recharge,
+                  "[go, return] [charge, recharge] (yourself)", "[dock, park] yourself", return to base]
+    replies: {act: Going home.}
+  status:
+    risk: low
+    expressions: [status, status report, report status, report, what is your status, what's your status, whats your status,
+                  what are you doing, where are you, how is your battery, what is your battery level, battery status, give me status report, give me a status report]
+    replies: {act: Here is my status.}
+  navigate:
+    risk: low
+    slots: {location: {type: location, required: true}}
+    expressions:
+      - "[go, head, walk, drive, move, navigate, get, run, travel, proceed, roll] (over, on over, back, right) [to, into, toward, towards, in, inside, up to, down to, over to, through to] $location:location"
+      - "[go, head, walk, drive, navigate, travel] (over) to $location:location (please, now, room)"
+      - "[come, come over, come back] [to, here to] $location:location"
+      - "[enter, visit, reach, approach] $location:location"
+      - "[go, walk, head, drive, navigate, travel] (back) $location:location"
+      - "take me to $location:location"
+      - "goto $location:location"
+      - "[let's go, lets go, let us go] to $location:location"
+      - {text: "[come, come here, come to me, come over here, come over, come back, come back here, over here, here]", set: {"location": "user"}}
+      - "[go, move] [over, up] to $location:location"
+      - "[go, head, navigate, walk]"
+      - "[go, head] to"
+    replies:
+      act: "Going to {the_location}."
+      ask: {location: "Where should I go?"}
+  move:
+    risk: motion
+    slots:
+      direction: {type: linear_direction, required: true}
+      distance_m: {type: distance, default: 1.0}
+    expressions:
+      - "[move, go, step, walk, drive, roll, head, back up, scoot, shift, slide] (you) $linear_direction:direction ($distance:distance_m)"
+      - "[move, go, step, walk, drive, roll, head, scoot, shift, slide] $distance:distance_m (to, towards) $linear_direction:direction"
+      - "[take, make] $distance:distance_m (step, steps) $linear_direction:direction"
+      - "[take, make] (one, a) (step, steps) $linear_direction:direction"
+      - "$linear_direction:direction $distance:distance_m"
+      - "$distance:distance_m $linear_direction:direction"
+      - {text: "[back up, reverse, back off] ($distance:distance_m)", set: {"direction": "backward"}}
+      - "[move, step, go] (over) (a little, a bit, slightly) $linear_direction:direction (a little, a bit, slightly)"
+      - "[move, step, go, drive, walk] (by) $distance:distance_m"
+      - "[move, step, scoot, shift] (a bit, a little, slightly)"
+    replies:
+      act: "Moving {direction} {distance_m} meters."
+      confirm: "Move {direction} {distance_m} meters? That is far. Say yes or no."
+      refuse: "I can't move {distance_m} meters at once; at most {limit} meters."
+      ask: {direction: "Which way should I move: forward, backward, left or right?", distance_m: "How far should I move?"}
+  turn:
+    risk: motion
+    slots:
+      direction: {type: turn_direction, required: true}
+      angle_deg: {type: angle, default: 90.0}
+    expressions:
+      - "[turn, rotate, spin, face, pivot, swivel] (to, towards) (your, the) $turn_direction:direction (by) ($angle:angle_deg)"
+      - "[turn, rotate, spin, pivot] (by) $angle:angle_deg (to, towards) (your, the) $turn_direction:direction"
+      - "[turn, rotate, spin] (by) $angle:angle_deg"
+      - {text: "[turn, spin, rotate] (yourself) around", set: {"angle_deg": 180.0, "direction": "left"}}
+      - {text: "[do, make] (a) [u turn, about face, 180, one 80]", set: {"angle_deg": 180.0, "direction": "left"}}
+      - "[turn, rotate, spin]"
+      - "$turn_direction:direction turn"
+      - "[make, take] (a) $turn_direction:direction (turn)"
+    replies:
+      act: "Turning {direction} {angle_deg} degrees."
+      confirm: "Turn {angle_deg} degrees? Say yes or no."
+      refuse: "I can't turn {angle_deg} degrees at once; at most {limit}."
+      ask: {direction: "Which way should I turn, left or right?"}
+  pick:
+    risk: low
+    slots:
+      object: {type: object, required: true}
+      color: {type: color}
+      source: {type: surface}
+    expressions:
+      - "[pick up, pick, grab, take, get, lift, fetch, collect, hold, grasp, seize, pick out] ($color:color) $object:object (up)"
+      - "[pick, lift, take] ($color:color) $object:object up"
+      - "[pick up, pick, grab, take, get, lift] ($color:color) $object:object [from, off, on, in] $surface:source"
+      - "[pick up, grab, take, get, lift, hold, grasp]"
+    replies:
+      act: "Picking up {the_object}."
+      ask: {object: "What should I pick up?", color: "{choices}?"}
+  place:
+    risk: low
+    slots:
+      target: {type: surface, required: true}
+      object: {type: object}
+      color: {type: color}
+    expressions:
+      - "[put, place, set, drop, leave, lay, deposit, put down, set down, place down] (down) ($color:color) $object:object [on, onto, on top of, in, into, at, to, by, next to, down on] $surface:target"
+      - "[put, place, set, drop, leave, lay, deposit] (down) ($color:color) $object:object down [on, onto, at, in] $surface:target"
+      - "[put, place, set, drop, leave, lay, deposit] (it, that, this, them) (down) [on, onto, on top of, in, into, at, by, next to] $surface:target"
+      - "[put, place, set, drop] (it, that, this) down"
+      - "[put, place, set, drop, deposit] ($color:color) $object:object"
+    replies:
+      act: "Putting {the_object} on {the_target}."
+      ask: {target: "Where should I put it?", object: "What should I put there?", color: "{choices}?"}
+  give:
+    risk: low
+    slots:
+      recipient: {type: person, default: user}
+    expressions:
+      - "[give, hand, pass, deliver, hand over] [it, that, this, them] (over) (to) $person:recipient"
+      - "[give, hand, pass] $person:recipient [it, that, this, them]"
+      - "[hand, give, pass] [it, that, this, them] over"
+      - "[give, hand, pass] (it, that, this) (over) (here)"
+      - "[let go, release, release it, let it go, hand over]"
+    replies:
+      act: "Here you go."
+  bring:
+    risk: low
+    expand: fetch
+    slots:
+      object: {type: object, required: true}
+      color: {type: color}
+      source: {type: location}
+      recipient: {type: person, default: user}
+    expressions:
+      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give] $person:recipient ($color:color) $object:object (from $location:source) (please)"
+      - "[bring, fetch, get, grab, take, carry, deliver] ($color:color) $object:object (from $location:source) [to, for] $person:recipient"
+      - "[bring, fetch, carry] ($color:color) $object:object (from $location:source) (here, over here, back, over)"
+      - "[bring, fetch, get, grab, take, carry] ($color:color) $object:object [from, in, on, off] $location:source [to, for] $person:recipient"
+      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give] $person:recipient ($color:color) $object:object [from, in, on] $location:source"
+      - "[can, may, could] [i have, i get] ($color:color) $object:object"
+      - "[i want, i need, i would like, i'd like, id like, i'll have, give me] ($color:color) $object:object"
+      - "[go, go and] [get, fetch, grab] $person:recipient ($color:color) $object:object"
+      - "[bring, fetch] $person:recipient [something, it]"
+      - "[bring, fetch] $person:recipient"
+    replies:
+      act: "Bringing {the_object} to {the_recipient}."
+      ask: {object: "What should I bring?", color: "{choices}?"}
+  find:
+    risk: low
+    slots:
+      object: {type: object, required: true}
+      color: {type: color}
+    expressions:
+      - "[find, locate, search for, look for, search, seek, spot, where is, where are, where's, wheres, can you see, do you see, show me] ($color:color) $object:object"
+      - "[find, locate, look for, search for]"
+    replies:
+      act: "Looking for {the_object}."
+      ask: {object: "What should I look for?"}
+  look_at:
+    risk: low
+    slots:
+      target: {type: thing, required: true}
+    expressions:
+      - "[look at, look toward, look towards, face, watch, stare at, turn to, turn towards, turn toward, point your head at, observe, look over at, glance at, turn and look at] $thing:target"
+      - {text: "look (over) [here, at me, this way, my way]", set: {"target": "user"}}
+      - "[look at, watch, face]"
+    replies:
+      act: "Looking at {the_target}."
+      ask: {target: "What should I look at?"}
+  follow:
+    risk: low
+    slots:
+      target: {type: person, default: user}
+    expressions:
+      - "[follow, come with, walk with, stay with, tail, keep up with, accompany, go with, stick with] $person:target"
+      - {text: "[follow, come along, follow along, come with, walk behind] (behind) (me, us)", set: {"target": "user"}}
+    replies:
+      act: "Following {the_target}."
+  gesture:
+    risk: low
+    slots:
+      name: {type: gesture, required: true}
+      target: {type: thing}
+    expressions:
+      - "$gesture:name (your hand, your arm, to me, at me, hello, hi, goodbye, for me, at us, please)"
+      - "[do, make, give, perform, show, show me] (me, us) (a) $gesture:name (gesture)"
+      - {text: "[greet me, greet, greet us, wave hello, wave goodbye, wave at me, wave to me] (with your hand)", set: {"name": "wave"}}
+      - {text: "[bow, bow down] (to me, for me)", set: {"name": "bow"}}
+      - {text: "point [at, to] $thing:target", set: {"name": "point"}}
+      - "[do, make, perform] (a) gesture"
+    replies:
+      act: "Okay: {name}."
+      ask: {name: "Which gesture: wave, nod, bow or point?"}
+  say:
+    risk: low
+    slots:
+      text: {type: text, required: true}
+    expressions:
+      - "[say, repeat, speak, announce, tell everyone, tell us, tell me, repeat after me] $text:text"
+      - "[say, speak] [something, anything]"
+    replies:
+      act: "{text}"
+      ask: {text: "What should I say?"}
+
+failures:
+  - {match: [out of reach, too far, cannot reach, can't reach, unreachable], reply: "I couldn't {action}: {reason}.", alternative: "I can move closer and try again."}
+  - {match: [blocked, obstacle, no path, path], reply: "I couldn't {action}: {reason}.", alternative: "I can try another way if you clear the path."}
+  - {match: [not found, cannot see, can't see, not visible, no such], reply: "I couldn't {action}: {reason}.", alternative: "I can look in another room."}
+  - {match: [grasp, slipped, dropped], reply: "I couldn't {action}: {reason}.", alternative: "I can try to grasp it again."}
+  - {match: [], reply: "I couldn't {action}: {reason}.", alternative: ""}

@@ -1,0 +1,114 @@
+"""Spoken numbers with units: "two meters", "1.5 m", "half a meter", "ninety degrees", "move forward to meters"."""
+from __future__ import annotations
+
+import re
+
+__all__ = ["normalize_numbers", "NUMBER_RE"]
+
+_UNITS_WORDS = {
+    "zero": 0, "oh": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
+    "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13, "fourteen": 14,
+    "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18, "nineteen": 19,
+}
+_TENS = {"twenty": 20, "thirty": 30, "forty": 40, "fourty": 40, "fifty": 50, "sixty": 60, "seventy": 70,
+         "eighty": 80, "ninety": 90}
+_FRACTIONS = {"half": 0.5, "quarter": 0.25, "third": 1 / 3}
+# ASR homophones of digits, only trusted right before a unit ("forward to meters").
+_HOMOPHONES = {"to": 2, "too": 2, "for": 4, "fore": 4, "won": 1, "ate": 8, "tree": 3, "free": 3}
+NUMBER_RE = r"-?\d+(?:\.\d+)?"
+_NUM = re.compile(rf"^{NUMBER_RE}$")
+
+
+def _fmt(v: float) -> str:
+    return str(int(v)) if float(v).is_integer() else f"{v:.4g}"
+
+
+def _read_int(tokens: list[str], i: int) -> tuple[float | None, int]:
+    """An integer in words from tokens[i:]: "one hundred and twenty five" -> (125, 5)."""
+    total, cur, j, seen = 0.0, 0.0, i, False
+    while j < len(tokens):
+        t = tokens[j]
+        if t in _UNITS_WORDS and t != "oh":
+            if seen and cur % 10 != 0 and cur < 100:
+                break
+            if seen and 0 < cur < 10:
+                break
+            cur += _UNITS_WORDS[t]
+        elif t in _TENS:
+            if seen and cur % 100 != 0:
+                break
+            cur += _TENS[t]
+        elif t == "hundred" and seen:
+            cur *= 100
+        elif t == "thousand" and seen:
+            total += cur * 1000
+            cur = 0
+        elif t == "and" and seen and j + 1 < len(tokens) and (tokens[j + 1] in _UNITS_WORDS or tokens[j + 1] in _TENS) and cur >= 100:
+            j += 1
+            continue
+        else:
+            break
+        seen = True
+        j += 1
+    return (total + cur, j) if seen else (None, i)
+
+
+def normalize_numbers(tokens: list[str], unit_words: dict[str, str]) -> list[str]:
+    """Rewrite number words as digits and unit words as canonical unit tokens (`m`, `deg`...)."""
+    out: list[str] = []
+    i, n = 0, len(tokens)
+
+    def is_unit(k: int) -> bool:
+        return k < n and tokens[k] in unit_words
+
+    while i < n:
+        t = tokens[i]
+        # "half a meter", "a quarter meter", "a meter and a half", "one and a half meters"
+        if t in ("a", "an") and i + 1 < n and tokens[i + 1] in _FRACTIONS and (is_unit(i + 2) or is_unit(i + 3)):
+            i += 1
+            continue
+        if t in _FRACTIONS and i + 2 < n and tokens[i + 1] in ("a", "an") and is_unit(i + 2):
+            out += [_fmt(_FRACTIONS[t]), unit_words[tokens[i + 2]]]
+            i += 3
+            continue
+        if t in _FRACTIONS and is_unit(i + 1):
+            out += [_fmt(_FRACTIONS[t]), unit_words[tokens[i + 1]]]
+            i += 2
+            continue
+        if t in ("a", "an", "one") and is_unit(i + 1):
+            val, j = 1.0, i + 1
+        elif _NUM.match(t):
+            val, j = float(t), i + 1
+        elif t in _HOMOPHONES and is_unit(i + 1):
+            val, j = float(_HOMOPHONES[t]), i + 1
+        else:
+            val, j = _read_int(tokens, i)
+            if val is None:
+                out.append(unit_words.get(t, t) if out and _NUM.match(out[-1]) else t)
+                i += 1
+                continue
+            if t == "one" and j == i + 1 and not is_unit(j) and not (j < n and tokens[j] in ("point", "and")):
+                out.append(t)  # "the red one", "the other one": a pronoun, not a number
+                i += 1
+                continue
+            # "one point five", "two point three"
+            if j + 1 < n and tokens[j] == "point" and tokens[j + 1] in _UNITS_WORDS:
+                frac = ""
+                k = j + 1
+                while k < n and tokens[k] in _UNITS_WORDS:
+                    frac += str(_UNITS_WORDS[tokens[k]])
+                    k += 1
+                val, j = float(f"{int(val)}.{frac}"), k
+        # "and a half" after the number, before or after the unit
+        if j + 2 < n and tokens[j] == "and" and tokens[j + 1] in ("a", "an") and tokens[j + 2] in _FRACTIONS:
+            val += _FRACTIONS[tokens[j + 2]]
+            j += 3
+        out.append(_fmt(val))
+        if is_unit(j):
+            out.append(unit_words[tokens[j]])
+            j += 1
+            if j + 2 < n and tokens[j] == "and" and tokens[j + 1] in ("a", "an") and tokens[j + 2] in _FRACTIONS:
+                out[-2] = _fmt(float(out[-2]) + _FRACTIONS[tokens[j + 2]])
+                j += 3
+        i = j
+    return out

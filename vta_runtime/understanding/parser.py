@@ -1,0 +1,761 @@
+"""The parser: text (+ ASR confidence and alternatives) -> intent, slots, plan and a decision."""
+from __future__ import annotations
+
+import re
+import time
+import unicodedata
+from dataclasses import dataclass, field
+
+import jellyfish
+from rapidfuzz import fuzz, process
+
+from .context import DialogContext, Mention
+from .domain import Domain, Intent, load_domain
+from .numbers import NUMBER_RE, normalize_numbers
+from .template import SlotRef, Template
+from .vocabulary import Entity, Vocabulary, WorldView, normalize_name
+
+__all__ = ["Parser", "ParserSettings", "ParseOutcome", "OUTCOMES"]
+
+OUTCOMES = ("act", "confirm", "clarify", "reject")
+_RANK = {"act": 0, "confirm": 1, "clarify": 2, "reject": 3}
+_ARTICLES = frozenset({"the", "a", "an"})
+_ENT, _NUMPH = "\u00a7", "#"  # placeholders for slot values in fuzzy skeletons
+_TYPE_WORDS = {"location": "place", "surface": "place", "object": "object", "thing": "thing", "person": "person",
+               "color": "color", "gesture": "gesture", "linear_direction": "direction", "turn_direction": "direction"}
+
+
+@dataclass
+class ParserSettings:
+    """Parser tuning. None means: take the value from the domain's `decision` section."""
+
+    act_threshold: float | None = None  # confidence at/above which a command is acted on
+    confirm_threshold: float | None = None  # at/above: ask "did you mean"; below: reject
+    asr_weight: float | None = None  # confidence = match_quality * asr_confidence ** asr_weight
+    max_chars: int = 400  # longer input is refused (nobody speaks a 10 kB command)
+    max_clauses: int = 6  # at most this many steps in one utterance
+    max_alternatives: int = 4  # ASR alternatives tried besides the best transcript
+    alternative_penalty: float = 0.95  # an alternative must be clearly better to win
+    fuzzy_cutoff: float = 70.0  # rapidfuzz score (0-100) below which a skeleton does not match
+    entity_cutoff: float = 80.0  # rapidfuzz ratio for a near-miss slot word ("kitchin")
+    phonetic_cutoff: float = 60.0  # lower ratio accepted when the metaphone keys agree ("cop" ~ "cup")
+    fuzzy_factor: float = 0.92  # a fuzzy match is worth at most this much of an exact one
+
+
+@dataclass
+class ParseOutcome:
+    """What was understood and decided. `to_json()` is the `vta parse --json` contract."""
+
+    text: str
+    outcome: str = "reject"
+    intent: str = ""
+    slots: dict = field(default_factory=dict)
+    plan: list[dict] = field(default_factory=list)
+    confidence: float = 0.0
+    reply: str = ""
+    missing: list[str] = field(default_factory=list)
+    parts: list["ParseOutcome"] = field(default_factory=list)  # one per clause of a multi-step utterance
+    resolved: dict = field(default_factory=dict)  # slot values filled from context/world (e.g. color)
+    quality: float = 0.0  # match quality before the ASR confidence is folded in
+    parse_ms: float = 0.0
+    unknown: dict = field(default_factory=dict)  # slot -> the unknown value heard
+    understood: bool = False  # an intent was recognized (even if the decision is clarify/reject)
+    choices: list = field(default_factory=list)
+    act_reply: str = ""  # what to say when a confirmed command is executed  # for an ambiguous reference: the values to choose from
+
+    def to_json(self) -> dict:
+        return {"outcome": self.outcome, "intent": self.intent or None, "slots": dict(self.slots),
+                "plan": [dict(s) for s in self.plan], "confidence": round(float(self.confidence), 4),
+                "reply": self.reply}
+
+
+@dataclass
+class _Match:
+    intent: Intent
+    slots: dict  # name -> Entity | float | str (free text)
+    quality: float
+    unknown: dict = field(default_factory=dict)
+    template: Template | None = None
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return str(int(v)) if v.is_integer() else f"{v:g}"
+    return "you" if v == "user" else str(v)
+
+
+class Parser:
+    """Understands commands of one domain against the current world. `parse` never raises."""
+
+    def __init__(self, domain: Domain | str = "home_robot", settings: ParserSettings | None = None):
+        self.domain = load_domain(domain) if isinstance(domain, str) else domain
+        s = settings or ParserSettings()
+        dec = self.domain.get("decision") or {}
+        self.settings = s
+        self.act_threshold = s.act_threshold if s.act_threshold is not None else float(dec.get("act", 0.74))
+        self.confirm_threshold = s.confirm_threshold if s.confirm_threshold is not None else float(dec.get("confirm", 0.5))
+        self.asr_weight = s.asr_weight if s.asr_weight is not None else float(dec.get("asr_weight", 0.5))
+        d = self.domain
+        self.units = {}
+        self.unit_info = {}
+        for canon, u in (d.get("units") or {}).items():
+            self.unit_info[canon] = (u["dimension"], float(u["scale"]))
+            for w in u["words"]:
+                self.units[w.lower()] = canon
+        self.fillers = sorted((normalize_name(f).split() for f in d.get("fillers") or []), key=len, reverse=True)
+        self.negations = sorted((normalize_name(f).split() for f in d.get("negations") or []), key=len, reverse=True)
+        self.separators = sorted((s.lower().split() for s in d.get("separators") or []), key=len, reverse=True)
+        self.literals = {w for it in d.intents.values() for t in it.templates for w in _literal_words(t)}
+        self._literal_list = sorted(self.literals)
+        risks = d.get("risk_classes") or {}
+        self.risks = {k: dict(v or {}) for k, v in risks.items()}
+        # skeletons are world-independent: build once
+        self._skeletons: list[tuple[str, Intent, Template, tuple[SlotRef, ...]]] = []
+        for it in d.intents.values():
+            for t in it.templates:
+                if any(d.slot_types[r.type].free for r in t.slots):
+                    continue  # free text cannot be matched fuzzily
+                for sk, refs in t.skeletons(_ENT):
+                    sk = " ".join(_NUMPH if (w == _ENT and r_is_num) else w for w, r_is_num in
+                                  _mark_numbers(sk, refs, d))
+                    self._skeletons.append((sk, it, t, refs))
+        self._sk_strings = [s[0] for s in self._skeletons]
+        self.update_world(None)
+
+    # ---- world --------------------------------------------------------------
+    def update_world(self, world_state) -> None:
+        """Take a messages.WorldState (None: the domain's world_defaults). Its names become slot values."""
+        if world_state is None:
+            self.world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
+        elif isinstance(world_state, WorldView):
+            self.world = world_state
+        else:
+            self.world = WorldView.from_world_state(world_state)
+            if not (self.world.places or self.world.furniture or self.world.objects):
+                self.world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
+        self.vocab = Vocabulary(self.domain, self.world)
+        self._compile()
+
+    def _compile(self) -> None:
+        pats_strict, pats_wild = {}, {}
+        for tname, t in self.domain.slot_types.items():
+            if t.number:
+                units = [u for u, (dim, _) in self.unit_info.items() if dim == t.number]
+                num = rf"{NUMBER_RE} (?:(?:{'|'.join(map(re.escape, units))}) )?" if units else rf"{NUMBER_RE} "
+                pats_strict[tname] = pats_wild[tname] = num
+            elif t.free:
+                pats_strict[tname] = pats_wild[tname] = r"(?:[^ ]+ )+"
+            else:
+                pats_strict[tname] = self.vocab.pattern(tname)
+                pats_wild[tname] = r"(?:[^ ]+ ){1,4}?"
+        self._strict, self._wild = [], []
+        for it in self.domain.intents.values():
+            for t in it.templates:
+                self._strict.append((re.compile(t.regex(pats_strict)), it, t))
+                wild = [r for r in t.slots if it.slots[r.name].required and not
+                        (self.domain.slot_types[r.type].number or self.domain.slot_types[r.type].free)]
+                if t.has_literal and wild:
+                    # only the required slots may hold an unknown value; the rest must be known words
+                    pats = dict(pats_strict)
+                    pats.update({r.type: pats_wild[r.type] for r in wild})
+                    self._wild.append((re.compile(t.regex(pats)), it, t))
+        self._phrase_keys = {p: jellyfish.metaphone(p) for p in self.vocab.phrase_list if len(p) >= 3}
+
+    # ---- text ---------------------------------------------------------------
+    def normalize(self, text: str) -> list[str]:
+        """Tokens: lower-case words, digits for spoken numbers, canonical unit words, ',' kept."""
+        t = unicodedata.normalize("NFKC", text).lower().replace("\u2019", "'").replace("\u00b0", " deg ")
+        t = re.sub(r"(\d),(\d)", r"\1\2", t)
+        t = re.sub(r"(\d)([a-z])", r"\1 \2", t)
+        t = re.sub(r"[,;:!?]+", " , ", t)
+        t = re.sub(r"(?<!\d)\.|\.(?!\d)", " , ", t)
+        t = re.sub(r"[^a-z0-9'., ]+", " ", t)
+        toks = [w.strip("'") for w in t.split()]
+        toks = [w for w in toks if w]
+        return normalize_numbers(toks, self.units)
+
+    @staticmethod
+    def _strip_seq(tokens: list[str], seqs: list[list[str]]) -> list[str]:
+        out, i = [], 0
+        while i < len(tokens):
+            for s in seqs:
+                if s and tokens[i:i + len(s)] == s:
+                    i += len(s)
+                    break
+            else:
+                out.append(tokens[i])
+                i += 1
+        return out
+
+    def _clauses(self, tokens: list[str]) -> list[list[str]]:
+        clauses, cur, i = [], [], 0
+        while i < len(tokens):
+            for s in self.separators:
+                if tokens[i:i + len(s)] == s:
+                    clauses.append(cur)
+                    cur = []
+                    i += len(s)
+                    break
+            else:
+                cur.append(tokens[i])
+                i += 1
+        clauses.append(cur)
+        return [[w for w in c if w != ","] for c in clauses if [w for w in c if w != ","]]
+
+    # ---- parse --------------------------------------------------------------
+    def parse(self, text, context: DialogContext | None = None, asr_confidence: float = 1.0,
+              alternatives: list[str] | None = None, remember: bool = True) -> ParseOutcome:
+        """Understand one utterance. With a context, its mentions are remembered (remember=False: not)."""
+        t0 = time.perf_counter()
+        try:
+            asr = float(asr_confidence)
+            asr = 0.0 if asr != asr else min(max(asr, 0.0), 1.0)
+        except (TypeError, ValueError):
+            asr = 0.0
+        texts = [text] + [a for a in (alternatives or []) if isinstance(a, str)][:self.settings.max_alternatives]
+        best = None
+        for k, tx in enumerate(texts):
+            p = self._parse_one(tx, context, asr * (self.settings.alternative_penalty if k else 1.0))
+            if best is None or (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
+                best = p
+        best.parse_ms = (time.perf_counter() - t0) * 1000.0
+        if context is not None and remember and best.outcome != "reject":
+            context.remember(best)
+        return best
+
+    def _reject(self, text: str, reply: str, examples: bool = True) -> ParseOutcome:
+        if examples:
+            reply = f"{reply} {self.examples_reply()}"
+        return ParseOutcome(text=text, outcome="reject", reply=reply)
+
+    def examples_reply(self, n: int = 3) -> str:
+        """ "You can say, for example: 'a', 'b' or 'c'." """
+        ex = [f"'{e}'" for e in self.domain.examples[:n]] or ["'stop'"]
+        return "You can say, for example: " + (", ".join(ex[:-1]) + " or " + ex[-1] if len(ex) > 1 else ex[0]) + "."
+
+    def _parse_one(self, text, context, asr: float) -> ParseOutcome:
+        if not isinstance(text, str):
+            return self._reject(str(type(text).__name__), "I can only understand text.", False)
+        shown = text if len(text) <= 200 else text[:200] + "..."
+        if not text.strip():
+            return self._reject(text, "I didn't hear a command.")
+        if len(text) > self.settings.max_chars:
+            return self._reject(shown, "That is too long for a command; please say one thing at a time.")
+        tokens = self._strip_seq(self.normalize(text), self.fillers)
+        clauses = self._clauses(tokens)
+        if not clauses:
+            return self._reject(text, "I didn't hear a command.")
+        if len(clauses) > self.settings.max_clauses:
+            return self._reject(text, f"That is too many steps at once; at most {self.settings.max_clauses}, please.", False)
+        ctx = (context or DialogContext()).copy()
+        held = self.world.held_object
+        parts = []
+        for c in clauses:
+            part = self._parse_clause(" ".join(c), c, ctx, asr, held)
+            parts.append(part)
+            if part.outcome != "reject":
+                ctx.remember(part)
+                if part.intent == "pick":
+                    held = "picked"
+        if len(parts) == 1:
+            p = parts[0]
+            p.text = text
+            return p
+        return self._combine(text, parts)
+
+    def _combine(self, text: str, parts: list[ParseOutcome]) -> ParseOutcome:
+        worst = max(parts, key=lambda p: _RANK[p.outcome])
+        out = ParseOutcome(text=text, outcome=worst.outcome, intent="+".join(p.intent or "?" for p in parts),
+                           slots={}, confidence=min(p.confidence for p in parts), parts=parts,
+                           quality=min(p.quality for p in parts), understood=all(p.understood for p in parts))
+        if worst.outcome == "reject":
+            ok = [p for p in parts if p.outcome != "reject"]
+            bad = next(p for p in parts if p.outcome == "reject")
+            out.reply = (f"I understood '{ok[0].text}' but not '{bad.text}'. " if ok else "") + bad.reply
+            out.plan = []
+        elif worst.outcome == "clarify":
+            out.reply, out.missing = worst.reply, list(worst.missing)
+        else:
+            out.plan = [s for p in parts for s in p.plan]
+            out.act_reply = " ".join(p.act_reply or p.reply for p in parts)
+            out.reply = " ".join(p.reply for p in parts if p.reply) if worst.outcome == "act" else \
+                "Should I " + ", then ".join(_plan_phrase(p) for p in parts) + "? Say yes or no."
+        return out
+
+    # ---- one clause ---------------------------------------------------------
+    def _parse_clause(self, raw: str, tokens: list[str], ctx, asr: float, held: str) -> ParseOutcome:
+        core = self._strip_seq(tokens, self.fillers)
+        if not core:
+            return self._reject(raw, "I didn't hear a command.")
+        m = self._match_exact(core)
+        if m is None:
+            neg = any(core[:len(n)] == n for n in self.negations)
+            if neg:
+                return self._reject(raw, "Okay, I won't do that.")
+            m = self._match_wild(core)
+            if m is None or m.unknown:
+                # a near miss ("go too the kitchen") beats an unknown value
+                f = self._match_fuzzy([w for w in core if w not in _ARTICLES])
+                if f is not None and (m is None or f.quality >= self.confirm_threshold):
+                    m = f
+        if m is None:
+            return self._reject(raw, "Sorry, I can't do that.")
+        return self._decide(raw, m, ctx, asr, held)
+
+    def _match_exact(self, core: list[str]) -> _Match | None:
+        s = " ".join(core) + " "
+        best = None
+        for rx, it, t in self._strict:
+            mm = rx.fullmatch(s)
+            if not mm:
+                continue
+            slots = {}
+            for ref in t.slots:
+                g = mm.group(ref.name)
+                if g is None:
+                    continue
+                v = self._value(ref.type, g.strip())
+                if v is not None:
+                    slots[ref.name] = v
+            n = len(slots) + len(t.fixed)
+            if best is None or n > best[0]:
+                best = (n, _Match(it, slots, 1.0, template=t))
+        return best[1] if best else None
+
+    def _value(self, tname: str, text: str):
+        t = self.domain.slot_types[tname]
+        if t.number:
+            parts = text.split()
+            v = float(parts[0])
+            if len(parts) > 1:
+                v *= self.unit_info[parts[1]][1] / self.unit_info.get(t.unit, (None, 1.0))[1]
+            return round(v, 4)
+        if t.free:
+            return text
+        text = " ".join(w for w in text.split() if w not in _ARTICLES)
+        return self.vocab.by_type[tname].get(text)
+
+    def _resolve_fuzzy(self, tname: str, text: str) -> tuple[Entity | None, float]:
+        text = " ".join(w for w in text.split() if w not in _ARTICLES)
+        table = self.vocab.by_type[tname]
+        if text in table:
+            return table[text], 1.0
+        if not text or not table:
+            return None, 0.0
+        hit = process.extractOne(text, list(table), scorer=fuzz.ratio, score_cutoff=self.settings.phonetic_cutoff)
+        if hit is None:
+            return None, 0.0
+        ph, score, _ = hit
+        if score >= self.settings.entity_cutoff or (len(text) >= 3 and jellyfish.metaphone(text) == jellyfish.metaphone(ph)):
+            return table[ph], max(score, self.settings.entity_cutoff) / 100.0
+        return None, 0.0
+
+    def _match_wild(self, core: list[str]) -> _Match | None:
+        s = " ".join(core) + " "
+        best = None
+        for rx, it, t in self._wild:
+            mm = rx.fullmatch(s)
+            if not mm:
+                continue
+            slots, unknown, q = {}, {}, 1.0
+            for ref in t.slots:
+                g = mm.group(ref.name)
+                if g is None:
+                    continue
+                st = self.domain.slot_types[ref.type]
+                if st.number or st.free:
+                    slots[ref.name] = self._value(ref.type, g.strip())
+                    continue
+                ent, sc = self._resolve_fuzzy(ref.type, g.strip())
+                val = " ".join(w for w in g.split() if w not in _ARTICLES)
+                if ent is None and val:
+                    unknown[ref.name] = val
+                elif ent is not None:
+                    slots[ref.name] = ent
+                    q = min(q, sc)
+            key = (len(unknown), -len(slots))
+            if best is None or key < best[0]:
+                best = (key, _Match(it, slots, q * self.settings.fuzzy_factor if q < 1 else 1.0, unknown, t))
+        return best[1] if best else None
+
+    def _spot(self, words: list[str]) -> tuple[list[str], list[tuple[list[Entity], str, float]]]:
+        """Replace slot values in the sentence by placeholders; return the skeleton and the values found."""
+        out, found, i = [], [], 0
+        st = self.settings
+        while i < len(words):
+            w = words[i]
+            if re.fullmatch(NUMBER_RE, w):
+                j = i + 1
+                if j < len(words) and words[j] in self.unit_info:
+                    j += 1
+                out.append(_NUMPH)
+                found.append(([], " ".join(words[i:j]), 1.0))
+                i = j
+                continue
+            hit = self._exact_at(words, i, (4, 3, 2))
+            if hit is None and w not in self.literals and len(w) >= 2:
+                hit = self._fuzzy_at(words, i, (3, 2))
+            if hit is None:
+                hit = self._exact_at(words, i, (1,))
+            if hit is None and w not in self.literals and len(w) >= 3:
+                hit = self._fuzzy_at(words, i, (1,))
+            if hit:
+                n, ents, ph, q = hit
+                out.append(_ENT)
+                found.append((ents, ph, q))
+                i += n
+            else:
+                out.append(w)
+                i += 1
+        return out, found
+
+    def _exact_at(self, words, i, sizes):
+        for n in sizes:
+            ph = " ".join(words[i:i + n])
+            if i + n <= len(words) and ph in self.vocab.phrases:
+                return n, self.vocab.phrases[ph], ph, 1.0
+        return None
+
+    def _fuzzy_at(self, words, i, sizes):
+        st = self.settings
+        for n in sizes:
+            if i + n > len(words) or any(x in self.literals and x not in self.vocab.phrases for x in words[i + 1:i + n]):
+                continue
+            ph = " ".join(words[i:i + n])
+            r = process.extractOne(ph, self.vocab.phrase_list, scorer=fuzz.ratio, score_cutoff=st.phonetic_cutoff)
+            if r is None:
+                continue
+            key_ok = self._phrase_keys.get(r[0]) == jellyfish.metaphone(ph)
+            if n == 1:
+                # a near-miss of a grammar word ("bick" ~ "pick") is not a slot value
+                lit = process.extractOne(ph, self._literal_list, scorer=fuzz.ratio)
+                if lit and (lit[1] > r[1] or (lit[1] == r[1] and not key_ok)):
+                    continue
+            if r[1] >= st.entity_cutoff or key_ok:
+                return n, self.vocab.phrases[r[0]], r[0], max(r[1], st.entity_cutoff) / 100.0
+        return None
+
+    def _match_fuzzy(self, words: list[str]) -> _Match | None:
+        if not words:
+            return None
+        sk, found = self._spot(words)
+        query = " ".join(sk)
+        st = self.settings
+        cands = {}
+        for scorer, factor in ((fuzz.ratio, 1.0), (fuzz.token_sort_ratio, 0.95)):
+            for _, score, idx in process.extract(query, self._sk_strings, scorer=scorer, limit=12, score_cutoff=st.fuzzy_cutoff):
+                cands[idx] = max(cands.get(idx, 0.0), score * factor)
+        for idx, score in sorted(cands.items(), key=lambda kv: -kv[1]):
+            if score < st.fuzzy_cutoff:
+                break
+            sk_words, it, t, refs = self._skeletons[idx]
+            if not self._covered(sk, sk_words.split()):
+                continue
+            slots = self._assign(refs, found)
+            if slots is None:
+                continue
+            q = min([score / 100.0] + [f[2] for f in found]) * st.fuzzy_factor
+            return _Match(it, slots, q, template=t)
+        return None
+
+    def _covered(self, query: list[str], tpl: list[str]) -> bool:
+        """Every spoken word must be close to a template word (one stray word allowed in longer sentences)."""
+        stray = 0
+        for w in query:
+            if w in (_ENT, _NUMPH) or w in tpl:
+                continue
+            r = process.extractOne(w, tpl, scorer=fuzz.ratio)
+            if r and (r[1] >= 70 or (len(w) >= 3 and jellyfish.metaphone(w) == jellyfish.metaphone(r[0]))):
+                continue
+            stray += 1
+        return stray <= (1 if len(query) >= 5 else 0)
+
+    def _assign(self, refs: tuple[SlotRef, ...], found) -> dict | None:
+        if len(refs) != len(found):
+            return None
+        slots, left = {}, list(found)
+        for ref in refs:
+            st = self.domain.slot_types[ref.type]
+            for k, (ents, ph, _) in enumerate(left):
+                if st.number and not ents:
+                    slots[ref.name] = self._value(ref.type, ph)
+                    break
+                e = next((e for e in ents if e.type == ref.type), None)
+                if e is not None:
+                    slots[ref.name] = e
+                    break
+            else:
+                return None
+            del left[k]
+        return slots
+
+    # ---- decision -----------------------------------------------------------
+    def _decide(self, raw: str, m: _Match, ctx: DialogContext, asr: float, held: str) -> ParseOutcome:
+        it = m.intent
+        conf = m.quality * (asr ** self.asr_weight if asr > 0 else 0.0)
+        out = ParseOutcome(text=raw, intent=it.name, quality=m.quality, confidence=conf, understood=True)
+        slots: dict = dict(m.template.fixed) if m.template else {}
+        colors_from_names = {}
+        for name, v in m.slots.items():
+            if isinstance(v, Entity):
+                slots[name] = v.value
+                if v.color:
+                    colors_from_names[name] = v.color
+            else:
+                slots[name] = v
+        # an object named with its color ("red cup" matched as a whole) keeps the color apart
+        if "object" in colors_from_names and "color" in it.slots and not slots.get("color"):
+            slots["color"] = colors_from_names["object"]
+        if m.unknown:
+            name, val = next(iter(m.unknown.items()))
+            tname = it.slots[name].type
+            known = [_fmt(v) for v in self.vocab.canonical.get(tname, []) if v != "user"][:8]
+            out.outcome, out.missing, out.unknown = "clarify", [name], dict(m.unknown)
+            out.slots = {k: v for k, v in slots.items() if k not in m.unknown}
+            word = _TYPE_WORDS.get(tname, tname.replace("_", " "))
+            out.reply = f"I don't know {'an' if word[0] in 'aeiou' else 'a'} {word} called '{val}'." + \
+                (f" I know: {', '.join(known)}." if known else "")
+            return out
+        return self.complete(it.name, slots, ctx, conf, out, held=held)
+
+    def fill_slots(self, text: str, intent, missing: list[str]) -> dict:
+        """Values for `missing` slots (and a color) from a short answer: "the blue one", "kitchen", "two meters"."""
+        if not isinstance(text, str) or not text.strip() or len(text) > self.settings.max_chars:
+            return {}
+        words = [w for w in self._strip_seq(self.normalize(text), self.fillers) if w not in _ARTICLES and w != ","]
+        _, found = self._spot(words)
+        out: dict = {}
+        wanted = list(missing) + [n for n in ("color",) if n in intent.slots and n not in missing]
+        for name in wanted:
+            spec = intent.slots.get(name)
+            if spec is None:
+                continue
+            st = self.domain.slot_types[spec.type]
+            for ents, ph, _ in found:
+                if st.number and not ents:
+                    out[name] = self._value(spec.type, ph)
+                    break
+                e = next((e for e in ents if e.type == spec.type and not e.value.startswith("<")), None)
+                if e is not None:
+                    out[name] = e.value
+                    if e.color and "color" in intent.slots:
+                        out.setdefault("color", e.color)
+                    break
+            if st.free and name not in out and words:
+                out[name] = " ".join(words)
+        # only what was asked for counts as an answer; a color alone may answer "which one"
+        return out if any(k in out for k in missing) else {}
+
+    def complete(self, intent: str, slots: dict, context: DialogContext | None = None, confidence: float = 1.0,
+                 out: ParseOutcome | None = None, held: str | None = None) -> ParseOutcome:
+        """Decide on an intent with (merged) slots: resolve references, check world and limits, build the plan."""
+        it = self.domain.intents[intent]
+        ctx = context or DialogContext()
+        out = out or ParseOutcome(text="", intent=intent, quality=confidence, confidence=confidence, understood=True)
+        held = self.world.held_object if held is None else held
+        slots = {k: v for k, v in slots.items() if v is not None and v != ""}
+        out.outcome, out.missing, out.resolved = "act", [], {}
+        world = self.world
+        # references: it / the other one / the red one / there
+        for name in list(slots):
+            v = slots[name]
+            if not (isinstance(v, str) and v.startswith("<")):
+                continue
+            tname = it.slots[name].type
+            res = self._resolve_ref(v, tname, slots, ctx, held)
+            if res is None:
+                out.outcome, out.missing = "clarify", [name]
+                out.slots = {k: x for k, x in slots.items() if k != name}
+                out.reply = it.replies.get("ask", {}).get(name) or f"Which {_TYPE_WORDS.get(tname, name)} do you mean?"
+                return out
+            slots.update(res)
+        for name, spec in it.slots.items():
+            if name not in slots and spec.default is not None:
+                slots[name] = float(spec.default) if isinstance(spec.default, (int, float)) and not isinstance(spec.default, bool) else spec.default
+        out.slots = dict(slots)
+        missing = [n for n, s in it.slots.items() if s.required and n not in slots]
+        if missing:
+            out.outcome, out.missing = "clarify", missing
+            out.reply = it.replies.get("ask", {}).get(missing[0]) or f"What {missing[0].replace('_', ' ')}?"
+            return out
+        # grounding objects in the world: which one, and is there one at all
+        target_obj = None
+        if "object" in slots and intent in ("pick", "bring", "place"):
+            kind, color = slots["object"], slots.get("color", "")
+            cands = world.find(kind, color)
+            if not cands:
+                others = world.find(kind)
+                if others and color:
+                    out.outcome, out.missing = "clarify", ["color"]
+                    out.reply = f"I don't see a {color} {kind}. I see " + _or_list([f"the {o.name}" for o in others], "and") + "."
+                    return out
+                out.outcome = "reject"
+                out.reply = f"I don't see {_a(kind)} here. {self.examples_reply()}"
+                return out
+            if len(cands) > 1:
+                free = [o for o in cands if not o.held]
+                cands = free or cands
+            if len(cands) > 1:
+                out.outcome, out.missing = "clarify", ["color"]
+                out.reply = _or_list([f"the {o.name}" for o in cands], "or").capitalize() + "?"
+                out.choices = [o.color for o in cands]
+                return out
+            target_obj = cands[0]
+            if target_obj.color and not slots.get("color"):
+                out.resolved["color"] = target_obj.color
+        # limits
+        for name, v in slots.items():
+            spec = it.slots.get(name)
+            if spec is None or not isinstance(v, float):
+                continue
+            st = self.domain.slot_types[spec.type]
+            if st.min is not None and v < st.min:
+                out.outcome = "reject"
+                out.reply = f"{_fmt(v)} is too small; at least {_fmt(float(st.min))}, please."
+                return out
+            over_hard = st.hard_max is not None and v > st.hard_max
+            if (st.max is not None and v > st.max) or over_hard:
+                policy = self.risks.get(it.risk, {}).get("on_limit", "confirm")
+                limit = st.hard_max if over_hard else st.max
+                if over_hard or policy == "refuse":
+                    out.outcome = "reject"
+                    out.reply = self._render(it.replies.get("refuse") or "I can't do that: {limit} is my limit.",
+                                             slots, limit=_fmt(float(limit)))
+                    return out
+                out.outcome = "confirm"
+        out.plan = self._plan(it, slots, target_obj, held)
+        act_reply = self._render(it.replies.get("act") or "Okay.", slots, resolved=out.resolved)
+        out.act_reply = act_reply
+        if self.risks.get(it.risk, {}).get("always_confirm"):
+            out.outcome = "confirm"
+        if out.outcome == "confirm":
+            out.reply = self._render(it.replies["confirm"], slots) if "confirm" in it.replies else \
+                f"Should I {_plan_phrase(out)}? Say yes or no."
+        elif out.confidence >= self.act_threshold:
+            out.outcome, out.reply = "act", act_reply
+        elif out.confidence >= self.confirm_threshold:
+            out.outcome = "confirm"
+            out.reply = f"Did you mean: {act_reply.rstrip('.').lower()}? Say yes or no."
+        else:
+            out.outcome = "reject"
+            out.reply = f"Sorry, I'm not sure what you meant. {self.examples_reply()}"
+            out.plan = []
+        return out
+
+    def _resolve_ref(self, ref: str, tname: str, slots: dict, ctx: DialogContext, held: str) -> dict | None:
+        world = self.world
+        if ref == "<there>":
+            return {k: ctx.last_place for k in [n for n, v in slots.items() if v == ref]} if ctx.last_place else None
+        name = next(n for n, v in slots.items() if v == ref)
+        def as_slot(kind: str, color: str) -> dict:
+            if tname == "thing":
+                return {name: f"{color} {kind}".strip()}
+            return {name: kind, **({"color": color} if color else {})}
+        if ref == "<it>":
+            if ctx.last_object:
+                return as_slot(ctx.last_object.kind, ctx.last_object.color)
+            if held and held in world.objects:
+                o = world.objects[held]
+                return as_slot(o.kind, o.color)
+            vis = [o for o in world.objects.values() if o.visible]
+            return as_slot(vis[0].kind, vis[0].color) if len(vis) == 1 else None
+        if ref == "<other>":
+            last = ctx.last_object
+            if not last:
+                return None
+            others = [o for o in world.find(last.kind) if o.color != last.color]
+            return as_slot(others[0].kind, others[0].color) if len(others) == 1 else None
+        if ref == "<one>":
+            color = slots.get("color", "")
+            if ctx.last_object and (not color or world.find(ctx.last_object.kind, color)):
+                return as_slot(ctx.last_object.kind, color or ctx.last_object.color)
+            if color:
+                objs = [o for o in world.objects.values() if o.color == color]
+                if len(objs) == 1:
+                    return as_slot(objs[0].kind, color)
+            return None
+        return None
+
+    def _plan(self, it: Intent, slots: dict, obj, held: str) -> list[dict]:
+        a = it.name
+        if a in ("stop", "pause", "resume", "return_home", "status"):
+            return [{"action": a}]
+        if it.expand == "fetch":
+            rec = slots.get("recipient", "user")
+            color = slots.get("color", "") or (obj.color if obj else "")
+            held_obj = self.world.objects.get(held) if held else None
+            steps = []
+            if not (held_obj and obj and held_obj.name == obj.name):
+                src = slots.get("source") or (self.world.where(obj) if obj else "")
+                if src:
+                    steps.append({"action": "navigate", "location": src})
+                steps.append({"action": "pick", "object": slots["object"], "color": color})
+            steps += [{"action": "navigate", "location": rec}, {"action": "give", "recipient": rec}]
+            return steps
+        if a == "pick":
+            return [{"action": "pick", "object": slots["object"], "color": slots.get("color", "") or (obj.color if obj else "")}]
+        if a == "place":
+            steps = []
+            if "object" in slots and obj is not None and obj.name != held:
+                steps += [{"action": "navigate", "location": self.world.where(obj)},
+                          {"action": "pick", "object": slots["object"], "color": slots.get("color", "") or obj.color}]
+            return steps + [{"action": "place", "target": slots["target"]}]
+        if a == "find":
+            return [{"action": "find", "object": slots["object"], "color": slots.get("color", "")}]
+        args = {k: v for k, v in slots.items() if k in it.slots}
+        return [{"action": a, **args}]
+
+    def _render(self, tpl: str, slots: dict, resolved: dict | None = None, **extra) -> str:
+        vals = {k: _fmt(v) for k, v in slots.items()}
+        for k, v in slots.items():
+            vals[f"the_{k}"] = "you" if v == "user" else f"the {_fmt(v)}"
+        color = (resolved or {}).get("color") or slots.get("color")
+        if "object" in slots:
+            vals["the_object"] = f"the {color + ' ' if color else ''}{slots['object']}"
+        vals.setdefault("the_object", "it")
+        vals.update(extra)
+        try:
+            return tpl.format_map(_Missing(vals))
+        except (ValueError, IndexError):
+            return tpl
+
+
+class _Missing(dict):
+    def __missing__(self, key):
+        return "it"
+
+
+def _a(word: str) -> str:
+    return ("an " if word[:1] in "aeiou" else "a ") + word
+
+
+def _or_list(items: list[str], conj: str) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + f" {conj} " + items[-1]
+
+
+def _plan_phrase(p: ParseOutcome) -> str:
+    s = p.intent.replace("_", " ")
+    args = " ".join(_fmt(v) for v in p.slots.values())
+    return f"{s} {args}".strip()
+
+
+def _literal_words(t: Template) -> set[str]:
+    from .template import Choice, Word
+    out = set()
+    for e in t.elements:
+        if isinstance(e, Word):
+            out.add(e.text)
+        elif isinstance(e, Choice):
+            for o in e.options:
+                out.update(x for x in o if isinstance(x, str))
+    return out
+
+
+def _mark_numbers(sk: str, refs, domain):
+    it = iter(refs)
+    for w in sk.split():
+        if w == _ENT:
+            r = next(it)
+            yield w, bool(domain.slot_types[r.type].number)
+        else:
+            yield w, False

@@ -1,0 +1,163 @@
+"""The speakable values of a domain: world names (places, furniture, objects) plus listed values and synonyms."""
+from __future__ import annotations
+
+import re
+import unicodedata
+from dataclasses import dataclass, field
+
+__all__ = ["WorldView", "Entity", "Vocabulary", "normalize_name"]
+
+_ARTICLES = frozenset({"the", "a", "an"})
+
+
+def normalize_name(text: str) -> str:
+    """A name as the parser sees it: lower case, ascii words, no articles ("Living_Room" -> "living room")."""
+    t = unicodedata.normalize("NFKC", str(text)).lower().replace("_", " ").replace("-", " ")
+    t = re.sub(r"[^a-z0-9' ]+", " ", t)
+    return " ".join(w for w in t.split() if w not in _ARTICLES)
+
+
+@dataclass
+class WorldObjectView:
+    """An object as the parser needs it."""
+
+    name: str
+    kind: str
+    color: str = ""
+    room: str = ""
+    on: str = ""
+    held: bool = False
+    visible: bool = False
+
+
+@dataclass
+class WorldView:
+    """Named places, furniture and objects (from a WorldState or the domain's world_defaults)."""
+
+    places: dict[str, str] = field(default_factory=dict)  # name -> room
+    furniture: dict[str, str] = field(default_factory=dict)  # name -> room
+    objects: dict[str, WorldObjectView] = field(default_factory=dict)
+    held_object: str = ""
+
+    @classmethod
+    def from_defaults(cls, raw: dict) -> "WorldView":
+        w = cls()
+        for name, p in (raw.get("places") or {}).items():
+            w.places[normalize_name(name)] = normalize_name((p or {}).get("room", name))
+        for name, f in (raw.get("furniture") or {}).items():
+            w.furniture[normalize_name(name)] = normalize_name((f or {}).get("room", ""))
+        for name, o in (raw.get("objects") or {}).items():
+            o = o or {}
+            n = normalize_name(name)
+            w.objects[n] = WorldObjectView(n, normalize_name(o.get("kind", n)), normalize_name(o.get("color", "")),
+                                           normalize_name(o.get("room", "")), normalize_name(o.get("on", "")),
+                                           bool(o.get("held", False)), bool(o.get("visible", False)))
+        return w
+
+    @classmethod
+    def from_world_state(cls, ws) -> "WorldView":
+        """From a messages.WorldState (or anything with places/furniture/objects/held_object)."""
+        w = cls()
+        for name, p in (getattr(ws, "places", None) or {}).items():
+            w.places[normalize_name(name)] = normalize_name(getattr(p, "room", "") or name)
+        for name, f in (getattr(ws, "furniture", None) or {}).items():
+            w.furniture[normalize_name(name)] = normalize_name(getattr(f, "room", ""))
+        for name, o in (getattr(ws, "objects", None) or {}).items():
+            n = normalize_name(name)
+            if not n:
+                continue
+            w.objects[n] = WorldObjectView(n, normalize_name(getattr(o, "kind", "") or n),
+                                           normalize_name(getattr(o, "color", "")),
+                                           normalize_name(getattr(o, "room", "")), normalize_name(getattr(o, "on", "")),
+                                           bool(getattr(o, "held", False)), bool(getattr(o, "visible", False)))
+        w.held_object = normalize_name(getattr(ws, "held_object", "") or "")
+        if not w.held_object:
+            w.held_object = next((n for n, o in w.objects.items() if o.held), "")
+        return w
+
+    def find(self, kind: str, color: str = "") -> list[WorldObjectView]:
+        """Objects of a kind (and color, if given)."""
+        return [o for o in self.objects.values() if o.kind == kind and (not color or o.color == color)]
+
+    def where(self, obj: WorldObjectView) -> str:
+        """Where to go for an object: its furniture, else its room."""
+        if obj.on and (obj.on in self.furniture or obj.on in self.places):
+            return obj.on
+        return obj.room or obj.on
+
+
+@dataclass(frozen=True)
+class Entity:
+    """A spoken phrase's meaning for one slot type: canonical value, and the color an object name implies."""
+
+    type: str
+    value: str
+    color: str = ""
+
+
+class Vocabulary:
+    """Phrase -> entities, per slot type, built from the domain and the world."""
+
+    def __init__(self, domain, world: WorldView):
+        self.domain, self.world = domain, world
+        syn = {normalize_name(k): [normalize_name(x) for x in (v or [])] for k, v in (domain.get("synonyms") or {}).items()}
+        user_words = [normalize_name(x) for x in domain.get("user_words") or ["me"]]
+        pron = {k: [normalize_name(x) for x in v] for k, v in (domain.get("pronouns") or {}).items()}
+        self.by_type: dict[str, dict[str, Entity]] = {}
+        self.canonical: dict[str, list[str]] = {}
+        for tname, t in domain.slot_types.items():
+            table: dict[str, Entity] = {}
+            canon: list[str] = []
+
+            def add(value: str, phrases, color: str = "") -> None:
+                if value not in canon:
+                    canon.append(value)
+                for ph in [value, *phrases]:
+                    ph = normalize_name(ph)
+                    if ph and ph not in table:
+                        table[ph] = Entity(tname, value, color)
+
+            for src in t.world:
+                if src == "places":
+                    for n in world.places:
+                        add(n, syn.get(n, []))
+                elif src == "furniture":
+                    for n in world.furniture:
+                        add(n, syn.get(n, []))
+                elif src == "user":
+                    add("user", user_words)
+                elif src == "object_kinds":
+                    for o in world.objects.values():
+                        add(o.kind, syn.get(o.kind, []))
+                    for o in world.objects.values():
+                        if o.color:  # "red cup" as one phrase: the kind, with its color
+                            for ph in [o.kind, *syn.get(o.kind, [])]:
+                                table.setdefault(normalize_name(f"{o.color} {ph}"), Entity(tname, o.kind, o.color))
+                elif src == "object_colors":
+                    for o in world.objects.values():
+                        if o.color:
+                            add(o.color, [])
+                elif src == "object_names":
+                    for o in world.objects.values():
+                        phrases = [f"{o.color} {s}" for s in [o.kind, *syn.get(o.kind, [])]] if o.color else syn.get(o.kind, [])
+                        add(o.name, phrases + ([o.kind] if len(world.find(o.kind)) == 1 else []), o.color)
+            for value, phrases in t.values.items():
+                add(normalize_name(value), phrases)
+            for p in t.pronouns:
+                for ph in pron.get(p, []):
+                    table.setdefault(ph, Entity(tname, f"<{p}>"))
+            self.by_type[tname] = table
+            self.canonical[tname] = canon
+        # every phrase any slot type knows, for spotting slot values in a sentence
+        self.phrases: dict[str, list[Entity]] = {}
+        for table in self.by_type.values():
+            for ph, ent in table.items():
+                self.phrases.setdefault(ph, []).append(ent)
+        self.phrase_list = sorted(self.phrases, key=len, reverse=True)
+
+    def pattern(self, tname: str) -> str:
+        """Regex alternation (each phrase followed by a space) of a type's phrases, longest first."""
+        phrases = sorted(self.by_type.get(tname, {}), key=len, reverse=True)
+        if not phrases:
+            return r"(?!x)x"
+        return "(?:" + "|".join(re.escape(p) + " " for p in phrases) + ")"
