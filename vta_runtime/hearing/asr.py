@@ -120,24 +120,40 @@ def build_prompt(phrases: list[str] | tuple[str, ...] = (), names: list[str] | t
     return " ".join(ps + ([tail] if tail else []))
 
 
-_LOOP = re.compile(r"\b(\w+(?:\W+\w+){0,3}?)(?:\W+\1\b)+(?:\W+(\w*))?", re.IGNORECASE)
+_WORDS = re.compile(r"\w+(?:'\w+)?")
 
 
-def repair_loops(text: str) -> str:
+def repair_loops(text: str, max_unit: int = 8) -> str:
     """Collapse the repeats Whisper emits on short windows: "Left, left, left, le" -> "Left".
 
-    A unit of 1-4 words repeated back to back is kept once; a cut-off copy at the end is dropped.
-    Legitimate repeats ("no no") lose nothing a command parser needs.
+    A unit of 1..max_unit words repeated back to back is kept once; a cut-off copy at the very end
+    is dropped. Legitimate repeats ("no no") lose nothing a command parser needs.
     """
-    def sub(m: re.Match) -> str:
-        unit, tail = m.group(1), m.group(2)
-        if tail and not unit.lower().startswith(tail.lower()):
-            return m.group(0)[: m.start(2) - m.start(0)].rstrip(" ,.") + " " + tail
-        return unit
-    prev = None
-    while prev != text:
-        prev, text = text, _LOOP.sub(sub, text)
-    return text.strip()
+    while True:
+        spans = [(m.group(0).lower(), m.start(), m.end()) for m in _WORDS.finditer(text)]
+        w = [t for t, _, _ in spans]
+        hit = None
+        for i in range(len(w)):
+            for L in range(1, max_unit + 1):
+                if i + 2 * L <= len(w) and w[i:i + L] == w[i + L:i + 2 * L]:
+                    hit = (i, L)
+                    break
+            if hit:
+                break
+        if not hit:
+            return text.strip()
+        i, L = hit
+        k = 2
+        while w[i + k * L:i + (k + 1) * L] == w[i:i + L]:
+            k += 1
+        rest = w[i + k * L:]
+        first_end = spans[i + L - 1][2]
+        if len(rest) < L and w[i:i + len(rest)] == rest:
+            text = text[:first_end]  # the loop ran to the token limit: drop the cut-off copy too
+        elif rest and rest[0][:1] and w[i].startswith(rest[0]) and len(rest) == 1:
+            text = text[:first_end]
+        else:
+            text = text[:first_end] + text[spans[i + k * L - 1][2]:]
 
 
 def _normalize(text: str) -> str:
