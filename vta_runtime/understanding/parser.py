@@ -1,6 +1,7 @@
 """The parser: text (+ ASR confidence and alternatives) -> intent, slots, plan and a decision."""
 from __future__ import annotations
 
+import bisect
 import re
 import time
 import unicodedata
@@ -19,7 +20,7 @@ __all__ = ["Parser", "ParserSettings", "ParseOutcome", "OUTCOMES"]
 
 OUTCOMES = ("act", "confirm", "clarify", "reject")
 _RANK = {"act": 0, "confirm": 1, "clarify": 2, "reject": 3}
-_ARTICLES = frozenset({"the", "a", "an"})
+_ARTICLES = frozenset({"the", "a", "an", "my", "our", "some"})  # determiners dropped from slot values
 _ENT, _NUMPH = "\u00a7", "#"  # placeholders for slot values in fuzzy skeletons
 _TYPE_WORDS = {"location": "place", "surface": "place", "object": "object", "thing": "thing", "person": "person",
                "color": "color", "gesture": "gesture", "linear_direction": "direction", "turn_direction": "direction"}
@@ -102,6 +103,7 @@ class Parser:
             self.unit_info[canon] = (u["dimension"], float(u["scale"]))
             for w in u["words"]:
                 self.units[w.lower()] = canon
+        self.edge_fillers = sorted((normalize_name(f).split() for f in d.get("edge_fillers") or []), key=len, reverse=True)
         self.fillers = sorted((normalize_name(f).split() for f in d.get("fillers") or []), key=len, reverse=True)
         self.negations = sorted((normalize_name(f).split() for f in d.get("negations") or []), key=len, reverse=True)
         self.separators = sorted((s.lower().split() for s in d.get("separators") or []), key=len, reverse=True)
@@ -119,7 +121,12 @@ class Parser:
                     sk = " ".join(_NUMPH if (w == _ENT and r_is_num) else w for w, r_is_num in
                                   _mark_numbers(sk, refs, d))
                     self._skeletons.append((sk, it, t, refs))
-        self._sk_strings = [s[0] for s in self._skeletons]
+        # one entry per distinct wording (many templates share them): fewer strings to score
+        self._sk_index: dict[str, list[int]] = {}
+        for k, (sk, *_rest) in enumerate(self._skeletons):
+            self._sk_index.setdefault(sk, []).append(k)
+        self._sk_strings = sorted(self._sk_index, key=len)
+        self._sk_lens = [len(x) for x in self._sk_strings]
         self.update_world(None)
 
     # ---- world --------------------------------------------------------------
@@ -187,6 +194,17 @@ class Parser:
                 i += 1
         return out
 
+    def _strip_edges(self, tokens: list[str]) -> list[str]:
+        changed = True
+        while changed and tokens:
+            changed = False
+            for s in self.edge_fillers:
+                if s and tokens[:len(s)] == s:
+                    tokens, changed = tokens[len(s):], True
+                if s and len(tokens) >= len(s) and tokens[-len(s):] == s:
+                    tokens, changed = tokens[:-len(s)], True
+        return tokens
+
     def _clauses(self, tokens: list[str]) -> list[list[str]]:
         clauses, cur, i = [], [], 0
         while i < len(tokens):
@@ -243,6 +261,7 @@ class Parser:
             return self._reject(shown, "That is too long for a command; please say one thing at a time.")
         tokens = self._strip_seq(self.normalize(text), self.fillers)
         clauses = self._clauses(tokens)
+        clauses = [c for c in clauses if self._strip_edges(c)]  # "hey robot, ..." is no step
         if not clauses:
             return self._reject(text, "I didn't hear a command.")
         if len(clauses) > self.settings.max_clauses:
@@ -284,10 +303,14 @@ class Parser:
 
     # ---- one clause ---------------------------------------------------------
     def _parse_clause(self, raw: str, tokens: list[str], ctx, asr: float, held: str) -> ParseOutcome:
-        core = self._strip_seq(tokens, self.fillers)
+        full = self._strip_seq(tokens, self.fillers)
+        core = self._strip_edges(full)
         if not core:
             return self._reject(raw, "I didn't hear a command.")
-        m = self._match_exact(core)
+        # "say thank you" needs its edge words; "go to the kitchen now" does not
+        m = self._match_exact(full) if full != core else None
+        if m is None:
+            m = self._match_exact(core)
         if m is None:
             neg = any(core[:len(n)] == n for n in self.negations)
             if neg:
@@ -317,7 +340,7 @@ class Parser:
                 v = self._value(ref.type, g.strip())
                 if v is not None:
                     slots[ref.name] = v
-            n = len(slots) + len(t.fixed)
+            n = sum(1 for v in slots.values() if not (isinstance(v, Entity) and v.value.startswith("<"))) + len(t.fixed)
             if best is None or n > best[0]:
                 best = (n, _Match(it, slots, 1.0, template=t))
         return best[1] if best else None
@@ -441,11 +464,25 @@ class Parser:
         sk, found = self._spot(words)
         query = " ".join(sk)
         st = self.settings
+        # ratio >= c needs the lengths within [c/(2-c), (2-c)/c] of each other: score only those
+        c = st.fuzzy_cutoff / 100.0
+        lo = bisect.bisect_left(self._sk_lens, len(query) * c / (2 - c))
+        hi = bisect.bisect_right(self._sk_lens, len(query) * (2 - c) / c)
+        pool = self._sk_strings[lo:hi]
+        m = self._rank(query, sk, found, pool, lo, fuzz.ratio, 1.0)
+        # word order changed ("the kitchen go to"): only when the plain order found nothing
+        if m is not None or len(sk) > 6:
+            return m
+        return self._rank(query, sk, found, pool, lo, fuzz.token_sort_ratio, 0.95)
+
+    def _rank(self, query, sk, found, pool, lo, scorer, factor) -> _Match | None:
+        st = self.settings
         cands = {}
-        for scorer, factor in ((fuzz.ratio, 1.0), (fuzz.token_sort_ratio, 0.95)):
-            for _, score, idx in process.extract(query, self._sk_strings, scorer=scorer, limit=12, score_cutoff=st.fuzzy_cutoff):
-                cands[idx] = max(cands.get(idx, 0.0), score * factor)
-        for idx, score in sorted(cands.items(), key=lambda kv: -kv[1]):
+        for _, score, idx in process.extract(query, pool, scorer=scorer, limit=8, score_cutoff=st.fuzzy_cutoff):
+            cands[idx + lo] = score * factor
+        ranked = [(k, score) for idx, score in sorted(cands.items(), key=lambda kv: -kv[1])
+                  for k in self._sk_index[self._sk_strings[idx]]]
+        for idx, score in ranked:
             if score < st.fuzzy_cutoff:
                 break
             sk_words, it, t, refs = self._skeletons[idx]
@@ -522,7 +559,8 @@ class Parser:
         """Values for `missing` slots (and a color) from a short answer: "the blue one", "kitchen", "two meters"."""
         if not isinstance(text, str) or not text.strip() or len(text) > self.settings.max_chars:
             return {}
-        words = [w for w in self._strip_seq(self.normalize(text), self.fillers) if w not in _ARTICLES and w != ","]
+        words = [w for w in self._strip_edges(self._strip_seq(self.normalize(text), self.fillers))
+                 if w not in _ARTICLES and w != ","]
         _, found = self._spot(words)
         out: dict = {}
         wanted = list(missing) + [n for n in ("color",) if n in intent.slots and n not in missing]

@@ -69,7 +69,7 @@ class Template:
     def regex(self, slot_patterns: dict[str, str]) -> str:
         """A regex over normalized text where every token is followed by one space."""
         # articles may come anywhere in speech ("pick up the cup"); templates never contain them
-        art = "(?:(?:the|a|an) )*"
+        art = "(?:(?:the|a|an|my|our|some) )*"
         parts = []
         for e in self.elements:
             parts.append(art)

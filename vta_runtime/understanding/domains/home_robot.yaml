@@ -4,10 +4,12 @@ version: 1
 description: Navigation, manipulation, gestures and control for a humanoid in a home.
 
 # Words and phrases that carry no meaning for a command; removed before matching.
-fillers: [um, umm, uh, uhh, er, erm, hmm, ah, please, kindly, just, hey, okay, ok, so, well, robot, now, quickly,
-          alright, right away, go ahead and, could you, can you, would you, will you, could you please,
-          i want you to, i would like you to, i need you to, i'd like you to, id like you to, would you mind,
-          you should, why don't you, why dont you, thanks, thank you]
+fillers: [um, umm, uh, uhh, er, erm, hmm, please, kindly, go ahead and, could you, can you, would you, will you,
+          could you please, i want you to, i would like you to, i need you to, i'd like you to, id like you to,
+          would you mind, you should, why don't you, why dont you]
+# Removed only at the start or the end of a clause ("robot, stop"; "go to the kitchen now"), so that
+# "say thank you" keeps its words.
+edge_fillers: [hey, hey robot, okay, ok, so, well, robot, now, alright, thanks, thank you, just, right away, quickly, ah, oh]
 # A clause that starts with one of these is never acted on (unless an expression says otherwise, e.g. "don't move").
 negations: [don't, dont, do not, never, not, no don't, stop going, no need to, you don't have to, do not ever]
 # Multi-intent utterances are split here into an ordered plan.
@@ -164,6 +166,7 @@ intents:
       - "[move, step, go] (over) (a little, a bit, slightly) $linear_direction:direction (a little, a bit, slightly)"
       - "[move, step, go, drive, walk] (by) $distance:distance_m"
       - "[move, step, scoot, shift] (a bit, a little, slightly)"
+      - "[move, step, go, scoot, shift, slide] (over) (a little, a bit, slightly) $linear_direction:direction (a little, a bit, slightly)"
     replies:
       act: "Moving {direction} {distance_m} meters."
       confirm: "Move {direction} {distance_m} meters? That is far. Say yes or no."
@@ -195,7 +198,7 @@ intents:
       color: {type: color}
       source: {type: surface}
     expressions:
-      - "[pick up, pick, grab, take, get, lift, fetch, collect, hold, grasp, seize, pick out] ($color:color) $object:object (up)"
+      - "[pick up, pick, grab, take, get, lift, collect, hold, grasp, seize, pick out] ($color:color) $object:object (up)"
       - "[pick, lift, take] ($color:color) $object:object up"
       - "[pick up, pick, grab, take, get, lift] ($color:color) $object:object [from, off, on, in] $surface:source"
       - "[pick up, grab, take, get, lift, hold, grasp]"
@@ -302,8 +305,8 @@ intents:
     slots:
       text: {type: text, required: true}
     expressions:
-      - "[say, repeat, speak, announce, tell everyone, tell us, tell me, repeat after me] $text:text"
-      - "[say, speak] [something, anything]"
+      - "[say, repeat, announce, tell everyone, repeat after me] $text:text"
+      - "say [something, anything]"
     replies:
       act: "{text}"
       ask: {text: "What should I say?"}
