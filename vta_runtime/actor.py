@@ -222,8 +222,9 @@ class Actor:
         self.state = "running"
         self.log.debug("started")
 
-    async def main(self) -> None:
-        """The actor's run() — returns when the actor is done or asked to stop."""
+    async def main(self) -> bool:
+        """The actor's run(); returns when the actor is done or asked to stop. False if run() failed."""
+        failed = False
         run = asyncio.get_running_loop().create_task(self.run(), name=f"{self.name}:run")
         stop = asyncio.get_running_loop().create_task(self.stopping.wait(), name=f"{self.name}:stopwait")
         try:
@@ -238,8 +239,10 @@ class Actor:
                 except asyncio.CancelledError:
                     pass
                 except Exception as exc:
+                    failed = True
                     self.counters["task_errors"] += 1
                     self.log.error("run failed: %r", exc, exc_info=exc)
+        return not failed
 
     async def drain(self, timeout: float = 2.0) -> None:
         """Wait until the inbox is empty (bounded)."""

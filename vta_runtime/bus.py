@@ -21,7 +21,18 @@ from vta_runtime.keys import QoS, Stream
 
 log = logging.getLogger(__name__)
 
-_ENCODER = msgspec.msgpack.Encoder()
+def _enc_hook(obj: Any) -> Any:
+    # numpy scalars and arrays from the simulation and the audio stack travel as plain numbers/lists
+    import numpy as np
+
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise NotImplementedError(f"cannot encode {type(obj).__name__}")
+
+
+_ENCODER = msgspec.msgpack.Encoder(enc_hook=_enc_hook)
 _DECODERS: dict[Any, msgspec.msgpack.Decoder] = {}
 
 

@@ -144,13 +144,16 @@ async def _actor(args: argparse.Namespace) -> int:
     main = asyncio.get_running_loop().create_task(actor.main())
     stopper = asyncio.get_running_loop().create_task(stop.wait())
     await asyncio.wait({main, stopper}, return_when=asyncio.FIRST_COMPLETED)
-    if not stop.is_set() and args.name != "mic":
+    failed = main.done() and not main.cancelled() and main.result() is False
+    if failed:
+        print(f"error: actor {args.name} failed; exiting so that a supervisor restarts it", file=sys.stderr)
+    elif not stop.is_set():
         await stop.wait()
     await actor.shutdown()
     main.cancel()
     stopper.cancel()
     bus.close()
-    return 0
+    return 1 if failed else 0
 
 
 def _router(args: argparse.Namespace) -> int:

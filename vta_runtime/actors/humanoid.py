@@ -58,24 +58,22 @@ class HumanoidActor(Actor):
             case m.ActionGoal():
                 ok, reason = self.sim.submit(msg.goal_id, msg.action, dict(msg.args))
                 self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
-                self._accept(msg, ok, reason)
-                if not ok:
-                    self._result(msg.goal_id, msg.action, "rejected", reason)
+                self._accept(msg, ok, reason)  # a refusal's result event comes from the sim's next tick
             case m.ActionCancel(mode="pause"):
                 self.sim.pause()
             case m.ActionCancel(mode="resume"):
                 self.sim.resume()
             case m.ActionCancel():
-                self.sim.cancel(msg.goal_id)
-                self._flush_events()
+                self.sim.cancel(msg.goal_id)  # its 'cancelled' result comes with the next tick
 
     async def handle_urgent(self, key: str, msg: Any) -> None:
         if isinstance(msg, m.EStop):
             self.estops += 1
             self.sim.estop(msg.reason or "stop")
-            self._say_until.clear()
+            for gid in list(self._say_until):
+                del self._say_until[gid]
+                self._result(gid, "say", "cancelled", "stopped")
             self.drop_queued()
-            self._flush_events()
 
     def _accept(self, goal: m.ActionGoal, ok: bool, reason: str) -> None:
         self.publish(keys.ACTION, m.ActionAccepted(goal_id=goal.goal_id, action=goal.action, accepted=ok,
@@ -86,8 +84,8 @@ class HumanoidActor(Actor):
         self.publish(keys.ACTION, m.ActionResult(goal_id=goal_id, plan_id=plan, action=action, status=status,
                                                  reason=reason, utterance_id=utt))
 
-    def _flush_events(self, events: list[Any] | None = None) -> None:
-        for ev in events if events is not None else self.sim.drain_events():
+    def _flush_events(self, events: list[Any]) -> None:
+        for ev in events:
             if ev.kind == "result":
                 self._result(ev.goal_id, ev.action, ev.status, ev.reason)
             elif ev.kind == "feedback":
@@ -114,7 +112,8 @@ class HumanoidActor(Actor):
                     self._result(gid, "say", "succeeded", "")
             tick += 1
             if tick % max(1, self.settings.state_every) == 0:
-                self.publish(keys.ROBOT_STATE, m.RobotState(**st))
+                self.publish(keys.ROBOT_STATE, m.RobotState(**st, wall_contacts=int(sim.stats["wall_contacts"]),
+                                                            distance_travelled=float(sim.stats["distance_travelled"])))
             if now_sim - self._last_world >= self.settings.world_period_s:
                 self._last_world = now_sim
                 self.publish_world()
