@@ -144,8 +144,13 @@ def load_domain(name_or_path: str | Path = "home_robot") -> Domain:
         errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(raw), key=lambda e: list(map(str, e.path)))
         if errors:
             e = errors[0]
+            path = list(e.path)
+            if e.validator == "additionalProperties" and isinstance(e.instance, dict):
+                extra = [k for k in e.instance if k not in (e.schema.get("properties") or {})]
+                if extra:  # point at the unexpected key itself
+                    path.append(extra[0])
             where = "/".join(map(str, e.path)) or "(top level)"
-            raise DomainError(spath, _line(lines, e.path), f"at {where}: {e.message}")
+            raise DomainError(spath, _line(lines, path), f"at {where}: {e.message}")
     return _compile(raw, spath, lines)
 
 

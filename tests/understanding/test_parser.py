@@ -1,0 +1,193 @@
+import msgspec
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from vta_runtime.messages.core import Furniture, Place, WorldObject, WorldState
+from vta_runtime.understanding import DialogContext, Parser
+
+
+def act(parser, text, **kw):
+    r = parser.parse(text, **kw)
+    assert r.outcome == "act", (text, r.outcome, r.reply)
+    return r
+
+
+@pytest.mark.parametrize("text,intent,slots", [
+    ("go to the kitchen", "navigate", {"location": "kitchen"}),
+    ("um, could you head over to the kitchen?", "navigate", {"location": "kitchen"}),
+    ("move forward two meters", "move", {"direction": "forward", "distance_m": 2.0}),
+    ("move forward to meters", "move", {"direction": "forward", "distance_m": 2.0}),
+    ("move back 50 centimeters", "move", {"direction": "backward", "distance_m": 0.5}),
+    ("step left half a meter", "move", {"direction": "left", "distance_m": 0.5}),
+    ("go forward 1.5 m", "move", {"direction": "forward", "distance_m": 1.5}),
+    ("move forward", "move", {"direction": "forward", "distance_m": 1.0}),
+    ("turn right ninety degrees", "turn", {"direction": "right", "angle_deg": 90.0}),
+    ("turn left", "turn", {"direction": "left", "angle_deg": 90.0}),
+    ("turn around", "turn", {"direction": "left", "angle_deg": 180.0}),
+    ("pick up the red cup", "pick", {"object": "cup", "color": "red"}),
+    ("grab the water bottle", "pick", {"object": "water bottle"}),
+    ("find the green ball", "find", {"object": "ball", "color": "green"}),
+    ("look at me", "look_at", {"target": "user"}),
+    ("follow me", "follow", {"target": "user"}),
+    ("wave", "gesture", {"name": "wave"}),
+    ("say good morning", "say", {"text": "good morning"}),
+    ("stop", "stop", {}), ("pause", "pause", {}), ("resume", "resume", {}),
+    ("go home", "return_home", {}), ("status report", "status", {}),
+])
+def test_canonical_intents_and_slots(parser, text, intent, slots):
+    r = act(parser, text)
+    assert r.intent == intent
+    assert r.slots == slots
+    assert r.to_json()["plan"] == r.plan and r.plan
+
+
+@pytest.mark.parametrize("text,slots", [
+    ("go to the kitchin", {"location": "kitchen"}),
+    ("go too the kitchen", {"location": "kitchen"}),
+    ("go to the living rum", {"location": "living room"}),
+    ("kitchen go to", {"location": "kitchen"}),
+])
+def test_asr_errors_still_understood(parser, text, slots):
+    r = parser.parse(text)
+    assert r.outcome in ("act", "confirm") and r.intent == "navigate" and r.slots == slots, r
+
+
+def test_near_miss_object_words(parser):
+    r = parser.parse("pick up the red cop")
+    assert r.outcome in ("act", "confirm") and r.slots == {"object": "cup", "color": "red"}
+    r = parser.parse("brink me the blew book")
+    assert r.intent == "bring" and r.slots["object"] == "book" and r.slots["color"] == "blue"
+
+
+def test_asr_alternatives_are_used(parser):
+    r = parser.parse("go to the chicken sink", alternatives=["go to the kitchen sink", "go to the kitchen"])
+    assert r.outcome == "act" and r.slots == {"location": "kitchen"}
+
+
+def test_low_asr_confidence_asks_or_rejects(parser):
+    assert parser.parse("go to the kitchen", asr_confidence=0.4).outcome == "confirm"
+    assert parser.parse("go to the kitchen", asr_confidence=0.1).outcome == "reject"
+    assert parser.parse("go to the kitchen", asr_confidence=0.95).outcome == "act"
+
+
+def test_multi_step_utterances_become_an_ordered_plan(parser):
+    r = act(parser, "go to the kitchen and then wave")
+    assert [s["action"] for s in r.plan] == ["navigate", "gesture"]
+    assert r.plan[0]["location"] == "kitchen"
+    r = act(parser, "move forward two meters then turn left")
+    assert r.plan == [{"action": "move", "direction": "forward", "distance_m": 2.0},
+                      {"action": "turn", "direction": "left", "angle_deg": 90.0}]
+
+
+def test_bring_expands_into_a_fetch_plan(parser):
+    r = act(parser, "bring me a glass of water")
+    assert r.intent == "bring" and r.slots == {"object": "glass", "recipient": "user"}
+    assert r.plan == [{"action": "navigate", "location": "kitchen table"},
+                      {"action": "pick", "object": "glass", "color": ""},
+                      {"action": "navigate", "location": "user"},
+                      {"action": "give", "recipient": "user"}]
+
+
+def test_two_cups_means_asking_which(parser):
+    r = parser.parse("pick up the cup")
+    assert r.outcome == "clarify" and r.missing == ["color"]
+    assert r.reply == "The red cup or the blue cup?"
+
+
+def test_missing_slot_asks_only_for_it(parser):
+    r = parser.parse("go")
+    assert r.outcome == "clarify" and r.missing == ["location"] and r.reply == "Where should I go?"
+    r = parser.parse("turn")
+    assert r.missing == ["direction"] and "left or right" in r.reply
+
+
+def test_unknown_value_lists_what_is_known(parser):
+    r = parser.parse("go to the garage")
+    assert r.outcome == "clarify"
+    assert r.reply.startswith("I don't know a place called 'garage'. I know: kitchen, living room")
+
+
+@pytest.mark.parametrize("text", ["do a backflip", "how are you", "I'd like a large latte with oat milk",
+                                  "the kitchen is nice", "don't go to the kitchen", "tell me a joke",
+                                  "what time is it", "kitchen"])
+def test_out_of_scope_is_rejected_with_examples(parser, text):
+    r = parser.parse(text)
+    assert r.outcome != "act" and not r.plan
+    if text not in ("do a backflip",):
+        assert r.outcome == "reject" and "for example" in r.reply
+
+
+def test_limits_follow_the_risk_class(parser):
+    r = parser.parse("move forward 500 meters")
+    assert r.outcome == "reject" and "20" in r.reply and not r.plan
+    r = parser.parse("move forward 5 meters")
+    assert r.outcome == "confirm" and r.plan[0]["distance_m"] == 5.0
+
+
+def test_references_resolve_from_history(parser):
+    ctx = DialogContext()
+    act(parser, "pick up the red cup", context=ctx)
+    r = act(parser, "pick up the other one", context=ctx)
+    assert r.plan == [{"action": "pick", "object": "cup", "color": "blue"}]
+    r = act(parser, "bring it to me", context=ctx)
+    assert r.plan[1] == {"action": "pick", "object": "cup", "color": "blue"}
+    act(parser, "go to the bedroom", context=ctx)
+    assert act(parser, "go there", context=ctx).slots == {"location": "bedroom"}
+
+
+def test_it_resolves_to_the_held_object(parser):
+    ws = _world(held="blue book")
+    parser.update_world(ws)
+    r = act(parser, "put it on the sofa", context=DialogContext())
+    assert r.plan == [{"action": "place", "target": "sofa"}] and r.slots["object"] == "book"
+
+
+def _world(held="", extra_room=None):
+    places = {n: Place(room=n) for n in ["kitchen", "living room", "bedroom"]}
+    if extra_room:
+        places[extra_room] = Place(room=extra_room)
+    return WorldState(
+        places=places,
+        furniture={"sofa": Furniture(room="living room"), "kitchen counter": Furniture(room="kitchen")},
+        objects={"red cup": WorldObject(kind="cup", color="red", room="kitchen", on="kitchen counter"),
+                 "blue book": WorldObject(kind="book", color="blue", room="living room", held=held == "blue book")},
+        held_object=held)
+
+
+def test_a_room_added_to_the_scene_is_speakable(parser):
+    assert parser.parse("go to the garage").outcome == "clarify"
+    parser.update_world(msgspec.msgpack.decode(msgspec.msgpack.encode(_world(extra_room="garage")), type=WorldState))
+    r = act(parser, "go to the garage")
+    assert r.slots == {"location": "garage"}
+    # with only one cup in this world there is nothing to ask
+    assert act(parser, "pick up the cup").plan == [{"action": "pick", "object": "cup", "color": "red"}]
+
+
+@pytest.mark.parametrize("text", ["", "   ", "x" * 10_000, "🤖🤖 ñ ü \u202e\u0000", "[go, $location:location] (to)",
+                                  "$object:object", "go to the " * 300, "1e308 meters forward", "move forward -5 meters",
+                                  "turn 99999999999999999999 degrees", None, 42])
+def test_bad_input_gives_a_clear_outcome(parser, text):
+    r = parser.parse(text)
+    assert r.outcome in ("act", "confirm", "clarify", "reject")
+    assert r.outcome != "act" or text is not None
+    assert isinstance(r.reply, str) and r.reply
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.text(max_size=120))
+def test_parser_never_raises(text):
+    p = _shared()
+    r = p.parse(text, context=DialogContext(), asr_confidence=0.9, alternatives=[text[::-1]])
+    j = r.to_json()
+    assert j["outcome"] in ("act", "confirm", "clarify", "reject")
+    assert 0.0 <= j["confidence"] <= 1.0
+    assert set(j) == {"outcome", "intent", "slots", "plan", "confidence", "reply"}
+
+
+_P = []
+
+
+def _shared():
+    if not _P:
+        _P.append(Parser("home_robot"))
+    return _P[0]
