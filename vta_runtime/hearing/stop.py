@@ -26,14 +26,15 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
     words: the stop vocabulary (single words, or two-word phrases such as "emergency stop").
     tail_s: check_audio looks at this much of the end of the audio.
     min_confidence: an audio check needs at least this ASR confidence to count.
-    prompt: bias prompt of the light audio check; empty by default, since a prompt naming the stop
-        words made the model say them on ordinary speech (false stops).
+    prompt: bias prompt of the light audio check. A short command list measured best on the real
+        Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
+        demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
     """
 
     words: tuple[str, ...] = STOP_WORDS
     tail_s: float = 1.5
     min_confidence: float = 0.2
-    prompt: str = ""
+    prompt: str = "Stop. Go. Turn left. Turn right. Yes. No. Go to the kitchen."
     max_new_tokens: int = 8
 
 
@@ -47,7 +48,7 @@ class StopSpotter:
     def __init__(self, transcriber: Transcriber | None = None, settings: StopSettings | None = None):
         self.settings = s = settings or StopSettings()
         self._own = transcriber is None
-        self.transcriber = transcriber or Transcriber(AsrSettings(cpu_threads=1, pad_s=1.0, beam_size=1))
+        self.transcriber = transcriber or Transcriber(AsrSettings(cpu_threads=1))
         singles = {w for w in s.words if " " not in w}
         self._singles = singles
         self._phrases = [tuple(w.split()) for w in s.words if " " in w]

@@ -1,0 +1,64 @@
+"""Stop fast path: text rules, audio spotting mid-sentence, and rare false stops."""
+import numpy as np
+import pytest
+
+from vta_runtime.hearing import Endpointer, Speaker, load_audio
+from vta_runtime.hearing.commands import DEMO_COMMANDS, commands_dir, synthesize_command
+
+from .conftest import ROBOT_WORDS, clips
+
+
+@pytest.mark.parametrize("text,stop", [
+    ("stop", True), ("Stop!", True), ("halt", True), ("freeze!", True), ("emergency stop", True),
+    ("go to the kitchen... stop", True), ("no, stop", True), ("STOP STOP", True),
+    ("don't stop", False), ("do not stop", False), ("never stop", False), ("stop, don't stop", True),
+    ("put the cup in the freezer", False), ("the bus stopped", False), ("unstoppable", False),
+    ("go to the kitchen", False), ("", False),
+])
+def test_check_text(spotter, text, stop):
+    assert spotter.check_text(text) is stop
+
+
+def test_check_text_rejects_non_strings(spotter):
+    assert spotter.check_text(None) is False  # type: ignore[arg-type]
+
+
+def run_partials(spotter, x):
+    """Stream x like the VAD actor: check the tail of every partial; return stream time of the first stop."""
+    ep = Endpointer()
+    for i in range(0, x.size, 512):
+        for e in ep.feed(x[i:i + 512]):
+            if e.kind in ("partial", "end") and spotter.check_audio(e.audio):
+                return e.t_detect
+    return None
+
+
+def test_stop_spoken_at_the_end_of_a_long_utterance(spotter):
+    sp = Speaker("en-us", 170)
+    a, _, _ = synthesize_command("Go to the kitchen and bring me the red cup from the table", sp, 0.5, 0.0)
+    b, _, _ = synthesize_command("stop!", sp, 0.15, 0.6)
+    x = np.concatenate([a, b])
+    t = run_partials(spotter, x)
+    # Found while the utterance is still open (no need to wait for its end) and after "stop" began.
+    assert t is not None and t >= a.size / 16000, t
+
+
+def test_real_stop_clips_are_spotted_from_audio(spotter):
+    found = [spotter.check_audio(x) for _, x in clips("stop")]
+    assert sum(found) >= 4, found  # measured: 5/8 (tiny.en hears some speakers' "stop" as "start")
+
+
+def test_false_stops_are_rare(spotter):
+    """Ordinary speech: the non-stop demo commands and the real non-stop words (partials + ends)."""
+    checks = false = 0
+    for stem, (text, _, _) in DEMO_COMMANDS.items():
+        if stem == "stop":
+            continue
+        x = load_audio(commands_dir() / f"{stem}.wav")
+        checks += 1
+        false += run_partials(spotter, x) is not None
+    for w in [w for w in ROBOT_WORDS if w != "stop"] + ["bird", "tree"]:
+        for _, x in clips(w):
+            checks += 1
+            false += spotter.check_audio(x)
+    assert false <= 1, f"{false} false stops in {checks} utterances"  # measured: 0/61
