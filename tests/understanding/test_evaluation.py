@@ -1,0 +1,59 @@
+import json
+from importlib import resources
+
+import numpy as np
+
+from vta_runtime.understanding import ParseOutcome, eval_text, evaluate_cases, score_case
+from vta_runtime.understanding.domain import domain_path
+from vta_runtime.understanding.evaluation import load_cases, mix_at_snr
+
+DATA = resources.files("vta_runtime.understanding") / "data"
+
+
+def test_scoring_rules():
+    ok = ParseOutcome("x", "act", "navigate", {"location": "kitchen"})
+    assert score_case(ok, {"intent": "navigate", "slots": {"location": " kitchen "}})[0]
+    assert not score_case(ok, {"intent": "navigate", "slots": {"location": "bedroom"}})[0]  # wrong slot
+    assert not score_case(ok, {"intent": "navigate", "slots": {}})[0]  # extra slot
+    assert not score_case(ok, {"intent": "move", "slots": {"location": "kitchen"}})[0]
+    rej = ParseOutcome("x", "reject")
+    assert not score_case(rej, {"intent": "navigate", "slots": {"location": "kitchen"}})[0]
+    assert score_case(rej, {"intent": None})[0] and not score_case(ok, {"intent": None})[0]
+    num = ParseOutcome("x", "act", "move", {"direction": "forward", "distance_m": 2.0})
+    assert score_case(num, {"intent": "move", "slots": {"direction": "forward", "distance_m": "2"}})[0]
+
+
+def test_robot_text_set_meets_the_accuracy_target(parser):
+    cases = load_cases(DATA / "robot_text_cases.json")
+    assert len(cases) >= 200
+    r = evaluate_cases(parser, cases)
+    assert r["accuracy"] >= 0.97, r["failures"]
+
+
+def test_out_of_domain_set_is_not_acted_on(parser):
+    cases = load_cases(DATA / "ood_text_cases.json")
+    r = evaluate_cases(parser, cases)
+    assert r["false_acceptance"] <= 0.01, r["failures"]
+
+
+def test_eval_text_reports(tmp_path):
+    p = tmp_path / "cases.json"
+    p.write_text(json.dumps({"go to the kitchen": {"intent": "navigate", "slots": {"location": "kitchen"}},
+                             "do a backflip": {"intent": None}}))
+    r = eval_text(domain_path("home_robot"), p)
+    assert r["accuracy"] == 1.0 and r["false_acceptance"] == 0.0 and r["latency_ms"]["p95"] > 0
+
+
+def test_noise_is_mixed_at_the_requested_snr():
+    rng = np.random.default_rng(0)
+    t = np.arange(16000) / 16000
+    speech = (0.3 * np.sin(2 * np.pi * 220 * t)).astype(np.float32)
+    noise = rng.normal(0, 0.1, 48000).astype(np.float32)
+    for snr in (6, 12, 24):
+        mixed = mix_at_snr(speech, noise, snr, np.random.default_rng(1))
+        n = mixed - speech
+        got = 10 * np.log10(np.mean(speech ** 2) / np.mean(n ** 2))
+        assert abs(got - snr) < 0.1
+    a = mix_at_snr(speech, noise, 9, np.random.default_rng(5))
+    b = mix_at_snr(speech, noise, 9, np.random.default_rng(5))
+    assert np.array_equal(a, b)
