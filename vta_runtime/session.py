@@ -85,6 +85,7 @@ class SessionObserver:
         self.order: list[str] = []
         self.world: m.WorldState | None = None
         self.robot: m.RobotState | None = None
+        self.robot_start: m.RobotState | None = None
         self.trace: list[tuple[float, float, float, float]] = []  # sim_time, x, y, speed
         self.stops: list[StopRecord] = []
         self.prompts: list[m.DialogPrompt] = []
@@ -172,6 +173,8 @@ class SessionObserver:
                 self._settle(rec)
             case m.RobotState():
                 self.robot = msg
+                if self.robot_start is None:
+                    self.robot_start = msg
                 self.trace.append((msg.sim_time, msg.x, msg.y, msg.speed))
                 self._track_stops(msg)
             case m.WorldState():
@@ -237,8 +240,10 @@ class SessionObserver:
         return out
 
     def report(self) -> dict[str, Any]:
+        s = self.robot_start
         return {
             "utterances": [self.utterances[u].to_json() for u in self.order],
+            "robot_start": {"x": s.x, "y": s.y, "yaw": s.yaw, "sim_time": s.sim_time} if s else {},
             "world": self.world_json(),
             "stops": [s.__dict__ for s in self.stops],
             "prompts": [p.text for p in self.prompts],

@@ -147,6 +147,6 @@ def _domain_phrases(domain: str) -> list[str]:
         from vta_runtime.understanding import load_domain
 
         dom = load_domain(domain)
-        return list(dom.bias_phrases())
+        return list(dom.examples())
     except Exception:  # biasing is an optimisation: a domain that fails here fails loudly in the intent actor
         return []

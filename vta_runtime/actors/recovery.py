@@ -46,14 +46,14 @@ class RecoveryActor(Actor):
     async def setup(self) -> None:
         from vta_runtime.understanding import DialogManager, DialogSettings, Parser, load_domain
 
+        self.history: Any = None
         self.parser = Parser(await asyncio.to_thread(load_domain, self.settings.domain))
-        self.dm = DialogManager(self.parser, DialogSettings(answer_timeout_s=self.settings.answer_timeout_s))
+        self.dm = DialogManager(self.parser, DialogSettings(timeout_s=self.settings.answer_timeout_s))
         self.speaker: Any = None
         if self.settings.speak:
             from vta_runtime.hearing import Speaker
 
             self.speaker = Speaker(voice=self.settings.voice)
-        self.history: Any = None
         if self.settings.history_dir:
             from vta_runtime.history import History
 
@@ -73,7 +73,6 @@ class RecoveryActor(Actor):
         match msg:
             case m.WorldState():
                 self.parser.update_world(msg)
-                self.dm.update_world(msg) if hasattr(self.dm, "update_world") else None
             case m.ParseResult():
                 turn = self.dm.on_utterance(msg.text, time.monotonic(), asr_confidence=msg.confidence)
                 self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
@@ -90,7 +89,8 @@ class RecoveryActor(Actor):
 
     async def handle_urgent(self, key: str, msg: Any) -> None:
         if isinstance(msg, m.EStop):
-            self.dm.on_stop(time.monotonic()) if hasattr(self.dm, "on_stop") else None
+            # a stop from anywhere (the spotter, another actor) also drops a pending question
+            self.dm.pending = None
 
     def _emit(self, turn: Any, uid: str, text: str, t_ref: float = 0.0) -> None:
         parse = getattr(turn, "parse", None)
@@ -141,5 +141,5 @@ class RecoveryActor(Actor):
                                                     pcm=np.asarray(pcm, np.float32).tobytes(), utterance_id=uid))
 
     async def cleanup(self) -> None:
-        if self.history is not None:
+        if getattr(self, "history", None) is not None:
             self.history.close()
