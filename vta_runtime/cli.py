@@ -250,6 +250,15 @@ def _import_rhino(args: argparse.Namespace) -> int:
     return 0
 
 
+def _deploy_init(args: argparse.Namespace) -> int:
+    from vta_runtime.security import init_deployment
+
+    actors = args.actors.split(",") if args.actors else None
+    for p in init_deployment(Path(args.dir), actors=actors, host=args.host):
+        print(f"wrote {p}")
+    return 0
+
+
 def _history(args: argparse.Namespace) -> int:
     from vta_runtime.history import print_history
 
@@ -365,6 +374,14 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("src")
     q.add_argument("-o", "--output", required=True)
     q.set_defaults(func=_import_rhino)
+
+    p = sub.add_parser("deploy", help="deployment tools")
+    dsub = p.add_subparsers(dest="deploy_cmd", required=True)
+    q = dsub.add_parser("init", help="generate a local CA, certificates, credentials and ACL for a secure deployment")
+    q.add_argument("dir")
+    q.add_argument("--actors", help="comma-separated actor names (default: all)")
+    q.add_argument("--host", default="127.0.0.1", help="the router's host name or address for its certificate")
+    q.set_defaults(func=_deploy_init)
 
     p = sub.add_parser("history", help="print the latest utterances from the history log")
     p.add_argument("-n", type=int, default=10)

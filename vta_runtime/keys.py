@@ -90,6 +90,8 @@ ACTION = Stream("humanoid", "action", (m.ActionAccepted, m.ActionFeedback, m.Act
                 "goal acceptance, feedback and results")
 ROBOT_STATE = Stream("humanoid", "state", (m.RobotState,), S.DROPPABLE, "robot state at >= 30 Hz")
 WORLD = Stream("humanoid", "world", (m.WorldState,), S.RELIABLE, "named places, furniture, objects, user")
+SCENE = Stream("humanoid", "scene", (m.SceneGeometry,), S.RELIABLE, "the scene's geoms, published once")
+POSES = Stream("humanoid", "poses", (m.GeomPoses,), S.DROPPABLE, "every geom's pose, ~10 Hz of sim time")
 ESTOP = AnyPublisherStream("*", "estop", (m.EStop,), S.URGENT, "stop everything now; any actor may publish")
 
 
@@ -117,7 +119,7 @@ def all_expr(robot: str) -> str:
 
 STREAMS: tuple[Stream, ...] = (
     AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, TRANSCRIPT, DROPPED, PARSE, TURN, PROMPT, REPLY, REPLY_AUDIO,
-    PLAN, GOAL, PLAN_RESULT, ACTION, ROBOT_STATE, WORLD, ESTOP, HEALTH,
+    PLAN, GOAL, PLAN_RESULT, ACTION, ROBOT_STATE, WORLD, SCENE, POSES, ESTOP, HEALTH,
 )
 
 

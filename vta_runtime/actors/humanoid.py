@@ -24,11 +24,16 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     fast: step as fast as possible while a goal runs (default False: real time).
     world_period_s: sim seconds between world-state publications (default 0.5).
     state_every: publish robot state every N control ticks (default 1; 50 Hz at the default control rate).
+    poses_period_s: sim seconds between geom-pose publications for 3D views (default 0.1; 0 = never).
+    scene_period_s: wall seconds between re-publications of the static scene geometry, so late
+        subscribers (a recorder started later) get it too (default 5).
     """
 
     fast: bool = False
     world_period_s: float = 0.5
     state_every: int = 1
+    poses_period_s: float = 0.1
+    scene_period_s: float = 5.0
 
 
 class HumanoidActor(Actor):
@@ -37,7 +42,7 @@ class HumanoidActor(Actor):
     name = "humanoid"
     settings_type = HumanoidSettings
     subscribes = (keys.GOAL, keys.ESTOP)
-    publishes = (keys.ACTION, keys.ROBOT_STATE, keys.WORLD)
+    publishes = (keys.ACTION, keys.ROBOT_STATE, keys.WORLD, keys.SCENE, keys.POSES)
 
     async def setup(self) -> None:
         from vta_runtime.sim import HomeSim, SimSettings
@@ -96,9 +101,23 @@ class HumanoidActor(Actor):
     def publish_world(self) -> None:
         self.publish(keys.WORLD, self.sim.world_state())
 
+    def publish_scene(self) -> None:
+        geoms = [m.Geom(name=g["name"], body=g["body"], type=g["type"], size=[float(v) for v in g["size"]],
+                        rgba=[float(v) for v in g["rgba"]], group=int(g.get("group", 0)))
+                 for g in self.sim.scene_geoms()]
+        self.publish(keys.SCENE, m.SceneGeometry(geoms=geoms))
+
+    def publish_poses(self, sim_time: float) -> None:
+        names, pos, rot = self.sim.geom_poses()
+        path = [[float(x), float(y)] for x, y in (self.sim.stats.get("planned_path") or [])]
+        self.publish(keys.POSES, m.GeomPoses(sim_time=sim_time, names=list(names), pos=pos.ravel().tolist(),
+                                             rot=rot.ravel().tolist(), planned_path=path))
+
     async def run(self) -> None:
         sim = self.sim
         self.publish_world()
+        self.publish_scene()
+        last_scene, last_poses = time.monotonic(), -1e9
         tick = 0
         wall0, sim0 = time.monotonic(), sim.robot_state()["sim_time"]
         while not self.stopping.is_set():
@@ -114,6 +133,12 @@ class HumanoidActor(Actor):
             if tick % max(1, self.settings.state_every) == 0:
                 self.publish(keys.ROBOT_STATE, m.RobotState(**st, wall_contacts=int(sim.stats["wall_contacts"]),
                                                             distance_travelled=float(sim.stats["distance_travelled"])))
+            if self.settings.poses_period_s > 0 and now_sim - last_poses >= self.settings.poses_period_s:
+                last_poses = now_sim
+                self.publish_poses(now_sim)
+            if time.monotonic() - last_scene >= self.settings.scene_period_s:
+                last_scene = time.monotonic()
+                self.publish_scene()
             if now_sim - self._last_world >= self.settings.world_period_s:
                 self._last_world = now_sim
                 self.publish_world()

@@ -15,7 +15,7 @@ __all__ = [
     "DialogPrompt", "SpokenReply", "ReplyAudio",
     "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
     "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState",
-    "RobotState", "WorldState", "EStop", "ControlCommand", "Health", "ALL_MESSAGES",
+    "RobotState", "WorldState", "Geom", "SceneGeometry", "GeomPoses", "EStop", "ControlCommand", "Health", "ALL_MESSAGES",
 ]
 
 
@@ -334,6 +334,33 @@ class WorldState(Message, tag="world_state"):
     held_object: str = ""
 
 
+class Geom(msgspec.Struct, kw_only=True):
+    """One MuJoCo geom of the scene, for 3D views."""
+
+    name: str = ""
+    body: str = ""
+    type: str = "box"  # box | sphere | capsule | cylinder | plane | ellipsoid | mesh
+    size: list[float] = []
+    rgba: list[float] = []
+    group: int = 0
+
+
+class SceneGeometry(Message, tag="scene_geometry"):
+    """The scene's geoms (static description), published once and on request by the humanoid."""
+
+    geoms: list[Geom] = []
+
+
+class GeomPoses(Message, tag="geom_poses"):
+    """Where every geom is now: positions (N x 3) and row-major rotation matrices (N x 9), flattened."""
+
+    sim_time: float = 0.0
+    names: list[str] = []
+    pos: list[float] = []
+    rot: list[float] = []
+    planned_path: list[list[float]] = []
+
+
 class Health(Message, tag="health"):
     """An actor's heartbeat with its counters."""
 
@@ -351,5 +378,5 @@ ALL_MESSAGES = (
     AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, UtteranceDropped, TextCommand,
     ParseResult, DialogTurn, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
     ActionGoal, ActionAccepted, ActionFeedback, ActionResult, ActionCancel, ControlCommand,
-    EStop, RobotState, WorldState, Health,
+    EStop, RobotState, WorldState, SceneGeometry, GeomPoses, Health,
 )

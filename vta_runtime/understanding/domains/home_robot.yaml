@@ -211,7 +211,9 @@ intents:
       target: {type: surface, required: true}
       object: {type: object}
       color: {type: color}
+      source: {type: surface}
     expressions:
+      - "[move, take, bring, carry, relocate, transfer, deliver] ($color:color) $object:object (from $surface:source) [to, over to, into, onto, on, in] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit, put down, set down, place down] (down) ($color:color) $object:object [on, onto, on top of, in, into, at, to, by, next to, down on] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit] (down) ($color:color) $object:object down [on, onto, at, in] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit] (it, that, this, them) (down) [on, onto, on top of, in, into, at, by, next to] $surface:target"
@@ -259,8 +261,9 @@ intents:
     slots:
       object: {type: object, required: true}
       color: {type: color}
+      source: {type: location}
     expressions:
-      - "[find, locate, search for, look for, search, seek, spot, where is, where are, where's, wheres, can you see, do you see, show me] ($color:color) $object:object"
+      - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find] ($color:color) $object:object ([in, from, on, at, located in, near, inside] $location:source)"
       - "[find, locate, look for, search for]"
     replies:
       act: "Looking for {the_object}."
