@@ -61,4 +61,4 @@ def test_false_stops_are_rare(spotter):
         for _, x in clips(w):
             checks += 1
             false += spotter.check_audio(x)
-    assert false <= 1, f"{false} false stops in {checks} utterances"  # measured: 0/61
+    assert false <= 1, f"{false} false stops in {checks} utterances"  # benchmarks/asr.py measured 0/81
