@@ -89,7 +89,7 @@ world_defaults:
 
 slot_types:
   location: {world: [places, furniture, user], pronouns: [there]}
-  surface: {world: [furniture, places, user], pronouns: [there]}
+  surface: {world: [furniture, places], pronouns: [there]}
   object: {world: [object_kinds], pronouns: [it, other, one]}
   color:
     world: [object_colors]
@@ -263,7 +263,8 @@ intents:
       color: {type: color}
       source: {type: location}
     expressions:
-      - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find] ($color:color) $object:object ([in, from, on, at, located in, near, inside] $location:source)"
+      - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find] ($color:color) $object:object"
+      - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find] ($color:color) $object:object [in, from, on, at, located in, near, inside] $location:source"
       - "[find, locate, look for, search for]"
     replies:
       act: "Looking for {the_object}."
