@@ -1,27 +1,49 @@
-"""Recorder actor: one Rerun recording of the session, on two timelines (wall time, sim time).
+"""Recorder actor: one Rerun recording of the session (a `.rrd` file, optionally a live viewer).
 
-Entity paths (documented in one place, here):
-    audio/level                     scalar, peak level of each 32 ms chunk
-    audio/utterances/<id>           the utterance's audio (Rerun AudioAsset, WAV), plus its waveform
-    audio/utterances/<id>/waveform  scalar series of the utterance samples (decimated)
-    vad/speech                      scalar 1 while speech, 0 after its end
-    asr/transcript                  text log, final transcripts with confidence
-    asr/partial                     text log, partial transcripts
-    asr/confidence                  scalar per final transcript
-    intent/parse                    text log: outcome, intent, slots
-    dialog/turn, dialog/prompt, dialog/reply   text logs
-    actions/events                  text log: goals, acceptance, feedback, results
-    safety/estop                    text log, every stop
-    latency/<stage>_ms              scalars: asr, parse, decision, first_command (ms from end of speech)
-    world/robot                     box at the robot's base pose; world/robot/path its trail
-    world/robot/plan                the plan's waypoints (when the humanoid publishes one)
-    world/places                    labelled points; world/furniture boxes; world/objects coloured points
-    world/user                      the person
+Timelines: ``wall`` (the publisher's wall clock, every entity), ``sim`` (MuJoCo time: the latest
+sim time seen, every entity) and ``audio`` (seconds of the microphone stream: audio entities only).
+
+Entity paths (the one list; docs/recording.md repeats it for users):
+    audio/level                     scalar: peak level of each mic chunk
+    audio/vad                       scalar: the VAD gate, 1 from speech start to its end (the cut)
+    audio/utterances/<id>           AssetAudio (WAV) of the utterance, plus a TextLog summary
+    audio/utterances/<id>/waveform  scalars: min/max envelope of the utterance (``waveform_hz`` points/s)
+    operator/text                   TextLog: typed commands (--text)
+    asr/transcript                  TextLog: final transcripts with confidence ("no speech" drops at DEBUG)
+    asr/partial                     TextLog: partial transcripts
+    asr/confidence                  scalar: confidence of each final transcript
+    intent/parse                    TextLog: outcome, intent, slots, confidence, text
+    intent/confidence               scalar: the parse confidence
+    dialog/turn, dialog/prompt, dialog/reply   TextLogs: decision, question, what the robot says
+    dialog/reply/audio              AssetAudio: the robot's voice
+    actions/plan                    TextLog: plans and pause/resume/cancel commands
+    actions/events                  TextLog: goals, cancels, acceptance, feedback text, results, plan ends
+    actions/progress                scalar: feedback progress of the running goal
+    safety/estop                    TextLog (WARN): every stop, with its source
+    latency/<stage>_ms              scalars, ms from end of speech (or from the typed text):
+                                    asr, parse, decision, first_command, done
+    robot/speed                     scalar: base speed (m/s), ``robot_hz`` per sim second
+    robot/activity, robot/held      TextLogs when the activity / the object in hand changes
+    world/geoms/<body>/<geom>       the MuJoCo geoms (Boxes3D, Ellipsoids3D, Capsules3D, Cylinders3D with
+                                    their rgba), static shapes; a Transform3D per geom over sim time
+    world/robot/trail               LineStrips3D: where the base has been
+    world/robot/plan                LineStrips3D: the planned path (GeomPoses.planned_path)
+    world/held                      Points3D: the object in hand, labelled
+    world/places                    Points3D: named places, labelled (static)
+    world/furniture                 Points3D: furniture labels at their tops (static)
+
+Costs: handlers only copy numbers; geom poses are buffered and written every ``flush_s`` with
+``send_columns`` (one call per geom that moved), so the recorder never holds up the loop the
+stop path shares in embedded mode.
 """
 from __future__ import annotations
 
+import asyncio
+import collections
 import io
-import math
+import os
+import shutil
+import sys
 import time
 import wave
 from pathlib import Path
@@ -34,48 +56,131 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
 
-COLORS = {"red": (220, 40, 40), "blue": (40, 80, 220), "green": (40, 180, 60), "yellow": (230, 200, 40),
-          "": (200, 200, 200), "white": (240, 240, 240), "black": (30, 30, 30)}
-
 
 class RecorderSettings(msgspec.Struct, kw_only=True):
     """Recording settings.
 
-    path: the .rrd file to write (default "out/recordings/vta-<time>.rrd"; "" to disable).
-    viewer: also spawn the Rerun viewer (default False).
+    path: the .rrd file to write (default "" = "out/recordings/vta-<time>.rrd").
+    viewer: also spawn the Rerun viewer (default False); a missing viewer is reported, the file still written.
     serve_web: also serve the web viewer (default False).
-    state_hz: robot states logged per sim second (default 10).
+    robot_hz: robot speed / trail samples per sim second (default 10).
+    poses_hz: geom poses logged per sim second at most (default 10).
+    flush_s: wall seconds between batched writes of geom poses (default 0.5).
+    waveform_hz: envelope points per second of an utterance's waveform (default 400).
     """
 
     path: str = ""
     viewer: bool = False
     serve_web: bool = False
-    state_hz: float = 10.0
+    robot_hz: float = 10.0
+    poses_hz: float = 10.0
+    flush_s: float = 0.5
+    waveform_hz: float = 400.0
 
 
 def default_recording_path() -> str:
+    """out/recordings/vta-<local time>.rrd"""
     return f"out/recordings/vta-{time.strftime('%Y%m%d-%H%M%S')}.rrd"
 
 
 def wav_bytes(pcm: np.ndarray, rate: int) -> bytes:
-    """16-bit WAV of float samples (what Rerun's audio asset plays)."""
+    """16-bit mono WAV of float samples (what Rerun's audio asset plays)."""
     buf = io.BytesIO()
     with wave.open(buf, "wb") as w:
         w.setnchannels(1)
         w.setsampwidth(2)
-        w.setframerate(rate)
-        w.writeframes((np.clip(pcm, -1, 1) * 32767).astype("<i2").tobytes())
+        w.setframerate(max(1, int(rate)))
+        w.writeframes((np.clip(np.nan_to_num(pcm), -1, 1) * 32767).astype("<i2").tobytes())
     return buf.getvalue()
 
 
+def envelope(pcm: np.ndarray, rate: int, points_per_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t_offsets, minima, maxima) of `pcm` in windows of rate/points_per_s samples."""
+    win = max(1, int(rate / max(points_per_s, 1.0)))
+    n = len(pcm) // win
+    if n == 0:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    x = np.nan_to_num(pcm[:n * win]).reshape(n, win)
+    return np.arange(n) * win / rate, x.min(axis=1), x.max(axis=1)
+
+
+def rgba8(rgba: list[float]) -> list[int]:
+    """MuJoCo float rgba (0..1) -> 8-bit rgba."""
+    v = (list(rgba) + [0.7, 0.7, 0.7, 1.0][len(rgba):])[:4]
+    return [int(round(min(max(c, 0.0), 1.0) * 255)) for c in v]
+
+
+def geom_archetype(rr: Any, g: m.Geom) -> Any | None:
+    """The Rerun shape of one MuJoCo geom in its own frame, or None (invisible, mesh, bad size)."""
+    size = [float(s) for s in g.size] + [0.0] * 3
+    color = [rgba8(g.rgba)]
+    if len(g.rgba) >= 4 and g.rgba[3] <= 0.0:
+        return None  # invisible collision geoms
+    solid = rr.components.FillMode.Solid
+    match g.type:
+        case "box":
+            return rr.Boxes3D(half_sizes=[size[:3]], colors=color, fill_mode=solid)
+        case "plane":
+            # MuJoCo's plane size 0 means infinite; draw a finite floor slab instead
+            sx, sy = size[0] or 10.0, size[1] or 10.0
+            return rr.Boxes3D(half_sizes=[[sx, sy, 0.002]], centers=[[0, 0, -0.002]], colors=color, fill_mode=solid)
+        case "sphere":
+            return rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=color, fill_mode=solid)
+        case "ellipsoid":
+            return rr.Ellipsoids3D(half_sizes=[size[:3]], colors=color, fill_mode=solid)
+        case "capsule":
+            # MuJoCo: centred on the origin along z, size = (radius, half length); Rerun: starts at the origin
+            return rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]],
+                                 colors=color)
+        case "cylinder":
+            return rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=color, fill_mode=solid)
+    return None
+
+
+def default_blueprint() -> Any:
+    """The layout a recording opens with: the 3D scene, the audio, what was heard/understood/done, latencies."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial3DView(name="scene", origin="world",
+                                  eye_controls=rrb.EyeControls3D(position=(5.0, -4.5, 10.0), look_target=(5.0, 4.0, 0.0),
+                                                                 eye_up=(0, 0, 1))),
+                rrb.TimeSeriesView(name="audio and VAD", origin="audio",
+                                   contents=["audio/level", "audio/vad", "audio/utterances/**"]),
+                row_shares=[3, 1]),
+            rrb.Vertical(
+                rrb.TextLogView(name="heard, understood, done",
+                                contents=["operator/**", "asr/transcript", "intent/parse", "dialog/**",
+                                          "actions/**", "safety/**", "robot/held"]),
+                rrb.TimeSeriesView(name="latency (ms)", origin="latency"),
+                rrb.TimeSeriesView(name="robot speed (m/s)", origin="robot"),
+                row_shares=[3, 1, 1]),
+            column_shares=[3, 2]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline="wall", state="collapsed"),
+    )
+
+
+def viewer_executable() -> str | None:
+    """The `rerun` viewer binary: on PATH, or next to this Python (an unactivated venv)."""
+    found = shutil.which("rerun")
+    if found:
+        return found
+    beside = Path(sys.executable).parent / "rerun"
+    return str(beside) if beside.is_file() and os.access(beside, os.X_OK) else None
+
+
 class RecorderActor(Actor):
-    """Logs everything a user needs to see and hear the session."""
+    """Logs everything a user needs to see and hear the session, on one timeline."""
 
     name = "recorder"
     settings_type = RecorderSettings
-    subscribes = (keys.AUDIO, keys.SPEECH, keys.UTTERANCE, keys.TRANSCRIPT, keys.DROPPED, keys.PARSE, keys.TURN,
-                  keys.PROMPT, keys.REPLY, keys.REPLY_AUDIO, keys.GOAL, keys.ACTION, keys.PLAN_RESULT,
-                  keys.ROBOT_STATE, keys.WORLD, keys.ESTOP)
+    subscribes = (keys.AUDIO, keys.TEXT, keys.SPEECH, keys.UTTERANCE, keys.TRANSCRIPT, keys.DROPPED, keys.PARSE,
+                  keys.TURN, keys.PROMPT, keys.REPLY, keys.REPLY_AUDIO, keys.PLAN, keys.GOAL, keys.ACTION,
+                  keys.PLAN_RESULT, keys.ROBOT_STATE, keys.WORLD, keys.SCENE, keys.POSES, keys.ESTOP)
 
     async def setup(self) -> None:
         import rerun as rr
@@ -86,132 +191,366 @@ class RecorderActor(Actor):
         Path(self.path).parent.mkdir(parents=True, exist_ok=True)
         self.rec = rr.RecordingStream("vta_runtime", recording_id=m.new_id())
         sinks: list[Any] = [rr.FileSink(self.path)]
+        self.viewer_error = ""
         if s.viewer:
-            try:
-                rr.spawn(connect=False)
-                sinks.append(rr.GrpcSink())
-            except Exception as exc:  # a missing viewer binary must not stop the robot
-                self.log.error("could not spawn the Rerun viewer (%s); the recording is still written to %s",
-                               exc, self.path)
+            exe = viewer_executable()
+            if exe is None:
+                self.viewer_error = ("the Rerun viewer binary `rerun` was not found (install rerun-sdk in this "
+                                     "environment or put it on PATH)")
+            else:
+                try:
+                    await asyncio.to_thread(rr.spawn, connect=False, executable_path=exe)
+                    sinks.append(rr.GrpcSink())
+                except (RuntimeError, OSError) as exc:
+                    self.viewer_error = f"could not spawn the Rerun viewer {exe}: {exc}"
+            if self.viewer_error:
+                # a missing viewer must not stop the robot: say so, keep the file
+                self.log.error("%s; the recording is still written to %s", self.viewer_error, self.path)
+                print(f"warning: {self.viewer_error}; the recording is still written to {self.path}",
+                      file=sys.stderr)
         self.rec.set_sinks(*sinks)
+        self.rec.send_blueprint(default_blueprint())
         if s.serve_web:
             try:
                 uri = self.rec.serve_grpc()
-                rr.serve_web_viewer(connect_to=uri)
-            except Exception as exc:
+                rr.serve_web_viewer(connect_to=uri, open_browser=False)
+                print(f"Rerun web viewer: {uri}", file=sys.stderr)
+            except (RuntimeError, OSError) as exc:
                 self.log.error("could not serve the web viewer (%s); recording to %s", exc, self.path)
         self.sim_time = 0.0
-        self._last_state = -1e9
-        self._world_logged = False
-        self._trail: list[tuple[float, float, float]] = []
         self.logged = 0
+        self._last_robot = -1e9
+        self._last_pose_t = -1e9
+        self._trail: list[list[float]] = []
+        self._activity = ""
+        self._held = ""
+        self._statics_logged = False
+        self._box_logged = False
+        self._geoms: dict[str, m.Geom] = {}  # geom name -> geom, from SceneGeometry
+        self._paths: dict[str, str] = {}  # geom name -> entity path
+        self._pose_names: list[str] = []
+        self._pose_buf: list[tuple[float, float, np.ndarray]] = []  # (sim, wall, N x 12)
+        self._last_logged: np.ndarray | None = None  # N x 12, what each geom entity shows now
+        self._planned: list[list[float]] = []
+        self._last_flush = time.monotonic()
+        # mic stream time -> wall time of recent chunks, to put utterance waveforms on the wall timeline
+        self._audio_clock: collections.deque[tuple[float, float]] = collections.deque(maxlen=4000)
+        self._utt_ref: collections.OrderedDict[str, float] = collections.OrderedDict()  # utterance -> t_ref mono
+        self._first_cmd: set[str] = set()
+        self._feedback: dict[str, str] = {}  # goal -> last feedback text logged
 
-    def _t(self) -> None:
-        self.rr.set_time("wall", timestamp=time.time(), recording=self.rec)
-        self.rr.set_time("sim", duration=self.sim_time, recording=self.rec)
+    async def run(self) -> None:
+        # pose batches are written on a timer as well, so an idle robot's last moves appear promptly
+        while not self.stopping.is_set():
+            await asyncio.sleep(self.settings.flush_s)
+            self._flush_poses()
 
-    def _log(self, path: str, item: Any, static: bool = False) -> None:
-        self.rec.log(path, item, static=static)
-        self.logged += 1
+    # ---- timing helpers ----------------------------------------------------------------------
+    def _t(self, msg: Any, audio_t: float | None = None) -> None:
+        rr = self.rr
+        wall = getattr(msg, "t_wall", 0.0) or time.time()
+        rr.set_time("wall", timestamp=wall, recording=self.rec)
+        rr.set_time("sim", duration=self.sim_time, recording=self.rec)
+        if audio_t is not None:
+            rr.set_time("audio", duration=max(0.0, audio_t), recording=self.rec)
+        else:
+            self.rec.disable_timeline("audio")
 
+    def _log(self, path: str, *items: Any, static: bool = False) -> None:
+        for item in items:
+            self.rec.log(path, item, static=static)
+            self.logged += 1
+
+    def _ref(self, uid: str, t_ref: float) -> None:
+        if uid and t_ref and uid not in self._utt_ref:
+            self._utt_ref[uid] = t_ref
+            while len(self._utt_ref) > 512:
+                self._utt_ref.popitem(last=False)
+
+    def _latency(self, stage: str, msg: Any) -> None:
+        t_ref = self._utt_ref.get(msg.utterance_id) or getattr(msg, "t_speech_end_mono", 0.0)
+        if t_ref and msg.t_mono >= t_ref:
+            self._log(f"latency/{stage}_ms", self.rr.Scalars((msg.t_mono - t_ref) * 1000.0))
+
+    # ---- messages ---------------------------------------------------------------------------
     async def handle(self, key: str, msg: Any) -> None:
         rr = self.rr
-        self._t()
         match msg:
-            case m.AudioChunk() if msg.pcm:
-                try:
+            case m.AudioChunk():
+                self._audio_clock.append((msg.t_audio, msg.t_wall))
+                if msg.pcm and msg.dtype == "float32" and len(msg.pcm) % 4 == 0:
                     pcm = np.frombuffer(msg.pcm, np.float32)
+                    self._t(msg, msg.t_audio)
                     self._log("audio/level", rr.Scalars(float(np.nanmax(np.abs(pcm))) if pcm.size else 0.0))
-                except ValueError:
-                    pass
+                return
             case m.SpeechStarted():
-                self._log("vad/speech", rr.Scalars(1.0))
+                self._t(msg, msg.t_audio)
+                self._log("audio/vad", rr.Scalars(1.0))
+                return
             case m.SpeechEnded():
-                self._log("vad/speech", rr.Scalars(0.0))
+                self._t(msg, msg.t_audio)
+                self._log("audio/vad", rr.Scalars(0.0))
+                return
             case m.UtteranceAudio(partial=False):
-                pcm = np.frombuffer(msg.pcm, np.float32)
-                base = f"audio/utterances/{msg.utterance_id}"
-                self._log(base, rr.AssetAudio(contents=wav_bytes(pcm, msg.sample_rate), media_type="audio/wav"))
-                self._log(f"{base}/waveform", rr.TextLog(
-                    f"{len(pcm) / msg.sample_rate:.2f} s, peak {msg.peak:.2f}" + (" CLIPPED" if msg.clipped else "")))
+                self._ref(msg.utterance_id, msg.t_speech_end_mono)
+                self._utterance(msg)
+                return
+            case m.UtteranceAudio():
+                return  # growing utterances: the final one is logged whole
+            case m.RobotState():
+                self.sim_time = max(self.sim_time, msg.sim_time)
+                self._t(msg)
+                self._robot(msg)
+                return
+            case m.GeomPoses():
+                self.sim_time = max(self.sim_time, msg.sim_time)
+                self._poses(msg)
+                return
+            case m.SceneGeometry():
+                self._t(msg)
+                self._scene(msg)
+                return
+            case m.WorldState():
+                self.sim_time = max(self.sim_time, msg.sim_time)
+                self._t(msg)
+                self._world(msg)
+                return
+        self._t(msg)
+        match msg:
+            case m.TextCommand():
+                self._ref(msg.utterance_id, msg.t_mono)
+                self._log("operator/text", rr.TextLog(f"typed: {msg.text}"))
             case m.Transcript(partial=True):
                 self._log("asr/partial", rr.TextLog(msg.text))
             case m.Transcript():
                 self._log("asr/transcript", rr.TextLog(f"{msg.text}  (conf {msg.confidence:.2f})"))
                 self._log("asr/confidence", rr.Scalars(msg.confidence))
-                self._latency("asr", msg.t_mono, msg.t_speech_end_mono)
+                self._latency("asr", msg)
             case m.UtteranceDropped():
                 self._log("asr/transcript", rr.TextLog(f"(no speech: {msg.reason})", level="DEBUG"))
             case m.ParseResult():
                 self._log("intent/parse", rr.TextLog(
-                    f"{msg.outcome} {msg.intent} {dict(msg.slots)} conf {msg.confidence:.2f} :: {msg.text}"))
-                self._latency("parse", msg.t_mono, msg.t_speech_end_mono)
+                    f"{msg.outcome} {msg.intent or '-'} {dict(msg.slots)} conf {msg.confidence:.2f} :: {msg.text}",
+                    level="INFO" if msg.outcome in ("act", "confirm", "clarify") else "WARN"))
+                self._log("intent/confidence", rr.Scalars(msg.confidence))
+                self._latency("parse", msg)
             case m.DialogTurn():
                 self._log("dialog/turn", rr.TextLog(f"{msg.action}: {msg.reply}"))
+                self._latency("decision", msg)
             case m.DialogPrompt():
-                self._log("dialog/prompt", rr.TextLog(msg.text))
+                self._log("dialog/prompt", rr.TextLog(f"[{msg.kind}] {msg.text}"))
             case m.SpokenReply():
                 self._log("dialog/reply", rr.TextLog(msg.text))
-            case m.ReplyAudio():
+            case m.ReplyAudio() if msg.pcm and len(msg.pcm) % 4 == 0:
                 self._log("dialog/reply/audio", rr.AssetAudio(
                     contents=wav_bytes(np.frombuffer(msg.pcm, np.float32), msg.sample_rate), media_type="audio/wav"))
+            case m.Plan():
+                steps = ", ".join(f"{s.action} {dict(s.args)}" for s in msg.steps)
+                self._log("actions/plan", rr.TextLog(f"plan {msg.plan_id}: {steps}"))
+            case m.ControlCommand():
+                self._log("actions/plan", rr.TextLog(f"control: {msg.command}"))
             case m.ActionGoal():
                 self._log("actions/events", rr.TextLog(f"goal {msg.action} {dict(msg.args)}"))
+            case m.ActionCancel():
+                self._log("actions/events", rr.TextLog(f"{msg.mode} {msg.goal_id or 'all'}"))
             case m.ActionAccepted():
                 self._log("actions/events", rr.TextLog(
                     f"{msg.action} {'accepted' if msg.accepted else 'refused: ' + msg.reason}",
                     level="INFO" if msg.accepted else "WARN"))
+                if msg.accepted and msg.utterance_id and msg.utterance_id not in self._first_cmd:
+                    self._first_cmd.add(msg.utterance_id)
+                    self._latency("first_command", msg)
+            case m.ActionFeedback():
+                self._log("actions/progress", rr.Scalars(msg.progress))
+                if msg.text and self._feedback.get(msg.goal_id) != msg.text:  # new feedback text only
+                    self._feedback[msg.goal_id] = msg.text
+                    while len(self._feedback) > 64:
+                        self._feedback.pop(next(iter(self._feedback)))
+                    self._log("actions/events", rr.TextLog(f"{msg.action}: {msg.text}", level="DEBUG"))
             case m.ActionResult():
-                self._log("actions/events", rr.TextLog(f"{msg.action} {msg.status} {msg.reason}",
+                self._log("actions/events", rr.TextLog(f"{msg.action} {msg.status} {msg.reason}".rstrip(),
                                                        level="INFO" if msg.status == "succeeded" else "WARN"))
             case m.PlanResult():
                 self._log("actions/events", rr.TextLog(f"plan {msg.status}"))
+                self._latency("done", msg)
             case m.EStop():
                 self._log("safety/estop", rr.TextLog(f"STOP from {msg.source}: {msg.reason}", level="WARN"))
-            case m.RobotState():
-                self.sim_time = msg.sim_time
-                self._t()
-                if msg.sim_time - self._last_state >= 1.0 / self.settings.state_hz:
-                    self._last_state = msg.sim_time
-                    self._robot(msg)
-            case m.WorldState():
-                self.sim_time = max(self.sim_time, msg.sim_time)
-                self._world(msg)
 
-    def _latency(self, stage: str, t: float, t_ref: float) -> None:
-        if t_ref:
-            self._log(f"latency/{stage}_ms", self.rr.Scalars((t - t_ref) * 1000.0))
+    def _utterance(self, msg: m.UtteranceAudio) -> None:
+        rr = self.rr
+        if not msg.pcm or len(msg.pcm) % 4 or msg.sample_rate <= 0:
+            return
+        pcm = np.frombuffer(msg.pcm, np.float32)
+        base = f"audio/utterances/{rr.escape_entity_path_part(msg.utterance_id or 'unknown')}"
+        self._t(msg, msg.t_end)
+        dur = len(pcm) / msg.sample_rate
+        self._log(base, rr.AssetAudio(contents=wav_bytes(pcm, msg.sample_rate), media_type="audio/wav"),
+                  rr.TextLog(f"{dur:.2f} s, speech {msg.t_start:.2f}-{msg.t_end:.2f} s of the stream, "
+                             f"peak {msg.peak:.2f}" + (" CLIPPED" if msg.clipped else "")))
+        t_off, lo, hi = envelope(pcm, msg.sample_rate, self.settings.waveform_hz)
+        if not len(t_off):
+            return
+        t_audio = msg.t_start + t_off
+        if len(self._audio_clock) >= 2:
+            a, w = np.array(self._audio_clock).T
+            order = np.argsort(a)
+            t_wall = np.interp(t_audio, a[order], w[order])
+        else:  # no mic chunks seen (replayed from the vad stage): count back from the message
+            t_wall = msg.t_wall - (dur - t_off)
+        # min and max as two points per window: the familiar filled waveform look
+        times_a = np.repeat(t_audio, 2)
+        times_w = np.repeat(t_wall, 2)
+        vals = np.column_stack([lo, hi]).ravel()
+        self.rec.send_columns(f"{base}/waveform",
+                              indexes=[rr.TimeColumn("audio", duration=times_a),
+                                       rr.TimeColumn("wall", timestamp=times_w)],
+                              columns=rr.Scalars.columns(scalars=vals))
+        self.logged += 1
 
     def _robot(self, st: m.RobotState) -> None:
         rr = self.rr
-        yaw = math.radians(st.yaw)
-        self._log("world/robot", rr.Boxes3D(centers=[[st.x, st.y, 0.8]], half_sizes=[[0.2, 0.25, 0.8]],
-                                            rotation_axis_angles=[rr.RotationAxisAngle(axis=[0, 0, 1],
-                                                                                         radians=yaw)],
-                                            colors=[(90, 90, 110)], labels=[st.activity]))
-        self._trail.append((st.x, st.y, 0.02))
-        self._log("world/robot/path", rr.LineStrips3D([self._trail[-2000:]], colors=[(250, 160, 0)]))
+        if st.activity != self._activity:
+            self._activity = st.activity
+            self._log("robot/activity", rr.TextLog(st.activity or "idle"))
+        if st.held_object != self._held:
+            self._held = st.held_object
+            self._log("robot/held", rr.TextLog(f"holding {st.held_object}" if st.held_object else "hand empty"))
+            if not st.held_object:
+                self._log("world/held", rr.Clear(recursive=False))
+        if st.sim_time - self._last_robot < 1.0 / max(self.settings.robot_hz, 1e-3):
+            return
+        self._last_robot = st.sim_time
         self._log("robot/speed", rr.Scalars(st.speed))
+        self._trail.append([st.x, st.y, 0.02])
+        if len(self._trail) % 5 == 1:  # the trail is cumulative: re-log it at 1/5 of the rate
+            self._log("world/robot/trail", rr.LineStrips3D([self._trail[-3000:]], colors=[(250, 160, 0)],
+                                                          radii=0.015))
+        if not self._geoms:  # no scene geometry (yet): a stand-in box so the robot is visible
+            self._box_logged = True
+            self._log("world/robot", rr.Boxes3D(centers=[[st.x, st.y, 0.8]], half_sizes=[[0.2, 0.25, 0.8]],
+                                                colors=[(90, 90, 110)], labels=[st.activity]))
+
+    def _scene(self, sc: m.SceneGeometry) -> None:
+        rr = self.rr
+        if self._geoms:
+            return  # the humanoid re-publishes the same scene for late subscribers
+        if self._box_logged:
+            self._log("world/robot", rr.Clear(recursive=False))
+        for g in sc.geoms:
+            if not g.name or g.name in self._geoms:
+                continue
+            path = (f"world/geoms/{rr.escape_entity_path_part(g.body or 'world')}/"
+                    f"{rr.escape_entity_path_part(g.name)}")
+            self._geoms[g.name] = g
+            shape = geom_archetype(rr, g)
+            if shape is not None:
+                self._log(path, shape, static=True)
+                self._paths[g.name] = path  # only drawn geoms get transforms
+
+    def _poses(self, p: m.GeomPoses) -> None:
+        if not self._geoms:
+            return  # shapes first; the humanoid re-publishes the scene
+        if p.sim_time - self._last_pose_t < 1.0 / max(self.settings.poses_hz, 1e-3) - 1e-6:
+            return
+        n = len(p.names)
+        if len(p.pos) != 3 * n or len(p.rot) != 9 * n or n == 0:
+            return
+        if p.names != self._pose_names:
+            self._flush_poses()
+            self._pose_names = list(p.names)
+            self._last_logged = None
+        self._last_pose_t = p.sim_time
+        frame = np.concatenate([np.asarray(p.pos, np.float64).reshape(n, 3),
+                                np.asarray(p.rot, np.float64).reshape(n, 9)], axis=1)
+        self._pose_buf.append((p.sim_time, p.t_wall, frame))
+        if p.planned_path != self._planned:
+            self._planned = [list(q) for q in p.planned_path]
+            self.rr.set_time("wall", timestamp=p.t_wall, recording=self.rec)
+            self.rr.set_time("sim", duration=p.sim_time, recording=self.rec)
+            self.rec.disable_timeline("audio")
+            if self._planned:
+                self._log("world/robot/plan", self.rr.LineStrips3D(
+                    [[[float(q[0]), float(q[1]), 0.03] for q in self._planned if len(q) >= 2]],
+                    colors=[(40, 200, 120)], radii=0.02))
+            else:
+                self._log("world/robot/plan", self.rr.Clear(recursive=False))
+        if time.monotonic() - self._last_flush >= self.settings.flush_s:
+            self._flush_poses()
+
+    def _flush_poses(self) -> None:
+        """Write the buffered poses: one send_columns per geom that moved (static ones once)."""
+        self._last_flush = time.monotonic()
+        if not self._pose_buf:
+            return
+        rr = self.rr
+        buf, self._pose_buf = self._pose_buf, []
+        sims = np.array([b[0] for b in buf])
+        walls = np.array([b[1] for b in buf])
+        frames = np.stack([b[2] for b in buf])  # F x N x 12
+        prev = self._last_logged
+        if prev is None:
+            changed = np.ones(frames.shape[:2], bool)
+            changed[1:] = np.abs(np.diff(frames, axis=0)).max(axis=2) > 1e-5
+        else:
+            ref = np.concatenate([prev[None], frames], axis=0)
+            changed = np.abs(np.diff(ref, axis=0)).max(axis=2) > 1e-5
+        for j, name in enumerate(self._pose_names):
+            path = self._paths.get(name)
+            g = self._geoms.get(name)
+            if path is None or g is None:
+                continue
+            rows = np.flatnonzero(changed[:, j])
+            if not len(rows):
+                continue
+            if g.body == "world":  # fixed to the world: a static transform, written once
+                if prev is None:
+                    f = frames[rows[0], j]
+                    self.rec.log(path, rr.Transform3D(translation=f[:3], mat3x3=f[3:].reshape(3, 3)), static=True)
+                    self.logged += 1
+                continue
+            f = frames[rows, j]
+            self.rec.send_columns(path, indexes=[rr.TimeColumn("sim", duration=sims[rows]),
+                                                 rr.TimeColumn("wall", timestamp=walls[rows])],
+                                  columns=rr.Transform3D.columns(translation=f[:, :3],
+                                                                 mat3x3=f[:, 3:].reshape(-1, 3, 3)))
+            self.logged += 1
+        self._last_logged = frames[-1].copy()
+        self._held_marker(sims[-1], walls[-1], frames[-1])
+
+    def _held_marker(self, sim: float, wall: float, frame: np.ndarray) -> None:
+        if not self._held:
+            return
+        body = self._held.replace(" ", "_")
+        idx = next((j for j, n in enumerate(self._pose_names)
+                    if n == body or self._geoms.get(n, m.Geom()).body == body), None)
+        if idx is None:
+            return
+        rr = self.rr
+        rr.set_time("wall", timestamp=wall, recording=self.rec)
+        rr.set_time("sim", duration=sim, recording=self.rec)
+        self.rec.disable_timeline("audio")
+        self._log("world/held", rr.Points3D([frame[idx, :3]], radii=0.07, colors=[(255, 220, 0, 90)],
+                                            labels=[f"in hand: {self._held}"]))
 
     def _world(self, w: m.WorldState) -> None:
         rr = self.rr
-        if not self._world_logged:
-            self._world_logged = True
-            if w.places:
-                self._log("world/places", rr.Points3D([[p.x, p.y, 0.05] for p in w.places.values()],
-                                                      labels=list(w.places), radii=0.08), static=True)
-            if w.furniture:
-                self._log("world/furniture", rr.Boxes3D(
-                    centers=[[f.x, f.y, f.top_z / 2] for f in w.furniture.values()],
-                    half_sizes=[[f.half_x, f.half_y, max(f.top_z / 2, 0.01)] for f in w.furniture.values()],
-                    labels=list(w.furniture), colors=[(150, 110, 70)] * len(w.furniture)), static=True)
-        if w.objects:
-            self._log("world/objects", rr.Points3D(
-                [[o.x, o.y, o.z] for o in w.objects.values()], labels=list(w.objects), radii=0.05,
-                colors=[COLORS.get(o.color, (200, 200, 200)) for o in w.objects.values()]))
-        self._log("world/user", rr.Boxes3D(centers=[[w.user.x, w.user.y, 0.85]], half_sizes=[[0.2, 0.2, 0.85]],
-                                           colors=[(60, 160, 200)], labels=["user"]))
+        if self._statics_logged:
+            return
+        self._statics_logged = True
+        if w.places:
+            self._log("world/places", rr.Points3D([[p.x, p.y, 0.05] for p in w.places.values()],
+                                                  labels=list(w.places), radii=0.06, colors=[(60, 160, 220)]),
+                      static=True)
+        if w.furniture:
+            self._log("world/furniture", rr.Points3D(
+                [[f.x, f.y, f.top_z + 0.05] for f in w.furniture.values()], labels=list(w.furniture),
+                radii=0.01, colors=[(150, 110, 70)]), static=True)
 
     async def cleanup(self) -> None:
+        self._flush_poses()
+        if self._trail:
+            self.rr.set_time("sim", duration=self.sim_time, recording=self.rec)
+            self.rec.log("world/robot/trail", self.rr.LineStrips3D([self._trail[-3000:]], colors=[(250, 160, 0)],
+                                                                   radii=0.015))
         self.rec.flush()
         self.rec.disconnect()
