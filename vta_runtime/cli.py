@@ -157,8 +157,11 @@ async def _actor(args: argparse.Namespace) -> int:
 
 
 def _router(args: argparse.Namespace) -> int:
+    import zenoh
+
     from vta_runtime.router import run_router
 
+    zenoh.try_init_log_from_env()  # RUST_LOG shows zenoh's own log (e.g. access-control denials)
     return run_router(args.config, args.listen)
 
 

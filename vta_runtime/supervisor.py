@@ -29,6 +29,7 @@ class Child:
     started_at: float = 0.0
     stopping: bool = False
     task: asyncio.Task[Any] | None = None
+    env: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass
@@ -50,6 +51,16 @@ class Supervisor:
         return self.config.get("router", {}).get("endpoint", "tcp/127.0.0.1:7447")
 
     @property
+    def security(self) -> Any:
+        """The generated secure deployment named by [security] dir, or None (plain local profile)."""
+        sec = self.config.get("security")
+        if not sec:
+            return None
+        from vta_runtime.security import Deployment
+
+        return Deployment.load(sec.get("dir", "out/secure"))
+
+    @property
     def robot(self) -> str:
         return self.config.get("robot", "robot1")
 
@@ -62,22 +73,31 @@ class Supervisor:
     def plan(self) -> list[Child]:
         up = self.config.get("up", {})
         router = self.config.get("router", {})
+        sec = self.security
         kids = []
         if router.get("start", True):
             argv = self._argv("router", "--listen", self.endpoint)
-            if router.get("config"):
+            env: dict[str, str] = {}
+            if sec is not None:
+                from vta_runtime.security import ROUTER_LOG_FILTER
+
+                argv += ["--config", str(sec.router_config)]
+                env["RUST_LOG"] = os.environ.get("RUST_LOG", ROUTER_LOG_FILTER)  # ACL denials in the log
+            elif router.get("config"):
                 argv += ["--config", router["config"]]
-            kids.append(Child("router", argv))
+            kids.append(Child("router", argv, env=env))
         for name in up.get("actors", []):
             argv = self._argv("actor", name, "--connect", self.endpoint, "--robot", self.robot,
                               "--config", self.config_path)
+            if sec is not None:
+                argv += ["--zenoh-config", str(sec.client_config(name))]  # this actor's own credentials
             if name == "humanoid" and self.fast:
                 argv += ["--set", json.dumps({"fast": True})]
             kids.append(Child(name, argv))
         return kids
 
     async def _spawn(self, child: Child) -> None:
-        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        env = dict(os.environ, PYTHONUNBUFFERED="1", **child.env)
         child.proc = await asyncio.create_subprocess_exec(*child.argv, env=env, start_new_session=True)
         child.started_at = time.monotonic()
         self._say(f"{child.name}: started (pid {child.proc.pid})")
@@ -141,12 +161,15 @@ class Supervisor:
     async def main(self, texts: list[str] | None, report: str | None, timeout: float, once: bool) -> int:
         from vta_runtime.bus import Bus, BusConfig
         from vta_runtime.runtime import DriveOptions, drive, install_signal_handlers
+        from vta_runtime.security import OPERATOR
         from vta_runtime.session import SessionObserver
 
         stop = asyncio.Event()
         install_signal_handlers(stop)
+        sec = self.security
         await self.start()
-        bus = Bus.open(BusConfig(robot=self.robot, mode="client", connect=[self.endpoint]))
+        bus = Bus.open(BusConfig(robot=self.robot, mode="client", connect=[self.endpoint],
+                                 config_file=str(sec.client_config(OPERATOR)) if sec is not None else None))
         rc = 0
         try:
             alive = await self.wait_alive(bus, 120.0)

@@ -1,0 +1,303 @@
+"""The secure deployment profile: a local CA, TLS certificates, per-actor credentials and zenoh ACL rules.
+
+`vta deploy init DIR` calls :func:`init_deployment`, which writes (nothing of it is committed):
+
+* ``ca.pem`` / ``ca.key``: a local certificate authority (the key stays in DIR, mode 0600)
+* ``router.pem`` / ``router.key``: the router's TLS certificate (SAN: the host, localhost, 127.0.0.1)
+* ``users.txt``: the router's ``user:password`` dictionary (mode 0600)
+* ``router.json5``: the router's zenoh config: TLS listener, user/password auth, access control
+* ``clients/<user>.json5``: one zenoh client config per actor (plus ``operator`` for `vta up`/`vta send`):
+  its user, its password and the CA to trust (mode 0600)
+
+The access control rules (``default_permission: deny``) follow the key scheme of :mod:`vta_runtime.keys`:
+each user publishes only under its own actor chunk ``vta/<robot>/<user>/**``; so only the controller
+publishes actuator goals, only intent/recovery publish parses and plans; every authenticated user may
+publish a stop on any ``vta/<robot>/*/estop`` and may subscribe to everything under ``vta/**``.
+"""
+from __future__ import annotations
+
+import datetime as dt
+import ipaddress
+import json
+import os
+import re
+import secrets
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vta_runtime.actor import SettingsError
+
+#: every actor of the runtime (vta_runtime.runtime.EMBEDDED_ORDER), in start order
+ALL_ACTORS: tuple[str, ...] = ("recorder", "humanoid", "controller", "recovery", "intent", "asr", "vad", "mic")
+#: the user of `vta up`'s own session and `vta send`: publishes typed commands (vta/<r>/operator/text)
+OPERATOR = "operator"
+#: the router's log filter that shows access-control denials ("... is unauthorized to Put (ingress) on KEY")
+ROUTER_LOG_FILTER = "warn,zenoh::net::routing::interceptor::access_control=trace"
+#: zenoh ACL message kinds (zenoh 1.x access_control `messages`)
+DATA_MESSAGES = ("put", "delete")
+READ_MESSAGES = ("declare_subscriber", "declare_liveliness_subscriber", "liveliness_query", "query",
+                 "declare_queryable", "reply")
+ALL_MESSAGES = ("put", "delete", "declare_subscriber", "declare_queryable", "query", "reply",
+                "liveliness_token", "declare_liveliness_subscriber", "liveliness_query")
+_NAME = re.compile(r"^[a-z][a-z0-9_-]{0,31}$")
+
+
+class SecurityError(SettingsError):
+    """A secure deployment that is missing, incomplete or asked for with bad arguments (a user error)."""
+
+
+@dataclass
+class SecureProfile:
+    """What `vta deploy init` generates.
+
+    actors: the actor users to create (an ``operator`` user is always added).
+    host: the router's host name or IP address, written into its certificate and its endpoint.
+    port: the router's TLS port.
+    robot: the robot id the rules are for; ``*`` (default) allows any robot id.
+    cert_days: validity of the CA and the router certificate.
+    """
+
+    actors: list[str] = field(default_factory=lambda: list(ALL_ACTORS))
+    host: str = "127.0.0.1"
+    port: int = 7448
+    robot: str = "*"
+    cert_days: int = 825
+
+    def validate(self) -> None:
+        """Raise SecurityError for names that cannot be a zenoh key chunk or user, or absurd values."""
+        if not self.actors:
+            raise SecurityError("no actors given")
+        for name in [*self.actors, self.robot if self.robot != "*" else "robot"]:
+            if not _NAME.match(name):
+                raise SecurityError(f"bad name {name!r}: use 1-32 of a-z, 0-9, '_' and '-', starting with a letter")
+        if not self.host or any(c in self.host for c in "/ :\"'[]") and not _is_ipv6(self.host):
+            raise SecurityError(f"bad host {self.host!r}")
+        if not 1 <= self.port <= 65535:
+            raise SecurityError(f"bad port {self.port}: must be 1..65535")
+        if not 1 <= self.cert_days <= 3650:
+            raise SecurityError(f"bad cert_days {self.cert_days}: must be 1..3650")
+
+    @property
+    def users(self) -> list[str]:
+        """Every user: the actors, then the operator."""
+        return list(dict.fromkeys([*self.actors, OPERATOR]))
+
+    @property
+    def endpoint(self) -> str:
+        """The endpoint clients connect to."""
+        host = f"[{self.host}]" if _is_ipv6(self.host) else self.host
+        return f"tls/{host}:{self.port}"
+
+    @property
+    def listen_endpoint(self) -> str:
+        """The router's listener: the address itself for an IP, every interface for a host name."""
+        if _is_ip(self.host):
+            return self.endpoint
+        return f"tls/0.0.0.0:{self.port}"
+
+
+def _is_ip(host: str) -> bool:
+    try:
+        ipaddress.ip_address(host)
+        return True
+    except ValueError:
+        return False
+
+
+def _is_ipv6(host: str) -> bool:
+    return _is_ip(host) and ":" in host
+
+
+# ---- access control ---------------------------------------------------------------------------
+def acl_config(users: list[str], robot: str = "*") -> dict[str, Any]:
+    """The zenoh ``access_control`` section: deny by default; own chunk, stop and reading allowed.
+
+    Denials are decided on the router's ingress, before any subscriber sees the message.
+    """
+    r = robot
+    rules: list[dict[str, Any]] = [
+        # reading: any authenticated user may subscribe to / query everything of the runtime
+        {"id": "read", "permission": "allow", "flows": ["ingress"], "messages": list(READ_MESSAGES),
+         "key_exprs": ["vta/**"]},
+        # the router forwards whatever it let in, and declarations, to every authenticated user
+        {"id": "deliver", "permission": "allow", "flows": ["egress"], "messages": list(ALL_MESSAGES),
+         "key_exprs": ["vta/**"]},
+        # a stop may come from anyone authenticated, on any actor's estop key (a stop is always safe)
+        {"id": "estop", "permission": "allow", "flows": ["ingress"], "messages": list(DATA_MESSAGES),
+         "key_exprs": [f"vta/{r}/*/estop"]},
+    ]
+    subjects: list[dict[str, Any]] = []
+    policies: list[dict[str, Any]] = [{"id": "everyone", "rules": ["read", "deliver", "estop"],
+                                       "subjects": [f"user-{u}" for u in users]}]
+    for u in users:
+        rules.append({"id": f"own-{u}", "permission": "allow", "flows": ["ingress"],
+                      "messages": [*DATA_MESSAGES, "liveliness_token"],
+                      # `vta/r/u/**` also covers the liveliness token `vta/r/u`
+                      "key_exprs": [f"vta/{r}/{u}/**"]})
+        subjects.append({"id": f"user-{u}", "usernames": [u]})
+        policies.append({"id": f"own-{u}", "rules": [f"own-{u}"], "subjects": [f"user-{u}"]})
+    return {"enabled": True, "default_permission": "deny", "rules": rules, "subjects": subjects,
+            "policies": policies}
+
+
+def may_publish(user: str, key: str) -> bool:
+    """Whether the generated rules let ``user`` publish on the concrete ``key`` (for docs and checks)."""
+    parts = key.split("/")
+    if len(parts) < 3 or parts[0] != "vta":
+        return False
+    if len(parts) == 4 and parts[3] == "estop":
+        return True
+    return parts[2] == user
+
+
+# ---- certificates -------------------------------------------------------------------------------
+def _write(path: Path, data: bytes | str, secret: bool = False) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    raw = data.encode() if isinstance(data, str) else data
+    # create secrets with 0600 from the start: never world-readable, not even for a moment
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600 if secret else 0o644)
+    with os.fdopen(fd, "wb") as f:
+        f.write(raw)
+    if secret:
+        os.chmod(path, 0o600)
+    return path
+
+
+def make_certificates(profile: SecureProfile) -> dict[str, bytes]:
+    """A CA and a router certificate signed by it (ECDSA P-256), PEM: ca.pem, ca.key, router.pem, router.key."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import ec
+    from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
+
+    now = dt.datetime.now(dt.timezone.utc) - dt.timedelta(minutes=5)  # tolerate small clock skew
+    until = now + dt.timedelta(days=profile.cert_days)
+    ca_key = ec.generate_private_key(ec.SECP256R1())
+    ca_name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "vta-runtime local CA")])
+    ca = (x509.CertificateBuilder().subject_name(ca_name).issuer_name(ca_name).public_key(ca_key.public_key())
+          .serial_number(x509.random_serial_number()).not_valid_before(now).not_valid_after(until)
+          .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+          .add_extension(x509.KeyUsage(digital_signature=True, key_cert_sign=True, crl_sign=True,
+                                       content_commitment=False, key_encipherment=False, data_encipherment=False,
+                                       key_agreement=False, encipher_only=False, decipher_only=False), critical=True)
+          .add_extension(x509.SubjectKeyIdentifier.from_public_key(ca_key.public_key()), critical=False)
+          .sign(ca_key, hashes.SHA256()))
+    key = ec.generate_private_key(ec.SECP256R1())
+    names: list[x509.GeneralName] = [x509.DNSName("localhost"), x509.IPAddress(ipaddress.ip_address("127.0.0.1"))]
+    if _is_ip(profile.host):
+        ip = x509.IPAddress(ipaddress.ip_address(profile.host))
+        if ip not in names:
+            names.append(ip)
+    elif profile.host != "localhost":
+        names.append(x509.DNSName(profile.host))
+    cert = (x509.CertificateBuilder()
+            .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "vta-router")]))
+            .issuer_name(ca_name).public_key(key.public_key()).serial_number(x509.random_serial_number())
+            .not_valid_before(now).not_valid_after(until)
+            .add_extension(x509.SubjectAlternativeName(names), critical=False)
+            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
+            .add_extension(x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH]), critical=False)
+            .add_extension(x509.AuthorityKeyIdentifier.from_issuer_public_key(ca_key.public_key()), critical=False)
+            .sign(ca_key, hashes.SHA256()))
+
+    def pem_key(k: Any) -> bytes:
+        return k.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
+                               serialization.NoEncryption())
+
+    return {"ca.pem": ca.public_bytes(serialization.Encoding.PEM), "ca.key": pem_key(ca_key),
+            "router.pem": cert.public_bytes(serialization.Encoding.PEM), "router.key": pem_key(key)}
+
+
+# ---- zenoh configs --------------------------------------------------------------------------------
+def router_config(directory: Path, profile: SecureProfile) -> dict[str, Any]:
+    """The router's zenoh config (absolute paths into ``directory``)."""
+    d = directory.resolve()
+    return {
+        "mode": "router",
+        "listen": {"endpoints": [profile.listen_endpoint]},
+        "scouting": {"multicast": {"enabled": False}, "gossip": {"enabled": False}},
+        "transport": {
+            "link": {"tls": {"listen_certificate": str(d / "router.pem"),
+                             "listen_private_key": str(d / "router.key"),
+                             "root_ca_certificate": str(d / "ca.pem")}},
+            # the router authenticates clients against the dictionary; its own user is unused by clients
+            "auth": {"usrpwd": {"user": "router", "password": secrets.token_urlsafe(24),
+                                "dictionary_file": str(d / "users.txt")}},
+        },
+        "access_control": acl_config(profile.users, profile.robot),
+    }
+
+
+def client_config(directory: Path, profile: SecureProfile, user: str, password: str) -> dict[str, Any]:
+    """One user's zenoh client config: its credentials, the CA to trust and the router's endpoint."""
+    return {
+        "mode": "client",
+        "connect": {"endpoints": [profile.endpoint]},
+        "scouting": {"multicast": {"enabled": False}},
+        "transport": {
+            "link": {"tls": {"root_ca_certificate": str((directory / "ca.pem").resolve())}},
+            "auth": {"usrpwd": {"user": user, "password": password}},
+        },
+    }
+
+
+def init_deployment(directory: Path | str, actors: list[str] | None = None, host: str = "127.0.0.1",
+                    port: int = 7448, robot: str = "*", force: bool = False) -> list[Path]:
+    """Generate a CA, the router's certificate, credentials and the router/client configs into ``directory``.
+
+    Returns the written paths. Refuses (SecurityError) to overwrite an existing deployment unless ``force``.
+    """
+    profile = SecureProfile(actors=[a.strip() for a in actors if a.strip()] if actors is not None
+                            else list(ALL_ACTORS), host=host, port=port, robot=robot)
+    profile.validate()
+    d = Path(directory)
+    if (d / "router.json5").exists() and not force:
+        raise SecurityError(f"{d} already holds a deployment (router.json5); remove it or use force=True")
+    d.mkdir(parents=True, exist_ok=True)
+    os.chmod(d, 0o700)
+    written = []
+    for name, data in make_certificates(profile).items():
+        written.append(_write(d / name, data, secret=name.endswith(".key")))
+    passwords = {u: secrets.token_urlsafe(24) for u in profile.users}
+    written.append(_write(d / "users.txt", "".join(f"{u}:{p}\n" for u, p in passwords.items()), secret=True))
+    written.append(_write(d / "router.json5", json.dumps(router_config(d, profile), indent=2) + "\n",
+                          secret=True))
+    for u, p in passwords.items():
+        written.append(_write(d / "clients" / f"{u}.json5",
+                              json.dumps(client_config(d, profile, u, p), indent=2) + "\n", secret=True))
+    written.append(_write(d / "profile.json", json.dumps({"actors": profile.actors, "users": profile.users,
+                                                          "endpoint": profile.endpoint, "robot": profile.robot},
+                                                         indent=2) + "\n"))
+    return written
+
+
+# ---- using a generated deployment ---------------------------------------------------------------
+@dataclass(frozen=True)
+class Deployment:
+    """A generated deployment directory, checked to be complete."""
+
+    directory: Path
+
+    @classmethod
+    def load(cls, directory: Path | str) -> "Deployment":
+        """Check that ``directory`` was made by `vta deploy init`; a clear SecurityError otherwise."""
+        d = Path(directory)
+        missing = [n for n in ("router.json5", "users.txt", "ca.pem", "router.pem", "router.key")
+                   if not (d / n).is_file()]
+        if missing:
+            raise SecurityError(f"secure deployment {d} is missing {', '.join(missing)}: "
+                                f"run `vta deploy init {d}` first")
+        return cls(d)
+
+    @property
+    def router_config(self) -> Path:
+        return self.directory / "router.json5"
+
+    def client_config(self, user: str) -> Path:
+        """The zenoh client config of one user; SecurityError if it has none."""
+        p = self.directory / "clients" / f"{user}.json5"
+        if not p.is_file():
+            raise SecurityError(f"no credentials for {user!r} in {self.directory}: run "
+                                f"`vta deploy init {self.directory} --actors ...` with it included")
+        return p
