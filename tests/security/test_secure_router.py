@@ -1,0 +1,115 @@
+"""The secure router (real eclipse-zenoh process): who may connect, who may publish what."""
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+
+import pytest
+import zenoh
+
+from vta_runtime import keys
+from vta_runtime import messages as m
+from vta_runtime.bus import Bus, BusConfig
+
+CONNECT_TIMEOUT_MS = 1500
+
+
+def _open_raw(endpoint: str, **inserts: str) -> zenoh.Session:
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"client"')
+    conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
+    conf.insert_json5("connect/timeout_ms", str(CONNECT_TIMEOUT_MS))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    for k, v in inserts.items():
+        conf.insert_json5(k.replace("__", "/"), v)
+    return zenoh.open(conf)
+
+
+def _bus(endpoint: str, d, user: str) -> Bus:
+    return Bus.open(BusConfig(mode="client", connect=[endpoint], config_file=str(d / "clients" / f"{user}.json5")))
+
+
+def test_clients_without_valid_credentials_cannot_connect(secure_router):
+    endpoint, d, _log = secure_router
+    ca = json.dumps(str(d / "ca.pem"))
+    users = dict(line.split(":", 1) for line in (d / "users.txt").read_text().splitlines())
+    tcp = endpoint.replace("tls/", "tcp/")
+    attempts = {
+        "plain tcp, no credentials": dict(tcp_endpoint=tcp),
+        "tls, no credentials": dict(transport__link__tls__root_ca_certificate=ca),
+        "tls, wrong password": dict(transport__link__tls__root_ca_certificate=ca,
+                                    transport__auth__usrpwd__user='"controller"',
+                                    transport__auth__usrpwd__password='"guess"'),
+        "tls, unknown user": dict(transport__link__tls__root_ca_certificate=ca,
+                                  transport__auth__usrpwd__user='"intruder"',
+                                  transport__auth__usrpwd__password=json.dumps(users["controller"])),
+        "right password, untrusted server certificate": dict(
+            transport__auth__usrpwd__user='"controller"',
+            transport__auth__usrpwd__password=json.dumps(users["controller"])),
+    }
+    for what, inserts in attempts.items():
+        ep = inserts.pop("tcp_endpoint", endpoint)
+        with pytest.raises(zenoh.ZError):
+            s = _open_raw(ep, **inserts)
+            s.close()
+            pytest.fail(f"{what}: connected")
+    # the same way, with the generated credentials, connects
+    s = zenoh.open(zenoh.Config.from_file(str(d / "clients" / "controller.json5")))
+    s.close()
+
+
+async def test_only_the_owner_publishes_goals_and_plans_and_denials_are_logged(secure_router):
+    endpoint, d, log = secure_router
+    body = _bus(endpoint, d, "humanoid")      # the robot's body listens to goals
+    ctl = _bus(endpoint, d, "recovery")       # the controller listens to plans
+    got: list[tuple[str, object]] = []
+    subs = [body.subscribe(keys.GOAL, on_message=lambda k, msg: got.append((k, msg))),
+            ctl.subscribe(keys.PLAN, on_message=lambda k, msg: got.append((k, msg)))]
+    mic, controller, recovery = (_bus(endpoint, d, u) for u in ("mic", "controller", "recovery"))
+    try:
+        await asyncio.sleep(1.0)  # subscriptions reach the router
+        goal = m.ActionGoal(goal_id="evil", action="navigate", args={"location": "kitchen"})
+        plan = m.Plan(plan_id="evil-plan", steps=[m.PlanStep(action="navigate", args={"location": "kitchen"})])
+        mic.publish(keys.GOAL, goal)            # authenticated, but no permission on controller/goal
+        mic.publish(keys.PLAN, plan)            # nor on recovery/plan
+        controller.publish(keys.PLAN, plan)     # the controller may not invent plans either
+        controller.publish(keys.GOAL, m.ActionGoal(goal_id="legit", action="turn", args={"degrees": 10}))
+        recovery.publish(keys.PLAN, m.Plan(plan_id="legit-plan"))
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and len(got) < 2:
+            await asyncio.sleep(0.05)
+        await asyncio.sleep(0.5)  # anything denied would have arrived by now
+        ids = sorted(getattr(msg, "goal_id", "") or getattr(msg, "plan_id", "") for _k, msg in got)
+        assert ids == ["legit", "legit-plan"], got
+    finally:
+        for s in subs:
+            s.close()
+        for b in (body, ctl, mic, controller, recovery):
+            b.close()
+    text = log.read_text(errors="replace")
+    assert "Username(mic)" in text and "unauthorized to Put (ingress) on vta/robot1/controller/goal" in text
+    assert "unauthorized to Put (ingress) on vta/robot1/recovery/plan" in text
+
+
+async def test_any_authenticated_actor_may_publish_a_stop(secure_router):
+    endpoint, d, _log = secure_router
+    body = _bus(endpoint, d, "humanoid")
+    stops: list[str] = []
+    sub = body.subscribe(keys.ESTOP, on_message=lambda k, msg: stops.append(k))
+    users = ["mic", "asr", "intent", "controller", "recovery"]
+    buses = {u: _bus(endpoint, d, u) for u in users}
+    try:
+        await asyncio.sleep(1.0)
+        for u, b in buses.items():
+            b.publish(keys.ESTOP, m.EStop(reason="test", source=u), actor=u)
+        # a stop on another actor's estop key is allowed too: a stop is always safe
+        buses["mic"].publish(keys.ESTOP, m.EStop(reason="test", source="mic"), actor="controller")
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and len(stops) < len(users) + 1:
+            await asyncio.sleep(0.05)
+    finally:
+        sub.close()
+        for b in [body, *buses.values()]:
+            b.close()
+    assert sorted(stops) == sorted([f"vta/robot1/{u}/estop" for u in users] + ["vta/robot1/controller/estop"])
