@@ -43,8 +43,10 @@ import collections
 import io
 import os
 import shutil
+import socket
 import sys
 import time
+import urllib.parse
 import wave
 from pathlib import Path
 from typing import Any
@@ -67,6 +69,9 @@ class RecorderSettings(msgspec.Struct, kw_only=True):
     poses_hz: geom poses logged per sim second at most (default 10).
     flush_s: wall seconds between batched writes of geom poses (default 0.5).
     waveform_hz: envelope points per second of an utterance's waveform (default 400).
+    viewer_executable: the viewer binary for `viewer` (default "": `rerun` on PATH or next to this Python).
+    viewer_port: the gRPC port of the spawned viewer (default 9876, Rerun's own).
+    web_port: the HTTP port of the web viewer for `serve_web` (default 9090).
     """
 
     path: str = ""
@@ -76,6 +81,9 @@ class RecorderSettings(msgspec.Struct, kw_only=True):
     poses_hz: float = 10.0
     flush_s: float = 0.5
     waveform_hz: float = 400.0
+    viewer_executable: str = ""
+    viewer_port: int = 9876
+    web_port: int = 9090
 
 
 def default_recording_path() -> str:
@@ -193,19 +201,12 @@ class RecorderActor(Actor):
         sinks: list[Any] = [rr.FileSink(self.path)]
         self.viewer_error = ""
         if s.viewer:
-            exe = viewer_executable()
-            if exe is None:
-                self.viewer_error = ("the Rerun viewer binary `rerun` was not found (install rerun-sdk in this "
-                                     "environment or put it on PATH)")
+            url, self.viewer_error = await self._spawn_viewer()
+            if url:
+                sinks.append(rr.GrpcSink(url=url))
             else:
-                try:
-                    await asyncio.to_thread(rr.spawn, connect=False, executable_path=exe)
-                    sinks.append(rr.GrpcSink())
-                except (RuntimeError, OSError) as exc:
-                    self.viewer_error = f"could not spawn the Rerun viewer {exe}: {exc}"
-            if self.viewer_error:
                 # a missing viewer must not stop the robot: say so, keep the file
-                self.log.error("%s; the recording is still written to %s", self.viewer_error, self.path)
+                self.log.debug("viewer: %s", self.viewer_error)
                 print(f"warning: {self.viewer_error}; the recording is still written to {self.path}",
                       file=sys.stderr)
         self.rec.set_sinks(*sinks)
@@ -213,8 +214,9 @@ class RecorderActor(Actor):
         if s.serve_web:
             try:
                 uri = self.rec.serve_grpc()
-                rr.serve_web_viewer(connect_to=uri, open_browser=False)
-                print(f"Rerun web viewer: {uri}", file=sys.stderr)
+                rr.serve_web_viewer(web_port=s.web_port, connect_to=uri, open_browser=False)
+                print(f"Rerun web viewer: http://127.0.0.1:{s.web_port}/?url={urllib.parse.quote(uri, safe='')}",
+                      file=sys.stderr)
             except (RuntimeError, OSError) as exc:
                 self.log.error("could not serve the web viewer (%s); recording to %s", exc, self.path)
         self.sim_time = 0.0
@@ -238,6 +240,25 @@ class RecorderActor(Actor):
         self._utt_ref: collections.OrderedDict[str, float] = collections.OrderedDict()  # utterance -> t_ref mono
         self._first_cmd: set[str] = set()
         self._feedback: dict[str, str] = {}  # goal -> last feedback text logged
+
+    async def _spawn_viewer(self) -> tuple[str, str]:
+        """(grpc url, "") of a spawned native viewer, or ("", why not)."""
+        exe = self.settings.viewer_executable or viewer_executable()
+        if not exe or not (Path(exe).is_file() and os.access(exe, os.X_OK)):
+            return "", (f"the Rerun viewer binary {exe!r} does not exist" if exe else
+                        "the Rerun viewer binary `rerun` was not found (install rerun-sdk here or put it on PATH)")
+        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            return "", "no display for the Rerun viewer (DISPLAY and WAYLAND_DISPLAY are unset); try --serve-web"
+        port = self.settings.viewer_port
+        try:
+            await asyncio.to_thread(self.rr.spawn, port=port, connect=False, executable_path=exe, recording=self.rec)
+        except (RuntimeError, OSError) as exc:
+            return "", f"could not spawn the Rerun viewer {exe}: {exc}"
+        try:  # spawn() does not fail when the viewer dies at once; a sink to nobody would block the flush
+            socket.create_connection(("127.0.0.1", port), 1.0).close()
+        except OSError:
+            return "", f"the Rerun viewer {exe} did not start (nothing listens on port {port})"
+        return f"rerun+http://127.0.0.1:{port}/proxy", ""
 
     async def run(self) -> None:
         # pose batches are written on a timer as well, so an idle robot's last moves appear promptly
@@ -552,5 +573,5 @@ class RecorderActor(Actor):
             self.rr.set_time("sim", duration=self.sim_time, recording=self.rec)
             self.rec.log("world/robot/trail", self.rr.LineStrips3D([self._trail[-3000:]], colors=[(250, 160, 0)],
                                                                    radii=0.015))
-        self.rec.flush()
+        self.rec.flush(timeout_sec=10.0)  # bounded: a viewer that went away must not hang the shutdown
         self.rec.disconnect()
