@@ -90,6 +90,28 @@ class Inbox:
         return len(self.reliable) + len(self.lossy)
 
 
+class PeerWatch:
+    """Dead-man bookkeeping: which watched actors' heartbeats stopped arriving, and which came back."""
+
+    def __init__(self, names: tuple[str, ...] | list[str], timeout_s: float) -> None:
+        self.names = set(names)
+        self.timeout_s = timeout_s
+        self.last_seen: dict[str, float] = {}
+        self.lost: set[str] = set()
+
+    def seen(self, actor: str, now: float) -> None:
+        if actor in self.names:
+            self.last_seen[actor] = now
+
+    def check(self, now: float) -> tuple[list[str], list[str]]:
+        """(newly lost, newly back). An actor never seen is not lost: it has not started yet."""
+        gone = sorted(a for a, t in self.last_seen.items() if now - t > self.timeout_s and a not in self.lost)
+        back = sorted(a for a in self.lost if now - self.last_seen.get(a, -1e9) <= self.timeout_s)
+        self.lost.update(gone)
+        self.lost.difference_update(back)
+        return gone, back
+
+
 class Actor:
     """Base class. Subclasses set `name`, `settings_type`, `subscribes`, `publishes`, and override
     `setup`, `handle`, `run`, `cleanup` as needed."""
@@ -98,7 +120,7 @@ class Actor:
     settings_type: ClassVar[type] = NoSettings
     subscribes: ClassVar[tuple[Stream, ...]] = ()
     publishes: ClassVar[tuple[Stream, ...]] = ()
-    heartbeat_s: ClassVar[float] = 1.0
+    heartbeat_s: ClassVar[float] = 0.5
 
     def __init__(self, bus: Bus, settings: Any = None) -> None:
         self.bus = bus
@@ -169,11 +191,13 @@ class Actor:
         c = self.counters
         return m.Health(actor=self.name, state=self.state, received=c["received"], published=c["published"],
                         decode_errors=c["decode_errors"], handler_errors=c["handler_errors"],
-                        dropped=self.inbox.dropped, pid=os.getpid())
+                        dropped=self.inbox.dropped, pid=os.getpid(), urgent_received=c["urgent_received"])
 
     # ---- lifecycle ----------------------------------------------------------
     def _on_message(self, stream: Stream, key: str, msg: Any) -> None:
         self.counters["received"] += 1
+        if stream.urgent:
+            self.counters["urgent_received"] += 1
         if isinstance(msg, DecodeFailure):
             self.counters["decode_errors"] += 1
             self.log.warning("undecodable payload on %s (%d bytes): %s", key, msg.size, msg.error)

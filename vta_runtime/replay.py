@@ -413,6 +413,9 @@ async def replay(config: BusConfig, path: str, speed: float = 1.0, from_stage: s
           f"{', '.join(out['actors'])} (from stage {from_stage})")
     for p in out["replayed"]:
         print(f"  {p['text']!r}: {p['outcome']} {p['intent'] or '-'} {p['slots']}")
+    if not out["recorded"]:
+        print(f"the recording has no parse results to compare with ({len(out['replayed'])} new parses)")
+        return 0
     if out["diffs"]:
         print("parse results differ from the recording:")
         for d in out["diffs"]:

@@ -54,7 +54,10 @@ class AsrActor(Actor):
         s = self.settings
         self.tr = Transcriber(AsrSettings(model=s.model, language=s.language))
         await asyncio.to_thread(self.tr.load)
-        self.spotter = StopSpotter(self.tr) if s.stop_spotter else None
+        # the spotter owns a second, 1-thread tiny model: it must answer while the main ASR is busy
+        self.spotter = StopSpotter() if s.stop_spotter else None
+        if self.spotter is not None:
+            await asyncio.to_thread(self.spotter.load)
         self._asr_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="asr")
         self._stop_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="stop-spotter")
         self._busy = 0

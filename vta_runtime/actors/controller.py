@@ -14,7 +14,7 @@ import msgspec
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.actor import Actor
+from vta_runtime.actor import Actor, PeerWatch
 
 KNOWN_ACTIONS = {
     "navigate", "move", "turn", "pick", "place", "give", "find", "look_at", "follow", "gesture",
@@ -29,12 +29,17 @@ class ControllerSettings(msgspec.Struct, kw_only=True):
     max_turn_deg: largest single turn accepted (default 720 deg).
     goal_timeout_s: wall seconds to wait for one goal's result before failing the plan (default 180).
     accept_timeout_s: wall seconds for the body to accept or refuse a goal (default 5).
+    watch: actors whose heartbeats the controller depends on (default humanoid, intent, recovery).
+    watchdog_s: a watched actor silent this long (wall s) stops the robot (default 3); commands are
+        refused until it is back, and no old motion ever resumes on its own.
     """
 
     max_move_m: float = 10.0
     max_turn_deg: float = 720.0
     goal_timeout_s: float = 180.0
     accept_timeout_s: float = 5.0
+    watch: list[str] = msgspec.field(default_factory=lambda: ["humanoid", "intent", "recovery"])
+    watchdog_s: float = 3.0
 
 
 def check_step(step: m.PlanStep, s: ControllerSettings) -> str:
@@ -62,7 +67,7 @@ class ControllerActor(Actor):
 
     name = "controller"
     settings_type = ControllerSettings
-    subscribes = (keys.PLAN, keys.ACTION, keys.ESTOP)
+    subscribes = (keys.PLAN, keys.ACTION, keys.ESTOP, keys.HEALTH)
     publishes = (keys.GOAL, keys.PLAN_RESULT)
 
     async def setup(self) -> None:
@@ -72,9 +77,30 @@ class ControllerActor(Actor):
         self._accepts: dict[str, asyncio.Future[m.ActionAccepted]] = {}
         self._stop_epoch = 0
         self.last_estop_mono = 0.0
+        self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
+        self.spawn(self._watchdog(), "watchdog")
+
+    async def _watchdog(self) -> None:
+        while True:
+            await asyncio.sleep(0.2)
+            gone, back = self.watch.check(time.monotonic())
+            if gone:
+                names = ", ".join(gone)
+                self.log.warning("watchdog: lost contact with %s; stopping", names)
+                self.estop(f"watchdog: lost contact with {names}")
+            if back:
+                self.log.warning("watchdog: %s back; taking commands again", ", ".join(back))
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
+            case m.Health():
+                self.watch.seen(msg.actor, time.monotonic())
+            case m.Plan() if self.watch.lost:
+                reason = f"I can't act while I can't hear the {', '.join(sorted(self.watch.lost))} actor"
+                first = msg.steps[0].action if msg.steps else ""
+                self.publish(keys.PLAN_RESULT, m.PlanResult(
+                    plan_id=msg.plan_id, status="rejected", utterance_id=msg.utterance_id,
+                    results=[{"action": first, "status": "rejected", "reason": reason}]))
             case m.Plan():
                 await self._preempt("preempted by a new command")
                 self._current = msg

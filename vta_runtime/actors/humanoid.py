@@ -15,7 +15,7 @@ import msgspec
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.actor import Actor
+from vta_runtime.actor import Actor, PeerWatch
 
 
 class HumanoidSettings(msgspec.Struct, kw_only=True):
@@ -27,6 +27,8 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     poses_period_s: sim seconds between geom-pose publications for 3D views (default 0.1; 0 = never).
     scene_period_s: wall seconds between re-publications of the static scene geometry, so late
         subscribers (a recorder started later) get it too (default 5).
+    watch / watchdog_s: the dead-man: when the controller's heartbeat is silent this long (wall s;
+        a dead controller, a lost router), the body stops by itself (default controller, 3 s).
     """
 
     fast: bool = False
@@ -34,6 +36,8 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     state_every: int = 1
     poses_period_s: float = 0.1
     scene_period_s: float = 5.0
+    watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
+    watchdog_s: float = 3.0
 
 
 class HumanoidActor(Actor):
@@ -41,7 +45,7 @@ class HumanoidActor(Actor):
 
     name = "humanoid"
     settings_type = HumanoidSettings
-    subscribes = (keys.GOAL, keys.ESTOP)
+    subscribes = (keys.GOAL, keys.ESTOP, keys.HEALTH)
     publishes = (keys.ACTION, keys.ROBOT_STATE, keys.WORLD, keys.SCENE, keys.POSES)
 
     async def setup(self) -> None:
@@ -52,9 +56,23 @@ class HumanoidActor(Actor):
         self._say_until: dict[str, float] = {}
         self._last_world = -1e9
         self.estops = 0
+        self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
+        self.spawn(self._watchdog(), "watchdog")
+
+    async def _watchdog(self) -> None:
+        while True:
+            await asyncio.sleep(0.1)
+            gone, _back = self.watch.check(time.monotonic())
+            if gone:
+                reason = f"watchdog: lost contact with {', '.join(gone)}"
+                self.log.warning("%s; stopping the body", reason)
+                self.sim.estop(reason)
+                self.estop(reason)
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
+            case m.Health():
+                self.watch.seen(msg.actor, time.monotonic())
             case m.ActionGoal(action="say"):
                 self._accept(msg, True, "")
                 text = str(msg.args.get("text", ""))

@@ -91,6 +91,8 @@ class RecoveryActor(Actor):
         if isinstance(msg, m.EStop):
             # a stop from anywhere (the spotter, another actor) also drops a pending question
             self.dm.pending = None
+            if msg.reason.startswith("watchdog:"):
+                self._say("I stopped: I " + msg.reason.removeprefix("watchdog: ") + ".", msg.utterance_id)
 
     def _emit(self, turn: Any, uid: str, text: str, t_ref: float = 0.0) -> None:
         parse = getattr(turn, "parse", None)

@@ -372,6 +372,7 @@ class Health(Message, tag="health"):
     handler_errors: int = 0
     dropped: int = 0
     pid: int = 0
+    urgent_received: int = 0
 
 
 ALL_MESSAGES = (
