@@ -274,20 +274,24 @@ def parse_summary(parses: list[m.ParseResult]) -> list[dict[str, Any]]:
 
 
 def compare_parses(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]]) -> list[str]:
-    """Human-readable differences between two parse summaries (empty: the same)."""
+    """Human-readable differences between two parse summaries (empty: the same).
+
+    Parses are paired by utterance id; utterances the replay gave new ids (a fresh VAD cuts its own)
+    are paired in order.
+    """
     diffs = []
     by_id = {p["utterance_id"]: p for p in replayed}
+    rec_ids = {r["utterance_id"] for r in recorded}
+    spare = [p for p in replayed if p["utterance_id"] not in rec_ids]
     for r in recorded:
-        new = by_id.get(r["utterance_id"])
+        new = by_id.get(r["utterance_id"]) or (spare.pop(0) if spare else None)
         if new is None:
             diffs.append(f"{r['text']!r}: no parse in the replay (was {r['outcome']} {r['intent']})")
             continue
         for k in ("text", "outcome", "intent", "slots"):
             if r[k] != new[k]:
                 diffs.append(f"{r['text']!r}: {k} was {r[k]!r}, now {new[k]!r}")
-    known = {r["utterance_id"] for r in recorded}
-    diffs += [f"{p['text']!r}: new parse in the replay ({p['outcome']} {p['intent']})" for p in replayed
-              if p["utterance_id"] not in known]
+    diffs += [f"{p['text']!r}: new parse in the replay ({p['outcome']} {p['intent']})" for p in spare]
     return diffs
 
 
