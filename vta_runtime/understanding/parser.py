@@ -268,10 +268,22 @@ class Parser:
             return self._reject(text, f"That is too many steps at once; at most {self.settings.max_clauses}, please.", False)
         ctx = (context or DialogContext()).copy()
         held = self.world.held_object
-        parts = []
+        parts, spans = [], []
         for c in clauses:
             part = self._parse_clause(" ".join(c), c, ctx, asr, held)
+            if part.outcome == "reject" and spans:
+                # ASR punctuation splits too eagerly ("Pick up, the red cup."): a clause that means nothing on
+                # its own is tried joined to the one before it
+                joined = spans[-1] + c
+                merged = self._parse_clause(" ".join(joined), joined, ctx, asr, held)
+                if merged.outcome != "reject":
+                    parts[-1], spans[-1], part = merged, joined, merged
+                    if part.intent == "pick":
+                        held = "picked"
+                    ctx.remember(part)
+                    continue
             parts.append(part)
+            spans.append(c)
             if part.outcome != "reject":
                 ctx.remember(part)
                 if part.intent == "pick":
@@ -401,8 +413,13 @@ class Parser:
                 best = (key, _Match(it, slots, q * self.settings.fuzzy_factor if q < 1 else 1.0, unknown, t))
         return best[1] if best else None
 
-    def _spot(self, words: list[str]) -> tuple[list[str], list[tuple[list[Entity], str, float]]]:
-        """Replace slot values in the sentence by placeholders; return the skeleton and the values found."""
+    def _spot(self, words: list[str], literal_first: bool = False,
+              ties: list | None = None) -> tuple[list[str], list[tuple[list[Entity], str, float]]]:
+        """Replace slot values in the sentence by placeholders; return the skeleton and the values found.
+
+        literal_first: a word as close to a grammar word as to a slot value ("bick": "pick" or "back") stays a word.
+        ties: if given, collects the words taken as slot values although a grammar word was as close.
+        """
         out, found, i = [], [], 0
         st = self.settings
         while i < len(words):
@@ -421,7 +438,7 @@ class Parser:
             if hit is None:
                 hit = self._exact_at(words, i, (1,))
             if hit is None and w not in self.literals and len(w) >= 3:
-                hit = self._fuzzy_at(words, i, (1,))
+                hit = self._fuzzy_at(words, i, (1,), literal_first, ties)
             if hit:
                 n, ents, ph, q = hit
                 out.append(_ENT)
@@ -439,7 +456,7 @@ class Parser:
                 return n, self.vocab.phrases[ph], ph, 1.0
         return None
 
-    def _fuzzy_at(self, words, i, sizes):
+    def _fuzzy_at(self, words, i, sizes, literal_first: bool = False, ties: list | None = None):
         st = self.settings
         for n in sizes:
             if i + n > len(words) or any(x in self.literals and x not in self.vocab.phrases for x in words[i + 1:i + n]):
@@ -452,8 +469,10 @@ class Parser:
             if n == 1:
                 # a near-miss of a grammar word ("bick" ~ "pick") is not a slot value
                 lit = process.extractOne(ph, self._literal_list, scorer=fuzz.ratio)
-                if lit and (lit[1] > r[1] or (lit[1] == r[1] and not key_ok)):
+                if lit and (lit[1] > r[1] or (lit[1] == r[1] and (literal_first or not key_ok))):
                     continue
+                if lit and lit[1] == r[1] and ties is not None:
+                    ties.append(ph)
             if r[1] >= st.entity_cutoff or key_ok:
                 return n, self.vocab.phrases[r[0]], r[0], max(r[1], st.entity_cutoff) / 100.0
         return None
@@ -461,7 +480,14 @@ class Parser:
     def _match_fuzzy(self, words: list[str]) -> _Match | None:
         if not words:
             return None
-        sk, found = self._spot(words)
+        ties: list[str] = []
+        m = self._match_fuzzy_spotted(words, False, ties)
+        if m is None and ties:
+            m = self._match_fuzzy_spotted(words, True)  # "bick up the red cop": "bick" is "pick", not "back"
+        return m
+
+    def _match_fuzzy_spotted(self, words: list[str], literal_first: bool, ties: list | None = None) -> _Match | None:
+        sk, found = self._spot(words, literal_first, ties)
         query = " ".join(sk)
         st = self.settings
         # ratio >= c needs the lengths within [c/(2-c), (2-c)/c] of each other: score only those
