@@ -56,9 +56,11 @@ class History:
         self.main = JsonlLog(d / MAIN)
         self.rejected = JsonlLog(d / REJECTED)
 
-    def append_turn(self, utterance_id: str, turn: Any) -> None:
+    def append_turn(self, utterance_id: str, turn: Any, note: str = "") -> None:
         rec = {"time": time.time(), "kind": "turn", "utterance_id": utterance_id,
                **msgspec.to_builtins(turn)}
+        if note:
+            rec["note"] = note
         for k in ("t_mono", "t_wall", "schema_version", "type"):
             rec.pop(k, None)
         self.main.write(rec)

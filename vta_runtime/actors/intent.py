@@ -17,9 +17,19 @@ class IntentSettings(msgspec.Struct, kw_only=True):
     """Intent settings.
 
     domain: domain name (shipped) or path to a domain YAML file (default "home_robot").
+    own_voice_similarity: a transcript at least this similar (0-100, rapidfuzz) to something the robot
+        itself said recently is its own voice heard back through the microphone, never a command
+        (default 80).
+    own_voice_window_s: how long after a reply its echo is expected (default 4 s plus the reply's length).
     """
 
     domain: str = "home_robot"
+    own_voice_similarity: float = 80.0
+    own_voice_window_s: float = 4.0
+
+
+def _norm(text: str) -> str:
+    return " ".join("".join(c if c.isalnum() else " " for c in text.lower()).split())
 
 
 class IntentActor(Actor):
@@ -27,18 +37,45 @@ class IntentActor(Actor):
 
     name = "intent"
     settings_type = IntentSettings
-    subscribes = (keys.TRANSCRIPT, keys.TEXT, keys.WORLD)
+    subscribes = (keys.TRANSCRIPT, keys.TEXT, keys.WORLD, keys.REPLY)
     publishes = (keys.PARSE, keys.ESTOP)
 
     async def setup(self) -> None:
         from vta_runtime.understanding import Parser, load_domain
 
         self.parser = Parser(await asyncio.to_thread(load_domain, self.settings.domain))
+        self._said: list[tuple[str, float]] = []  # (normalized reply, monotonic deadline of its echo)
+
+    def own_voice(self, text: str) -> bool:
+        """True when a transcript is the robot's own recent reply, heard back."""
+        from rapidfuzz import fuzz
+
+        now = time.monotonic()
+        self._said = [(s, until) for s, until in self._said if until >= now]
+        heard = _norm(text)
+        if not heard:
+            return False
+        for said, _ in self._said:
+            # partial_ratio: the echo may be cut by the endpointer, or be part of a longer reply
+            short, long_ = sorted((heard, said), key=len)
+            if fuzz.ratio(heard, said) >= self.settings.own_voice_similarity or (
+                    len(short) >= 6 and fuzz.partial_ratio(short, long_) >= self.settings.own_voice_similarity + 10):
+                return True
+        return False
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
             case m.WorldState():
                 self.parser.update_world(msg)
+            case m.SpokenReply():
+                self._said.append((_norm(msg.text), time.monotonic() + self.settings.own_voice_window_s
+                                   + 0.08 * len(msg.text)))
+            case m.Transcript(partial=False) if self.own_voice(msg.text):
+                self.counters["own_voice"] += 1
+                self.log.info("ignored the robot's own voice: %r", msg.text)
+                self.publish(keys.PARSE, m.ParseResult(text=msg.text, outcome="reject", ignored="own voice",
+                                                       t_speech_end_mono=msg.t_speech_end_mono,
+                                                       utterance_id=msg.utterance_id))
             case m.Transcript(partial=False):
                 self._parse(msg.text, msg.utterance_id, msg.confidence, list(msg.alternatives), msg.t_speech_end_mono)
             case m.TextCommand():

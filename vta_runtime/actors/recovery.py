@@ -73,6 +73,12 @@ class RecoveryActor(Actor):
         match msg:
             case m.WorldState():
                 self.parser.update_world(msg)
+            case m.ParseResult(ignored=why) if why:
+                # not a command at all (the robot's own voice): no reply, or it would talk to itself
+                dt = m.DialogTurn(action="none", outcome="reject", text=msg.text, reply="", utterance_id=msg.utterance_id)
+                self.publish(keys.TURN, dt)
+                if self.history is not None:
+                    self.history.append_turn(msg.utterance_id, dt, note=why)
             case m.ParseResult():
                 turn = self.dm.on_utterance(msg.text, time.monotonic(), asr_confidence=msg.confidence)
                 self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)

@@ -133,6 +133,7 @@ class ParseResult(Message, tag="parse_result"):
     missing: list[str] = []
     parse_ms: float = 0.0
     t_speech_end_mono: float = 0.0
+    ignored: str = ""  # why this utterance is not a command at all ("own voice"); "" otherwise
 
 
 class DialogPrompt(Message, tag="dialog_prompt"):

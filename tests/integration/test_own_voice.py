@@ -1,0 +1,48 @@
+"""The robot must not hear itself: its own TTS reply, mixed into the microphone input, is no command."""
+from __future__ import annotations
+
+import asyncio
+
+import numpy as np
+
+from vta_runtime import keys
+from vta_runtime import messages as m
+from vta_runtime.hearing import to_mono_16k
+from vta_runtime.testing import AUDIO_ACTORS, EmbeddedRobot
+
+
+async def play_into_mic(robot: EmbeddedRobot, pcm16k: np.ndarray, seq0: int = 0) -> None:
+    """The room: sound reaching the microphone, streamed in real time as 32 ms chunks."""
+    audio = np.concatenate([np.zeros(4800, np.float32), pcm16k.astype(np.float32), np.zeros(16000, np.float32)])
+    for i, start in enumerate(range(0, len(audio), 512)):
+        robot.bus.publish(keys.AUDIO, m.AudioChunk(seq=seq0 + i, pcm=audio[start:start + 512].tobytes(),
+                                                   t_audio=start / 16000.0, robot=robot.bus.robot), actor="mic")
+        await asyncio.sleep(0.032)
+
+
+async def test_robot_voice_in_the_mic_is_not_a_command(tmp_path):
+    settings = {"recovery": {"speak": True}, "humanoid": {"fast": True}}
+    async with EmbeddedRobot(AUDIO_ACTORS, fast=True, workdir=tmp_path, settings=settings) as robot:
+        voices: list[m.ReplyAudio] = []
+        sub = robot.bus.subscribe(keys.REPLY_AUDIO, on_message=lambda k, msg: voices.append(msg))
+        start = robot.state
+        rec = await robot.say("say go to the bedroom")
+        assert rec.dialog == "execute"
+        assert await robot.wait_for(lambda: voices, timeout=30), "the robot did not speak"
+        voice = to_mono_16k(np.frombuffer(voices[0].pcm, np.float32)[:, None], voices[0].sample_rate)
+        # acoustic loopback: the robot's speaker is heard by its own microphone
+        await play_into_mic(robot, voice)
+        heard = lambda: [u for u in robot.obs.utterances.values() if u.source == "audio" and u.settled.is_set()]
+        assert await robot.wait_for(lambda: heard(), timeout=60), "the loopback audio was not transcribed"
+        echo = heard()[0]
+        assert "bedroom" in echo.transcript.lower(), echo.transcript
+        assert echo.dialog == "none" and not echo.plan, echo.to_json()
+        await asyncio.sleep(1.0)
+        assert robot.moved_from(start) < 0.02, "the robot obeyed its own voice"
+
+        # the same sound from the person (long after the robot spoke) is a command: the guard is specific
+        robot.actors["intent"].settings.own_voice_window_s = 0.0
+        robot.actors["intent"]._said.clear()
+        await play_into_mic(robot, voice, seq0=10_000)
+        assert await robot.wait_for(lambda: robot.distance_to("bedroom") < 0.3, timeout=120)
+        sub.close()
