@@ -84,9 +84,10 @@ class MicActor(Actor):
         for i in range(0, len(audio), CHUNK):
             if self.stopping.is_set():
                 return True
-            self._chunk(audio[i:i + CHUNK], source=path)
+            # a chunk goes out when its last sample would have been captured, as from a real microphone
             due = t0 + (i + CHUNK) / 16000.0 / rate
             await asyncio.sleep(max(0.0, due - time.monotonic()))
+            self._chunk(audio[i:i + CHUNK], source=path)
         return True
 
     def end_of_stream(self) -> None:
@@ -100,11 +101,14 @@ class MicActor(Actor):
             self.end_of_stream()
             await self.stopping.wait()
         elif s.source == "mic":
-            async for block in self._mic:
-                self._chunk(block, source="mic")
+            while not self.stopping.is_set():
+                # PortAudio's callback fills a queue; a worker thread waits on it, never the event loop
+                block = await asyncio.to_thread(self._mic.read, 0.5)
+                if block is not None:
+                    self._chunk(block, source="mic")
         else:
             await self.stopping.wait()
 
     async def cleanup(self) -> None:
         if self._mic is not None:
-            await self._mic.aclose()
+            await asyncio.to_thread(self._mic.close)

@@ -1,8 +1,10 @@
 """VAD actor: Silero VAD endpointing on the audio key.
 
 Publishes speech-start at once (with a fresh utterance id), the growing utterance while the person
-speaks (droppable; for partial transcripts and the stop spotter), and the complete utterance,
-pre-roll included, when the end-of-speech hangover has passed. Bad chunks (wrong dtype, odd length,
+speaks (droppable; for partial transcripts and the stop spotter), a pause candidate after
+pause_ms of silence (on the partial key, with t_end = the end of speech, so the ASR can start on
+the final while the hangover runs), and the complete utterance, pre-roll included, when the
+end-of-speech hangover has passed. Bad chunks (wrong dtype, odd length,
 NaN/inf) are refused and counted; they never reach the model.
 """
 from __future__ import annotations
@@ -30,6 +32,7 @@ class VadSettings(msgspec.Struct, kw_only=True):
     pre_roll_ms: float = 320.0
     max_utterance_s: float = 15.0
     partial_interval_ms: float = 320.0
+    pause_ms: float = 96.0
     preprocess: bool = True
 
 
@@ -84,7 +87,7 @@ class VadActor(Actor):
             if ev.kind == "start":
                 self.utterance_id = m.new_id()
                 self.publish(keys.SPEECH, m.SpeechStarted(t_audio=ev.t_audio, utterance_id=self.utterance_id))
-            elif ev.kind == "partial" and self.utterance_id:
+            elif ev.kind in ("partial", "pause") and self.utterance_id:
                 self.publish(keys.PARTIAL_AUDIO, self._audio(ev, partial=True, now=now))
             elif ev.kind == "end" and self.utterance_id:
                 self.publish(keys.SPEECH, m.SpeechEnded(t_audio=ev.t_end, duration_s=ev.speech_s,

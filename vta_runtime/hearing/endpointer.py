@@ -27,6 +27,10 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     pre_roll_ms: audio kept before the start so the first phoneme reaches the ASR.
     max_utterance_s: an utterance is ended (forced=True) at this length: bounded memory and latency.
     partial_interval_ms: a 'partial' event with the growing audio is emitted this often while speaking.
+    pause_ms: after this much silence inside an open utterance a 'pause' event carries the audio up to
+        then (0 = never). The ASR transcribes it speculatively while the hangover runs, so the final
+        transcript is ready when the end is confirmed (its t_end equals the 'end' event's t_end when
+        no speech came back). 96 ms: long enough that Silero's trailing frames are past.
     """
 
     start_threshold: float = 0.5
@@ -37,11 +41,12 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     pre_roll_ms: float = 320.0
     max_utterance_s: float = 15.0
     partial_interval_ms: float = 320.0
+    pause_ms: float = 96.0
 
     def __post_init__(self):
         if not (0.0 < self.end_threshold <= self.start_threshold < 1.0):
             raise ValueError("need 0 < end_threshold <= start_threshold < 1")
-        for name in ("start_ms", "min_speech_ms", "hangover_ms", "pre_roll_ms", "partial_interval_ms"):
+        for name in ("start_ms", "min_speech_ms", "hangover_ms", "pre_roll_ms", "partial_interval_ms", "pause_ms"):
             if not (0.0 <= getattr(self, name) <= 60000.0) or math.isnan(getattr(self, name)):
                 raise ValueError(f"{name} must be within 0..60000 ms")
         if not (0.5 <= self.max_utterance_s <= 120.0):
@@ -52,6 +57,7 @@ class VadEvent(msgspec.Struct, kw_only=True):
     """An endpointer decision.
 
     kind: 'start' (speech began; at once), 'partial' (growing utterance audio while speaking),
+        'pause' (pause_ms of silence: the audio so far, a candidate for the final; t_end = end of speech),
         'end' (the complete utterance), 'discard' (a start that proved too short to be speech:
         forget it; no 'end' follows).
     t_audio: stream time (s) the event refers to: speech start for 'start', the current time for
@@ -89,6 +95,7 @@ class Endpointer:
         self._max_n = max(self._start_n + 1, int(s.max_utterance_s / _FRAME_S))
         self._partial_n = max(1, _frames(s.partial_interval_ms))
         self._min_n = _frames(s.min_speech_ms)
+        self._pause_n = _frames(s.pause_ms) if s.pause_ms > 0 else 0
         self.reset()
 
     def reset(self) -> None:
@@ -168,6 +175,11 @@ class Endpointer:
             events.append(self._close(forced=False))
         elif len(self._utt) >= self._max_n:
             events.append(self._close(forced=True))
+        elif self._pause_n and i - self._speech_last == self._pause_n and self._pause_n < self._hang_n \
+                and self._speech_frames >= self._min_n:
+            events.append(VadEvent(kind="pause", t_audio=t_now, t_detect=t_now, t_start=self._utt_first * _FRAME_S,
+                                   t_end=(self._speech_last + 1) * _FRAME_S, audio=np.concatenate(self._utt),
+                                   speech_s=self._speech_frames * _FRAME_S))
         else:
             self._since_partial += 1
             if self._since_partial >= self._partial_n and self._speech_frames >= self._min_n:
