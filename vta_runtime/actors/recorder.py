@@ -45,6 +45,7 @@ import os
 import shutil
 import socket
 import sys
+import threading
 import time
 import urllib.parse
 import wave
@@ -153,7 +154,7 @@ def default_blueprint() -> Any:
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Spatial3DView(name="scene", origin="world",
-                                  eye_controls=rrb.EyeControls3D(position=(5.0, -4.5, 10.0), look_target=(5.0, 4.0, 0.0),
+                                  eye_controls=rrb.EyeControls3D(position=(5.0, -2.5, 9.0), look_target=(5.0, 4.0, 0.0),
                                                                  eye_up=(0, 0, 1))),
                 rrb.TimeSeriesView(name="audio and VAD", origin="audio",
                                    contents=["audio/level", "audio/vad", "audio/utterances/**"]),
@@ -168,7 +169,7 @@ def default_blueprint() -> Any:
             column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline="wall", state="collapsed"),
+        rrb.TimePanel(timeline="wall", state="collapsed", play_state="following"),
     )
 
 
@@ -234,7 +235,7 @@ class RecorderActor(Actor):
         self._pose_buf: list[tuple[float, float, np.ndarray]] = []  # (sim, wall, N x 12)
         self._last_logged: np.ndarray | None = None  # N x 12, what each geom entity shows now
         self._planned: list[list[float]] = []
-        self._last_flush = time.monotonic()
+        self._flush_lock = threading.Lock()
         # mic stream time -> wall time of recent chunks, to put utterance waveforms on the wall timeline
         self._audio_clock: collections.deque[tuple[float, float]] = collections.deque(maxlen=4000)
         self._utt_ref: collections.OrderedDict[str, float] = collections.OrderedDict()  # utterance -> t_ref mono
@@ -262,9 +263,11 @@ class RecorderActor(Actor):
 
     async def run(self) -> None:
         # pose batches are written on a timer as well, so an idle robot's last moves appear promptly
+        # in a worker thread: the Arrow conversion of a batch takes milliseconds, and in embedded mode
+        # this loop is also the one the stop path runs on
         while not self.stopping.is_set():
             await asyncio.sleep(self.settings.flush_s)
-            self._flush_poses()
+            await asyncio.to_thread(self._flush_poses)
 
     # ---- timing helpers ----------------------------------------------------------------------
     def _t(self, msg: Any, audio_t: float | None = None) -> None:
@@ -320,7 +323,6 @@ class RecorderActor(Actor):
                 return  # growing utterances: the final one is logged whole
             case m.RobotState():
                 self.sim_time = max(self.sim_time, msg.sim_time)
-                self._t(msg)
                 self._robot(msg)
                 return
             case m.GeomPoses():
@@ -430,6 +432,11 @@ class RecorderActor(Actor):
 
     def _robot(self, st: m.RobotState) -> None:
         rr = self.rr
+        due = st.sim_time - self._last_robot >= 1.0 / max(self.settings.robot_hz, 1e-3)
+        changed = st.activity != self._activity or st.held_object != self._held
+        if not (due or changed):
+            return  # most states (50 Hz of sim time) log nothing: keep this path cheap
+        self._t(st)
         if st.activity != self._activity:
             self._activity = st.activity
             self._log("robot/activity", rr.TextLog(st.activity or "idle"))
@@ -438,7 +445,7 @@ class RecorderActor(Actor):
             self._log("robot/held", rr.TextLog(f"holding {st.held_object}" if st.held_object else "hand empty"))
             if not st.held_object:
                 self._log("world/held", rr.Clear(recursive=False))
-        if st.sim_time - self._last_robot < 1.0 / max(self.settings.robot_hz, 1e-3):
+        if not due:
             return
         self._last_robot = st.sim_time
         self._log("robot/speed", rr.Scalars(st.speed))
@@ -495,12 +502,13 @@ class RecorderActor(Actor):
                     colors=[(40, 200, 120)], radii=0.02))
             else:
                 self._log("world/robot/plan", self.rr.Clear(recursive=False))
-        if time.monotonic() - self._last_flush >= self.settings.flush_s:
-            self._flush_poses()
 
     def _flush_poses(self) -> None:
         """Write the buffered poses: one send_columns per geom that moved (static ones once)."""
-        self._last_flush = time.monotonic()
+        with self._flush_lock:  # the timer's worker thread and cleanup may both flush
+            self._flush_poses_locked()
+
+    def _flush_poses_locked(self) -> None:
         if not self._pose_buf:
             return
         rr = self.rr
