@@ -41,6 +41,7 @@ class ParserSettings:
     entity_cutoff: float = 80.0  # rapidfuzz ratio for a near-miss slot word ("kitchin")
     phonetic_cutoff: float = 60.0  # lower ratio accepted when the metaphone keys agree ("cop" ~ "cup")
     fuzzy_factor: float = 0.92  # a fuzzy match is worth at most this much of an exact one
+    head_cutoff: float = 80.0  # rapidfuzz ratio of sound keys for a misheard opening phrase ("be cup" ~ "pick up")
 
 
 @dataclass
@@ -127,6 +128,18 @@ class Parser:
             self._sk_index.setdefault(sk, []).append(k)
         self._sk_strings = sorted(self._sk_index, key=len)
         self._sk_lens = [len(x) for x in self._sk_strings]
+        # sound keys of the grammar words a command starts with ("pick up", "nod your head"): the recognizer's
+        # worst errors are whole-word mishearings there ("be cup the red cup", "add your head")
+        heads: dict[str, set[str]] = {}
+        for sk in self._sk_index:
+            lead = []
+            for w in sk.split():
+                if w in (_ENT, _NUMPH) or len(lead) == 3:
+                    break
+                lead.append(w)
+                heads.setdefault(_sound_key(lead), set()).add(" ".join(lead))
+        self._heads = {k: sorted(v) for k, v in heads.items() if len(k) >= 3}
+        self._head_keys = sorted(self._heads)
         self.update_world(None)
 
     # ---- world --------------------------------------------------------------
@@ -334,8 +347,38 @@ class Parser:
                 if f is not None and (m is None or f.quality >= self.confirm_threshold):
                     m = f
         if m is None:
+            m = self._match_misheard_head(core)
+        if m is None:
             return self._reject(raw, "Sorry, I can't do that.")
         return self._decide(raw, m, ctx, asr, held)
+
+    def _match_misheard_head(self, core: list[str]) -> _Match | None:
+        """A clause whose first 1-3 words sound like a grammar phrase ("be cup" ~ "pick up", voicing folded):
+        the phrase put in their place must then match an expression exactly, or nothing is taken."""
+        best = None
+        for n in (3, 2, 1):
+            # the rest of the clause must stay to be checked: a lone "bedroom" or "who are you" is no misheard command
+            if n >= len(core) or all(w in self.literals for w in core[:n]):
+                continue
+            key = _sound_key(core[:n])
+            if len(key) < 3:
+                continue
+            for hk, score, _ in process.extract(key, self._head_keys, scorer=fuzz.ratio, limit=4,
+                                                score_cutoff=self.settings.head_cutoff):
+                for phrase in self._heads[hk]:
+                    m = self._match_exact(phrase.split() + core[n:])
+                    if m is None:
+                        continue
+                    complete = all(k in m.slots or k in (m.template.fixed if m.template else {}) or
+                                   not spec.required or spec.default is not None for k, spec in m.intent.slots.items())
+                    rank = (complete, score, -abs(len(phrase) - len(" ".join(core[:n]))))
+                    if best is None or rank > best[0]:
+                        best = (rank, m)
+        if best is None:
+            return None
+        m = best[1]
+        m.quality = self.settings.fuzzy_factor * best[0][1] / 100.0 * 0.95
+        return m
 
     def _match_exact(self, core: list[str]) -> _Match | None:
         s = " ".join(core) + " "
@@ -801,6 +844,14 @@ def _plan_phrase(p: ParseOutcome) -> str:
     s = p.intent.replace("_", " ")
     args = " ".join(_fmt(v) for v in p.slots.values())
     return f"{s} {args}".strip()
+
+
+_VOICING = str.maketrans("BDGVZ", "PTKFS")  # b/p, d/t, g/k, v/f, z/s: the pairs a recognizer confuses most
+
+
+def _sound_key(words: list[str]) -> str:
+    """Metaphone of the words run together, voicing folded: "be cup", "beacop" and "pick up" -> "PKP"."""
+    return jellyfish.metaphone("".join(words)).translate(_VOICING)
 
 
 def _literal_words(t: Template) -> set[str]:

@@ -24,7 +24,10 @@ units:
   ft: {words: [ft, foot, feet], dimension: length, scale: 0.3048}
   deg: {words: [deg, degree, degrees, "°"], dimension: angle, scale: 1.0}
 # Used when the recognizer or the person gives no better list.
-examples: ["go to the kitchen", "bring me the red cup", "turn left", "move forward two meters", "wave"]
+# The first three are offered in rejections; all of them bias the recognizer's prompt (with the world's names).
+examples: ["go to the kitchen", "bring me the red cup", "turn left", "move forward two meters", "wave",
+           "pick up the blue cup", "put the glass on the table", "find my keys", "follow me", "look at me",
+           "turn around", "nod", "stop", "pause", "resume", "go home", "give it to me"]
 # act if confidence >= act; confirm if >= confirm; else reject (calibrated: docs/domain-format.md#decision).
 decision: {act: 0.74, confirm: 0.5, asr_weight: 0.5}
 

@@ -1,0 +1,158 @@
+"""Speech benchmark: synthesized robot commands and out-of-domain speech, end to end through `vta eval`.
+
+Generates (espeak-ng, several voices and speeds) into OUT/robot and OUT/ood, each with labels.json in the
+speech-to-intent format, then runs file -> VAD -> biased ASR -> parse on them clean and with real kitchen
+noise mixed in at each SNR (seeded offsets). Prints the per-SNR tables and one SUMMARY line.
+
+Run: .venv/bin/python benchmarks/speech_eval.py [--out out/speech_eval] [--snr clean,24,18,12] [--quick]
+Targets (issue 4): synthesized robot commands end to end >= 95% command acceptance;
+out-of-domain speech acted on (false acceptance) <= 1%.
+`--make-test-set DIR` writes the tiny set the `vta eval` integration test uses (tests/data/eval).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from vta_runtime.evaluation import EvalSettings, evaluate_audio, plot_report, print_table
+from vta_runtime.hearing import SAMPLE_RATE, Speaker
+from vta_runtime.hearing.commands import synthesize_command
+from vta_runtime.understanding.evaluation import load_cases
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = resources.files("vta_runtime.understanding") / "data"
+NOISE = ROOT / "tests" / "data" / "speech_commands" / "doing_the_dishes_10s.wav"
+# (espeak-ng voice, words per minute): US and British, male and female variants, slow to fast
+VOICES = [("en-us", 160), ("en", 140), ("en-us+f3", 180), ("en-us+m3", 200), ("en-gb-x-rp", 170)]
+# Robot commands as people say them (the labelled text set minus its deliberate misspellings, which are ASR
+# errors, not things to say): every intent, numbers with units, colors, synonyms, fillers, multi-step plans.
+ROBOT_TEXTS = [
+    "go to the kitchen", "head over to the living room", "walk to the bedroom", "could you go to the bathroom please",
+    "navigate to the hallway", "take me to the charging station", "go to the couch", "walk to the desk",
+    "come here", "move forward two meters", "move back 50 centimeters", "step left half a meter",
+    "move right one meter", "back up", "turn left", "turn right", "turn around", "turn left 45 degrees",
+    "rotate right ninety degrees", "pick up the red cup", "pick up the blue cup", "pick up the glass",
+    "grab the water bottle", "pick up the keys", "put the glass on the desk", "put the keys on the bed",
+    "give it to me", "bring me the red cup", "bring me a glass of water", "fetch the blue book",
+    "bring me my keys", "find the red cup", "where is the blue book", "look for my keys", "look at me",
+    "follow me", "wave", "nod your head", "take a bow", "say good morning", "stop", "halt", "pause",
+    "resume", "go home", "what are you doing", "go to the kitchen and then wave",
+    "move forward two meters then turn left",
+]
+OOD_COUNT = 60  # the first N of the out-of-domain text set (chit-chat, orders, negations, mentions of rooms)
+TEST_SET = [  # tests/data/eval: (file stem, text, voice, rate)
+    ("go_to_the_bedroom", "go to the bedroom", "en-us", 160),
+    ("turn_right", "turn right", "en", 150),
+    ("bring_me_the_red_cup", "bring me the red cup", "en-us+m3", 170),
+    ("move_back_one_meter", "move back one meter", "en-us", 150),
+    ("tell_me_a_joke", "tell me a joke", "en-us", 160),
+]
+
+
+def _labels_by_text() -> dict[str, dict]:
+    return {c["text"]: c for c in load_cases(DATA / "robot_text_cases.json")}
+
+
+def _write(path: Path, pcm: np.ndarray) -> None:
+    import soundfile as sf
+
+    sf.write(path, pcm, SAMPLE_RATE, subtype="PCM_16")
+
+
+def generate(out: Path, voices=VOICES, ood_count: int = OOD_COUNT, seed: int = 0) -> tuple[Path, Path]:
+    """Write OUT/robot and OUT/ood (WAV + labels.json). Leading/trailing silence varies (seeded)."""
+    rng = np.random.default_rng(seed)
+    by_text = _labels_by_text()
+    robot, ood = out / "robot", out / "ood"
+    for d in (robot, ood):
+        d.mkdir(parents=True, exist_ok=True)
+    labels: dict[str, dict] = {}
+    for k, text in enumerate(ROBOT_TEXTS):
+        lab = by_text[text]
+        for voice, rate in voices:
+            name = f"r{k:02d}_{voice.replace('+', '_')}_{rate}.wav"
+            pcm, _, _ = synthesize_command(text, Speaker(voice, rate), lead_s=float(rng.uniform(0.4, 0.8)),
+                                           tail_s=float(rng.uniform(0.5, 0.8)))
+            _write(robot / name, pcm)
+            labels[name] = {"intent": lab["intent"], "slots": lab.get("slots", {}), "text": text}
+    (robot / "labels.json").write_text(json.dumps(labels, indent=1))
+    olabels: dict[str, dict] = {}
+    texts = [c["text"] for c in load_cases(DATA / "ood_text_cases.json")][:ood_count]
+    for k, text in enumerate(texts):
+        # two voices each, rotating through the list
+        for voice, rate in (voices[k % len(voices)], voices[(k + 2) % len(voices)]):
+            name = f"o{k:02d}_{voice.replace('+', '_')}_{rate}.wav"
+            pcm, _, _ = synthesize_command(text, Speaker(voice, rate), lead_s=float(rng.uniform(0.4, 0.8)),
+                                           tail_s=float(rng.uniform(0.5, 0.8)))
+            _write(ood / name, pcm)
+            olabels[name] = {"intent": None, "slots": {}, "text": text}
+    (ood / "labels.json").write_text(json.dumps(olabels, indent=1))
+    return robot, ood
+
+
+def make_test_set(out: Path) -> Path:
+    """The tiny committed set for tests/integration/test_eval_cli.py: 4 commands and 1 out-of-domain sentence."""
+    by_text = _labels_by_text()
+    out.mkdir(parents=True, exist_ok=True)
+    labels = {}
+    for stem, text, voice, rate in TEST_SET:
+        pcm, _, _ = synthesize_command(text, Speaker(voice, rate), lead_s=0.5, tail_s=0.6)
+        _write(out / f"{stem}.wav", pcm)
+        lab = by_text.get(text, {"intent": None, "slots": {}})
+        labels[f"{stem}.wav"] = {"intent": lab["intent"], "slots": lab.get("slots", {}), "text": text,
+                                 "voice": voice, "rate": rate}
+    (out / "labels.json").write_text(json.dumps(labels, indent=1) + "\n")
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="out/speech_eval")
+    ap.add_argument("--noise", default=str(NOISE))
+    ap.add_argument("--snr", default="clean,24,18,12", help="conditions: 'clean' and/or dB values")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--model", default="tiny.en")
+    ap.add_argument("--quick", action="store_true", help="two voices and 20 out-of-domain sentences")
+    ap.add_argument("--no-generate", action="store_true", help="reuse OUT/robot and OUT/ood")
+    ap.add_argument("--make-test-set", metavar="DIR", help="only write the tiny integration-test set to DIR")
+    a = ap.parse_args()
+    if a.make_test_set:
+        print(f"wrote {make_test_set(Path(a.make_test_set))}")
+        return 0
+    out = Path(a.out)
+    voices = VOICES[:2] if a.quick else VOICES
+    if a.no_generate:
+        robot, ood = out / "robot", out / "ood"
+    else:
+        robot, ood = generate(out, voices, 20 if a.quick else OOD_COUNT, a.seed)
+    snrs = [s.strip() for s in a.snr.split(",") if s.strip()]
+    reports = {}
+    for name, folder in (("robot", robot), ("ood", ood)):
+        print(f"\n== {name}: {folder}", flush=True)
+        r = evaluate_audio(EvalSettings(audio_dir=str(folder), labels=str(folder / "labels.json"), noise=a.noise,
+                                        snrs=snrs, seed=a.seed, model=a.model, out=str(out / name)))
+        (out / name).mkdir(parents=True, exist_ok=True)
+        (out / name / "eval.json").write_text(json.dumps(r, indent=1))
+        plot_report(r, out / name / "eval.png")
+        print_table(r)
+        reports[name] = r
+    acc = reports["robot"]["overall"]["acceptance"]
+    fa = reports["ood"]["overall"]["false_acceptance"]
+    per = ", ".join(f"{'clean' if x['snr'] == 'clean' else str(x['snr']) + ' dB'} {x['acceptance']:.1%}"
+                    for x in reports["robot"]["per_snr"])
+    lat = reports["robot"]["latency_ms"]
+    ok = acc >= 0.95 and fa <= 0.01
+    print(f"\nSUMMARY speech robot commands {acc:.1%} (>=95%; {per}) over {reports['robot']['overall']['commands']} "
+          f"file-conditions, {len(voices)} voices | OOD speech acted on {fa:.1%} (<=1%) over "
+          f"{reports['ood']['overall']['out_of_domain']} | latency p50 {lat['p50']:.0f} ms p95 {lat['p95']:.0f} ms | "
+          f"{'PASS' if ok else 'FAIL'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
