@@ -61,6 +61,11 @@ async def _run(args: argparse.Namespace) -> int:
     install_signal_handlers(stop)
     obs = SessionObserver(bus)
     obs.start()
+    capture = None
+    if args.capture:
+        from vta_runtime.replay import Capture
+
+        capture = Capture(bus, args.capture)  # every message, for `vta replay`
     actors = []
     try:
         for n in names:
@@ -99,10 +104,14 @@ async def _run(args: argparse.Namespace) -> int:
         await stop_all(actors)
         for t in mains:
             t.cancel()
+        if capture is not None:
+            capture.close()
         bus.close()
     obs.print_summary(sys.stdout)
     if rec is not None:
         print(f"recording: {rec.path}  (open it with: rerun {rec.path})")
+    if capture is not None:
+        print(f"messages: {capture.path} ({capture.count}; replay with: vta replay {capture.path})")
     if args.report:
         Path(args.report).parent.mkdir(parents=True, exist_ok=True)
         Path(args.report).write_text(json.dumps(report, indent=2))
@@ -303,6 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report", help="write the run's report as JSON here")
     p.add_argument("--record", help="Rerun recording path (default out/recordings/vta-<time>.rrd)")
     p.add_argument("--no-record", action="store_true", help="write no Rerun recording")
+    p.add_argument("--capture", metavar="FILE", help="also record every message to FILE for `vta replay`")
     p.add_argument("--viewer", action="store_true", help="spawn the Rerun viewer")
     p.add_argument("--serve-web", action="store_true", help="serve the Rerun web viewer")
     p.add_argument("--domain", help="domain name or YAML file (default home_robot)")
