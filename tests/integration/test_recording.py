@@ -1,6 +1,6 @@
 """A real `vta run` leaves a Rerun recording with what a user needs to see and hear the session.
 
-One run (typed "bring me the red cup", then the bundled spoken "go to the kitchen" through
+One run (typed "bring me the red cup" and "stop", then the bundled spoken "go to the kitchen" through
 VAD + faster-whisper), read back with Rerun's own RRD reader; the viewer asked for is missing.
 """
 from __future__ import annotations
@@ -64,7 +64,7 @@ def run(tmp_path_factory):
     (tmp / "vta.toml").write_text('[actors.recorder]\nviewer_executable = "/nonexistent/bin/rerun"\n'
                                   '[actors.recovery]\nhistory_dir = ""\n')
     proc = run_vta("run", "--fast", "--viewer", "--config", str(tmp / "vta.toml"), "--report", str(tmp / "r.json"),
-                   "--record", str(tmp / "run.rrd"), "--text", "bring me the red cup",
+                   "--record", str(tmp / "run.rrd"), "--text", "bring me the red cup", "--text", "stop",
                    "--audio", str(DEMO_DIR / "go_to_the_kitchen.wav"), timeout=600, cwd=tmp)
     assert proc.returncode == 0, f"vta run failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr[-4000:]}"
     return json.loads((tmp / "r.json").read_text()), Rrd(tmp / "run.rrd"), proc.stderr
@@ -72,7 +72,8 @@ def run(tmp_path_factory):
 
 def test_recording_has_every_documented_stream(run):
     report, rrd, stderr = run
-    want = {"audio/level", "audio/vad", "operator/text", "asr/transcript", "asr/partial", "asr/confidence",
+    # (asr/partial is left out: whether a partial comes before the final depends on timing)
+    want = {"audio/level", "audio/vad", "operator/text", "asr/transcript", "asr/confidence", "safety/estop",
             "intent/parse", "dialog/turn", "dialog/reply", "actions/plan", "actions/events", "actions/progress",
             "latency/asr_ms", "latency/parse_ms", "latency/decision_ms", "latency/first_command_ms",
             "latency/done_ms", "robot/speed", "robot/held", "world/places", "world/furniture", "world/robot/trail",
@@ -98,17 +99,18 @@ def test_each_spoken_utterance_has_playable_audio_a_waveform_and_one_transcript(
     assert len(transcripts) == len(spoken)
     assert all(u["transcript"] in t for u, t in zip(spoken, transcripts))
     # the VAD's cut: speech started, then ended, for each utterance
-    assert rrd.scalars("audio/vad") == [1.0, 0.0] * len(spoken)
+    assert rrd.scalars("audio/vad") == [0.0, 1.0, 1.0, 0.0] * len(spoken)
 
 
 def test_parse_results_and_decisions_match_the_run(run):
     report, rrd, stderr = run
     parses = rrd.texts("intent/parse")
-    assert len(parses) == len(report["utterances"]) == 2
+    assert len(parses) == len(report["utterances"]) == 3
     for u, p in zip(report["utterances"], parses):
         assert p.startswith(f"{u['outcome']} {u['intent']}") and u["transcript"] in p
-    assert rrd.texts("operator/text") == ["typed: bring me the red cup"]
-    assert [t.split(":")[0] for t in rrd.texts("dialog/turn")] == ["execute", "execute"]
+    assert rrd.texts("operator/text") == ["typed: bring me the red cup", "typed: stop"]
+    assert [t.split(":")[0] for t in rrd.texts("dialog/turn")] == ["execute", "stop", "execute"]
+    assert len(rrd.texts("safety/estop")) >= 1 and "STOP from intent" in rrd.texts("safety/estop")[0]
     assert any("give succeeded" in t for t in rrd.texts("actions/events"))
     for stage in ("asr", "parse", "first_command", "done"):
         assert all(0 < v < 120_000 for v in rrd.scalars(f"latency/{stage}_ms")), stage

@@ -5,7 +5,7 @@ sim time seen, every entity) and ``audio`` (seconds of the microphone stream: au
 
 Entity paths (the one list; docs/recording.md repeats it for users):
     audio/level                     scalar: peak level of each mic chunk
-    audio/vad                       scalar: the VAD gate, 1 from speech start to its end (the cut)
+    audio/vad                       scalar: the VAD gate, a step 0 -> 1 at speech start, 1 -> 0 at its end (the cut)
     audio/utterances/<id>           AssetAudio (WAV) of the utterance, plus a TextLog summary
     audio/utterances/<id>/waveform  scalars: min/max envelope of the utterance (``waveform_hz`` points/s)
     operator/text                   TextLog: typed commands (--text)
@@ -309,11 +309,11 @@ class RecorderActor(Actor):
                 return
             case m.SpeechStarted():
                 self._t(msg, msg.t_audio)
-                self._log("audio/vad", rr.Scalars(1.0))
+                self._log("audio/vad", rr.Scalars(0.0), rr.Scalars(1.0))  # both at one time: a step, not a ramp
                 return
             case m.SpeechEnded():
                 self._t(msg, msg.t_audio)
-                self._log("audio/vad", rr.Scalars(0.0))
+                self._log("audio/vad", rr.Scalars(1.0), rr.Scalars(0.0))
                 return
             case m.UtteranceAudio(partial=False):
                 self._ref(msg.utterance_id, msg.t_speech_end_mono)
