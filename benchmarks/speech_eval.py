@@ -45,12 +45,13 @@ ROBOT_TEXTS = [
     "move forward two meters then turn left",
 ]
 OOD_COUNT = 60  # the first N of the out-of-domain text set (chit-chat, orders, negations, mentions of rooms)
-TEST_SET = [  # tests/data/eval: (file stem, text, voice, rate)
-    ("go_to_the_bedroom", "go to the bedroom", "en-us", 160),
-    ("turn_right", "turn right", "en", 150),
-    ("bring_me_the_red_cup", "bring me the red cup", "en-us+m3", 170),
-    ("move_back_one_meter", "move back one meter", "en-us", 150),
-    ("tell_me_a_joke", "tell me a joke", "en-us", 160),
+TEST_SET = [  # tests/data/eval: (file stem, text, voice, rate, intent, slots)
+    ("go_to_the_bedroom", "go to the bedroom", "en-us", 160, "navigate", {"location": "bedroom"}),
+    ("turn_right", "turn right", "en", 150, "turn", {"direction": "right", "angle_deg": 90.0}),
+    ("bring_me_the_red_cup", "bring me the red cup", "en-us", 150, "bring",
+     {"object": "cup", "color": "red", "recipient": "user"}),
+    ("move_back_one_meter", "move back one meter", "en-us", 150, "move", {"direction": "backward", "distance_m": 1.0}),
+    ("tell_me_a_joke", "tell me a joke", "en-us", 160, None, {}),
 ]
 
 
@@ -97,15 +98,12 @@ def generate(out: Path, voices=VOICES, ood_count: int = OOD_COUNT, seed: int = 0
 
 def make_test_set(out: Path) -> Path:
     """The tiny committed set for tests/integration/test_eval_cli.py: 4 commands and 1 out-of-domain sentence."""
-    by_text = _labels_by_text()
     out.mkdir(parents=True, exist_ok=True)
     labels = {}
-    for stem, text, voice, rate in TEST_SET:
+    for stem, text, voice, rate, intent, slots in TEST_SET:
         pcm, _, _ = synthesize_command(text, Speaker(voice, rate), lead_s=0.5, tail_s=0.6)
         _write(out / f"{stem}.wav", pcm)
-        lab = by_text.get(text, {"intent": None, "slots": {}})
-        labels[f"{stem}.wav"] = {"intent": lab["intent"], "slots": lab.get("slots", {}), "text": text,
-                                 "voice": voice, "rate": rate}
+        labels[f"{stem}.wav"] = {"intent": intent, "slots": slots, "text": text, "voice": voice, "rate": rate}
     (out / "labels.json").write_text(json.dumps(labels, indent=1) + "\n")
     return out
 
