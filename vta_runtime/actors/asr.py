@@ -20,6 +20,7 @@ Non-speech (silence, noise, music) yields no transcript at all, only an `Utteran
 from __future__ import annotations
 
 import asyncio
+import collections
 import concurrent.futures
 import time
 from typing import Any
@@ -82,6 +83,9 @@ class AsrActor(Actor):
         self._busy = 0
         self._stopped_utts: dict[str, str] = {}  # utterance_id -> the stop phrase heard
         self._spotting = False
+        self._spot_waiting: tuple[m.UtteranceAudio, np.ndarray, bool] | None = None
+        self._spot_task: asyncio.Task[Any] | None = None
+        self._partial_n = 0
         # utterance_id -> (t_start, t_end, future of the speculative result)
         self._spec: dict[str, tuple[float, float, asyncio.Future[Any]]] = {}
         self._final_chain: asyncio.Future[Any] | None = None
@@ -89,6 +93,8 @@ class AsrActor(Actor):
         self._names: list[str] = []
         self._world: m.WorldState | None = None
         self.speculative_hits = 0
+        #: per final: (utterance_id, speculative result used, ms waited for the ASR after the end, asr_ms)
+        self.final_stats: collections.deque[tuple[str, bool, float, float]] = collections.deque(maxlen=1000)
         if s.bias:
             self._phrases = domain_phrases(s.domain)
             self.tr.set_bias(phrases=self._phrases, names=[])
@@ -109,11 +115,21 @@ class AsrActor(Actor):
     # ---- partials and pause candidates ----------------------------------------------------------
     def _on_partial(self, msg: m.UtteranceAudio) -> None:
         pcm = np.frombuffer(msg.pcm, np.float32)
-        pause = is_pause_candidate(msg)
-        if self.spotter is not None and msg.utterance_id not in self._stopped_utts and (pause or not self._spotting):
-            self.spawn(self._spot(msg, pcm), "spot")
-        if pause and self.settings.speculative:
-            self._speculate(msg, pcm)
+        stopped = msg.utterance_id in self._stopped_utts
+        if is_pause_candidate(msg):
+            # the main ASR's text is checked for a stop as soon as it is ready; the spotter covers
+            # the case where the main ASR is still busy with something else
+            if self.spotter is not None and not stopped and self._busy:
+                self._request_spot(msg, pcm, urgent=True)
+            if self.settings.speculative:
+                self._speculate(msg, pcm)
+            return
+        self._partial_n += 1
+        # Two cores: growing partials alternate between the light stop check (tail, one core) and a
+        # partial transcript (which is checked for a stop too), each only when its worker is idle.
+        if self.spotter is not None and not stopped and (self._partial_n % 2 or not self.settings.partials):
+            if not self._spotting:
+                self._request_spot(msg, pcm, urgent=False)
         elif self.settings.partials and self._busy == 0 and not self._spotting:
             self.spawn(self._partial(msg, pcm), "partial")
 
@@ -121,23 +137,39 @@ class AsrActor(Actor):
         loop = asyncio.get_running_loop()
         self._busy += 1
         fut = loop.run_in_executor(self._asr_pool, self.tr.transcribe, pcm)
-        fut.add_done_callback(lambda _f: self._unbusy())
+
+        def done(f: Any) -> None:
+            self._busy -= 1
+            if not f.cancelled() and f.exception() is None and f.result().is_speech:
+                self._check_text_stop(msg, f.result().text)
+
+        fut.add_done_callback(done)
         old = self._spec.get(msg.utterance_id)
         if old is not None:
             old[2].cancel()
         self._spec[msg.utterance_id] = (msg.t_start, msg.t_end, fut)
 
-    def _unbusy(self) -> None:
-        self._busy -= 1
-
-    async def _spot(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
+    def _request_spot(self, msg: m.UtteranceAudio, pcm: np.ndarray, urgent: bool) -> None:
+        """Queue one stop check; the newest request replaces a waiting one (never a backlog)."""
+        if self._spot_waiting is not None and not urgent and self._spot_waiting[2]:
+            return  # an urgent (pause/final) check is waiting: keep it
+        self._spot_waiting = (msg, pcm, urgent)
         self._spotting = True
+        if self._spot_task is None or self._spot_task.done():
+            self._spot_task = self.spawn(self._spot_worker(), "spot")
+
+    async def _spot_worker(self) -> None:
+        loop = asyncio.get_running_loop()
         try:
-            loop = asyncio.get_running_loop()
-            tail = pcm[-int(self.settings.stop_tail_s * 16000):]
-            hit = await loop.run_in_executor(self._stop_pool, self.spotter.check_audio, tail)
-            if hit:
-                self._stop(msg, "stop heard (spotter)", "stop")
+            while self._spot_waiting is not None:
+                msg, pcm, _ = self._spot_waiting
+                self._spot_waiting = None
+                if msg.utterance_id in self._stopped_utts:
+                    continue
+                tail = pcm[-int(self.settings.stop_tail_s * 16000):]
+                hit = await loop.run_in_executor(self._stop_pool, self.spotter.check_audio, tail)
+                if hit:
+                    self._stop(msg, "stop heard (spotter)", "stop")
         finally:
             self._spotting = False
 
@@ -169,21 +201,26 @@ class AsrActor(Actor):
     # ---- finals -----------------------------------------------------------------------------------
     def _on_final(self, msg: m.UtteranceAudio) -> None:
         pcm = np.frombuffer(msg.pcm, np.float32)
-        if self.spotter is not None and msg.utterance_id not in self._stopped_utts:
+        spec = self._spec.get(msg.utterance_id)
+        reuse = spec is not None and abs(spec[0] - msg.t_start) < 1e-6 and abs(spec[1] - msg.t_end) < 1e-6
+        if self.spotter is not None and msg.utterance_id not in self._stopped_utts and self._busy and not reuse:
             # the spotter answers even while the main ASR is busy with an earlier, long utterance
-            self.spawn(self._spot(msg, pcm), "spot-final")
+            self._request_spot(msg, pcm, urgent=True)
         prev = self._final_chain
         task = self.spawn(self._final(msg, pcm, prev), "final")
         self._final_chain = task
 
     async def _final(self, msg: m.UtteranceAudio, pcm: np.ndarray, prev: asyncio.Future[Any] | None) -> None:
         loop = asyncio.get_running_loop()
+        t0 = time.monotonic()
         spec = self._spec.pop(msg.utterance_id, None)
         res = None
+        hit = False
         if spec is not None and abs(spec[0] - msg.t_start) < 1e-6 and abs(spec[1] - msg.t_end) < 1e-6:
             try:
                 res = await spec[2]
                 self.speculative_hits += 1
+                hit = True
             except (asyncio.CancelledError, concurrent.futures.CancelledError):
                 res = None
         elif spec is not None:
@@ -194,6 +231,7 @@ class AsrActor(Actor):
                 res = await loop.run_in_executor(self._asr_pool, self.tr.transcribe, pcm)
             finally:
                 self._busy -= 1
+        self.final_stats.append((msg.utterance_id, hit, (time.monotonic() - t0) * 1000.0, float(res.asr_ms)))
         if prev is not None and not prev.done():
             # publish in utterance order, even when a speculative result was ready first
             await asyncio.wait({prev})

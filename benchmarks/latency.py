@@ -1,0 +1,395 @@
+"""End-to-end hearing latency through the running actors (not a test: prints numbers and a summary).
+
+Recordings whose true speech end is known - synthesized commands (espeak-ng, silence around them)
+and real Speech Commands clips (true end: the last 10 ms within 35 dB of the loudest, on the clean
+clip) - are streamed in real time through mic -> vad -> asr -> intent -> recovery -> controller ->
+humanoid on the embedded bus. Reported, p50/p95 from the true speech end:
+final transcript, parse result, first actuator command at the humanoid (ActionAccepted).
+Also: stop latency (end of "stop" -> zero velocity commanded by the body) during navigation and
+while another utterance is being transcribed; ASR real-time factor; peak RSS of `vta run`; idle CPU
+with only mic + VAD listening; and the tutorials' baseline (fixed 5 s windows, then faster-whisper's
+transcribe() on each whole window) on the same audio, with the ratio.
+
+Run: .venv/bin/python benchmarks/latency.py [--quick]   (about 4 minutes; --quick about 2)
+"""
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import soundfile as sf
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data" / "speech_commands"
+SR = 16000
+LEAD_S = 0.3  # the mic actor's lead_silence_s default
+TARGETS = {"first_p50": 350.0, "first_p95": 600.0, "stop_p95": 250.0, "idle_cpu": 5.0, "rss_mb": 700.0}
+
+COMMANDS = ["Go to the kitchen.", "Turn left.", "Go to the bedroom.", "Turn right.", "Move forward one meter.",
+            "Go to the living room.", "Pick up the red cup.", "Move backward half a meter.",
+            "Bring me the blue book.", "Turn around."]
+VOICES = [("en-us", 160), ("en-us+f3", 180)]
+REAL_WORDS = ["stop", "go", "left", "right", "yes", "no"]
+LONG = "bring me the blue book from the kitchen table and then go to the living room and wait there for me"
+
+
+@dataclass
+class Item:
+    """One recording with its true speech end (seconds into the file)."""
+
+    path: Path
+    kind: str  # synth | real
+    text: str
+    speech_end_s: float
+    t_true_mono: float = 0.0
+    uid: str = ""
+    lat: dict[str, float] = field(default_factory=dict)
+
+
+def true_end(x: np.ndarray, rel_db: float = -35.0) -> float:
+    from vta_runtime.hearing.commands import speech_bounds
+
+    return speech_bounds(x, rel_db)[1]
+
+
+def pct(a, q) -> float:
+    return float(np.percentile(a, q)) if len(a) else float("nan")
+
+
+def make_items(tmp: Path, quick: bool) -> list[Item]:
+    from vta_runtime.hearing import Speaker, load_audio
+    from vta_runtime.hearing.commands import synthesize_command
+
+    items: list[Item] = []
+    for v, rate in VOICES[: 1 if quick else 2]:
+        sp = Speaker(v, rate)
+        for i, text in enumerate(COMMANDS):
+            x, _, end = synthesize_command(text, sp, lead_s=0.5, tail_s=0.5)
+            p = tmp / f"synth_{v.replace('+', '_')}_{i}.wav"
+            sf.write(p, x, SR, subtype="PCM_16")
+            items.append(Item(p, "synth", text, end))
+    for w in REAL_WORDS:
+        for p in sorted((DATA / w).glob("*.wav"))[: 1 if quick else 2]:
+            x = load_audio(p)
+            items.append(Item(p, "real", w, true_end(x)))
+    return items
+
+
+async def open_pipeline(tmp: Path, humanoid_fast: bool):
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import EMBEDDED_ORDER, build_actor, start_all
+    from vta_runtime.session import SessionObserver
+
+    bus = Bus.open(BusConfig(mode="embedded"))
+    obs = SessionObserver(bus)
+    obs.start()
+    over = {"humanoid": {"fast": humanoid_fast}, "recovery": {"history_dir": str(tmp / "history")},
+            "mic": {"source": "none", "realtime": True}}
+    actors = [build_actor(n, bus, {}, over.get(n)) for n in EMBEDDED_ORDER if n != "recorder"]
+    await start_all(actors)
+    mains = [asyncio.ensure_future(a.main()) for a in actors]
+    await asyncio.wait_for(obs.world_ready.wait(), 60)
+    return bus, obs, actors, mains
+
+
+async def close_pipeline(bus, obs, actors, mains) -> None:
+    from vta_runtime.runtime import stop_all
+
+    obs.close()
+    await stop_all(actors)
+    for t in mains:
+        t.cancel()
+    bus.close()
+
+
+class ChunkClock:
+    """Maps stream time of the mic to the monotonic time that sample was 'captured' (published)."""
+
+    def __init__(self, bus) -> None:
+        from vta_runtime import keys
+
+        self.marks: list[tuple[float, float]] = []  # (stream time of the chunk's end, t_mono)
+        self.sub = bus.subscribe(keys.AUDIO, on_message=self._on)
+
+    def _on(self, key, msg) -> None:
+        if getattr(msg, "pcm", None) is not None and msg.pcm:
+            self.marks.append((msg.t_audio + len(msg.pcm) / 4 / SR, msg.t_mono))
+
+    def mono_of(self, t_stream: float) -> float:
+        for end, mono in self.marks:
+            if end >= t_stream:
+                return mono - (end - t_stream)
+        return float("nan")
+
+
+async def run_latency(items: list[Item], tmp: Path) -> dict:
+    bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=True)
+    by = {a.name: a for a in actors}
+    mic, asr = by["mic"], by["asr"]
+    clock = ChunkClock(bus)
+    try:
+        for it in items:
+            known = set(obs.utterances)
+            t0_stream = mic.t_stream
+            await mic.play(str(it.path))
+            await obs.wait_all_settled(30)
+            it.t_true_mono = clock.mono_of(t0_stream + LEAD_S + it.speech_end_s)
+            new = [u for u in obs.order if u not in known and obs.utterances[u].source != "text"]
+            if not new:
+                continue
+            rec = obs.utterances[new[0]] if len(new) == 1 else max(
+                (obs.utterances[u] for u in new), key=lambda r: bool(r.t_transcript))
+            it.uid = rec.utterance_id
+            for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
+                            ("first_command", rec.t_first_command)):
+                if t:
+                    it.lat[name] = (t - it.t_true_mono) * 1000.0
+            it.lat["heard"] = rec.transcript  # type: ignore[assignment]
+        # ASR RTF from the finals' own timings
+        asr_ms = [(t.asr_ms, t.audio_s) for t in getattr(obs, "_finals", [])]
+        for st in asr.final_stats:
+            print(f"  asr final {st[0]}: speculative {st[1]}, waited {st[2]:.0f} ms after the end, asr {st[3]:.0f} ms")
+        return {"speculative_hits": asr.speculative_hits, "asr": asr_ms}
+    finally:
+        clock.sub.close()
+        await close_pipeline(bus, obs, actors, mains)
+
+
+async def run_stops(tmp: Path, trials: int) -> list[dict]:
+    """A navigating robot; a long utterance, then 'stop' while that utterance is being transcribed,
+    and 'stop' at the end of a long sentence with no pause (mid-utterance)."""
+    from vta_runtime import keys
+    from vta_runtime import messages as m
+    from vta_runtime.hearing import Speaker
+    from vta_runtime.hearing.commands import synthesize_command
+
+    sp = Speaker("en-us", 175)
+    long_x, _, _ = synthesize_command(LONG, sp, 0.2, 0.0)
+    stop_x, _, stop_end = synthesize_command("stop!", sp, 0.3, 0.8)  # 0.3 s after the long one ends
+    mid_x, _, mid_end = synthesize_command("go to the kitchen and then stop", sp, 0.2, 0.8)
+    files = {"after_long": (np.concatenate([long_x, stop_x]), long_x.size / SR + stop_end),
+             "mid_sentence": (mid_x, mid_end)}
+    paths = {}
+    for k, (x, end) in files.items():
+        p = tmp / f"stop_{k}.wav"
+        sf.write(p, x, SR, subtype="PCM_16")
+        paths[k] = (p, end)
+    bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=False)
+    by = {a.name: a for a in actors}
+    mic, asr, hum = by["mic"], by["asr"], by["humanoid"]
+    clock = ChunkClock(bus)
+    zero_at: list[float] = []
+    busy_at: list[int] = []
+    real_estop = hum.sim.estop
+
+    def timed_estop(reason: str = "") -> None:  # instrumentation: when the body commands zero velocity
+        zero_at.append(time.monotonic())
+        busy_at.append(asr._busy)
+        real_estop(reason)
+
+    hum.sim.estop = timed_estop
+    out = []
+    try:
+        places = ["bedroom", "kitchen", "living room"]
+        for i in range(trials):
+            kind = "after_long" if i % 2 == 0 else "mid_sentence"
+            obs.first_command_seen.clear()
+            uid = m.new_id()
+            obs.record(uid, "text", time.monotonic())
+            target = places[i % len(places)]
+            if obs.world and obs.robot:
+                p = obs.world.places[target]
+                if np.hypot(p.x - obs.robot.x, p.y - obs.robot.y) < 2.0:
+                    target = places[(i + 1) % len(places)]
+            bus.publish(keys.TEXT, m.TextCommand(text=f"go to the {target}", utterance_id=uid, robot=bus.robot),
+                        actor="operator")
+            await asyncio.wait_for(obs.first_command_seen.wait(), 30)
+            await asyncio.sleep(0.5)
+            n0 = len(zero_at)
+            t0_stream = mic.t_stream
+            path, end = paths[kind]
+            speed = obs.robot.speed if obs.robot else 0.0
+            await mic.play(str(path))
+            t_true = clock.mono_of(t0_stream + LEAD_S + end)
+            await obs.wait_all_settled(30)
+            if len(zero_at) > n0:
+                out.append({"kind": kind, "ms": (zero_at[n0] - t_true) * 1000.0, "asr_busy": busy_at[n0] > 0,
+                            "speed_before": speed})
+            else:
+                out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed})
+            await asyncio.sleep(0.3)
+    finally:
+        hum.sim.estop = real_estop
+        clock.sub.close()
+        await close_pipeline(bus, obs, actors, mains)
+    return out
+
+
+def false_stop_rate() -> tuple[int, int]:
+    """The spotter on ordinary speech: every non-stop clip and synthesized command, streamed like the actors."""
+    from vta_runtime.hearing import Endpointer, Speaker, StopSpotter, load_audio
+    from vta_runtime.hearing.commands import synthesize_command
+
+    spot = StopSpotter().load()
+    xs = [load_audio(p) for w in ["go", "left", "right", "yes", "no", "bird", "tree"]
+          for p in sorted((DATA / w).glob("*.wav"))]
+    for v, r in VOICES:
+        xs += [synthesize_command(t, Speaker(v, r))[0] for t in COMMANDS + [LONG]]
+    false = 0
+    for x in xs:
+        ep = Endpointer()
+        hit = False
+        for i in range(0, x.size, 512):
+            for e in ep.feed(x[i:i + 512]):
+                if e.kind in ("partial", "pause", "end") and spot.check_audio(e.audio[-24000:]):
+                    hit = True
+        false += hit
+    return false, len(xs)
+
+
+def baseline(items: list[Item]) -> dict:
+    """The tutorials' pipeline on the same audio: fixed 5 s windows, then transcribe() on each window."""
+    from faster_whisper import WhisperModel
+
+    from vta_runtime.hearing import load_audio, resolve_model
+
+    model = WhisperModel(str(resolve_model("tiny.en")), device="cpu", compute_type="int8", cpu_threads=2)
+    stream, ends = [], []
+    t = 0.0
+    for it in items:
+        x = np.concatenate([np.zeros(int(LEAD_S * SR), np.float32), load_audio(it.path), np.zeros(SR, np.float32)])
+        ends.append((it, t + LEAD_S + it.speech_end_s))
+        stream.append(x)
+        t += x.size / SR
+    audio = np.concatenate(stream)
+    win = 5 * SR
+    cost, texts = [], []
+    for i in range(0, audio.size, win):
+        t0 = time.perf_counter()
+        segs, _ = model.transcribe(audio[i:i + win], language="en")
+        texts.append(" ".join(s.text for s in segs))
+        cost.append(time.perf_counter() - t0)
+    lat = []
+    for it, e in ends:
+        k = int(e // 5)
+        lat.append(((k + 1) * 5 - e + cost[min(k, len(cost) - 1)]) * 1000.0)
+    return {"transcript_ms": lat, "window_cost_ms": [c * 1000 for c in cost]}
+
+
+def peak_rss_mb(tmp: Path) -> float:
+    proc = subprocess.run([str(Path(sys.executable).parent / "vta"), "run", "--fast", "--no-record", "--report",
+                           str(tmp / "rss.json")], cwd=tmp, capture_output=True, text=True, timeout=300)
+    if proc.returncode != 0:
+        print(proc.stderr[-2000:], file=sys.stderr)
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+async def _idle_child(seconds: float) -> None:
+    """Only mic + VAD, listening to real-time silence with a little hiss; prints % of one core."""
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import build_actor, start_all, stop_all
+
+    tmp = Path(tempfile.mkdtemp())
+    x = (0.002 * np.random.default_rng(0).standard_normal(int((seconds + 2) * SR))).astype(np.float32)
+    sf.write(tmp / "hiss.wav", x, SR)
+    bus = Bus.open(BusConfig(mode="embedded"))
+    actors = [build_actor("vad", bus, {}), build_actor("mic", bus, {}, {"source": "none", "lead_silence_s": 0.0,
+                                                                       "tail_silence_s": 0.0})]
+    await start_all(actors)
+    play = asyncio.ensure_future(actors[1].play(str(tmp / "hiss.wav")))
+    await asyncio.sleep(1.0)  # settle
+    c0, w0 = time.process_time(), time.monotonic()
+    await asyncio.sleep(seconds)
+    c1, w1 = time.process_time(), time.monotonic()
+    play.cancel()
+    await stop_all(actors)
+    bus.close()
+    print(json.dumps({"cpu_pct": 100.0 * (c1 - c0) / (w1 - w0)}))
+
+
+def idle_cpu(seconds: float = 10.0) -> float:
+    proc = subprocess.run([sys.executable, __file__, "--idle-child", str(seconds)], capture_output=True, text=True,
+                          timeout=120)
+    try:
+        return json.loads(proc.stdout.strip().splitlines()[-1])["cpu_pct"]
+    except (IndexError, ValueError, KeyError):
+        print(proc.stderr[-2000:], file=sys.stderr)
+        return float("nan")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="fewer recordings and stop trials")
+    ap.add_argument("--idle-child", type=float, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.idle_child:
+        asyncio.run(_idle_child(args.idle_child))
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="vta-latency-"))
+    items = make_items(tmp, args.quick)
+    print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
+          f"{sum(i.kind == 'real' for i in items)} real), streamed in real time through the actors")
+    info = asyncio.run(run_latency(items, tmp))
+    for it in items:
+        lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.lat.items()}
+        print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+    series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
+              for k in ("vad_end", "transcript", "parse", "first_command")}
+    for k, v in series.items():
+        print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
+    print(f"speculative finals used: {info['speculative_hits']}")
+    stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
+    sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
+    for s in stops:
+        print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
+              f"robot speed before {s['speed_before']:.2f} m/s)")
+    print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
+          f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
+    fs, ft = false_stop_rate()
+    print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%})")
+    base = baseline(items)
+    bt = base["transcript_ms"]
+    # the baseline's first command = its transcript + our own parse->command overhead
+    over = [i.lat["first_command"] - i.lat["transcript"] for i in items if "first_command" in i.lat
+            and "transcript" in i.lat]
+    bfirst = [b + pct(over, 50) for b in bt]
+    rtf_ms = pct(base["window_cost_ms"], 50)
+    print(f"baseline (5 s windows + transcribe()): transcript p50 {pct(bt, 50):.0f} ms p95 {pct(bt, 95):.0f} ms; "
+          f"window cost p50 {rtf_ms:.0f} ms (RTF {rtf_ms / 5000:.3f})")
+    from vta_runtime.hearing import AsrSettings, Transcriber, load_audio
+
+    tr = Transcriber(AsrSettings()).load()
+    ms, au = 0.0, 0.0
+    for it in items:
+        x = load_audio(it.path)
+        r = tr.transcribe(x)
+        ms += r.asr_ms
+        au += x.size / SR
+    rtf = ms / 1000.0 / au
+    print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
+    rss = peak_rss_mb(tmp)
+    print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB")
+    cpu = idle_cpu()
+    print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
+    f, tr_ = series["first_command"], series["transcript"]
+    ok = lambda c: "ok" if c else "MISS"  # noqa: E731
+    print(f"SUMMARY first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
+          f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]; transcript p50 {pct(tr_, 50):.0f} ms "
+          f"vs baseline {pct(bt, 50):.0f} ms ({pct(bt, 50) / pct(tr_, 50):.1f}x faster; first command "
+          f"{pct(bfirst, 50) / pct(f, 50):.1f}x); stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}]; "
+          f"false stops {fs}/{ft}; RTF {rtf:.3f}; RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]; "
+          f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+
+
+if __name__ == "__main__":
+    main()
