@@ -191,3 +191,41 @@ def _shared():
     if not _P:
         _P.append(Parser("home_robot"))
     return _P[0]
+
+
+# ---- ASR-error gaps closed for `vta eval` (issue 4 remainder) -------------------------------------------
+def test_bick_up_the_red_cop_is_picking_the_red_cup(parser):
+    r = parser.parse("bick up the red cop")
+    assert r.outcome in ("act", "confirm") and r.intent == "pick"
+    assert r.slots == {"object": "cup", "color": "red"}
+
+
+@pytest.mark.parametrize("heard,slots", [
+    ("Be cup, the red cup.", {"object": "cup", "color": "red"}),  # tiny.en on espeak's "pick up the red cup"
+    ("Beacop, the red cup.", {"object": "cup", "color": "red"}),
+    ("Be cut the glass", {"object": "glass"}),
+])
+def test_a_misheard_opening_phrase_is_recovered_but_only_confirmed_at_low_asr_confidence(parser, heard, slots):
+    r = parser.parse(heard, asr_confidence=0.6)
+    assert r.intent == "pick" and r.slots == slots
+    assert r.outcome == "confirm"  # a repaired sentence at poor ASR confidence is asked about, not acted on
+
+
+@pytest.mark.parametrize("text", ["bedroom", "who are you", "be happy", "I saw a cop", "beacon the red cup"])
+def test_sound_alike_repair_does_not_invent_commands(parser, text):
+    assert parser.parse(text).outcome != "act"
+
+
+def test_asr_commas_do_not_split_one_command(parser):
+    r = parser.parse("Pick up, the red cup.")
+    assert (r.outcome, r.intent, r.slots) == ("act", "pick", {"object": "cup", "color": "red"})
+    r = parser.parse("Move forward, two meters.")
+    assert r.slots == {"direction": "forward", "distance_m": 2.0}
+    two = parser.parse("go to the kitchen, and wave")  # a real second step still is one
+    assert [s["action"] for s in two.plan] == ["navigate", "gesture"]
+
+
+def test_a_described_object_is_asked_for_by_name(parser):
+    r = parser.parse("bring me the heaviest object")
+    assert r.outcome == "clarify" and r.missing == ["object"] and r.plan == []
+    assert "which object" in r.reply.lower() and "cup" in r.reply

@@ -619,6 +619,11 @@ class Parser:
             out.outcome, out.missing, out.unknown = "clarify", [name], dict(m.unknown)
             out.slots = {k: v for k, v in slots.items() if k not in m.unknown}
             word = _TYPE_WORDS.get(tname, tname.replace("_", " "))
+            if word in ("object", "thing") and _DESCRIBED.search(str(val)):
+                # "the heaviest object", "the item left of the sink": a description, not a name; ask for the name
+                out.reply = f"Which {word} do you mean? I can't tell that from '{val}'; please name it" + \
+                    (f", for example: {_or_list(known[:3], 'or')}." if known else ".")
+                return out
             out.reply = f"I don't know {'an' if word[0] in 'aeiou' else 'a'} {word} called '{val}'." + \
                 (f" I know: {', '.join(known)}." if known else "")
             return out
@@ -846,6 +851,9 @@ def _plan_phrase(p: ParseOutcome) -> str:
     return f"{s} {args}".strip()
 
 
+# descriptions instead of names: superlatives, relative positions, generic nouns ("the heaviest object")
+_DESCRIBED = re.compile(r"\b(\w+est|most|\w+most|object|objects|thing|things|item|items|whatever|left|right|top|"
+                        r"above|below|under|behind|next|near|beside)\b")
 _VOICING = str.maketrans("BDGVZ", "PTKFS")  # b/p, d/t, g/k, v/f, z/s: the pairs a recognizer confuses most
 
 
