@@ -166,11 +166,12 @@ class Actor:
         self.publish(keys.ESTOP, m.EStop(reason=reason, source=self.name, utterance_id=utterance_id,
                                          t_speech_end_mono=t_speech_end_mono))
 
-    def drop_queued(self) -> int:
-        """Discard queued data messages (after a stop, nothing queued before it may act)."""
-        n = self.inbox.clear()
-        self.counters["dropped_after_stop"] += n
-        return n
+    def drop_queued(self) -> list[tuple[str, Any]]:
+        """Discard queued data messages (after a stop, nothing queued before it may act); returns them."""
+        dropped = list(self.inbox.reliable) + list(self.inbox.lossy)
+        self.inbox.clear()
+        self.counters["dropped_after_stop"] += len(dropped)
+        return dropped
 
     def spawn(self, coro: Any, name: str) -> asyncio.Task[Any]:
         """Start a named task that is kept and cancelled at shutdown."""

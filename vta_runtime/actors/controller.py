@@ -76,6 +76,7 @@ class ControllerActor(Actor):
         self._waiters: dict[str, asyncio.Future[m.ActionResult]] = {}
         self._accepts: dict[str, asyncio.Future[m.ActionAccepted]] = {}
         self._stop_epoch = 0
+        self._reported: set[str] = set()  # plans whose PlanResult went out (exactly one each)
         self.last_estop_mono = 0.0
         self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
         self.spawn(self._watchdog(), "watchdog")
@@ -126,7 +127,12 @@ class ControllerActor(Actor):
         if isinstance(msg, m.EStop):
             self.last_estop_mono = time.monotonic()
             self._stop_epoch += 1
-            self.drop_queued()
+            for _key, queued in self.drop_queued():
+                if isinstance(queued, m.Plan):  # it never started: say so, so nobody waits for it
+                    self.publish(keys.PLAN_RESULT, m.PlanResult(
+                        plan_id=queued.plan_id, status="cancelled", utterance_id=queued.utterance_id,
+                        results=[{"action": s.action, "status": "cancelled", "reason": "stopped before it started"}
+                                 for s in queued.steps[:1]]))
             # the body got the same e-stop directly; this cancels what the controller would send next
             self.publish(keys.GOAL, m.ActionCancel(mode="cancel", utterance_id=msg.utterance_id))
             await self._preempt(f"stopped ({msg.reason or 'stop'})", status="cancelled")
@@ -140,6 +146,9 @@ class ControllerActor(Actor):
             await task
         except (asyncio.CancelledError, Exception):
             pass
+        if plan.plan_id not in self._reported:  # cancelled before its first step ran
+            self._finish(plan, status, [{"action": plan.steps[0].action if plan.steps else "", "status": status,
+                                         "reason": reason}])
         for fut in list(self._waiters.values()) + list(self._accepts.values()):
             if not fut.done():
                 fut.cancel()
@@ -176,6 +185,9 @@ class ControllerActor(Actor):
         self._finish(plan, status, results)
 
     def _finish(self, plan: m.Plan, status: str, results: list[dict[str, str]]) -> None:
+        if plan.plan_id in self._reported:
+            return
+        self._reported.add(plan.plan_id)
         if self._current is plan:
             self._current = None
         self.publish(keys.PLAN_RESULT, m.PlanResult(plan_id=plan.plan_id, status=status, results=results,

@@ -26,6 +26,8 @@ class RecoverySettings(msgspec.Struct, kw_only=True):
     speak: synthesize replies with espeak-ng and publish the audio (default True).
     voice: espeak-ng voice (default "en-us").
     history_dir: where the JSONL history goes (default "out/history"; "" to disable).
+    play: play the voice on the local sound device when there is one (default True; the audio is
+        published and recorded either way).
     """
 
     domain: str = "home_robot"
@@ -33,6 +35,7 @@ class RecoverySettings(msgspec.Struct, kw_only=True):
     speak: bool = True
     voice: str = "en-us"
     history_dir: str = "out/history"
+    play: bool = True
 
 
 class RecoveryActor(Actor):
@@ -84,6 +87,10 @@ class RecoveryActor(Actor):
                 self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
             case m.PlanResult():
                 done = self._plans.pop(msg.plan_id, None)
+                for r in msg.results:
+                    # what the body found out is the answer: "I'm in the kitchen, holding the red cup"
+                    if r.get("action") in ("status", "find") and r.get("status") == "succeeded" and r.get("reason"):
+                        self._say(r["reason"], msg.utterance_id)
                 failed = next((r for r in msg.results if r.get("status") not in ("succeeded",)), None)
                 if failed and msg.status in ("failed", "rejected"):
                     reply = self.dm.on_action_result(failed.get("action", ""), failed.get("status", ""),
@@ -147,6 +154,22 @@ class RecoveryActor(Actor):
         pcm, sr = await asyncio.to_thread(self.speaker.synthesize, text)
         self.publish(keys.REPLY_AUDIO, m.ReplyAudio(text=text, sample_rate=sr,
                                                     pcm=np.asarray(pcm, np.float32).tobytes(), utterance_id=uid))
+        if self.settings.play and self._can_play is not False:
+            await asyncio.to_thread(self._play, pcm, sr)
+
+    _can_play: bool | None = None
+
+    def _play(self, pcm: np.ndarray, sr: int) -> None:
+        """Play on the default output device; without PortAudio or a device, say so once and go on."""
+        try:
+            import sounddevice as sd
+
+            sd.play(np.asarray(pcm, np.float32), sr, blocking=True)
+            self._can_play = True
+        except Exception as exc:  # sounddevice raises OSError without PortAudio, PortAudioError without a device
+            if self._can_play is None:
+                self.log.info("not playing replies (no sound output: %s); they are still published", exc)
+            self._can_play = False
 
     async def cleanup(self) -> None:
         if getattr(self, "history", None) is not None:
