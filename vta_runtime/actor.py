@@ -221,6 +221,8 @@ class Actor:
         while True:
             key, msg = await self.inbox.get()
             await self._dispatch(self.handle, key, msg)
+            # yield after every message: a flood of data must never starve the urgent loop or the heartbeat
+            await asyncio.sleep(0)
 
     async def _urgent_loop(self) -> None:
         while True:

@@ -124,7 +124,9 @@ async def test_audio_flood_loses_no_command_and_no_stop(router, spawn):
              [str(obs.utterances[u].to_json()) for u in uids if not obs.utterances[u].settled.is_set()])
         assert all(obs.utterances[u].dialog == "execute" for u in uids)
         await asyncio.sleep(1.5)
-        assert health["humanoid"].urgent_received - stops_before == n_stop, "a stop was lost"
+        assert await _until(lambda: "vad" in health, 10), "the VAD's heartbeat stopped under the flood"
+        # >=: under this load a dead-man stop may come on top (a heartbeat late by > 3 s), never fewer
+        assert health["humanoid"].urgent_received - stops_before >= n_stop, "a stop was lost"
         vad = health["vad"]
         assert vad.decode_errors == 0 and vad.handler_errors == 0
         # every audio chunk is accounted for: received by the VAD, dropped in its inbox, or dropped by zenoh
