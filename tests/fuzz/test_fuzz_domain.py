@@ -123,8 +123,6 @@ def test_mutated_shipped_domain(data):
     _load(_mutate(HOME, data))
 
 
-@pytest.mark.xfail(strict=True, reason="finding: YAML alias expansion ('billion laughs') makes load_domain walk "
-                                       "9^9 nodes (hang); domain.py should refuse aliases or bound the node count")
 def test_alias_bomb_is_refused_quickly():
     lines = ['a0: &a0 ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
     lines += [f"a{i}: &a{i} [" + ",".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 9)]

@@ -37,7 +37,7 @@ def resample(x: np.ndarray, rate: int, target: int = SAMPLE_RATE) -> np.ndarray:
 
 
 def as_float32_pcm(data: np.ndarray) -> np.ndarray:
-    """Integer or float samples -> float32 in [-1, 1]; NaN/inf become 0 (a bad sample must not poison the model)."""
+    """Integer or float samples -> float32 in [-1, 1]; NaN becomes 0, inf and out-of-range values are clipped."""
     a = np.asarray(data)
     if a.dtype.kind == "i":
         a = a.astype(np.float32) / float(2 ** (8 * a.dtype.itemsize - 1))
@@ -45,11 +45,16 @@ def as_float32_pcm(data: np.ndarray) -> np.ndarray:
         half = float(2 ** (8 * a.dtype.itemsize - 1))
         a = (a.astype(np.float32) - half) / half
     elif a.dtype.kind == "f":
-        a = a.astype(np.float32, copy=False)
+        with np.errstate(over="ignore"):  # float64 beyond float32's range becomes inf, clipped below
+            a = a.astype(np.float32, copy=False)
     else:
         raise AudioError(f"audio samples must be integers or floats, got dtype {a.dtype}")
     if not np.all(np.isfinite(a)):
         a = np.nan_to_num(a, nan=0.0, posinf=1.0, neginf=-1.0)
+    if a.size and float(np.abs(a).max()) > 1.0:
+        # out-of-range floats (a wrong scale, a corrupt chunk of 1e30s) are clipped, else one such
+        # chunk would poison the running DC and gain estimates of the whole stream
+        a = np.clip(a, -1.0, 1.0)
     return a
 
 

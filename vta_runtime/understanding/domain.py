@@ -128,6 +128,12 @@ def load_domain(name_or_path: str | Path = "home_robot") -> Domain:
     except (OSError, UnicodeDecodeError) as e:
         raise DomainError(spath, None, f"cannot read the domain file: {e}") from e
     try:
+        # YAML aliases are refused: a domain needs none, and nested aliases ("billion laughs")
+        # expand exponentially in everything that walks the loaded tree
+        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+            if isinstance(event, yaml.AliasEvent):
+                raise DomainError(spath, event.start_mark.line + 1,
+                                  f"YAML aliases (*{event.anchor}) are not allowed in domain files")
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         raw = yaml.safe_load(text)
     except yaml.YAMLError as e:
