@@ -19,14 +19,14 @@ from vta_runtime.session import SessionObserver
 ACTORS = ["humanoid", "controller", "recovery", "intent"]
 
 
-def deployment(tmp_path, port: int) -> str:
+def deployment(tmp_path, port: int, actors: list[str] = ACTORS) -> str:
     p = tmp_path / "deploy.toml"
     p.write_text(f"""
 robot = "robot1"
 [router]
 endpoint = "tcp/127.0.0.1:{port}"
 [up]
-actors = {json.dumps(ACTORS)}
+actors = {json.dumps(actors)}
 restart_backoff_s = [0.2, 0.5]
 [actors.recovery]
 speak = false
@@ -47,7 +47,7 @@ def test_up_runs_a_command_through_separate_processes(tmp_path):
     assert "all actors alive" in proc.stdout
 
 
-async def _pids(bus: Bus, timeout: float = 30.0) -> dict[str, int]:
+async def _pids(bus: Bus, timeout: float = 30.0, names: list[str] = ACTORS) -> dict[str, int]:
     sub = bus.subscribe(keys.HEALTH)
     pids: dict[str, int] = {}
 
@@ -55,7 +55,7 @@ async def _pids(bus: Bus, timeout: float = 30.0) -> dict[str, int]:
         async for _k, msg in sub:
             if isinstance(msg, m.Health):
                 pids[msg.actor] = msg.pid
-                if set(ACTORS) <= set(pids):
+                if set(names) <= set(pids):
                     return
     try:
         await asyncio.wait_for(collect(), timeout)
@@ -102,3 +102,86 @@ async def test_killed_actor_is_restarted_and_pipeline_works(tmp_path):
             out, _ = up.communicate()
     assert up.returncode == 0, out
     assert "intent: exited" in out and "restart" in out
+
+
+async def _stream(bus: Bus, pcm, seq0: int = 0) -> None:
+    """A remote microphone: 32 ms chunks in real time on the audio key."""
+    import numpy as np
+
+    audio = np.concatenate([np.zeros(4800, np.float32), pcm.astype(np.float32), np.zeros(19200, np.float32)])
+    for i, s in enumerate(range(0, len(audio), 512)):
+        bus.publish(keys.AUDIO, m.AudioChunk(seq=seq0 + i, pcm=audio[s:s + 512].tobytes(), t_audio=s / 16000),
+                    actor="mic")
+        await asyncio.sleep(0.032)
+
+
+async def test_asr_killed_mid_utterance_is_restarted_and_nothing_else_crashes(tmp_path):
+    from vta_runtime.hearing import Speaker, load_audio, to_mono_16k
+
+    names = ACTORS + ["asr", "vad"]
+    port = free_port()
+    up = subprocess.Popen(vta_argv("up", deployment(tmp_path, port, names), "--fast"), cwd=ROOT, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    bus = None
+    try:
+        await asyncio.sleep(1.0)
+        bus = Bus.open(BusConfig(mode="client", connect=[f"tcp/127.0.0.1:{port}"]))
+        pids = await _pids(bus, 120, names)
+        long_pcm, sr = Speaker().synthesize("go to the kitchen and then go to the bedroom and then wave to me "
+                                            "and then turn around and come back to the hallway")
+        long_pcm = to_mono_16k(long_pcm[:, None], sr)
+        speech = asyncio.ensure_future(_stream(bus, long_pcm))
+        await asyncio.sleep(1.5)  # mid-utterance
+        os.kill(pids["asr"], signal.SIGKILL)
+        await speech
+        obs = SessionObserver(bus)
+        obs.start()
+        for _ in range(120):
+            hs = await _health_once(bus)
+            if hs.get("asr", pids["asr"]) != pids["asr"]:
+                break
+            await asyncio.sleep(0.5)
+        assert hs.get("asr") not in (None, pids["asr"]), "asr was not restarted"
+        for a in names:
+            if a != "asr":
+                assert hs.get(a) == pids[a], f"{a} crashed too"
+        # the pipeline works again: a spoken command moves the robot
+        await asyncio.sleep(2.0)  # the new asr loads its model before it listens
+        kitchen_wav = ROOT / "vta_runtime" / "assets" / "commands" / "go_to_the_kitchen.wav"
+        for _attempt in range(3):
+            await _stream(bus, load_audio(kitchen_wav), seq0=100_000)
+            ok = await _wait(lambda: obs.world and obs.robot and math.hypot(
+                obs.robot.x - obs.world.places["kitchen"].x, obs.robot.y - obs.world.places["kitchen"].y) < 0.3, 60)
+            if ok:
+                break
+        assert ok, [u.to_json() for u in obs.utterances.values()]
+        obs.close()
+    finally:
+        if bus is not None:
+            bus.close()
+        up.send_signal(signal.SIGINT)
+        try:
+            out, _ = up.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(up.pid, signal.SIGKILL)
+            out, _ = up.communicate()
+    assert "asr: exited" in out
+
+
+async def _health_once(bus: Bus, seconds: float = 1.5) -> dict[str, int]:
+    seen: dict[str, int] = {}
+    sub = bus.subscribe(keys.HEALTH, on_message=lambda k, h: seen.__setitem__(h.actor, h.pid))
+    await asyncio.sleep(seconds)
+    sub.close()
+    return seen
+
+
+async def _wait(pred, timeout: float) -> bool:
+    import time
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if pred():
+            return True
+        await asyncio.sleep(0.1)
+    return bool(pred())
