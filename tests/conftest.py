@@ -51,6 +51,19 @@ def run_report(tmp_path: Path, *args: str, timeout: float = 600) -> dict:
     return json.loads(report.read_text())
 
 
+def stop_up(proc: subprocess.Popen, timeout: float = 60) -> str:
+    """Ctrl-C a `vta up` (started with start_new_session) and return its output; SIGKILL if it hangs."""
+    import signal
+
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, _ = proc.communicate()
+    return out or ""
+
+
 @pytest.fixture
 def router():
     """A real eclipse-zenoh router (`vta router`) on a free port; yields its endpoint."""

@@ -5,9 +5,7 @@ import argparse
 import asyncio
 import json
 import logging
-import os
 import sys
-import time
 from pathlib import Path
 from typing import Any
 

@@ -25,6 +25,16 @@ TEXT_ACTORS = ["humanoid", "controller", "recovery", "intent"]
 AUDIO_ACTORS = ["humanoid", "controller", "recovery", "intent", "asr", "vad", "mic"]
 
 
+async def until(predicate: Any, timeout: float = 60.0, poll: float = 0.02) -> bool:
+    """Wait until predicate() is true, polling observed state; its last value at the deadline."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        await asyncio.sleep(poll)
+    return bool(predicate())
+
+
 class EmbeddedRobot:
     """The real actors on one in-process zenoh session, with an observer."""
 
@@ -84,12 +94,7 @@ class EmbeddedRobot:
 
     async def wait_for(self, predicate: Any, timeout: float = 60.0, poll: float = 0.01) -> bool:
         """Wait until predicate() is true (an event-driven poll of observed state)."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if predicate():
-                return True
-            await asyncio.sleep(poll)
-        return bool(predicate())
+        return await until(predicate, timeout, poll)
 
     # ---- what a user checks ------------------------------------------------------
     @property

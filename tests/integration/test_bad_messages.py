@@ -5,7 +5,6 @@ import asyncio
 import math
 
 from vta_runtime import bus as busmod
-from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.keys import AnyPublisherStream

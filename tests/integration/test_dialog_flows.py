@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import asyncio
 import json
-import math
 
 from tests.conftest import run_report, run_vta
 from vta_runtime.testing import EmbeddedRobot

@@ -14,6 +14,7 @@ from tests.conftest import ROOT, free_port, vta_argv, wait_port
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.testing import until
 from vta_runtime.session import SessionObserver
 
 BODY = ["humanoid", "controller", "recovery", "intent"]
@@ -56,14 +57,14 @@ async def test_router_killed_mid_navigation_robot_stops_and_recovers(spawn):
         uid = m.new_id()
         obs.record(uid, "text", time.monotonic())
         bus.publish(keys.TEXT, m.TextCommand(text="go to the bedroom", utterance_id=uid), actor="operator")
-        assert await _until(lambda: obs.robot is not None and obs.robot.speed > 0.3, 60), "never started moving"
+        assert await until(lambda: obs.robot is not None and obs.robot.speed > 0.3, 60), "never started moving"
         router.kill()
         router.wait()
         await asyncio.sleep(5.0)  # longer than the 3 s dead-man: the body must stop on its own
         router = start_router(port)
         # actors reconnect by themselves; the first fresh state shows the robot at rest, not at the bedroom
         t_back = time.monotonic()
-        assert await _until(lambda: obs.robot is not None and obs.robot.t_mono > t_back, 60), "no state after restart"
+        assert await until(lambda: obs.robot is not None and obs.robot.t_mono > t_back, 60), "no state after restart"
         await asyncio.sleep(1.0)
         st = obs.robot
         bedroom = obs.world.places["bedroom"]
@@ -86,13 +87,6 @@ async def test_router_killed_mid_navigation_robot_stops_and_recovers(spawn):
         router.kill()
 
 
-async def _until(pred, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if pred():
-            return True
-        await asyncio.sleep(0.02)
-    return bool(pred())
 
 
 async def test_audio_flood_loses_no_command_and_no_stop(router, spawn):
@@ -106,7 +100,7 @@ async def test_audio_flood_loses_no_command_and_no_stop(router, spawn):
         n_cmd, n_stop, n_audio = 20, 5, 20000
         uids = []
         stops_before = 0
-        await _until(lambda: "humanoid" in health, 10)
+        await until(lambda: "humanoid" in health, 10)
         stops_before = health["humanoid"].urgent_received
         for i in range(n_audio):
             bus.publish(keys.AUDIO, m.AudioChunk(seq=i, pcm=noise), actor="mic")
@@ -119,12 +113,12 @@ async def test_audio_flood_loses_no_command_and_no_stop(router, spawn):
                 bus.publish(keys.ESTOP, m.EStop(reason="flood test"), actor="operator")
             if i % 200 == 0:
                 await asyncio.sleep(0)
-        assert await _until(lambda: all(obs.utterances[u].settled.is_set() for u in uids), 120), \
+        assert await until(lambda: all(obs.utterances[u].settled.is_set() for u in uids), 120), \
             ("a command was lost under the audio flood", len(uids),
              [str(obs.utterances[u].to_json()) for u in uids if not obs.utterances[u].settled.is_set()])
         assert all(obs.utterances[u].dialog == "execute" for u in uids)
         await asyncio.sleep(1.5)
-        assert await _until(lambda: "vad" in health, 10), "the VAD's heartbeat stopped under the flood"
+        assert await until(lambda: "vad" in health, 10), "the VAD's heartbeat stopped under the flood"
         # >=: under this load a dead-man stop may come on top (a heartbeat late by > 3 s), never fewer
         assert health["humanoid"].urgent_received - stops_before >= n_stop, "a stop was lost"
         vad = health["vad"]
@@ -160,11 +154,11 @@ async def test_slow_subscriber_never_blocks_the_stop(router, spawn):
         uid = m.new_id()
         obs.record(uid, "text", time.monotonic())
         bus.publish(keys.TEXT, m.TextCommand(text="go to the bedroom", utterance_id=uid), actor="operator")
-        assert await _until(lambda: obs.robot is not None and obs.robot.speed > 0.3, 60)
+        assert await until(lambda: obs.robot is not None and obs.robot.speed > 0.3, 60)
         await asyncio.sleep(1.0)
         t0 = time.monotonic()
         bus.publish(keys.ESTOP, m.EStop(reason="slow subscriber test"), actor="operator")
-        assert await _until(lambda: obs.stops and obs.stops[0].time_to_still_s is not None, 10), \
+        assert await until(lambda: obs.stops and obs.stops[0].time_to_still_s is not None, 10), \
             "the stop did not get through"
         s = obs.stops[0]
         assert s.time_to_still_s <= 0.3

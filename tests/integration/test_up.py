@@ -7,12 +7,12 @@ import math
 import os
 import signal
 import subprocess
-import sys
 
-from tests.conftest import ROOT, free_port, vta_argv
+from tests.conftest import ROOT, free_port, stop_up, vta_argv
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.testing import until
 from vta_runtime.runtime import DriveOptions, drive
 from vta_runtime.session import SessionObserver
 
@@ -94,12 +94,7 @@ async def test_killed_actor_is_restarted_and_pipeline_works(tmp_path):
     finally:
         if bus is not None:
             bus.close()
-        up.send_signal(signal.SIGINT)
-        try:
-            out, _ = up.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            os.killpg(up.pid, signal.SIGKILL)
-            out, _ = up.communicate()
+        out = stop_up(up)
     assert up.returncode == 0, out
     assert "intent: exited" in out and "restart" in out
 
@@ -150,7 +145,7 @@ async def test_asr_killed_mid_utterance_is_restarted_and_nothing_else_crashes(tm
         kitchen_wav = ROOT / "vta_runtime" / "assets" / "commands" / "go_to_the_kitchen.wav"
         for _attempt in range(3):
             await _stream(bus, load_audio(kitchen_wav), seq0=100_000)
-            ok = await _wait(lambda: obs.world and obs.robot and math.hypot(
+            ok = await until(lambda: obs.world and obs.robot and math.hypot(
                 obs.robot.x - obs.world.places["kitchen"].x, obs.robot.y - obs.world.places["kitchen"].y) < 0.3, 60)
             if ok:
                 break
@@ -159,12 +154,7 @@ async def test_asr_killed_mid_utterance_is_restarted_and_nothing_else_crashes(tm
     finally:
         if bus is not None:
             bus.close()
-        up.send_signal(signal.SIGINT)
-        try:
-            out, _ = up.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            os.killpg(up.pid, signal.SIGKILL)
-            out, _ = up.communicate()
+        out = stop_up(up)
     assert "asr: exited" in out
 
 
@@ -176,12 +166,3 @@ async def _health_once(bus: Bus, seconds: float = 1.5) -> dict[str, int]:
     return seen
 
 
-async def _wait(pred, timeout: float) -> bool:
-    import time
-
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if pred():
-            return True
-        await asyncio.sleep(0.1)
-    return bool(pred())

@@ -13,6 +13,7 @@ from tests.conftest import ROOT, free_port, vta_argv
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.testing import until
 from vta_runtime.security import init_deployment
 from vta_runtime.session import SessionObserver
 
@@ -53,13 +54,6 @@ def test_secure_up_runs_a_command_end_to_end(tmp_path):
     assert math.hypot(robot["x"] - kitchen["x"], robot["y"] - kitchen["y"]) < 0.3
 
 
-async def _until(pred, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if pred():
-            return True
-        await asyncio.sleep(0.05)
-    return False
 
 
 async def test_unpermitted_goal_does_not_move_the_robot_and_anyones_stop_works(tmp_path):
@@ -75,7 +69,7 @@ async def test_unpermitted_goal_does_not_move_the_robot_and_anyones_stop_works(t
         mic = Bus.open(BusConfig(mode="client", connect=[ep], config_file=str(sec / "clients/mic.json5")))
         obs = SessionObserver(op)
         obs.start()
-        assert await _until(lambda: obs.robot is not None and obs.world is not None
+        assert await until(lambda: obs.robot is not None and obs.world is not None
                             and set(ACTORS) <= op.alive_actors(0.3), 120), "deployment did not come up"
         x0, y0 = obs.robot.x, obs.robot.y
 
@@ -91,10 +85,10 @@ async def test_unpermitted_goal_does_not_move_the_robot_and_anyones_stop_works(t
         uid = m.new_id()
         obs.record(uid, "text", time.monotonic())
         op.publish(keys.TEXT, m.TextCommand(text="go to the kitchen", utterance_id=uid), actor="operator")
-        assert await _until(lambda: math.hypot(obs.robot.x - x0, obs.robot.y - y0) > 0.4, 60), "never moved"
+        assert await until(lambda: math.hypot(obs.robot.x - x0, obs.robot.y - y0) > 0.4, 60), "never moved"
         # ... and a stop from an actor that moves nothing (the mic) stops it
         mic.publish(keys.ESTOP, m.EStop(reason="test stop", source="mic"), actor="mic")
-        assert await _until(lambda: obs.robot.speed < 0.05, 10), "did not stop"
+        assert await until(lambda: obs.robot.speed < 0.05, 10), "did not stop"
         await asyncio.sleep(1.5)
         k = obs.world.places["kitchen"]
         assert obs.robot.speed < 0.05

@@ -30,7 +30,7 @@ def _walls(layout: Layout) -> list[str]:
     n = 0
     for x0, y0, x1, y1, gaps in layout.walls:
         length = math.hypot(x1 - x0, y1 - y0)
-        ux, uy = (x1 - x0) / length, (y1 - y0) / length
+        ux = (x1 - x0) / length
         # Split the line at its doorways; coordinates along the line are x (horizontal) or y.
         along0 = x0 if abs(ux) > 0.5 else y0
         cuts = [along0] + [c for g in sorted(gaps) for c in g] + [along0 + length]

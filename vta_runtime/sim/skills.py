@@ -261,7 +261,7 @@ def make(sim: HomeSim, action: str, args: dict):
         c, sn = math.cos(yaw), math.sin(yaw)
         tx, ty = x + dist * (c * ex - sn * ey), y + dist * (sn * ex + c * ey)
         if not sim._in_house(tx, ty):
-            return f"that would take me outside the house"
+            return "that would take me outside the house"
         if sim.grid.segment_min_clearance((x, y), (tx, ty)) < s.robot_radius + 0.01 and \
                 sim.grid.clearance_at(tx, ty) < sim.grid.clearance_at(x, y) + 0.5:
             return f"something is in the way, I can't move {dist:g} m {d}"
@@ -500,7 +500,6 @@ def stow(sim: HomeSim, duration: float = 0.8):
 
 def turn_to(sim: HomeSim, yaw_goal: float, tol: float):
     """Rotate in place to an (unwrapped-equivalent) absolute yaw."""
-    s = sim.settings
     _, _, yaw = sim.pose()
     goal = yaw + math.atan2(math.sin(yaw_goal - yaw), math.cos(yaw_goal - yaw))
     return (yield from rotate_by(sim, goal - yaw, tol))
@@ -852,7 +851,7 @@ def follow(sim: HomeSim, duration: float):
     s = sim.settings
     t_end = sim.time + duration
     yield from stow(sim)
-    path, plan_t, goal_xy = None, -1e9, None
+    plan_t = -1e9
     pts = None
     while sim.time < t_end:
         x, y, yaw = sim.pose()

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import jellyfish
 from rapidfuzz import fuzz, process
 
-from .context import DialogContext, Mention
+from .context import DialogContext
 from .domain import Domain, Intent, load_domain
 from .numbers import NUMBER_RE, normalize_numbers
 from .template import SlotRef, Template
@@ -464,7 +464,6 @@ class Parser:
         ties: if given, collects the words taken as slot values although a grammar word was as close.
         """
         out, found, i = [], [], 0
-        st = self.settings
         while i < len(words):
             w = words[i]
             if re.fullmatch(NUMBER_RE, w):
