@@ -109,3 +109,14 @@ def test_history_survives_a_torn_line(tmp_path):
     p = tmp_path / "history.jsonl"
     p.write_text('{"kind": "turn", "text": "a"}\n{"kind": "turn", "text": "b"}\n{"kind": "tu')
     assert [r["text"] for r in read_latest(p, 10)] == ["a", "b"]
+
+
+async def test_repeated_failures_offer_examples_then_cool_down(tmp_path):
+    async with EmbeddedRobot(fast=True, workdir=tmp_path) as robot:
+        replies = []
+        for text in ("blorp the zinger", "flibber jabber", "wibble the quux", "zorp zorp"):
+            rec = await robot.say(text)
+            assert rec.dialog in ("reject", "ask") and not rec.plan
+            replies.append(rec.reply)
+        assert "trouble" in replies[2].lower() and "'" in replies[2], replies  # examples offered once...
+        assert "trouble" not in replies[3].lower(), replies  # ...then no nagging during the cooldown
