@@ -77,6 +77,7 @@ async def _run(args: argparse.Namespace) -> int:
     mains = [asyncio.get_running_loop().create_task(a.main(), name=f"main:{a.name}") for a in actors]
     by_name = {a.name: a for a in actors}
     ok = True
+    bad_input = False
     try:
         opts = DriveOptions(texts=list(args.text or []), audio=False, interrupt_after_s=args.interrupt_after,
                             settle_timeout_s=args.timeout)
@@ -86,7 +87,8 @@ async def _run(args: argparse.Namespace) -> int:
             for f in audio_files:
                 if stop.is_set():
                     break
-                await mic.play(f)
+                if not await mic.play(f):
+                    bad_input = True
                 await obs.wait_all_settled(args.timeout)
             mic.end_of_stream()
             ok = await drive(bus, obs, DriveOptions(audio=True, settle_timeout_s=args.timeout), stop) and ok
@@ -114,6 +116,9 @@ async def _run(args: argparse.Namespace) -> int:
         Path(args.report).parent.mkdir(parents=True, exist_ok=True)
         Path(args.report).write_text(json.dumps(report, indent=2))
         print(f"report: {args.report}")
+    if bad_input:
+        print("error: some audio could not be read (see above); nothing was done with it", file=sys.stderr)
+        return 2
     return 0 if ok else 1
 
 
