@@ -41,6 +41,9 @@ class EvalSettings:
     model: ASR model ("tiny.en", "base" or a CTranslate2 folder). limit: only the first N labelled files.
     bias: give the ASR the domain's example phrases and the world's names, as the ASR actor does.
     progress: show a tqdm progress bar on stderr.
+    asr: the ASR settings (hearing.AsrSettings; None: the defaults with `model`). beam_size > 1 also hands the
+        parser the n-best alternatives, as the ASR actor would with the same settings.
+    prompt: the bias prompt text itself (None: built from `bias_for`); "" for no prompt.
     """
 
     domain: str = "home_robot"
@@ -54,6 +57,8 @@ class EvalSettings:
     limit: int | None = None
     bias: bool = True
     progress: bool = True
+    asr: object | None = None  # hearing.AsrSettings (typed loosely: no hearing import before it is needed)
+    prompt: str | None = None
 
 
 def parse_snrs(text, noise: str | None) -> list:
@@ -166,8 +171,15 @@ def evaluate_audio(s: EvalSettings) -> dict:
         raise EvalError(f"noise file is silent: {s.noise}")
 
     parser = Parser(load_domain(s.domain))
-    tr = Transcriber(AsrSettings(model=s.model)).load()
-    prompt = tr.set_bias(*bias_for(parser)) if s.bias else tr.set_bias(prompt="")
+    if s.asr is not None and not isinstance(s.asr, AsrSettings):
+        raise EvalError(f"asr must be a hearing.AsrSettings, got {type(s.asr).__name__}")
+    tr = Transcriber(s.asr or AsrSettings(model=s.model)).load()
+    if not s.bias:
+        prompt = tr.set_bias(prompt="")
+    elif s.prompt is not None:
+        prompt = tr.set_bias(prompt=str(s.prompt))
+    else:
+        prompt = tr.set_bias(*bias_for(parser))
     ep, pre = Endpointer(), Preprocessor()
     audio = {n: load_audio(audio_dir / n) for n in names}
     rng = np.random.default_rng(s.seed)
@@ -221,7 +233,8 @@ def evaluate_audio(s: EvalSettings) -> dict:
         v = [r["latency_ms"][stage] for r in rows]
         latency[stage] = {"p50": percentile(v, 50), "p95": percentile(v, 95)}
     return {"domain": parser.domain.path, "audio_dir": str(audio_dir), "labels": str(s.labels), "noise": s.noise,
-            "seed": s.seed, "model": s.model, "asr_prompt": prompt, "files": len(names),
+            "seed": s.seed, "model": tr.settings.model, "asr_prompt": prompt, "files": len(names),
+            "asr_settings": {f: getattr(tr.settings, f) for f in tr.settings.__struct_fields__},
             "overall": summary(rows), "per_snr": per_snr, "latency_ms": latency,
             "failures": [r for r in rows if not r["passed"]], "results": rows}
 

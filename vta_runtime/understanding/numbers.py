@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["normalize_numbers", "NUMBER_RE"]
+__all__ = ["normalize_numbers", "NUMBER_RE", "NUMBER_WORDS"]
 
 _UNITS_WORDS = {
     "zero": 0, "oh": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
@@ -15,7 +15,11 @@ _TENS = {"twenty": 20, "thirty": 30, "forty": 40, "fourty": 40, "fifty": 50, "si
 _FRACTIONS = {"half": 0.5, "quarter": 0.25, "third": 1 / 3}
 # ASR homophones of digits, only trusted right before a unit ("forward to meters").
 _HOMOPHONES = {"to": 2, "too": 2, "for": 4, "fore": 4, "won": 1, "ate": 8, "tree": 3, "free": 3}
+# ASR homophones of fractions, only trusted as "<word> a <unit>" ("have a meter")
+_FRACTION_HOMOPHONES = {"have": "half", "halve": "half", "calf": "half"}
 NUMBER_RE = r"-?\d+(?:\.\d+)?"
+# words that can end a spoken number ("two", "fifty", "half a"): a unit is expected after them
+NUMBER_WORDS = frozenset(_UNITS_WORDS) | frozenset(_TENS) | frozenset(_FRACTIONS) | {"hundred", "thousand"}
 _NUM = re.compile(rf"^{NUMBER_RE}$")
 
 
@@ -67,8 +71,8 @@ def normalize_numbers(tokens: list[str], unit_words: dict[str, str]) -> list[str
         if t in ("a", "an") and i + 1 < n and tokens[i + 1] in _FRACTIONS and (is_unit(i + 2) or is_unit(i + 3)):
             i += 1
             continue
-        if t in _FRACTIONS and i + 2 < n and tokens[i + 1] in ("a", "an") and is_unit(i + 2):
-            out += [_fmt(_FRACTIONS[t]), unit_words[tokens[i + 2]]]
+        if (t in _FRACTIONS or t in _FRACTION_HOMOPHONES) and i + 2 < n and tokens[i + 1] in ("a", "an") and is_unit(i + 2):
+            out += [_fmt(_FRACTIONS[_FRACTION_HOMOPHONES.get(t, t)]), unit_words[tokens[i + 2]]]
             i += 3
             continue
         if t in _FRACTIONS and is_unit(i + 1):

@@ -12,7 +12,7 @@ from rapidfuzz import fuzz, process
 
 from .context import DialogContext
 from .domain import Domain, Intent, load_domain
-from .numbers import NUMBER_RE, normalize_numbers
+from .numbers import NUMBER_RE, NUMBER_WORDS, normalize_numbers
 from .template import SlotRef, Template
 from .vocabulary import Entity, Vocabulary, WorldView, normalize_name
 
@@ -42,6 +42,12 @@ class ParserSettings:
     phonetic_cutoff: float = 60.0  # lower ratio accepted when the metaphone keys agree ("cop" ~ "cup")
     fuzzy_factor: float = 0.92  # a fuzzy match is worth at most this much of an exact one
     head_cutoff: float = 80.0  # rapidfuzz ratio of sound keys for a misheard opening phrase ("be cup" ~ "pick up")
+    # Loose matching inside a slot's closed value set, where the grammar says which slot a word fills
+    # ("walk to the madroom" -> bedroom, "pick up the new cup" -> blue cup, "half a meager" -> meter):
+    loose_cutoff: float = 70.0  # word-by-word similarity (spelling or sound, 0-100) to accept a value
+    loose_margin: float = 5.0  # ... and by this much better than the best other value (else: unknown)
+    unit_cutoff: float = 70.0  # similarity of a word right after a number to a unit word ("meager" ~ "meter")
+    loose_quality: float = 0.8  # match quality of such a value; x fuzzy_factor stays below act: confirmed, not acted
 
 
 @dataclass
@@ -104,9 +110,11 @@ class Parser:
             self.unit_info[canon] = (u["dimension"], float(u["scale"]))
             for w in u["words"]:
                 self.units[w.lower()] = canon
+        self._unit_words_long = sorted(w for w in self.units if len(w) >= 4)
         self.edge_fillers = sorted((normalize_name(f).split() for f in d.get("edge_fillers") or []), key=len, reverse=True)
         self.fillers = sorted((normalize_name(f).split() for f in d.get("fillers") or []), key=len, reverse=True)
         self.negations = sorted((normalize_name(f).split() for f in d.get("negations") or []), key=len, reverse=True)
+        self._negation_words = {w for n in self.negations for w in n}
         self.separators = sorted((s.lower().split() for s in d.get("separators") or []), key=len, reverse=True)
         self.literals = {w for it in d.intents.values() for t in it.templates for w in _literal_words(t)}
         self._literal_list = sorted(self.literals)
@@ -192,7 +200,23 @@ class Parser:
         t = re.sub(r"[^a-z0-9'., ]+", " ", t)
         toks = [w.strip("'") for w in t.split()]
         toks = [w for w in toks if w]
-        return normalize_numbers(toks, self.units)
+        return normalize_numbers(self._misheard_units(toks), self.units)
+
+    def _misheard_units(self, toks: list[str]) -> list[str]:
+        """A word right after a number that sounds like a unit is that unit ("half a meager", "50 centenigers")."""
+        out = list(toks)
+        for i in range(1, len(out)):
+            w, prev = out[i], out[i - 1]
+            if len(w) < 4 or w in self.units or w in self.literals or w in _NOT_UNITS or w in NUMBER_WORDS:
+                continue
+            after_number = re.fullmatch(NUMBER_RE, prev) or prev in NUMBER_WORDS or \
+                (prev in ("a", "an") and i >= 2 and out[i - 2] in NUMBER_WORDS)
+            if not after_number:
+                continue
+            best = max(((_word_similarity(w, u), u) for u in self._unit_words_long), default=(0.0, ""))
+            if best[0] >= self.settings.unit_cutoff:
+                out[i] = best[1]
+        return out
 
     @staticmethod
     def _strip_seq(tokens: list[str], seqs: list[list[str]]) -> list[str]:
@@ -284,6 +308,13 @@ class Parser:
         parts, spans = [], []
         for c in clauses:
             part = self._parse_clause(" ".join(c), c, ctx, asr, held)
+            if part.outcome == "reject" and spans and len(c) >= 2 and _misheard_then(c[0]) and \
+                    c[0] not in self.literals and c[0] not in self._negation_words:
+                # a misheard "then" after "and" ("and men wave", "Nem turn left"): the rest may be a command
+                rest = self._parse_clause(" ".join(c[1:]), c[1:], ctx, asr, held)
+                if rest.outcome != "reject":
+                    rest.confidence *= self.settings.alternative_penalty
+                    part = rest
             if part.outcome == "reject" and spans:
                 # ASR punctuation splits too eagerly ("Pick up, the red cup."): a clause that means nothing on
                 # its own is tried joined to the one before it
@@ -428,6 +459,40 @@ class Parser:
             return table[ph], max(score, self.settings.entity_cutoff) / 100.0
         return None, 0.0
 
+    def _resolve_loose(self, tname: str, text: str, color: str = "") -> Entity | None:
+        """The value of a closed set that the heard words are clearly closest to, word by word, by spelling or by
+        sound ("madroom" -> bedroom, "new cup" -> blue cup, "turn bathroom" -> bathroom); None when not clear.
+
+        Only used where the grammar has already placed the words in a slot, so the set is small and known.
+        color: a color heard just before an object slot ("the blue board"): the object's colored names compete too.
+        """
+        words = [w for w in text.split() if w not in _ARTICLES]
+        table = self.vocab.by_type.get(tname) or {}
+        if not words or len(words) > 4 or not table:
+            return None
+        st = self.settings
+        heard = [([color] + words, color)] if color else []
+        heard.append((words, ""))
+        scores: dict[str, tuple[float, Entity]] = {}
+        for ph, ent in table.items():
+            if ent.value.startswith("<"):
+                continue  # pronouns are resolved from context, never guessed
+            pw = ph.split()
+            for hw, col in heard:
+                if col and ent.color != col:
+                    continue
+                sc = _words_similarity(hw, pw)
+                if sc > scores.get(ent.value, (-1.0, None))[0]:
+                    scores[ent.value] = (sc, ent)
+        if not scores:
+            return None
+        ranked = sorted(scores.values(), key=lambda x: -x[0])
+        best, ent = ranked[0]
+        second = ranked[1][0] if len(ranked) > 1 else 0.0
+        if best >= st.loose_cutoff and best - second >= st.loose_margin:
+            return ent
+        return None
+
     def _match_wild(self, core: list[str]) -> _Match | None:
         s = " ".join(core) + " "
         best = None
@@ -445,6 +510,11 @@ class Parser:
                     slots[ref.name] = self._value(ref.type, g.strip())
                     continue
                 ent, sc = self._resolve_fuzzy(ref.type, g.strip())
+                if ent is None:
+                    col = slots.get("color")
+                    col = col.value if isinstance(col, Entity) and ref.type in _COLORED_TYPES else ""
+                    ent = self._resolve_loose(ref.type, g.strip(), col)
+                    sc = self.settings.loose_quality
                 val = " ".join(w for w in g.split() if w not in _ARTICLES)
                 if ent is None and val:
                     unknown[ref.name] = val
@@ -853,7 +923,45 @@ def _plan_phrase(p: ParseOutcome) -> str:
 # descriptions instead of names: superlatives, relative positions, generic nouns ("the heaviest object")
 _DESCRIBED = re.compile(r"\b(\w+est|most|\w+most|object|objects|thing|things|item|items|whatever|left|right|top|"
                         r"above|below|under|behind|next|near|beside)\b")
-_VOICING = str.maketrans("BDGVZ", "PTKFS")  # b/p, d/t, g/k, v/f, z/s: the pairs a recognizer confuses most
+_VOICING = str.maketrans("BDGVZM", "PTKFSP")  # b/p, d/t, g/k, v/f, z/s, m/b: what a recognizer confuses most
+
+
+# words after a number that are real words, not misheard units ("five minutes" is no "five meters")
+_NOT_UNITS = frozenset({"minute", "minutes", "second", "seconds", "hour", "hours", "times", "percent", "people",
+                        "persons", "more", "less", "items", "things", "objects", "steps"})
+_MIN_WORD_SIMILARITY = 55.0  # every word of a loosely matched value must be at least this close
+_COLORED_TYPES = frozenset({"object", "thing"})  # slot types whose names may carry a color ("blue book")
+
+
+def _word_similarity(a: str, b: str) -> float:
+    """0-100: how alike two words look or sound (rapidfuzz ratio of the words, or of their sound keys)."""
+    if a == b:
+        return 100.0
+    r = fuzz.ratio(a, b)
+    ka, kb = _sound_key([a]), _sound_key([b])
+    if ka and kb:
+        # sound keys are short: the same key is strong evidence, a near key only as good as the spelling
+        r = max(r, 90.0 if ka == kb else fuzz.ratio(ka, kb) * 0.9)
+    return r
+
+
+def _words_similarity(heard: list[str], value: list[str]) -> float:
+    """0-100: word by word when the counts agree ("new cup" ~ "blue cup"), else as one run-together word
+    ("mad room" ~ "bedroom"); extra heard words before a value cost ("turn bathroom" ~ "bathroom")."""
+    if len(heard) == len(value):
+        sims = [_word_similarity(a, b) for a, b in zip(heard, value)]
+        # one right word must not carry a wrong one ("to car" is not "to right")
+        return sum(sims) / len(sims) if min(sims) >= _MIN_WORD_SIMILARITY else 0.0
+    if len(heard) == len(value) + 1 and heard[1:] == value:
+        return 75.0  # one stray word before an exact value ("go turn the bathroom": "to" misheard)
+    if min(len(heard), len(value)) == 1 and max(len(heard), len(value)) == 2:
+        return _word_similarity("".join(heard), "".join(value)) * 0.95  # "mad room" ~ "bedroom"
+    return 0.0
+
+
+def _misheard_then(word: str) -> bool:
+    """A short word that may be "then" misheard ("men", "n", "nem", "ten"): it keeps the nasal."""
+    return len(word) <= 4 and ("n" in word or "m" in word)
 
 
 def _sound_key(words: list[str]) -> str:

@@ -113,7 +113,7 @@ intents:
   stop:
     risk: low
     expressions: [stop, stop it, stop now, halt, freeze, emergency stop, stop moving, stop everything, don't move, do not move,
-                  stop right there, stop robot, hold it, abort, stop stop, whoa, cut it out]
+                  stop right there, stop robot, hold it, hold, abort, stop stop, whoa, cut it out]
     replies: {act: Stopping.}
   pause:
     risk: low
