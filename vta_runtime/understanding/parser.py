@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import bisect
+import functools
 import re
 import time
 import unicodedata
@@ -37,6 +38,7 @@ class ParserSettings:
     max_clauses: int = 6  # at most this many steps in one utterance
     max_alternatives: int = 4  # ASR alternatives tried besides the best transcript
     alternative_penalty: float = 0.95  # an alternative must be clearly better to win
+    alternative_similarity: float = 60.0  # rapidfuzz ratio to the best transcript an alternative needs to be tried
     fuzzy_cutoff: float = 70.0  # rapidfuzz score (0-100) below which a skeleton does not match
     entity_cutoff: float = 80.0  # rapidfuzz ratio for a near-miss slot word ("kitchin")
     phonetic_cutoff: float = 60.0  # lower ratio accepted when the metaphone keys agree ("cop" ~ "cup")
@@ -46,6 +48,7 @@ class ParserSettings:
     # ("walk to the madroom" -> bedroom, "pick up the new cup" -> blue cup, "half a meager" -> meter):
     loose_cutoff: float = 70.0  # word-by-word similarity (spelling or sound, 0-100) to accept a value
     loose_margin: float = 5.0  # ... and by this much better than the best other value (else: unknown)
+    head_loose_cutoff: float = 65.0  # down to here a misheard opening phrase is only confirmed ("ramp" ~ "grab")
     unit_cutoff: float = 70.0  # similarity of a word right after a number to a unit word ("meager" ~ "meter")
     loose_quality: float = 0.8  # match quality of such a value; x fuzzy_factor stays below act: confirmed, not acted
 
@@ -188,6 +191,7 @@ class Parser:
                     pats.update({r.type: pats_wild[r.type] for r in wild})
                     self._wild.append((re.compile(t.regex(pats)), it, t))
         self._phrase_keys = {p: jellyfish.metaphone(p) for p in self.vocab.phrase_list if len(p) >= 3}
+        self._loose_cache: dict[tuple[str, str, str], Entity | None] = {}  # per world: its values decide
 
     # ---- text ---------------------------------------------------------------
     def normalize(self, text: str) -> list[str]:
@@ -267,16 +271,49 @@ class Parser:
             asr = 0.0 if asr != asr else min(max(asr, 0.0), 1.0)
         except (TypeError, ValueError):
             asr = 0.0
-        texts = [text] + [a for a in (alternatives or []) if isinstance(a, str)][:self.settings.max_alternatives]
+        texts = [text] + self._usable_alternatives(text, alternatives)
         best = None
         for k, tx in enumerate(texts):
             p = self._parse_one(tx, context, asr * (self.settings.alternative_penalty if k else 1.0))
             if best is None or (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
                 best = p
+        if best.outcome == "act" and len(texts) > 1 and any(self._negated(self.normalize(t)) for t in texts) \
+                and not self._negated(self.normalize(best.text)):
+            # the recognizer is unsure whether "don't" was said: never act on the reading without it
+            best.outcome = "confirm"
+            best.reply = f"Did you mean: {(best.act_reply or best.reply).rstrip('.').lower()}? Say yes or no."
         best.parse_ms = (time.perf_counter() - t0) * 1000.0
         if context is not None and remember and best.outcome != "reject":
             context.remember(best)
         return best
+
+    def _usable_alternatives(self, text, alternatives) -> list[str]:
+        """The ASR's n-best alternatives that may stand in for the best transcript.
+
+        An alternative never drops a negation the best one heard ("Don't go to the kitchen" -> "Go to the
+        kitchen."), and must stay close to it: a beam that wandered off ("Call my mom" -> "Go home.") is no
+        second reading of the same sound.
+        """
+        alts = [a for a in (alternatives or []) if isinstance(a, str) and a.strip()][:self.settings.max_alternatives]
+        if not alts or not isinstance(text, str) or len(text) > self.settings.max_chars:
+            return alts if isinstance(text, str) and text.strip() else alts[:0]
+        base = self.normalize(text)
+        negated = self._negated(base)
+        out = []
+        for a in alts:
+            if len(a) > self.settings.max_chars:
+                continue
+            toks = self.normalize(a)
+            if negated and not self._negated(toks):
+                continue
+            if fuzz.ratio(" ".join(base), " ".join(toks)) < self.settings.alternative_similarity:
+                continue
+            out.append(a)
+        return out
+
+    def _negated(self, tokens: list[str]) -> bool:
+        toks = [w for w in tokens if w != ","]
+        return any(toks[i:i + len(n)] == n for n in self.negations for i in range(len(toks)))
 
     def _reject(self, text: str, reply: str, examples: bool = True) -> ParseOutcome:
         if examples:
@@ -385,30 +422,47 @@ class Parser:
 
     def _match_misheard_head(self, core: list[str]) -> _Match | None:
         """A clause whose first 1-3 words sound like a grammar phrase ("be cup" ~ "pick up", voicing folded):
-        the phrase put in their place must then match an expression exactly, or nothing is taken."""
+        the phrase put in their place must then make the clause match an expression, or nothing is taken.
+
+        Sound keys at least `head_cutoff` alike give a fuzzy match; down to `head_loose_cutoff` ("ramp the water
+        bottle" ~ "grab ..."), or a clause that is all head ("macup" ~ "back up", the keys must be equal), or a
+        rest that only matches with loosely matched values, give a loose match: confirmed, never acted on.
+        """
+        st = self.settings
         best = None
         for n in (3, 2, 1):
-            # the rest of the clause must stay to be checked: a lone "bedroom" or "who are you" is no misheard command
-            if n >= len(core) or all(w in self.literals for w in core[:n]):
+            if n > len(core) or all(w in self.literals for w in core[:n]):
                 continue
+            whole = n == len(core)  # nothing left to check the repair against: only the same sound will do
             key = _sound_key(core[:n])
             if len(key) < 3:
                 continue
-            for hk, score, _ in process.extract(key, self._head_keys, scorer=fuzz.ratio, limit=4,
-                                                score_cutoff=self.settings.head_cutoff):
+            cutoff = 100.0 if whole else min(st.head_cutoff, st.head_loose_cutoff)
+            tried: set[str] = set()
+            for hk, score, _ in process.extract(key, self._head_keys, scorer=fuzz.ratio, limit=6,
+                                                score_cutoff=cutoff):
                 for phrase in self._heads[hk]:
-                    m = self._match_exact(phrase.split() + core[n:])
+                    words = phrase.split() + core[n:]
+                    if phrase in tried:
+                        continue
+                    tried.add(phrase)
+                    m = self._match_exact(words)
+                    if m is None and not whole:
+                        m = self._match_wild(words)
+                        if m is not None and m.unknown:
+                            m = None
                     if m is None:
                         continue
                     complete = all(k in m.slots or k in (m.template.fixed if m.template else {}) or
                                    not spec.required or spec.default is not None for k, spec in m.intent.slots.items())
-                    rank = (complete, score, -abs(len(phrase) - len(" ".join(core[:n]))))
+                    loose = whole or score < st.head_cutoff or m.quality < 1.0
+                    rank = (complete, not loose, score, -abs(len(phrase) - len(" ".join(core[:n]))))
                     if best is None or rank > best[0]:
                         best = (rank, m)
         if best is None:
             return None
-        m = best[1]
-        m.quality = self.settings.fuzzy_factor * best[0][1] / 100.0 * 0.95
+        (_complete, strict, score, _), m = best
+        m.quality = st.fuzzy_factor * score / 100.0 * 0.95 if strict else st.fuzzy_factor * st.loose_quality
         return m
 
     def _match_exact(self, core: list[str]) -> _Match | None:
@@ -460,6 +514,14 @@ class Parser:
         return None, 0.0
 
     def _resolve_loose(self, tname: str, text: str, color: str = "") -> Entity | None:
+        key = (tname, text, color)
+        if key not in self._loose_cache:
+            if len(self._loose_cache) > 4096:
+                self._loose_cache.clear()
+            self._loose_cache[key] = self._resolve_loose_uncached(tname, text, color)
+        return self._loose_cache[key]
+
+    def _resolve_loose_uncached(self, tname: str, text: str, color: str = "") -> Entity | None:
         """The value of a closed set that the heard words are clearly closest to, word by word, by spelling or by
         sound ("madroom" -> bedroom, "new cup" -> blue cup, "turn bathroom" -> bathroom); None when not clear.
 
@@ -933,6 +995,7 @@ _MIN_WORD_SIMILARITY = 55.0  # every word of a loosely matched value must be at 
 _COLORED_TYPES = frozenset({"object", "thing"})  # slot types whose names may carry a color ("blue book")
 
 
+@functools.lru_cache(maxsize=65536)  # a closed vocabulary against what a recognizer says: few distinct pairs
 def _word_similarity(a: str, b: str) -> float:
     """0-100: how alike two words look or sound (rapidfuzz ratio of the words, or of their sound keys)."""
     if a == b:
