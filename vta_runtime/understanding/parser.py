@@ -431,9 +431,11 @@ class Parser:
         st = self.settings
         best = None
         for n in (3, 2, 1):
-            if n > len(core) or all(w in self.literals for w in core[:n]):
+            if n > len(core) or all(w in self.literals for w in core[:n]) or core[0] in _ARTICLES:
                 continue
             whole = n == len(core)  # nothing left to check the repair against: only the same sound will do
+            if whole and n > 1:
+                continue  # "the blue one" answers a question; only a lone misheard word ("macup") is repaired
             key = _sound_key(core[:n])
             if len(key) < 3:
                 continue
@@ -456,6 +458,8 @@ class Parser:
                     complete = all(k in m.slots or k in (m.template.fixed if m.template else {}) or
                                    not spec.required or spec.default is not None for k, spec in m.intent.slots.items())
                     loose = whole or score < st.head_cutoff or m.quality < 1.0
+                    if loose and not complete:
+                        continue  # a loose repair must give a whole command, not a question ("the blue one")
                     rank = (complete, not loose, score, -abs(len(phrase) - len(" ".join(core[:n]))))
                     if best is None or rank > best[0]:
                         best = (rank, m)
