@@ -56,6 +56,7 @@ class HumanoidActor(Actor):
         self._say_until: dict[str, float] = {}
         self._last_world = -1e9
         self.estops = 0
+        self._sim_lock = asyncio.Lock()
         self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
         self.spawn(self._watchdog(), "watchdog")
 
@@ -79,7 +80,13 @@ class HumanoidActor(Actor):
                 self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
                 self._say_until[msg.goal_id] = self.sim.robot_state()["sim_time"] + 0.4 + 0.06 * len(text)
             case m.ActionGoal():
-                ok, reason = self.sim.submit(msg.goal_id, msg.action, dict(msg.args))
+                # planning a path takes ~100 ms: do it off the loop (the stop path shares it), with the
+                # stepping paused by the lock; a stop that arrives meanwhile wins over the new goal
+                async with self._sim_lock:
+                    epoch = self.estops
+                    ok, reason = await asyncio.to_thread(self.sim.submit, msg.goal_id, msg.action, dict(msg.args))
+                    if ok and self.estops != epoch:
+                        self.sim.cancel(msg.goal_id)
                 self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
                 self._accept(msg, ok, reason)  # a refusal's result event comes from the sim's next tick
             case m.ActionCancel(mode="pause"):
@@ -139,7 +146,8 @@ class HumanoidActor(Actor):
         tick = 0
         wall0, sim0 = time.monotonic(), sim.robot_state()["sim_time"]
         while not self.stopping.is_set():
-            events = sim.step_control()
+            async with self._sim_lock:
+                events = sim.step_control()
             self._flush_events(events)
             st = sim.robot_state()
             now_sim = st["sim_time"]
