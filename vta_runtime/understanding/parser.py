@@ -49,6 +49,7 @@ class ParserSettings:
     loose_cutoff: float = 70.0  # word-by-word similarity (spelling or sound, 0-100) to accept a value
     loose_margin: float = 5.0  # ... and by this much better than the best other value (else: unknown)
     head_loose_cutoff: float = 65.0  # down to here a misheard opening phrase is only confirmed ("ramp" ~ "grab")
+    echo_cutoff: float = 60.0  # sound-key ratio at which a rejected last clause is a repeat of the start, dropped
     unit_cutoff: float = 70.0  # similarity of a word right after a number to a unit word ("meager" ~ "meter")
     loose_quality: float = 0.8  # match quality of such a value; x fuzzy_factor stays below act: confirmed, not acted
 
@@ -352,6 +353,11 @@ class Parser:
                 if rest.outcome != "reject":
                     rest.confidence *= self.settings.alternative_penalty
                     part = rest
+            if part.outcome == "reject" and spans and parts[-1].outcome != "reject" and c is clauses[-1] and \
+                    self._echo(c, [w for sp in spans for w in sp]):
+                # the recognizer ran on and repeated the start, garbled ("Turn right. Don ride"): not a second step
+                parts[-1].confidence *= self.settings.alternative_penalty
+                continue
             if part.outcome == "reject" and spans:
                 # ASR punctuation splits too eagerly ("Pick up, the red cup."): a clause that means nothing on
                 # its own is tried joined to the one before it
@@ -374,6 +380,12 @@ class Parser:
             p.text = text
             return p
         return self._combine(text, parts)
+
+    def _echo(self, tail: list[str], before: list[str]) -> bool:
+        """tail sounds like the start of what came before (a garbled repeat at the end of a transcript)."""
+        k_tail = _sound_key([w for w in tail if w not in _ARTICLES])
+        k_head = _sound_key([w for w in before if w not in _ARTICLES])[:len(k_tail) + 1]
+        return len(k_tail) >= 2 and fuzz.ratio(k_tail, k_head) >= self.settings.echo_cutoff
 
     def _combine(self, text: str, parts: list[ParseOutcome]) -> ParseOutcome:
         worst = max(parts, key=lambda p: _RANK[p.outcome])
