@@ -24,7 +24,7 @@ async def test_garbage_on_every_key_crashes_nothing(tmp_path):
     bus = Bus.open(BusConfig(mode="embedded"))
     obs = SessionObserver(bus)
     obs.start()
-    names = ["humanoid", "controller", "recovery", "intent", "vad", "recorder"]
+    names = ["humanoid", "controller", "recovery", "intent", "asr", "vad", "recorder"]
     over = {"humanoid": {"fast": True}, "recovery": {"speak": False, "history_dir": str(tmp_path / "h")},
             "recorder": {"path": str(tmp_path / "r.rrd")}}
     actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
