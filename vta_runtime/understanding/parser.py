@@ -193,6 +193,18 @@ class Parser:
                     self._wild.append((re.compile(t.regex(pats)), it, t))
         self._phrase_keys = {p: jellyfish.metaphone(p) for p in self.vocab.phrase_list if len(p) >= 3}
         self._loose_cache: dict[tuple[str, str, str], Entity | None] = {}  # per world: its values decide
+        # expressions that are one slot value alone ("$gesture:name (...)"): their values, for _match_bare_value
+        self._bare = []
+        for it in self.domain.intents.values():
+            for t in it.templates:
+                refs = t.slots
+                st = self.domain.slot_types[refs[0].type] if len(refs) == 1 else None
+                if st is None or t.has_literal or st.number or st.free or not isinstance(t.elements[0], SlotRef):
+                    continue
+                for ph, ent in self.vocab.by_type.get(refs[0].type, {}).items():
+                    if not ent.value.startswith("<"):
+                        self._bare.append((ph, ent, it, t))
+        self._bare_keys = {ph: _sound_key(ph.split()) for ph, *_ in self._bare}
 
     # ---- text ---------------------------------------------------------------
     def normalize(self, text: str) -> list[str]:
@@ -428,6 +440,9 @@ class Parser:
                     m = f
         if m is None:
             m = self._match_misheard_head(core)
+        if m is None or m.unknown:
+            # "take a move": rather "take a bow?" than "I don't know a direction called 'move'"
+            m = self._match_bare_value(core) or m
         if m is None:
             return self._reject(raw, "Sorry, I can't do that.")
         return self._decide(raw, m, ctx, asr, held)
@@ -480,6 +495,35 @@ class Parser:
         (_complete, strict, score, _), m = best
         m.quality = st.fuzzy_factor * score / 100.0 * 0.95 if strict else st.fuzzy_factor * st.loose_quality
         return m
+
+    def _match_bare_value(self, core: list[str]) -> _Match | None:
+        """A clause that sounds like one value of an expression that is that value alone ("take a move" ~
+        "take a bow", "add your head" ~ "nod your head"): word by word or by the sound of the whole phrase, clearly
+        closer to it than to any other value. A loose match: confirmed, never acted on."""
+        words = [w for w in core if w not in _ARTICLES]
+        if len(words) < 2 or len(words) > 5 or not self._bare:
+            return None  # a lone word is too little to guess from ("nobody" is no "nod")
+        st = self.settings
+        heard_key = _sound_key(words)
+        scores: dict[tuple[str, str], tuple[float, Entity, Intent, Template]] = {}
+        for ph, ent, it, t in self._bare:
+            pw = ph.split()
+            sc = _words_similarity(words, pw)
+            pk = self._bare_keys[ph]
+            if len(heard_key) >= 4 and len(pk) >= 4:
+                sc = max(sc, fuzz.ratio(heard_key, pk) * 0.9)
+            k = (it.name, ent.value)
+            if sc > scores.get(k, (-1.0,))[0]:
+                scores[k] = (sc, ent, it, t)
+        ranked = sorted(scores.values(), key=lambda x: -x[0])
+        if not ranked:
+            return None
+        best, ent, it, t = ranked[0]
+        second = ranked[1][0] if len(ranked) > 1 else 0.0
+        if best < st.loose_cutoff or best - second < st.loose_margin:
+            return None
+        ref = t.slots[0]
+        return _Match(it, {ref.name: ent}, st.fuzzy_factor * st.loose_quality, template=t)
 
     def _match_exact(self, core: list[str]) -> _Match | None:
         s = " ".join(core) + " "
