@@ -501,8 +501,8 @@ class Parser:
         "take a bow", "add your head" ~ "nod your head"): word by word or by the sound of the whole phrase, clearly
         closer to it than to any other value. A loose match: confirmed, never acted on."""
         words = [w for w in core if w not in _ARTICLES]
-        if len(words) < 2 or len(words) > 5 or not self._bare:
-            return None  # a lone word is too little to guess from ("nobody" is no "nod")
+        if len(words) < 2 or len(words) > 5 or not self._bare or not all(w.isalpha() for w in words):
+            return None  # a lone word is too little to guess from ("nobody" is no "nod"); numbers are no gesture
         st = self.settings
         heard_key = _sound_key(words)
         scores: dict[tuple[str, str], tuple[float, Entity, Intent, Template]] = {}
