@@ -5,6 +5,9 @@ speech-to-intent format, then runs file -> VAD -> biased ASR -> parse on them cl
 noise mixed in at each SNR (seeded offsets). Prints the per-SNR tables and one SUMMARY line.
 
 Run: .venv/bin/python benchmarks/speech_eval.py [--out out/speech_eval] [--snr clean,24,18,12] [--quick]
+     [--no-generate] [--beam-size N] [--pad-s S] [--prompt TEXT]
+ASR settings go through EvalSettings.asr (hearing.AsrSettings), as the ASR actor would use them: --beam-size > 1
+also hands the parser the n-best alternatives.
 Targets (issue 4): synthesized robot commands end to end >= 95% command acceptance;
 out-of-domain speech acted on (false acceptance) <= 1%.
 `--make-test-set DIR` writes the tiny set the `vta eval` integration test uses (tests/data/eval).
@@ -20,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from vta_runtime.evaluation import EvalSettings, evaluate_audio, plot_report, print_table
-from vta_runtime.hearing import SAMPLE_RATE, Speaker
+from vta_runtime.hearing import SAMPLE_RATE, AsrSettings, Speaker
 from vta_runtime.hearing.commands import synthesize_command
 from vta_runtime.understanding.evaluation import load_cases
 
@@ -118,6 +121,9 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="two voices and 20 out-of-domain sentences")
     ap.add_argument("--no-generate", action="store_true", help="reuse OUT/robot and OUT/ood")
     ap.add_argument("--make-test-set", metavar="DIR", help="only write the tiny integration-test set to DIR")
+    ap.add_argument("--beam-size", type=int, default=1, help="ASR beam size; > 1 also gives n-best alternatives")
+    ap.add_argument("--pad-s", type=float, default=None, help="ASR short-window padding in seconds")
+    ap.add_argument("--prompt", default=None, help="the ASR bias prompt text (default: built from the domain)")
     a = ap.parse_args()
     if a.make_test_set:
         print(f"wrote {make_test_set(Path(a.make_test_set))}")
@@ -129,11 +135,18 @@ def main() -> int:
     else:
         robot, ood = generate(out, voices, 20 if a.quick else OOD_COUNT, a.seed)
     snrs = [s.strip() for s in a.snr.split(",") if s.strip()]
+    try:
+        asr = AsrSettings(model=a.model, beam_size=a.beam_size,
+                          **({"pad_s": a.pad_s} if a.pad_s is not None else {}))
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     reports = {}
     for name, folder in (("robot", robot), ("ood", ood)):
         print(f"\n== {name}: {folder}", flush=True)
         r = evaluate_audio(EvalSettings(audio_dir=str(folder), labels=str(folder / "labels.json"), noise=a.noise,
-                                        snrs=snrs, seed=a.seed, model=a.model, out=str(out / name)))
+                                        snrs=snrs, seed=a.seed, model=a.model, out=str(out / name),
+                                        asr=asr, prompt=a.prompt))
         (out / name).mkdir(parents=True, exist_ok=True)
         (out / name / "eval.json").write_text(json.dumps(r, indent=1))
         plot_report(r, out / name / "eval.png")
@@ -148,6 +161,7 @@ def main() -> int:
     print(f"\nSUMMARY speech robot commands {acc:.1%} (>=95%; {per}) over {reports['robot']['overall']['commands']} "
           f"file-conditions, {len(voices)} voices | OOD speech acted on {fa:.1%} (<=1%) over "
           f"{reports['ood']['overall']['out_of_domain']} | latency p50 {lat['p50']:.0f} ms p95 {lat['p95']:.0f} ms | "
+          f"beam {asr.beam_size} | "
           f"{'PASS' if ok else 'FAIL'}")
     return 0
 

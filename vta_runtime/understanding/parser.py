@@ -358,12 +358,11 @@ class Parser:
         parts, spans = [], []
         for c in clauses:
             part = self._parse_clause(" ".join(c), c, ctx, asr, held)
-            if part.outcome == "reject" and spans and len(c) >= 2 and _misheard_then(c[0]) and \
+            if part.outcome in ("reject", "confirm") and spans and len(c) >= 2 and _misheard_then(c[0]) and \
                     c[0] not in self.literals and c[0] not in self._negation_words:
                 # a misheard "then" after "and" ("and men wave", "Nem turn left"): the rest may be a command
-                rest = self._parse_clause(" ".join(c[1:]), c[1:], ctx, asr, held)
-                if rest.outcome != "reject":
-                    rest.confidence *= self.settings.alternative_penalty
+                rest = self._parse_clause(" ".join(c[1:]), c[1:], ctx, asr * self.settings.alternative_penalty, held)
+                if _RANK[rest.outcome] < _RANK[part.outcome]:
                     part = rest
             if part.outcome == "reject" and spans and parts[-1].outcome != "reject" and c is clauses[-1] and \
                     self._echo(c, [w for sp in spans for w in sp]):
