@@ -207,7 +207,8 @@ def evaluate_audio(s: EvalSettings) -> dict:
             ok, why = score_case(got, labels[n])
             rows.append({"file": n, "snr": cond, "ood": _is_ood(labels[n]), "passed": ok, "why": why,
                          "want": {"intent": labels[n].get("intent"), "slots": labels[n].get("slots") or {}},
-                         "transcript": text, "asr_confidence": round(conf, 4), "utterances": n_utts,
+                         "transcript": text, "alternatives": alts, "asr_confidence": round(conf, 4),
+                         "utterances": n_utts,
                          "outcome": got["outcome"], "intent": got["intent"], "slots": got["slots"],
                          "latency_ms": {"vad": round(vad_ms, 2), "asr": round(asr_ms, 2), "parse": round(parse_ms, 3),
                                         "total": round(vad_ms + asr_ms + parse_ms, 2)}})

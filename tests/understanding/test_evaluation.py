@@ -57,3 +57,24 @@ def test_noise_is_mixed_at_the_requested_snr():
     a = mix_at_snr(speech, noise, 9, np.random.default_rng(5))
     b = mix_at_snr(speech, noise, 9, np.random.default_rng(5))
     assert np.array_equal(a, b)
+
+
+def test_eval_with_n_best_asr_settings_understands_the_commands(tmp_path):
+    """EvalSettings.asr reaches the recognizer: beam 5 hands its n-best to the parser, as the ASR actor would."""
+    from pathlib import Path
+
+    from vta_runtime.evaluation import EvalError, EvalSettings, evaluate_audio
+    from vta_runtime.hearing import AsrSettings
+
+    eval_dir = Path(__file__).resolve().parents[1] / "data" / "eval"
+    s = EvalSettings(audio_dir=str(eval_dir), labels=str(eval_dir / "labels.json"), out=str(tmp_path),
+                     asr=AsrSettings(beam_size=5), progress=False)
+    r = evaluate_audio(s)
+    assert r["asr_settings"]["beam_size"] == 5
+    assert r["overall"]["acceptance"] == 1.0 and r["overall"]["false_accepts"] == 0, r["failures"]
+    assert any(row["alternatives"] for row in r["results"])  # the n-best reached the parser
+    import pytest
+
+    with pytest.raises(EvalError, match="AsrSettings"):
+        evaluate_audio(EvalSettings(audio_dir=str(eval_dir), labels=str(eval_dir / "labels.json"),
+                                    asr={"beam_size": 5}, progress=False))
