@@ -13,26 +13,20 @@ import asyncio
 import time
 from typing import Any
 
-import msgspec
 import numpy as np
 
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.hearing.endpointer import EndpointerSettings
 
 
-class VadSettings(msgspec.Struct, kw_only=True):
-    """Endpointing settings (see hearing.EndpointerSettings for each one's meaning)."""
+class VadSettings(EndpointerSettings, kw_only=True, frozen=True):
+    """Endpointing settings: every field of hearing.EndpointerSettings (documented there), plus
 
-    start_threshold: float = 0.5
-    end_threshold: float = 0.35
-    start_ms: float = 64.0
-    min_speech_ms: float = 150.0
-    hangover_ms: float = 250.0
-    pre_roll_ms: float = 320.0
-    max_utterance_s: float = 15.0
-    partial_interval_ms: float = 320.0
-    pause_ms: float = 96.0
+    preprocess: DC removal, level normalization and clipping detection before the VAD (default True).
+    """
+
     preprocess: bool = True
 
 
@@ -45,12 +39,10 @@ class VadActor(Actor):
     publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO)
 
     async def setup(self) -> None:
-        from vta_runtime.hearing import Endpointer, EndpointerSettings, Preprocessor, SileroVAD
+        from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD
 
-        s = msgspec.structs.asdict(self.settings)
-        pre = s.pop("preprocess")
-        self.endpointer = Endpointer(EndpointerSettings(**s), vad=await asyncio.to_thread(SileroVAD))
-        self.pre = Preprocessor() if pre else None
+        self.endpointer = Endpointer(self.settings, vad=await asyncio.to_thread(SileroVAD))
+        self.pre = Preprocessor() if self.settings.preprocess else None
         self.inbox.lossy_limit = 8192  # 260 s of audio: fast file playback must never drop
         self.utterance_id = ""
         self.bad_chunks = 0
