@@ -465,7 +465,8 @@ class Parser:
             key = _sound_key(core[:n])
             if len(key) < 3:
                 continue
-            cutoff = 100.0 if whole else min(st.head_cutoff, st.head_loose_cutoff)
+            # loosely, only one misheard word: a few words like "I had coffee" always sound like some phrase
+            cutoff = 100.0 if whole else min(st.head_cutoff, st.head_loose_cutoff) if n == 1 else st.head_cutoff
             tried: set[str] = set()
             for hk, score, _ in process.extract(key, self._head_keys, scorer=fuzz.ratio, limit=6,
                                                 score_cutoff=cutoff):
@@ -484,8 +485,10 @@ class Parser:
                     complete = all(k in m.slots or k in (m.template.fixed if m.template else {}) or
                                    not spec.required or spec.default is not None for k, spec in m.intent.slots.items())
                     loose = whole or score < st.head_cutoff or m.quality < 1.0
-                    if loose and not complete:
-                        continue  # a loose repair must give a whole command, not a question ("the blue one")
+                    if loose and (not complete or abs(len(phrase.replace(" ", "")) - len("".join(core[:n]))) > 2):
+                        # a loose repair must give a whole command, not a question ("the blue one"), and put a
+                        # phrase of about the same length in ("I had coffee in the kitchen" is no "go in ...")
+                        continue
                     rank = (complete, not loose, score, -abs(len(phrase) - len(" ".join(core[:n]))))
                     if best is None or rank > best[0]:
                         best = (rank, m)
@@ -1071,7 +1074,8 @@ def _words_similarity(heard: list[str], value: list[str]) -> float:
     """0-100: word by word when the counts agree ("new cup" ~ "blue cup"), else as one run-together word
     ("mad room" ~ "bedroom"); extra heard words before a value cost ("turn bathroom" ~ "bathroom")."""
     if len(heard) == len(value):
-        sims = [_word_similarity(a, b) for a, b in zip(heard, value)]
+        # a changed word must at least start with the same sound ("madroom" ~ bedroom; "room" is no bedroom)
+        sims = [_word_similarity(a, b) if _same_onset(a, b) else 0.0 for a, b in zip(heard, value)]
         # one right word must not carry a wrong one ("to car" is not "to right")
         return sum(sims) / len(sims) if min(sims) >= _MIN_WORD_SIMILARITY else 0.0
     if len(heard) == len(value) + 1 and heard[1:] == value:
@@ -1079,6 +1083,14 @@ def _words_similarity(heard: list[str], value: list[str]) -> float:
     if min(len(heard), len(value)) == 1 and max(len(heard), len(value)) == 2:
         return _word_similarity("".join(heard), "".join(value)) * 0.95  # "mad room" ~ "bedroom"
     return 0.0
+
+
+def _same_onset(a: str, b: str) -> bool:
+    """Equal words, or words whose sound keys begin alike."""
+    if a == b:
+        return True
+    ka, kb = _sound_key([a]), _sound_key([b])
+    return bool(ka and kb and ka[0] == kb[0])
 
 
 def _misheard_then(word: str) -> bool:
