@@ -24,7 +24,7 @@ def test_loose_repairs_are_confirmed_never_acted_on(parser, heard, intent, slots
 
 @pytest.mark.parametrize("heard,distance", [
     ("Step left half a meager.", 0.5), ("Step left. Have a meter.", 0.5), ("move left 50 centenigers", 0.5),
-    ("move left one meeter", 1.0),
+    ("move left one meeter", 1.0), ("Step left, have a meager.", 0.5),
 ])
 def test_misheard_units_after_a_number(parser, heard, distance):
     r = parser.parse(heard)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["normalize_numbers", "NUMBER_RE", "NUMBER_WORDS"]
+__all__ = ["normalize_numbers", "NUMBER_RE", "NUMBER_WORDS", "FRACTION_HOMOPHONES"]
 
 _UNITS_WORDS = {
     "zero": 0, "oh": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
@@ -16,7 +16,7 @@ _FRACTIONS = {"half": 0.5, "quarter": 0.25, "third": 1 / 3}
 # ASR homophones of digits, only trusted right before a unit ("forward to meters").
 _HOMOPHONES = {"to": 2, "too": 2, "for": 4, "fore": 4, "won": 1, "ate": 8, "tree": 3, "free": 3}
 # ASR homophones of fractions, only trusted as "<word> a <unit>" ("have a meter")
-_FRACTION_HOMOPHONES = {"have": "half", "halve": "half", "calf": "half"}
+FRACTION_HOMOPHONES = _FRACTION_HOMOPHONES = {"have": "half", "halve": "half", "calf": "half"}
 NUMBER_RE = r"-?\d+(?:\.\d+)?"
 # words that can end a spoken number ("two", "fifty", "half a"): a unit is expected after them
 NUMBER_WORDS = frozenset(_UNITS_WORDS) | frozenset(_TENS) | frozenset(_FRACTIONS) | {"hundred", "thousand"}

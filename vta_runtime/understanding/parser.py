@@ -13,7 +13,7 @@ from rapidfuzz import fuzz, process
 
 from .context import DialogContext
 from .domain import Domain, Intent, load_domain
-from .numbers import NUMBER_RE, NUMBER_WORDS, normalize_numbers
+from .numbers import FRACTION_HOMOPHONES, NUMBER_RE, NUMBER_WORDS, normalize_numbers
 from .template import SlotRef, Template
 from .vocabulary import Entity, Vocabulary, WorldView, normalize_name
 
@@ -227,7 +227,7 @@ class Parser:
             if len(w) < 4 or w in self.units or w in self.literals or w in _NOT_UNITS or w in NUMBER_WORDS:
                 continue
             after_number = re.fullmatch(NUMBER_RE, prev) or prev in NUMBER_WORDS or \
-                (prev in ("a", "an") and i >= 2 and out[i - 2] in NUMBER_WORDS)
+                (prev in ("a", "an") and i >= 2 and (out[i - 2] in NUMBER_WORDS or out[i - 2] in FRACTION_HOMOPHONES))
             if not after_number:
                 continue
             best = max(((_word_similarity(w, u), u) for u in self._unit_words_long), default=(0.0, ""))
