@@ -14,6 +14,7 @@ from vta_runtime.understanding import Parser, ParserSettings
     ("Macup", "move", {"direction": "backward", "distance_m": 1.0}),  # a lone word with the same sound
     ("Take a move", "gesture", {"name": "bow"}),  # a bare value expression, by the sound of the whole
     ("Add your head.", "gesture", {"name": "nod"}),
+    ("Where is the blue board", "find", {"object": "book", "color": "blue"}),  # among the blue things
 ])
 def test_loose_repairs_are_confirmed_never_acted_on(parser, heard, intent, slots):
     # even at full ASR confidence: the robot asks "Did you mean ...?" before it moves

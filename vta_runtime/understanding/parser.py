@@ -605,7 +605,8 @@ class Parser:
             for hw, col in heard:
                 if col and ent.color != col:
                     continue
-                sc = _words_similarity(hw, pw)
+                # a heard color narrows the set to the objects of that color: a weaker word match will do there
+                sc = _words_similarity(hw, pw, _MIN_WORD_SIMILARITY_COLORED if col else _MIN_WORD_SIMILARITY)
                 if sc > scores.get(ent.value, (-1.0, None))[0]:
                     scores[ent.value] = (sc, ent)
         if not scores:
@@ -1054,6 +1055,7 @@ _VOICING = str.maketrans("BDGVZM", "PTKFSP")  # b/p, d/t, g/k, v/f, z/s, m/b: wh
 _NOT_UNITS = frozenset({"minute", "minutes", "second", "seconds", "hour", "hours", "times", "percent", "people",
                         "persons", "more", "less", "items", "things", "objects", "steps"})
 _MIN_WORD_SIMILARITY = 55.0  # every word of a loosely matched value must be at least this close
+_MIN_WORD_SIMILARITY_COLORED = 40.0  # ... after a heard color, among that color's objects ("blue board" ~ blue book)
 _COLORED_TYPES = frozenset({"object", "thing"})  # slot types whose names may carry a color ("blue book")
 
 
@@ -1070,14 +1072,14 @@ def _word_similarity(a: str, b: str) -> float:
     return r
 
 
-def _words_similarity(heard: list[str], value: list[str]) -> float:
+def _words_similarity(heard: list[str], value: list[str], min_word: float = 55.0) -> float:
     """0-100: word by word when the counts agree ("new cup" ~ "blue cup"), else as one run-together word
     ("mad room" ~ "bedroom"); extra heard words before a value cost ("turn bathroom" ~ "bathroom")."""
     if len(heard) == len(value):
         # a changed word must at least start with the same sound ("madroom" ~ bedroom; "room" is no bedroom)
         sims = [_word_similarity(a, b) if _same_onset(a, b) else 0.0 for a, b in zip(heard, value)]
         # one right word must not carry a wrong one ("to car" is not "to right")
-        return sum(sims) / len(sims) if min(sims) >= _MIN_WORD_SIMILARITY else 0.0
+        return sum(sims) / len(sims) if min(sims) >= min_word else 0.0
     if len(heard) == len(value) + 1 and heard[1:] == value:
         return 75.0  # one stray word before an exact value ("go turn the bathroom": "to" misheard)
     if min(len(heard), len(value)) == 1 and max(len(heard), len(value)) == 2:
