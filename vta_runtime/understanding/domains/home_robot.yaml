@@ -27,7 +27,9 @@ units:
 # The first three are offered in rejections; all of them bias the recognizer's prompt (with the world's names).
 examples: ["go to the kitchen", "bring me the red cup", "turn left", "move forward two meters", "wave",
            "pick up the blue cup", "put the glass on the table", "find my keys", "follow me", "look at me",
-           "turn around", "nod", "stop", "pause", "resume", "go home", "give it to me"]
+           "turn around", "nod", "stop", "pause", "resume", "go home", "give it to me",
+           # one phrase per unit word: tiny.en hears "fifty centimeters" as "50% to the gears" without them
+           "move back thirty centimeters", "turn right sixty degrees"]
 # act if confidence >= act; confirm if >= confirm; else reject (calibrated: docs/domain-format.md#decision).
 decision: {act: 0.74, confirm: 0.5, asr_weight: 0.5}
 
