@@ -55,6 +55,10 @@ def test_loose_matching_does_not_act_on_what_was_not_said(parser, text):
     assert parser.parse(text, asr_confidence=1.0).outcome != "act"
 
 
+def test_a_clipped_dont_is_a_negation(parser):
+    assert parser.parse("Don go to the kitchen").outcome == "reject"  # tiny.en drops the "'t"
+
+
 def test_hold_alone_stops_hold_with_an_object_picks(parser):
     assert parser.parse("Hold.").intent == "stop"
     assert parser.parse("hold the red cup").intent == "pick"
@@ -69,7 +73,7 @@ def test_alternatives_never_drop_a_negation(parser):
     r = parser.parse("Don't go to the kitchen.", alternatives=["Dont go to location.", "Go to the kitchen."])
     assert r.outcome == "reject"
     # the best reading lacks the negation, another has it: the robot asks instead of going
-    r = parser.parse("Don go to the kitchen", alternatives=["Don't go to the kitchen"])
+    r = parser.parse("Go to the kitchen", alternatives=["Don't go to the kitchen"])
     assert r.outcome == "confirm" and r.intent == "navigate"
 
 

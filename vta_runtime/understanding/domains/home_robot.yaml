@@ -11,7 +11,7 @@ fillers: [um, umm, uh, uhh, er, erm, hmm, please, kindly, go ahead and, could yo
 # "say thank you" keeps its words.
 edge_fillers: [hey, hey robot, okay, ok, so, well, robot, now, alright, thanks, thank you, just, right away, quickly, ah, oh]
 # A clause that starts with one of these is never acted on (unless an expression says otherwise, e.g. "don't move").
-negations: [don't, dont, do not, never, not, no don't, stop going, no need to, you don't have to, do not ever]
+negations: [don't, dont, don, do not, never, not, no don't, stop going, no need to, you don't have to, do not ever]
 # Multi-intent utterances are split here into an ordered plan.
 separators: [and then, then, and after that, after that, afterwards, and, next, ", then", ","]
 answers:
