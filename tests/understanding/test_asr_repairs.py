@@ -1,6 +1,8 @@
 """Repairs of what Whisper tiny.en really heard from espeak in benchmarks/speech_eval.py, and the guards that keep
 those repairs from acting on something nobody said."""
+import hypothesis
 import pytest
+from hypothesis import strategies as st
 
 from vta_runtime.understanding import Parser, ParserSettings
 
@@ -100,3 +102,17 @@ def test_loose_matching_follows_the_world(parser):
 def test_loose_settings_are_honoured():
     strict = Parser(settings=ParserSettings(loose_cutoff=101.0, head_loose_cutoff=101.0))
     assert strict.parse("Walk to the madroom").outcome == "clarify"
+
+
+_VOCAB = ["go", "to", "the", "kitchen", "madroom", "ramp", "meager", "half", "a", "have", "and", "men", "don",
+          "don't", "blue", "board", "take", "move", "2", "fifty", "centenigers", ",", ".", "turn", "right", "ride",
+          "nod", "your", "head", "'", "-", "%", "é", "", "one", "of", "up", "macup"]
+
+
+@hypothesis.settings(max_examples=150, deadline=None, suppress_health_check=[hypothesis.HealthCheck.function_scoped_fixture])
+@hypothesis.given(words=st.lists(st.sampled_from(_VOCAB), max_size=14),
+                  alts=st.lists(st.one_of(st.text(max_size=40), st.none(), st.integers()), max_size=6),
+                  conf=st.floats(allow_nan=True, allow_infinity=True))
+def test_repairs_never_raise_on_garbled_transcripts(parser, words, alts, conf):
+    r = parser.parse(" ".join(words), asr_confidence=conf, alternatives=alts)
+    assert r.outcome in ("act", "confirm", "clarify", "reject") and 0.0 <= r.confidence <= 1.0
