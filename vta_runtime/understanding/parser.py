@@ -290,6 +290,8 @@ class Parser:
             p = self._parse_one(tx, context, asr * (self.settings.alternative_penalty if k else 1.0))
             if best is None or (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
                 best = p
+            if k == 0 and p.outcome == "act" and p.quality >= 1.0:
+                break  # an exact match of the best transcript: a penalized alternative cannot rank higher
         if best.outcome == "act" and len(texts) > 1 and any(self._negated(self.normalize(t)) for t in texts) \
                 and not self._negated(self.normalize(best.text)):
             # the recognizer is unsure whether "don't" was said: never act on the reading without it
@@ -312,11 +314,14 @@ class Parser:
             return alts if isinstance(text, str) and text.strip() else alts[:0]
         base = self.normalize(text)
         negated = self._negated(base)
-        out = []
+        out, seen = [], {tuple(base)}
         for a in alts:
             if len(a) > self.settings.max_chars:
                 continue
             toks = self.normalize(a)
+            if tuple(toks) in seen:
+                continue  # the same words again ("Go home." / "Go home"): nothing new to parse
+            seen.add(tuple(toks))
             if negated and not self._negated(toks):
                 continue
             if fuzz.ratio(" ".join(base), " ".join(toks)) < self.settings.alternative_similarity:
