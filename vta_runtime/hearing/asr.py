@@ -30,7 +30,7 @@ class AsrSettings(msgspec.Struct, kw_only=True, frozen=True):
     device: "auto" (CUDA float16 if a GPU is visible, else CPU int8), "cpu" or "cuda".
     compute_type: "default" picks int8 on CPU and float16 on CUDA.
     window: "short" encodes speech + pad_s (the measured 4-8x saving); "full" pads to Whisper's 30 s.
-    beam_size: 1 = greedy (fastest); >1 also returns n-best alternatives.
+    beam_size: 1 = greedy (fastest); >1 also returns n-best alternatives (finals only; partials stay greedy).
     tokens_per_s / extra_tokens: decoding bound from the audio's duration (stops loops on short windows).
     vad_gate_s: audio in which Silero hears less speech than this gets no transcript, without decoding.
     no_speech_threshold / logprob_threshold / compression_threshold: Whisper's own non-speech and
@@ -325,8 +325,9 @@ class Transcriber:
         prompt += list(tok.sot_sequence) + [tok.no_timestamps]
         dur = x.size / SAMPLE_RATE
         new = max_new_tokens or int(math.ceil(dur * s.tokens_per_s)) + s.extra_tokens
-        nbest = s.beam_size if s.beam_size > 1 else 1
-        out = model.generate(enc, [prompt], beam_size=s.beam_size, num_hypotheses=nbest,
+        # partials are a preview (and compete with the final for the cores): greedy
+        beam = 1 if res.partial else s.beam_size
+        out = model.generate(enc, [prompt], beam_size=beam, num_hypotheses=beam,
                              max_length=min(448, len(prompt) + new), return_scores=True,
                              return_no_speech_prob=True, suppress_blank=True, suppress_tokens=[-1])[0]
         texts = []
