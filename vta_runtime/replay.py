@@ -273,6 +273,10 @@ def parse_summary(parses: list[m.ParseResult]) -> list[dict[str, Any]]:
              "slots": dict(p.slots)} for p in parses]
 
 
+def _words(text: str) -> list[str]:
+    return "".join(c.lower() if c.isalnum() or c == "'" else " " for c in text).split()
+
+
 def compare_parses(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]]) -> list[str]:
     """Human-readable differences between two parse summaries (empty: the same).
 
@@ -288,7 +292,9 @@ def compare_parses(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]
         if new is None:
             diffs.append(f"{r['text']!r}: no parse in the replay (was {r['outcome']} {r['intent']})")
             continue
-        for k in ("text", "outcome", "intent", "slots"):
+        if _words(r["text"]) != _words(new["text"]):  # the words, not their case or punctuation
+            diffs.append(f"{r['text']!r}: text was {r['text']!r}, now {new['text']!r}")
+        for k in ("outcome", "intent", "slots"):
             if r[k] != new[k]:
                 diffs.append(f"{r['text']!r}: {k} was {r[k]!r}, now {new[k]!r}")
     diffs += [f"{p['text']!r}: new parse in the replay ({p['outcome']} {p['intent']})" for p in spare]
