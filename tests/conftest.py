@@ -51,6 +51,35 @@ def run_report(tmp_path: Path, *args: str, timeout: float = 600) -> dict:
     return json.loads(report.read_text())
 
 
+def terminate(proc: subprocess.Popen, timeout: float = 10) -> None:
+    """SIGTERM, then SIGKILL if the process does not exit in time."""
+    if proc.poll() is None:
+        proc.terminate()
+    try:
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def write_deployment(tmp_path: Path, endpoint: str, actors: list[str], security_dir: Path | None = None) -> str:
+    """A `vta up` deployment TOML for tests: quick restarts, a silent recovery, history under tmp_path."""
+    security = f'[security]\ndir = "{security_dir}"\n' if security_dir else ""
+    p = tmp_path / "deploy.toml"
+    p.write_text(f"""
+robot = "robot1"
+{security}[router]
+endpoint = "{endpoint}"
+[up]
+actors = {json.dumps(actors)}
+restart_backoff_s = [0.2, 0.5]
+[actors.recovery]
+speak = false
+history_dir = "{tmp_path / 'history'}"
+""")
+    return str(p)
+
+
 def stop_up(proc: subprocess.Popen, timeout: float = 60) -> str:
     """Ctrl-C a `vta up` (started with start_new_session) and return its output; SIGKILL if it hangs."""
     import signal
@@ -68,17 +97,14 @@ def stop_up(proc: subprocess.Popen, timeout: float = 60) -> str:
 def router():
     """A real eclipse-zenoh router (`vta router`) on a free port; yields its endpoint."""
     port = free_port()
+    # DEVNULL, not an unread pipe: a router that logs much would fill the pipe and stall
     proc = subprocess.Popen(vta_argv("router", "--listen", f"tcp/127.0.0.1:{port}"), cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         wait_port(port)
         yield f"tcp/127.0.0.1:{port}"
     finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        terminate(proc)
 
 
 @pytest.fixture
@@ -97,7 +123,4 @@ def spawn():
         if p.poll() is None:
             p.terminate()
     for p in procs:
-        try:
-            p.wait(10)
-        except subprocess.TimeoutExpired:
-            p.kill()
+        terminate(p)

@@ -8,7 +8,7 @@ import os
 import signal
 import subprocess
 
-from tests.conftest import ROOT, free_port, stop_up, vta_argv
+from tests.conftest import ROOT, free_port, stop_up, vta_argv, write_deployment
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
@@ -20,19 +20,7 @@ ACTORS = ["humanoid", "controller", "recovery", "intent"]
 
 
 def deployment(tmp_path, port: int, actors: list[str] = ACTORS) -> str:
-    p = tmp_path / "deploy.toml"
-    p.write_text(f"""
-robot = "robot1"
-[router]
-endpoint = "tcp/127.0.0.1:{port}"
-[up]
-actors = {json.dumps(actors)}
-restart_backoff_s = [0.2, 0.5]
-[actors.recovery]
-speak = false
-history_dir = "{tmp_path / 'history'}"
-""")
-    return str(p)
+    return write_deployment(tmp_path, f"tcp/127.0.0.1:{port}", actors)
 
 
 def test_up_runs_a_command_through_separate_processes(tmp_path):

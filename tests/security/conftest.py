@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT, free_port, vta_argv, wait_port
+from tests.conftest import ROOT, free_port, terminate, vta_argv, wait_port
 from vta_runtime.security import ROUTER_LOG_FILTER, init_deployment
 
 #: the users the router tests need (the full actor set would only make key generation slower)
@@ -36,8 +36,4 @@ def secure_router(secure_dir):
         wait_port(port)
         yield f"tls/127.0.0.1:{port}", d, log
     finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        terminate(proc)

@@ -9,7 +9,7 @@ import signal
 import subprocess
 import time
 
-from tests.conftest import ROOT, free_port, vta_argv
+from tests.conftest import ROOT, free_port, vta_argv, write_deployment
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
@@ -25,21 +25,8 @@ def secure_deployment(tmp_path) -> tuple[str, str, object]:
     port = free_port()
     sec = tmp_path / "secure"
     init_deployment(sec, actors=[*ACTORS, "mic"], port=port)
-    p = tmp_path / "deploy.toml"
-    p.write_text(f"""
-robot = "robot1"
-[security]
-dir = "{sec}"
-[router]
-endpoint = "tls/127.0.0.1:{port}"
-[up]
-actors = {json.dumps(ACTORS)}
-restart_backoff_s = [0.2, 0.5]
-[actors.recovery]
-speak = false
-history_dir = "{tmp_path / 'history'}"
-""")
-    return str(p), f"tls/127.0.0.1:{port}", sec
+    endpoint = f"tls/127.0.0.1:{port}"
+    return write_deployment(tmp_path, endpoint, ACTORS, security_dir=sec), endpoint, sec
 
 
 def test_secure_up_runs_a_command_end_to_end(tmp_path):
