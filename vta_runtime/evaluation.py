@@ -44,6 +44,9 @@ class EvalSettings:
     asr: the ASR settings (hearing.AsrSettings; None: the defaults with `model`). beam_size > 1 also hands the
         parser the n-best alternatives, as the ASR actor would with the same settings.
     prompt: the bias prompt text itself (None: built from `bias_for`); "" for no prompt.
+    rescore: score grammar sentences near a transcript that is no exact command against the audio, as the ASR
+        actor does (understanding.GrammarCandidates + hearing.Transcriber rescore).
+    parser_settings: understanding.ParserSettings for the parser (None: the domain's).
     """
 
     domain: str = "home_robot"
@@ -59,6 +62,8 @@ class EvalSettings:
     progress: bool = True
     asr: object | None = None  # hearing.AsrSettings (typed loosely: no hearing import before it is needed)
     prompt: str | None = None
+    rescore: bool = True
+    parser_settings: object | None = None
 
 
 def parse_snrs(text, noise: str | None) -> list:
@@ -174,7 +179,10 @@ def evaluate_audio(s: EvalSettings) -> dict:
     if noise is not None and float(np.mean(noise ** 2)) <= 0.0:
         raise EvalError(f"noise file is silent: {s.noise}")
 
-    parser = Parser(load_domain(s.domain))
+    from vta_runtime.understanding.candidates import GrammarCandidates
+
+    parser = Parser(load_domain(s.domain), s.parser_settings)
+    grammar = GrammarCandidates(parser) if s.rescore else None
     if s.asr is not None and not isinstance(s.asr, AsrSettings):
         raise EvalError(f"asr must be a hearing.AsrSettings, got {type(s.asr).__name__}")
     tr = Transcriber(s.asr or AsrSettings(model=s.model)).load()
@@ -197,14 +205,15 @@ def evaluate_audio(s: EvalSettings) -> dict:
         for n in names:
             x = audio[n] if cond == CLEAN else mix_at_snr(audio[n], noise, float(cond), rng)
             span, n_utts, vad_ms = _speech_span(ep, pre, x)
-            text, conf, alts, asr_ms = "", 0.0, [], 0.0
+            text, conf, alts, asr_ms, rescored = "", 0.0, [], 0.0, []
             if span is not None:
-                r = tr.transcribe(span)
+                r = tr.transcribe(span, rescore=grammar.for_rescoring if grammar else None)
                 asr_ms = r.asr_ms
                 if r.is_speech:
                     text, conf, alts = r.text, r.confidence, list(r.alternatives)
+                    rescored = [[c, m] for c, m in zip(r.rescored, r.rescored_margins)]
             t0 = time.perf_counter()
-            p = parser.parse(text, asr_confidence=conf, alternatives=alts) if text else None
+            p = parser.parse(text, asr_confidence=conf, alternatives=alts, rescored=rescored) if text else None
             parse_ms = (time.perf_counter() - t0) * 1000.0 if p else 0.0
             got = p.to_json() if p else {"outcome": "reject", "intent": None, "slots": {}, "plan": [],
                                          "confidence": 0.0, "reply": "no speech heard"}
@@ -212,6 +221,7 @@ def evaluate_audio(s: EvalSettings) -> dict:
             rows.append({"file": n, "snr": cond, "ood": _is_ood(labels[n]), "passed": ok, "why": why,
                          "want": {"intent": labels[n].get("intent"), "slots": labels[n].get("slots") or {}},
                          "transcript": text, "alternatives": alts, "asr_confidence": round(conf, 4),
+                         "rescored": rescored, "heard_as": p.text if p else "",
                          "utterances": n_utts,
                          "outcome": got["outcome"], "intent": got["intent"], "slots": got["slots"],
                          "latency_ms": {"vad": round(vad_ms, 2), "asr": round(asr_ms, 2), "parse": round(parse_ms, 3),

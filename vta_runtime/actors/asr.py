@@ -22,6 +22,7 @@ from __future__ import annotations
 import asyncio
 import collections
 import concurrent.futures
+import functools
 import time
 from typing import Any
 
@@ -49,6 +50,9 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     stop_tail_s: seconds of the end of the growing utterance the spotter looks at (default 1.5).
     bias: build the prompt from the domain's phrases and the world's names (default True).
     domain: the domain whose phrases bias the ASR (default "home_robot").
+    rescore: when a final is no exact command, score the grammar sentences that sound like it against the same
+        audio and publish the close ones with the transcript (default True: spoken-command acceptance on
+        benchmarks/speech_eval.py, see the README; ~100-200 ms more ASR on those utterances only).
     """
 
     model: str = "tiny.en"
@@ -61,6 +65,7 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     stop_tail_s: float = 1.5
     bias: bool = True
     domain: str = "home_robot"
+    rescore: bool = True
 
 
 class AsrActor(Actor):
@@ -102,15 +107,41 @@ class AsrActor(Actor):
         if s.bias:
             self._phrases = domain_phrases(s.domain)
             self.tr.set_bias(phrases=self._phrases, names=[])
+        self._grammar = None  # understanding.GrammarCandidates over the domain and the current world
+        self._parser = None
+        if s.rescore:
+            await asyncio.to_thread(self._build_grammar, None)
+
+    def _build_grammar(self, world: m.WorldState | None) -> None:
+        from vta_runtime.understanding import Parser, load_domain
+        from vta_runtime.understanding.candidates import GrammarCandidates
+
+        try:
+            if self._parser is None:
+                self._parser = Parser(load_domain(self.settings.domain))
+            parser = Parser(self._parser.domain) if world is not None else self._parser
+            if world is not None:
+                parser.update_world(world)
+            self._grammar = GrammarCandidates(parser)
+        except Exception as e:  # rescoring is an optimisation: a bad domain fails loudly in the intent actor
+            self.log.warning("grammar rescoring off: %s: %s", type(e).__name__, e)
+            self._grammar = None
+
+    def _rescorer(self):
+        g = self._grammar
+        return g.for_rescoring if g is not None else None
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
-            case m.WorldState() if self.settings.bias:
+            case m.WorldState() if self.settings.bias or self.settings.rescore:
                 names = sorted({*msg.places, *msg.furniture, *msg.objects})
                 if names != self._names:
                     self._names = names
-                    self._phrases = domain_phrases(self.settings.domain, msg)
-                    self.tr.set_bias(phrases=self._phrases, names=names)
+                    if self.settings.bias:
+                        self._phrases = domain_phrases(self.settings.domain, msg)
+                        self.tr.set_bias(phrases=self._phrases, names=names)
+                    if self.settings.rescore:
+                        await asyncio.to_thread(self._build_grammar, msg)
             case m.UtteranceAudio(partial=True):
                 self._on_partial(msg)
             case m.UtteranceAudio():
@@ -140,7 +171,7 @@ class AsrActor(Actor):
     def _speculate(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
         loop = asyncio.get_running_loop()
         self._busy += 1
-        fut = loop.run_in_executor(self._asr_pool, self.tr.transcribe, pcm)
+        fut = loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm, rescore=self._rescorer()))
 
         def done(f: Any) -> None:
             self._busy -= 1
@@ -232,7 +263,8 @@ class AsrActor(Actor):
         if res is None:
             self._busy += 1
             try:
-                res = await loop.run_in_executor(self._asr_pool, self.tr.transcribe, pcm)
+                res = await loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm,
+                                                                                     rescore=self._rescorer()))
             finally:
                 self._busy -= 1
         self.final_stats.append((msg.utterance_id, hit, (time.monotonic() - t0) * 1000.0, float(res.asr_ms)))
@@ -253,12 +285,14 @@ class AsrActor(Actor):
             self.log.info("utterance %s held a stop; transcript %r published as %r", msg.utterance_id,
                           out.text, phrase)
             out.text, out.alternatives, out.confidence = phrase, [], max(out.confidence, 0.9)
+            out.rescored, out.rescored_margins = [], []
         self.publish(keys.TRANSCRIPT, out)
 
     def _transcript(self, msg: m.UtteranceAudio, res: Any, partial: bool) -> m.Transcript:
         return m.Transcript(text=res.text.strip(), partial=partial, confidence=float(res.confidence),
                             avg_logprob=float(res.avg_logprob), no_speech_prob=float(res.no_speech_prob),
                             compression_ratio=float(res.compression_ratio), alternatives=list(res.alternatives),
+                            rescored=list(res.rescored), rescored_margins=list(res.rescored_margins),
                             language=res.language or "en", asr_ms=float(res.asr_ms),
                             audio_s=len(msg.pcm) / 4 / 16000.0, t_speech_end_mono=msg.t_speech_end_mono,
                             utterance_id=msg.utterance_id, source="asr")

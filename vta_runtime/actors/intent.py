@@ -77,13 +77,15 @@ class IntentActor(Actor):
                                                        t_speech_end_mono=msg.t_speech_end_mono,
                                                        utterance_id=msg.utterance_id))
             case m.Transcript(partial=False):
-                self._parse(msg.text, msg.utterance_id, msg.confidence, list(msg.alternatives), msg.t_speech_end_mono)
+                self._parse(msg.text, msg.utterance_id, msg.confidence, list(msg.alternatives), msg.t_speech_end_mono,
+                            list(zip(msg.rescored, msg.rescored_margins)))
             case m.TextCommand():
                 self._parse(msg.text, msg.utterance_id, 1.0, [], msg.t_mono)
 
-    def _parse(self, text: str, uid: str, conf: float, alts: list[str], t_ref: float) -> None:
+    def _parse(self, text: str, uid: str, conf: float, alts: list[str], t_ref: float,
+               rescored: list[tuple[str, float]] | None = None) -> None:
         t0 = time.perf_counter()
-        p = self.parser.parse(text, asr_confidence=conf, alternatives=alts)
+        p = self.parser.parse(text, asr_confidence=conf, alternatives=alts, rescored=rescored)
         ms = (time.perf_counter() - t0) * 1000.0
         if p.intent == "stop" and p.outcome in ("act", "confirm"):
             self.estop("stop command", uid, t_ref)

@@ -1,6 +1,7 @@
 """Fast, domain-biased Whisper ASR: short encoder windows, bounded greedy decoding, confidence and a non-speech guard."""
 from __future__ import annotations
 
+import logging
 import math
 import re
 import threading
@@ -10,10 +11,14 @@ import zlib
 import msgspec
 import numpy as np
 
+from collections.abc import Callable
+
 from .audio import SAMPLE_RATE, AudioError, as_float32_pcm
 from .models import resolve_model
 
 __all__ = ["AsrSettings", "AsrResult", "Transcriber", "build_prompt"]
+
+log = logging.getLogger(__name__)
 
 _HOP = 160  # mel hop: 100 frames a second
 _FULL_FRAMES = 3000  # Whisper's 30 s window
@@ -36,6 +41,9 @@ class AsrSettings(msgspec.Struct, kw_only=True, frozen=True):
     no_speech_threshold / logprob_threshold / compression_threshold: Whisper's own non-speech and
         loop rules (a result failing them is not speech).
     max_prompt_tokens: the bias prompt is cut to this many tokens.
+    rescore_limit: at most this many candidate sentences are scored against the audio (see `transcribe`).
+    rescore_floor: candidates whose mean token log-probability falls more than this below the transcript's
+        are not returned (they explain the sound much worse than what was heard).
     """
 
     model: str = "tiny.en"
@@ -54,6 +62,8 @@ class AsrSettings(msgspec.Struct, kw_only=True, frozen=True):
     min_avg_logprob: float = -1.5
     compression_threshold: float = 2.4
     max_prompt_tokens: int = 120
+    rescore_limit: int = 16
+    rescore_floor: float = -1.0
     cache_dir: str | None = None
 
     def __post_init__(self):
@@ -86,6 +96,11 @@ class AsrResult(msgspec.Struct, kw_only=True):
     partial: bool = False
     reason: str = ""  # why is_speech is False ("" when it is speech)
     repaired: bool = False  # a repetition loop was collapsed
+    # candidate sentences scored against the audio, best first, and how much better (> 0) or worse (< 0) each
+    # explains it than the transcript: mean token log-probability, candidate minus transcript
+    rescored: list[str] = []
+    rescored_margins: list[float] = []
+    rescore_ms: float = 0.0
 
 
 def compression_ratio(text: str) -> float:
@@ -173,6 +188,7 @@ class Transcriber:
         self._prompt_text = ""
         self._prompt_ids: list[int] = []
         self._vad = None
+        self._last_enc = None  # (encoder output, frames) of the last single-window decode, for rescoring
         self.model_path = None
         self.device = None
 
@@ -245,11 +261,16 @@ class Transcriber:
     # -- inference -------------------------------------------------------------
 
     def transcribe(self, pcm: np.ndarray, partial: bool = False, *, use_prompt: bool = True,
-                   window: str | None = None, max_new_tokens: int | None = None) -> AsrResult:
+                   window: str | None = None, max_new_tokens: int | None = None,
+                   rescore: Callable[[list[str]], list[str]] | None = None) -> AsrResult:
         """Transcribe 16 kHz mono float32 audio (blocking: call it through asyncio.to_thread).
 
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
         window overrides settings.window ("short"/"full") for this call.
+        rescore: given the hypotheses (transcript first, then the n-best), returns candidate sentences (or []);
+            each is scored against this same audio through the decoder (forced, no prompt) and the result's
+            `rescored`/`rescored_margins` list the ones within `rescore_floor` of the transcript, best first.
+            Not for partials; a failing callback only costs the rescoring.
         """
         a = np.asarray(pcm)
         if a.ndim != 1:
@@ -260,6 +281,8 @@ class Transcriber:
             if self._model is None:
                 self._load()
             res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens)
+            if rescore is not None and res.is_speech and not partial and self._last_enc is not None:
+                self._rescore(res, rescore)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
@@ -280,6 +303,7 @@ class Transcriber:
             parts.append(part)
             if part["text"]:
                 texts.append(part["text"])
+        self._last_enc = parts[0]["enc"] if len(parts) == 1 else None
         best = min(parts, key=lambda p: p["avg_logprob"])  # the weakest window decides
         raw = " ".join(texts).strip()
         res.text = repair_loops(raw)
@@ -336,7 +360,41 @@ class Transcriber:
         seq_len = max(1, len(out.sequences_ids[0]))
         avg = out.scores[0] * seq_len / (seq_len + 1)  # faster-whisper's avg_logprob (length_penalty 1)
         return {"text": texts[0], "avg_logprob": float(avg), "no_speech_prob": float(out.no_speech_prob),
-                "alternatives": texts[1:]}
+                "alternatives": texts[1:], "enc": (enc, n // 2)}
+
+    def _rescore(self, res: AsrResult, rescore) -> None:
+        """Score candidate sentences against the last utterance's encoder output (caller holds the lock)."""
+        import ctranslate2
+
+        t0 = time.perf_counter()
+        try:
+            cands = [c for c in rescore([res.text] + list(res.alternatives)) if isinstance(c, str) and c.strip()]
+        except Exception as e:  # the callback is the caller's code: its failure must not lose the transcript
+            log.warning("rescoring candidates failed: %s: %s", type(e).__name__, e)
+            return
+        base = res.text.strip()
+        cands = [c for c in dict.fromkeys(c.strip() for c in cands) if _normalize(c) != _normalize(base)]
+        cands = cands[:self.settings.rescore_limit]
+        if not cands:
+            return
+        enc, frames = self._last_enc
+        tok = self._tok
+        texts = [base] + cands
+        ids = [tok.encode(" " + t) for t in texts]
+        keep = [k for k, t in enumerate(ids) if 0 < len(t) <= 64]
+        if 0 not in keep:
+            return
+        a = np.asarray(enc if enc.device == "cpu" else enc.to_device(ctranslate2.Device.cpu))
+        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(keep), axis=0)))
+        start = list(tok.sot_sequence) + [tok.no_timestamps]
+        out = self._model.model.align(batch, start, [ids[k] for k in keep], frames)
+        lp = {k: float(np.mean(np.log(np.maximum(np.asarray(r.text_token_probs, np.float64), 1e-12))))
+              for k, r in zip(keep, out)}
+        ranked = sorted(((lp[k] - lp[0], texts[k]) for k in keep if k), reverse=True)
+        ranked = [(m, t) for m, t in ranked if m >= self.settings.rescore_floor]
+        res.rescored = [t for _, t in ranked]
+        res.rescored_margins = [round(m, 4) for m, _ in ranked]
+        res.rescore_ms = (time.perf_counter() - t0) * 1000.0
 
     def _judge(self, r: AsrResult) -> tuple[bool, str]:
         s = self.settings

@@ -90,6 +90,10 @@ class Transcript(Message, tag="transcript"):
     no_speech_prob: float = 0.0
     compression_ratio: float = 0.0
     alternatives: list[str] = []
+    # grammar sentences scored against the same audio, best first, and each one's margin: its mean token
+    # log-probability minus the transcript's (>= 0: explains the sound at least as well as the transcript)
+    rescored: list[str] = []
+    rescored_margins: list[float] = []
     language: str = "en"
     asr_ms: float = 0.0
     audio_s: float = 0.0

@@ -52,6 +52,11 @@ class ParserSettings:
     echo_cutoff: float = 60.0  # sound-key ratio at which a rejected last clause is a repeat of the start, dropped
     unit_cutoff: float = 70.0  # similarity of a word right after a number to a unit word ("meager" ~ "meter")
     loose_quality: float = 0.8  # match quality of such a value; x fuzzy_factor stays below act: confirmed, not acted
+    # Grammar sentences the ASR scored against the audio (hearing.Transcriber rescore): the margin is the mean token
+    # log-probability of the sentence minus the transcript's. Calibrated on benchmarks/speech_eval.py --calibrate
+    # (its own voices, sentences and seed, not the benchmark's).
+    rescore_act_margin: float = 0.0  # at/above: the sentence explains the sound as well as the transcript: act
+    rescore_confirm_margin: float = -0.6  # at/above: "did you mean ...?"; below: not what was said
 
 
 @dataclass
@@ -276,8 +281,13 @@ class Parser:
 
     # ---- parse --------------------------------------------------------------
     def parse(self, text, context: DialogContext | None = None, asr_confidence: float = 1.0,
-              alternatives: list[str] | None = None, remember: bool = True) -> ParseOutcome:
-        """Understand one utterance. With a context, its mentions are remembered (remember=False: not)."""
+              alternatives: list[str] | None = None, remember: bool = True,
+              rescored: list[tuple[str, float]] | None = None) -> ParseOutcome:
+        """Understand one utterance. With a context, its mentions are remembered (remember=False: not).
+
+        rescored: grammar sentences the ASR scored against the audio, best first, as (text, margin) (see
+        ParserSettings.rescore_*); used only when the transcript and its alternatives give no act.
+        """
         t0 = time.perf_counter()
         try:
             asr = float(asr_confidence)
@@ -292,6 +302,8 @@ class Parser:
                 best = p
             if k == 0 and p.outcome == "act" and p.quality >= 1.0:
                 break  # an exact match of the best transcript: a penalized alternative cannot rank higher
+        if best.outcome != "act" and rescored:
+            best = self._rescued(best, texts, context, asr, rescored)
         if best.outcome == "act" and len(texts) > 1 and any(self._negated(self.normalize(t)) for t in texts) \
                 and not self._negated(self.normalize(best.text)):
             # the recognizer is unsure whether "don't" was said: never act on the reading without it
@@ -300,6 +312,29 @@ class Parser:
         best.parse_ms = (time.perf_counter() - t0) * 1000.0
         if context is not None and remember and best.outcome != "reject":
             context.remember(best)
+        return best
+
+    def _rescued(self, best: ParseOutcome, texts: list, context, asr: float, rescored) -> ParseOutcome:
+        """The best grammar sentence that sounds like what was said, if it beats the transcript's reading."""
+        s = self.settings
+        if any(isinstance(t, str) and self._negated(self.normalize(t)) for t in texts):
+            return best  # "don't ..." was heard: no sentence without the "don't" may stand in
+        try:
+            pairs = [(str(c), float(m)) for c, m in rescored][:s.max_alternatives * 4]
+        except (TypeError, ValueError):
+            return best
+        for cand, margin in pairs:
+            if not (margin >= s.rescore_confirm_margin) or len(cand) > s.max_chars:
+                continue  # also NaN
+            p = self._parse_one(cand, context, asr)
+            if p.outcome not in ("act", "confirm"):
+                continue
+            if p.outcome == "act" and margin < s.rescore_act_margin:
+                p.outcome = "confirm"
+                p.reply = f"Did you mean: {(p.act_reply or p.reply).rstrip('.').lower()}? Say yes or no."
+            if (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
+                return p
+            return best
         return best
 
     def _usable_alternatives(self, text, alternatives) -> list[str]:

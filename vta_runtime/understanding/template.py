@@ -115,7 +115,7 @@ class Template:
         return out
 
 
-def _phrase(text: str) -> tuple:
+def _phrase(text: str, keep_articles: bool = False) -> tuple:
     # Articles are dropped from templates and from input alike, so "(the)" never matters.
     out = []
     for w in text.split():
@@ -124,13 +124,16 @@ def _phrase(text: str) -> tuple:
             if not m:
                 raise TemplateError(f"bad slot reference {w!r} (use $type:name)")
             out.append(SlotRef(m.group(1), m.group(2) or m.group(1)))
-        elif w.lower() not in _ARTICLES:
+        elif keep_articles or w.lower() not in _ARTICLES:
             out.append(w.lower())
     return tuple(out)
 
 
-def parse_template(text: str, fixed: dict | None = None) -> Template:
-    """Read one expression; raises TemplateError naming the problem."""
+def parse_template(text: str, fixed: dict | None = None, keep_articles: bool = False) -> Template:
+    """Read one expression; raises TemplateError naming the problem.
+
+    keep_articles: keep "a"/"the" as words (for saying a template back, not for matching).
+    """
     if not isinstance(text, str) or not text.strip():
         raise TemplateError("empty expression")
     elements: list[Element] = []
@@ -150,7 +153,7 @@ def parse_template(text: str, fixed: dict | None = None) -> Template:
                 raise TemplateError(f"nested brackets at column {i + 1} in {text!r}")
             if not inner.strip(",  "):
                 raise TemplateError(f"empty '{c}{close}' at column {i + 1} in {text!r}")
-            opts = [_phrase(o) for o in inner.split(",")]
+            opts = [_phrase(o, keep_articles) for o in inner.split(",")]
             kept = tuple(o for o in opts if o)
             if kept:  # a choice of articles only is no choice at all
                 elements.append(Choice(kept, c == "(" or len(kept) < len(opts)))
@@ -165,7 +168,7 @@ def parse_template(text: str, fixed: dict | None = None) -> Template:
         if tok.startswith("$") and not _SLOT_RE.match(tok):
             raise TemplateError(f"bad slot reference {tok!r} in {text!r} (use $type:name)")
         if True:
-            for w in _phrase(tok):
+            for w in _phrase(tok, keep_articles):
                 elements.append(Word(w) if isinstance(w, str) else w)
         i = j
     if not elements:

@@ -1,0 +1,75 @@
+"""Grammar rescoring on real audio: sentences scored against the sound through the Whisper decoder."""
+import numpy as np
+import pytest
+
+from vta_runtime.evaluation import _speech_span, bias_for
+from vta_runtime.hearing import AsrSettings, Endpointer, Preprocessor, Speaker, Transcriber
+from vta_runtime.hearing.commands import synthesize_command
+from vta_runtime.understanding import Parser
+from vta_runtime.understanding.candidates import GrammarCandidates
+
+
+@pytest.fixture(scope="module")
+def robot_ear():
+    """The ASR actor's configuration: beam 5, biased to the home_robot domain, with its grammar candidates."""
+    parser = Parser("home_robot")
+    tr = Transcriber(AsrSettings(beam_size=5)).load()
+    tr.set_bias(*bias_for(parser))
+    return tr, parser, GrammarCandidates(parser)
+
+
+def _speech(text, voice="en-us", rate=160):
+    x, _, _ = synthesize_command(text, Speaker(voice, rate), lead_s=0.5, tail_s=0.6)
+    span, _, _ = _speech_span(Endpointer(), Preprocessor(), x)
+    return span
+
+
+def test_the_sentence_that_was_said_scores_above_ones_that_were_not(transcriber):
+    pcm = _speech("go to the kitchen")
+    said = ["Go to the bedroom.", "Turn left.", "Go to the kitchen please."]
+    r = transcriber.transcribe(pcm, rescore=lambda hyps: said)
+    assert "kitchen" in r.text.lower()
+    margins = dict(zip(r.rescored, r.rescored_margins))
+    assert r.text not in margins  # the transcript is the reference, never its own candidate
+    # "bedroom" is one word off, "turn left" nothing like it: scored accordingly, or dropped below the floor
+    assert margins.get("Go to the bedroom.", -9) > margins.get("Turn left.", -9)
+    assert all(m >= transcriber.settings.rescore_floor for m in r.rescored_margins)
+    assert r.rescored_margins == sorted(r.rescored_margins, reverse=True)
+
+
+def test_a_failing_candidate_callback_costs_only_the_rescoring(transcriber):
+    pcm = _speech("turn left")
+
+    def broken(hyps):
+        raise RuntimeError("grammar gone")
+
+    r = transcriber.transcribe(pcm, rescore=broken)
+    assert "left" in r.text.lower() and r.rescored == []
+
+
+def test_partials_and_non_speech_are_not_rescored(transcriber):
+    calls = []
+    r = transcriber.transcribe(np.zeros(16000, np.float32), rescore=lambda h: calls.append(h) or ["Stop."])
+    assert not r.is_speech and r.rescored == [] and calls == []
+    r = transcriber.transcribe(_speech("turn left"), partial=True, rescore=lambda h: calls.append(h) or ["Stop."])
+    assert r.rescored == [] and calls == []
+
+
+def test_a_misheard_command_is_understood_through_rescoring(robot_ear):
+    # espeak's British voice at 140 wpm: tiny.en hears "Ramp the water bottle." (measured); the audio still
+    # says "grab", and the rescored sentence wins
+    tr, parser, grammar = robot_ear
+    r = tr.transcribe(_speech("grab the water bottle", "en", 140), rescore=grammar.for_rescoring)
+    p = parser.parse(r.text, asr_confidence=r.confidence, alternatives=r.alternatives,
+                     rescored=list(zip(r.rescored, r.rescored_margins)))
+    assert p.outcome in ("act", "confirm") and p.intent == "pick" and p.slots == {"object": "water bottle"}, \
+        (r.text, r.rescored[:3], r.rescored_margins[:3])
+
+
+def test_rescoring_does_not_turn_chit_chat_into_a_command(robot_ear):
+    tr, parser, grammar = robot_ear
+    for text in ("tell me a joke", "what time is it", "I like the kitchen"):
+        r = tr.transcribe(_speech(text), rescore=grammar.for_rescoring)
+        p = parser.parse(r.text, asr_confidence=r.confidence, alternatives=r.alternatives,
+                         rescored=list(zip(r.rescored, r.rescored_margins)))
+        assert p.outcome != "act", (text, r.text, r.rescored[:3], r.rescored_margins[:3])

@@ -1,0 +1,332 @@
+"""Grammar sentences that sound like a misheard transcript: the candidates the ASR scores against the audio.
+
+Whisper tiny.en mishears whole words ("rotate right high-tided breeze", "ramp the water bottle"); no text
+matching can undo that, but the audio still says "ninety degrees". `GrammarCandidates.candidates()` turns the
+recognizer's hypotheses into a short list of complete grammar sentences ("Rotate right 90 degrees.",
+"Grab the water bottle.") and the ASR then scores each one against the same audio through the Whisper decoder
+(hearing.Transcriber, `rescore`). A sentence that explains the sound about as well as the free transcript
+does is what was said; one that explains it much worse was not, and is dropped.
+
+How the list is built: every distinct wording of the domain's templates (slots as placeholders) is aligned to
+each hypothesis word by word (a small edit-distance DP where a literal word costs by spelling and sound, and a
+slot absorbs 0-3 words at the cost of its nearest value), the best few wordings are kept, and each slot is
+filled with its nearest values (numbers: the heard number, or the usual ones). Free-text slots ("say ...")
+are not generated.
+"""
+from __future__ import annotations
+
+import functools
+import itertools
+from dataclasses import dataclass, field
+
+import jellyfish
+from rapidfuzz import fuzz, process
+
+__all__ = ["CandidateSettings", "GrammarCandidates"]
+
+_SLOT, _NUM = "\u00a7", "#"  # the parser's skeleton placeholders
+_ARTICLES = frozenset({"the", "a", "an", "my", "our", "some"})
+_NEEDS_ARTICLE = frozenset({"location", "surface", "object", "thing"})
+_COLOR = "\u00a7color"
+_COLOR_OR_DET = frozenset({_COLOR, "your", "my", "the", "a", "an", "our", "this", "that"})
+
+
+@dataclass
+class CandidateSettings:
+    """Candidate generation. Costs are in words (a missing or extra word costs 1)."""
+
+    wordings: int = 8  # best skeleton wordings kept per hypothesis
+    hypotheses: int = 3  # the transcript and this many-1 n-best alternatives are turned into candidates
+    fills: int = 8  # value combinations tried per wording (one slot: its 8 nearest values; two: 3 x 3 ...)
+    limit: int = 16  # candidates returned in all
+    max_span: int = 3  # words one slot may absorb
+    missing_slot_cost: float = 1.5  # a slot nobody said
+    article_cost: float = 0.3  # an article said on one side only ("take bow" for "take a bow")
+    join_cost: float = 0.5  # two grammar words heard as one ("back up" as "macup"), on top of their difference
+    max_words: int = 10  # longer hypotheses are no single command: no candidates
+    # the usual numbers, as Whisper writes them, when the heard one is no number ("high-tided breeze")
+    typical_numbers: dict = field(default_factory=lambda: {
+        "angle": ["90 degrees", "45 degrees", "180 degrees", "30 degrees"],
+        "length": ["1 meter", "2 meters", "half a meter", "50 centimeters", "3 meters"],
+    })
+
+
+@functools.lru_cache(maxsize=65536)
+def _key(text: str) -> str:
+    return jellyfish.metaphone(text) if text else ""
+
+
+@functools.lru_cache(maxsize=262144)
+def _word_sim(a: str, b: str) -> float:
+    """0..1: the two words are spelled or sound alike ("ramp" ~ "grab" a little, "bick" ~ "pick" much)."""
+    if a == b:
+        return 1.0
+    ka, kb = _key(a), _key(b)
+    s = max(fuzz.ratio(a, b), 0.9 * fuzz.ratio(ka, kb) if ka and kb else 0.0)
+    return s / 100.0
+
+
+class GrammarCandidates:
+    """Candidate grammar sentences for hypotheses, over one Parser's domain and world.
+
+    Rebuild (a new instance) when the parser's world changes. Thread-safe for reading; never raises on
+    bad hypotheses (non-strings and empty strings are skipped).
+    """
+
+    def __init__(self, parser, settings: CandidateSettings | None = None):
+        self.parser = parser
+        self.settings = settings or CandidateSettings()
+        d = parser.domain
+        # distinct wordings: tokens, with slots as (placeholder, slot type); articles kept for saying them back
+        from .template import parse_template
+
+        self._wordings: list[tuple[tuple, tuple, int, tuple]] = []  # (tokens, literals less articles, slots, joins)
+        seen = set()
+        for it in d.intents.values():
+            for t in it.templates:
+                if any(d.slot_types[r.type].free for r in t.slots):
+                    continue  # free text ("say ...") is not generated
+                spoken = parse_template(t.source, t.fixed, keep_articles=True)
+                for sk, refs in spoken.skeletons(_SLOT):
+                    toks, k = [], 0
+                    for w in sk.split():
+                        if w == _SLOT:
+                            r = refs[k]
+                            k += 1
+                            toks.append((_NUM if d.slot_types[r.type].number else _SLOT, r.type))
+                        else:
+                            toks.append(w)
+                    toks = tuple(toks)
+                    if toks not in seen:
+                        seen.add(toks)
+                        lits = tuple(t for t in toks if isinstance(t, str) and t not in _ARTICLES)
+                        # literal pairs next to each other (may be heard as one word): "back up"
+                        joins = tuple((a, b, a + b) for a, b in zip(toks, toks[1:]) if isinstance(a, str) and
+                                      isinstance(b, str) and a not in _ARTICLES and b not in _ARTICLES)
+                        self._wordings.append((toks, lits, sum(1 for t in toks if not isinstance(t, str)), joins))
+        self._number_dim = {n: t.number for n, t in d.slot_types.items() if t.number}
+        # canonical unit token ("deg") -> the word Whisper writes ("degrees")
+        self._unit_display = {}
+        for canon, u in (d.get("units") or {}).items():
+            words = [w for w in u["words"] if w.isalpha()]
+            self._unit_display[canon] = max(words, key=len) if words else canon
+        # slot phrases by type (what can fill a slot), with their sound keys
+        self._phrases: dict[str, list[str]] = {}
+        for tname, by in parser.vocab.by_type.items():
+            self._phrases[tname] = sorted(p for p, e in by.items() if not e.value.startswith("<"))
+        self._phrase_keys = {t: [_key(p) for p in ps] for t, ps in self._phrases.items()}
+        # how a value is said, articles kept ("take bow" -> "take a bow"): Whisper writes them, and a
+        # candidate without them explains the sound worse
+        from .vocabulary import normalize_name
+
+        self._surface: dict[str, str] = {}
+        for t in d.slot_types.values():
+            for canon, syns in (t.values or {}).items():
+                for raw in [canon, *(syns or [])]:
+                    raw = str(raw).replace("_", " ")
+                    if normalize_name(raw) != raw.lower():
+                        self._surface.setdefault(normalize_name(raw), raw)
+
+    # ---- public -------------------------------------------------------------
+    def for_rescoring(self, hypotheses) -> list[str]:
+        """The candidates worth scoring against the audio: none when the transcript already reads as an exact
+        command or says "don't ...". The callback for hearing.Transcriber.transcribe(rescore=...)."""
+        hyps = [h for h in (hypotheses or []) if isinstance(h, str) and h.strip()]
+        if not hyps:
+            return []
+        p = self.parser.parse(hyps[0], alternatives=hyps[1:], remember=False)
+        if p.outcome == "act" and p.quality >= 1.0:
+            return []
+        if any(self.parser._negated(self.parser.normalize(h)) for h in hyps):
+            return []
+        return self.candidates(hyps[:self.settings.hypotheses])
+
+    def candidates(self, hypotheses, limit: int | None = None) -> list[str]:
+        """Complete grammar sentences, best first, in Whisper's style ("Pick up the red cup.")."""
+        limit = self.settings.limit if limit is None else limit
+        out: list[str] = []
+        seen = set()
+        per_hyp = []
+        for h in hypotheses or []:
+            if not isinstance(h, str) or not h.strip() or len(h) > self.parser.settings.max_chars:
+                continue
+            words = [w for w in self.parser.normalize(h) if w != ","]
+            content = [w for w in words if w not in _ARTICLES]
+            if not content or len(content) > self.settings.max_words:
+                continue
+            per_hyp.append(self._for_words(words))
+        # interleave the hypotheses' lists so the best of each comes first
+        for group in itertools.zip_longest(*per_hyp):
+            for c in group:
+                if c and c.lower() not in seen:
+                    seen.add(c.lower())
+                    out.append(c)
+        return out[:limit]
+
+    # ---- alignment ----------------------------------------------------------
+    def _for_words(self, words: list[str]) -> list[str]:
+        """Candidates for one hypothesis' words (articles included: they decide "take a bow" vs "take bow")."""
+        s = self.settings
+        content = [w for w in words if w not in _ARTICLES]
+        n = len(content)
+        span_cost = {}
+
+        def slot_fill(tname: str, i: int, j: int):
+            """Cost and values of a slot holding words[i:j] (its articles aside; none but articles: no fill)."""
+            k = (tname, i, j)
+            if k not in span_cost:
+                inner = [w for w in words[i:j] if w not in _ARTICLES]
+                span_cost[k] = self._slot_values(tname, " ".join(inner)) if inner and words[j - 1] not in _ARTICLES \
+                    else (float("inf"), ())
+            return span_cost[k]
+
+        def content_fill(tname: str, i: int, j: int):
+            return self._slot_values(tname, " ".join(content[i:j]))
+
+        # Branch and bound: a literal word costs at least 1 - its best similarity to any heard word, so wordings
+        # are aligned in order of that bound until the bound alone is worse than the kept ones.
+        # A slot costs at least its cheapest span (or being left out).
+        near = {}
+        slot_lb = {}
+        bounded = []
+        for toks, lits, slots, joins in self._wordings:
+            size = len(lits) + slots
+            lb = 0.0
+            for t in lits + tuple(j for _a, _b, j in joins):
+                if t not in near:
+                    near[t] = 1.0 - max(_word_sim(t, w) for w in content)
+            lb = sum(near[t] for t in lits)
+            # a pair heard as one word saves at most what its two bounds exceed the joined one by
+            lb -= sum(max(0.0, near[a] + near[b] - near[j] - s.join_cost) for a, b, j in joins)
+            for t in toks:
+                if not isinstance(t, str):
+                    tname = t[1]
+                    if tname not in slot_lb:
+                        slot_lb[tname] = min([s.missing_slot_cost] + [
+                            content_fill(tname, i, j)[0] for i in range(n) for j in range(i + 1, min(n, i + s.max_span) + 1)])
+                    lb += slot_lb[tname]
+            lb = max(lb, n - len(lits) - s.max_span * slots) / max(size, n)
+            bounded.append((lb, toks, size))
+        bounded.sort(key=lambda x: x[0])
+        scored = []
+        worst = float("inf")
+        for lb, toks, size in bounded:
+            if len(scored) >= s.wordings and lb >= worst:
+                break
+            cost, fills = self._align(toks, words, slot_fill)
+            scored.append((cost / max(size, n), toks, fills))
+            if len(scored) >= s.wordings:
+                worst = sorted(c for c, *_ in scored)[s.wordings - 1]
+        scored.sort(key=lambda x: x[0])
+        kept, seen = [], set()
+        for _c, toks, fills in scored:
+            bare = tuple(t for t in toks if t not in _ARTICLES)
+            if bare not in seen:  # "rotate the right" after "rotate right": an article is no new reading
+                seen.add(bare)
+                kept.append((toks, fills))
+        # the nearest fill of every kept wording first, then the second ones, ...
+        renders = [self._render(toks, fills) for toks, fills in kept[:s.wordings]]
+        return [c for group in itertools.zip_longest(*renders) for c in group if c]
+
+    def _align(self, toks: tuple, words: list[str], slot_fill):
+        """Edit distance of the wording to the words; slot spans chosen on the way (their values kept).
+
+        Articles cost `article_cost` when said on one side only; they never stand for another word.
+        """
+        s = self.settings
+        n = len(words)
+        inf = float("inf")
+        # dp[j] = (cost, fills) after aligning the wording so far with words[:j]
+        art = s.article_cost
+        extra = [art if w in _ARTICLES else 1.0 for w in words]  # cost of a heard word the wording lacks
+        first = [0.0]
+        for c in extra:
+            first.append(first[-1] + c)
+        prev = [(first[j], ()) for j in range(n + 1)]  # words before the wording: extra words
+        before, last = None, None  # the column before the previous token, and that token
+        for t in toks:
+            cur = [(inf, ())] * (n + 1)
+            if isinstance(t, str):
+                is_art = t in _ARTICLES
+                # two grammar words heard as one ("back up" -> "macup")
+                joined = last + t if before is not None and isinstance(last, str) and last not in _ARTICLES \
+                    and not is_art else None
+                cur[0] = (prev[0][0] + (art if is_art else 1.0), prev[0][1])
+                for j in range(1, n + 1):
+                    w = words[j - 1]
+                    if is_art:
+                        sub = 0.0 if w == t else (0.1 if w in _ARTICLES else inf)
+                    else:
+                        sub = inf if w in _ARTICLES else 1.0 - _word_sim(t, w)
+                    best = min((prev[j - 1][0] + sub, prev[j - 1][1]),
+                               (prev[j][0] + (art if is_art else 1.0), prev[j][1]),  # the wording's word was not heard
+                               (cur[j - 1][0] + extra[j - 1], cur[j - 1][1]),  # an extra word was heard
+                               key=lambda x: x[0])
+                    if joined and w not in _ARTICLES:
+                        c = before[j - 1][0] + 1.0 - _word_sim(joined, w) + s.join_cost
+                        if c < best[0]:
+                            best = (c, before[j - 1][1])
+                    cur[j] = best
+            else:
+                kind, tname = t
+                for j in range(n + 1):
+                    best = (prev[j][0] + s.missing_slot_cost, prev[j][1] + ((tname, None),))
+                    for k in range(1, s.max_span + 2):  # + 1 for a leading article
+                        i = j - k
+                        if i < 0:
+                            break
+                        c, vals = slot_fill(tname, i, j)
+                        if prev[i][0] + c < best[0]:
+                            best = (prev[i][0] + c, prev[i][1] + ((tname, vals),))
+                    if j and cur[j - 1][0] + extra[j - 1] < best[0]:
+                        best = (cur[j - 1][0] + extra[j - 1], cur[j - 1][1])
+                    cur[j] = best
+            before, last, prev = prev, t, cur
+        return prev[n]
+
+    def _slot_values(self, tname: str, text: str) -> tuple[float, tuple[str, ...]]:
+        """(cost 0..1 of filling slot type `tname` with the heard text, the nearest values)."""
+        s = self.settings
+        dim = self._number_dim.get(tname)
+        if dim is not None:
+            if any(ch.isdigit() for ch in text):  # the parser's normalize() already made "ninety" 90
+                return 0.1, (" ".join(self._unit_display.get(w, w) for w in text.split()),)
+            return 0.6, tuple(s.typical_numbers.get(dim, [])[:s.fills])
+        phrases = self._phrases.get(tname) or []
+        if not phrases:
+            return 1.0, ()
+        by_text = process.extract(text, phrases, scorer=fuzz.ratio, limit=s.fills)
+        by_sound = process.extract(_key(text), self._phrase_keys[tname], scorer=fuzz.ratio, limit=s.fills)
+        best: dict[str, float] = {}
+        for p, sc, _ in by_text:
+            best[p] = max(best.get(p, 0.0), sc)
+        for _k, sc, idx in by_sound:
+            p = phrases[idx]
+            best[p] = max(best.get(p, 0.0), 0.9 * sc)
+        ranked = sorted(best.items(), key=lambda x: -x[1])[:s.fills]
+        return 1.0 - ranked[0][1] / 100.0, tuple(p for p, _ in ranked)
+
+    def _render(self, toks: tuple, fills: tuple) -> list[str]:
+        s = self.settings
+        slots = sum(1 for t in toks if not isinstance(t, str))
+        per_slot = max(2, int(round(s.fills ** (1.0 / slots)))) if slots else 1
+        options, k, prev = [], 0, None
+        for t in toks:
+            if isinstance(t, str):
+                options.append([t])
+                prev = t
+                continue
+            tname, vals = fills[k] if k < len(fills) else (t[1], None)
+            k += 1
+            if not vals:
+                return []  # a slot nobody said: this wording is not what was heard
+            # "the" before a thing or place, once before "red cup", never after "your"/"my"
+            art = "the " if (tname in _NEEDS_ARTICLE or tname == "color") and prev not in _COLOR_OR_DET else ""
+            options.append([(art + self._surface.get(v, v)).strip() for v in vals[:per_slot] if v])
+            prev = _COLOR if tname == "color" else tname
+        out = []
+        for combo in itertools.islice(itertools.product(*options), s.fills):
+            words = " ".join(w for w in combo if w)
+            if words:
+                out.append(words[0].upper() + words[1:] + ".")
+        return out
