@@ -26,7 +26,8 @@ GPSR_MAP = {"go": "navigate", "bring": "bring", "put": "place", "find": "find", 
 
 
 def gpsr_world() -> WorldView:
-    """The 2018 GPSR arena as a world: rooms are places, locations furniture, objects at their default place."""
+    """The 2018 GPSR arena as a world: rooms are places, locations furniture, objects at their default place,
+    and the arena's people by name."""
     w = WorldView()
     for room in ET.parse(GPSR / "locations.xml").getroot().iter("room"):
         r = normalize_name(room.get("name"))
@@ -38,6 +39,11 @@ def gpsr_world() -> WorldView:
             n = normalize_name(o.get("name"))
             w.objects[n] = WorldObjectView(n, n, "", normalize_name(cat.get("room", "")),
                                            normalize_name(cat.get("defaultLocation", "")))
+    # the arena's people: GPSR commands name them ("bring the coke to Jamie", "follow Alex"); where they are is
+    # said in the command, not known beforehand
+    for n in ET.parse(GPSR / "names.xml").getroot().iter("name"):
+        w.people.setdefault(normalize_name(n.text or ""), "")
+    w.people.pop("", None)
     return w
 
 

@@ -165,6 +165,9 @@ class Parser:
             self.world = WorldView.from_world_state(world_state)
             if not (self.world.places or self.world.furniture or self.world.objects):
                 self.world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
+            elif not self.world.people:
+                # a WorldState names no people (no field for them yet): the household the domain lists stays known
+                self.world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
         self.vocab = Vocabulary(self.domain, self.world)
         self._compile()
 
@@ -180,7 +183,7 @@ class Parser:
             else:
                 pats_strict[tname] = self.vocab.pattern(tname)
                 pats_wild[tname] = r"(?:[^ ]+ ){1,4}?"
-        self._strict, self._wild = [], []
+        self._strict, self._wild, self._wild_described = [], [], []
         for it in self.domain.intents.values():
             for t in it.templates:
                 self._strict.append((re.compile(t.regex(pats_strict)), it, t))
@@ -191,6 +194,10 @@ class Parser:
                     pats = dict(pats_strict)
                     pats.update({r.type: pats_wild[r.type] for r in wild})
                     self._wild.append((re.compile(t.regex(pats)), it, t))
+                    if any(r.type in _COLORED_TYPES for r in wild):
+                        # a described object is longer than a name ("the object on top of the cookies")
+                        pats.update({r.type: _DESCRIBED_SPAN for r in wild if r.type in _COLORED_TYPES})
+                        self._wild_described.append((re.compile(t.regex(pats)), it, t))
         self._phrase_keys = {p: jellyfish.metaphone(p) for p in self.vocab.phrase_list if len(p) >= 3}
         self._loose_cache: dict[tuple[str, str, str], Entity | None] = {}  # per world: its values decide
         # expressions that are one slot value alone ("$gesture:name (...)"): their values, for _match_bare_value
@@ -625,8 +632,19 @@ class Parser:
 
     def _match_wild(self, core: list[str]) -> _Match | None:
         s = " ".join(core) + " "
+        m = self._match_wild_in(s, self._wild)
+        if m is None and _DESCRIBED.search(s):
+            # "bring me the object on top of the cookies in the shower": too long for a name, but a description
+            # of one; taken only as that (the clarify then asks for the name), never as some other unknown value
+            m = self._match_wild_in(s, self._wild_described)
+            if m is not None and not (m.unknown and all(
+                    m.intent.slots[k].type in _COLORED_TYPES and _DESCRIBED.search(v) for k, v in m.unknown.items())):
+                m = None
+        return m
+
+    def _match_wild_in(self, s: str, regexes) -> _Match | None:
         best = None
-        for rx, it, t in self._wild:
+        for rx, it, t in regexes:
             mm = rx.fullmatch(s)
             if not mm:
                 continue
@@ -1053,6 +1071,7 @@ def _plan_phrase(p: ParseOutcome) -> str:
 # descriptions instead of names: superlatives, relative positions, generic nouns ("the heaviest object")
 _DESCRIBED = re.compile(r"\b(\w+est|most|\w+most|object|objects|thing|things|item|items|whatever|left|right|top|"
                         r"above|below|under|behind|next|near|beside)\b")
+_DESCRIBED_SPAN = r"(?:[^ ]+ ){1,10}?"  # how many words a described object may take
 _VOICING = str.maketrans("BDGVZM", "PTKFSP")  # b/p, d/t, g/k, v/f, z/s, m/b: what a recognizer confuses most
 
 

@@ -32,12 +32,13 @@ class WorldObjectView:
 
 @dataclass
 class WorldView:
-    """Named places, furniture and objects (from a WorldState or the domain's world_defaults)."""
+    """Named places, furniture, objects and people (from a WorldState or the domain's world_defaults)."""
 
     places: dict[str, str] = field(default_factory=dict)  # name -> room
     furniture: dict[str, str] = field(default_factory=dict)  # name -> room
     objects: dict[str, WorldObjectView] = field(default_factory=dict)
     held_object: str = ""
+    people: dict[str, str] = field(default_factory=dict)  # name -> where they are (room or furniture, "" unknown)
 
     @classmethod
     def from_defaults(cls, raw: dict) -> "WorldView":
@@ -52,6 +53,7 @@ class WorldView:
             w.objects[n] = WorldObjectView(n, normalize_name(o.get("kind", n)), normalize_name(o.get("color", "")),
                                            normalize_name(o.get("room", "")), normalize_name(o.get("on", "")),
                                            bool(o.get("held", False)), bool(o.get("visible", False)))
+        w.people = _people(raw.get("people"))
         return w
 
     @classmethod
@@ -70,6 +72,8 @@ class WorldView:
                                            normalize_name(getattr(o, "color", "")),
                                            normalize_name(getattr(o, "room", "")), normalize_name(getattr(o, "on", "")),
                                            bool(getattr(o, "held", False)), bool(getattr(o, "visible", False)))
+        # WorldState has no people yet; a world that lists them (name -> something with a room) is taken as is
+        w.people = _people(getattr(ws, "people", None))
         w.held_object = normalize_name(getattr(ws, "held_object", "") or "")
         if not w.held_object:
             w.held_object = next((n for n, o in w.objects.items() if o.held), "")
@@ -84,6 +88,21 @@ class WorldView:
         if obj.on and (obj.on in self.furniture or obj.on in self.places):
             return obj.on
         return obj.room or obj.on
+
+
+def _people(raw) -> dict[str, str]:
+    """Known people: a list of names, or name -> {room: ...} (a dict or an object with a `room`)."""
+    out: dict[str, str] = {}
+    if isinstance(raw, (list, tuple)):
+        raw = {n: None for n in raw}
+    if not isinstance(raw, dict):
+        return out
+    for name, p in raw.items():
+        n = normalize_name(name)
+        if n:
+            room = p.get("room", "") if isinstance(p, dict) else getattr(p, "room", "")
+            out[n] = normalize_name(room or "")
+    return out
 
 
 @dataclass(frozen=True)
@@ -126,6 +145,9 @@ class Vocabulary:
                         add(n, syn.get(n, []))
                 elif src == "user":
                     add("user", user_words)
+                elif src == "people":
+                    for n in world.people:
+                        add(n, syn.get(n, []))
                 elif src == "object_kinds":
                     for o in world.objects.values():
                         add(o.kind, syn.get(o.kind, []))

@@ -99,8 +99,8 @@ slot_types:
   color:
     world: [object_colors]
     values: {red: [], blue: [], green: [], yellow: [], black: [], white: [], orange: [], purple: [], pink: [], brown: [], gray: [grey]}
-  thing: {world: [object_names, furniture, places, user], pronouns: [it, other, there]}
-  person: {world: [user]}
+  thing: {world: [object_names, furniture, places, user, people], pronouns: [it, other, there]}
+  person: {world: [user, people]}
   linear_direction:
     values: {forward: [forwards, ahead, straight, straight ahead, front, onward], backward: [backwards, back, backward, in reverse, reverse], left: [to left, leftwards, sideways left], right: [to right, rightwards, sideways right]}
   turn_direction:
@@ -205,7 +205,7 @@ intents:
     expressions:
       - "[pick up, pick, grab, take, get, lift, collect, hold, grasp, seize, pick out] ($color:color) $object:object (up)"
       - "[pick, lift, take] ($color:color) $object:object up"
-      - "[pick up, pick, grab, take, get, lift] ($color:color) $object:object [from, off, on, in] $surface:source"
+      - "[pick up, pick, grab, take, get, lift] (this, that, these, those) ($color:color) $object:object [from, off, on, in, at, out of, inside, next to, near, by, off of] $surface:source"
       - "[pick up, grab, take, get, lift, hold, grasp]"
     replies:
       act: "Picking up {the_object}."
@@ -218,7 +218,8 @@ intents:
       color: {type: color}
       source: {type: surface}
     expressions:
-      - "[move, take, bring, carry, relocate, transfer, deliver] ($color:color) $object:object (from $surface:source) [to, over to, into, onto, on, in] $surface:target"
+      - "[move, take, bring, carry, relocate, transfer, deliver] (this, that, these, those) ($color:color) $object:object (from $surface:source) [to, over to, into, onto, on, in] $surface:target"
+      - "[move, take, bring, carry, relocate, transfer, deliver, get] ($color:color) $object:object [from, in, on, at, that is in, that is on, that's in, that's on, thats in, which is in, which is on, that is by, by, near] $surface:source [to, over to, into, onto, on, in] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit, put down, set down, place down] (down) ($color:color) $object:object [on, onto, on top of, in, into, at, to, by, next to, down on] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit] (down) ($color:color) $object:object down [on, onto, at, in] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit] (it, that, this, them) (down) [on, onto, on top of, in, into, at, by, next to] $surface:target"
@@ -248,14 +249,17 @@ intents:
       source: {type: location}
       recipient: {type: person, default: user}
     expressions:
-      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give] $person:recipient ($color:color) $object:object (from $location:source) (please)"
-      - "[bring, fetch, get, grab, take, carry, deliver] ($color:color) $object:object (from $location:source) [to, for] $person:recipient"
-      - "[bring, fetch, carry] ($color:color) $object:object (from $location:source) (here, over here, back, over)"
-      - "[bring, fetch, get, grab, take, carry] ($color:color) $object:object [from, in, on, off] $location:source [to, for] $person:recipient"
-      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give] $person:recipient ($color:color) $object:object [from, in, on] $location:source"
-      - "[can, may, could] [i have, i get] ($color:color) $object:object"
+      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give, serve, retrieve] $person:recipient ($color:color) $object:object (from $location:source) (please)"
+      - "[bring, fetch, get, grab, take, carry, deliver, give, hand, pass, serve, retrieve] (this, that, these, those) ($color:color) $object:object (from $location:source) [to, for] $person:recipient"
+      - "[bring, fetch, carry, retrieve] ($color:color) $object:object (from $location:source) (here, over here, back, over)"
+      - "[bring, fetch, get, grab, take, carry, give, hand, retrieve] ($color:color) $object:object [from, in, on, off, at, out of] $location:source [to, for] $person:recipient"
+      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give, serve, retrieve] $person:recipient ($color:color) $object:object [from, in, on, off, at, out of, inside, by, near] $location:source"
+      - "[bring, give, hand, pass, deliver, present, take] (over) to $person:recipient ($color:color) $object:object (from $location:source)"
+      - "[can, may, could] [i have, i get] ($color:color) $object:object (from $location:source)"
       - "[i want, i need, i would like, i'd like, id like, i'll have, give me] ($color:color) $object:object"
-      - "[go, go and] [get, fetch, grab] $person:recipient ($color:color) $object:object"
+      - "[i want, i need, i would like, i'd like, id like] ($color:color) $object:object [from, in, on, at, off, out of] $location:source"
+      - "[go, go and] [get, fetch, grab, bring, retrieve] $person:recipient ($color:color) $object:object (from $location:source)"
+      - "[go, go and] [get, fetch, grab, bring, retrieve] $person:recipient ($color:color) $object:object [in, on, at, off, out of] $location:source"
       - "[bring, fetch] $person:recipient [something, it]"
       - "[bring, fetch] $person:recipient"
     replies:
@@ -269,7 +273,10 @@ intents:
       source: {type: location}
     expressions:
       - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find] ($color:color) $object:object"
-      - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find] ($color:color) $object:object [in, from, on, at, located in, near, inside] $location:source"
+      - "[find, locate, search for, look for, search, seek, seek for, spot, where is, where are, where's, wheres, can you see, do you see, show me, go find, try to find, go look for, find me] ($color:color) $object:object [in, from, on, at, located in, near, inside, that is in, that's in, thats in, which is in, that is on, located at, located on] $location:source"
+      - "[where is, where are, where's, wheres, tell me where, show me where] ($color:color) $object:object [is, are] [in, on, at, inside] $location:source"
+      - "[is there, are there, is there any, are there any] ($color:color) $object:object [in, on, at, inside] $location:source"
+      - "[look in, search, search in, look around, check] $location:source for ($color:color) $object:object"
       - "[find, locate, look for, search for]"
     replies:
       act: "Looking for {the_object}."
@@ -289,8 +296,12 @@ intents:
     risk: low
     slots:
       target: {type: person, default: user}
+      source: {type: location}  # where to meet them ("follow Jamie from the shower")
+      destination: {type: location}  # where they lead ("follow Jamie to the kitchen")
     expressions:
-      - "[follow, come with, walk with, stay with, tail, keep up with, accompany, go with, stick with] $person:target"
+      - "[follow, come with, walk with, stay with, tail, keep up with, accompany, go with, stick with, go after, trail, trail behind, chase, follow behind, walk behind, go along with] $person:target"
+      - "[follow, come with, walk with, stay with, accompany, go with, go after, trail, go along with, escort] $person:target from $location:source (to $location:destination)"
+      - "[follow, come with, walk with, accompany, go with, go after, trail, go along with, escort] $person:target to $location:destination"
       - {text: "[follow, come along, follow along, come with, walk behind] (behind) (me, us)", set: {"target": "user"}}
     replies:
       act: "Following {the_target}."
