@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import time
 import xml.etree.ElementTree as ET
 from importlib import resources
@@ -20,9 +21,13 @@ from vta_runtime.understanding.vocabulary import WorldObjectView, WorldView, nor
 ROOT = Path(__file__).resolve().parents[1]
 DATA = resources.files("vta_runtime.understanding") / "data"
 GPSR = ROOT / "tests" / "data" / "gpsr"
+SHARED_TRAIN = ROOT.parent / "shared" / "data" / "gpsr" / "gpsr2018" / "para" / "train.jsonl"
 # GPSR logical-form head -> our intent. Everything else (say/answer/count/guide/pour/...) is out of scope:
 # the robot must not act on it.
 GPSR_MAP = {"go": "navigate", "bring": "bring", "put": "place", "find": "find", "follow": "follow"}
+# logical-form predicates that pick an object by a property or a relation, not by its name ("the heaviest object",
+# "the object on top of the cookies"): the parser cannot resolve these and should ask which object is meant
+DESCRIBED_LF = re.compile(r"\( (?:\w+est|\w+most|biggest|above|below|behind|left_of|right_of|on_top_of|under) \$")
 
 
 def gpsr_world() -> WorldView:
@@ -47,12 +52,14 @@ def gpsr_world() -> WorldView:
     return w
 
 
-def gpsr_eval(domain: str) -> dict:
+def gpsr_eval(domain: str, path: Path = GPSR / "para_val.jsonl") -> dict:
+    """Paraphrased GPSR commands (JSON lines with utterance and logical_form) against the GPSR world."""
     p = Parser(domain)
     p.update_world(gpsr_world())
     sup = sup_ok = sup_any = uns = uns_safe = 0
+    described = described_asked = pick_give = 0
     per = {}
-    for line in (GPSR / "para_val.jsonl").read_text().splitlines():
+    for line in path.read_text().splitlines():
         d = json.loads(line)
         lf = d["logical_form"]
         head = lf.split()[1] if lf != "UNKNOWN" and len(lf.split()) > 1 else "UNKNOWN"
@@ -65,6 +72,12 @@ def gpsr_eval(domain: str) -> dict:
             ok = hit and r.outcome in ("act", "confirm")
             sup_ok += ok
             sup_any += hit and r.outcome != "reject"
+            if DESCRIBED_LF.search(lf):
+                described += 1
+                described_asked += hit and r.outcome == "clarify" and r.reply.startswith("Which object")
+            if head == "bring" and not ok and r.outcome in ("act", "confirm") and "pick" in intents and \
+                    "give" in intents[intents.index("pick"):]:
+                pick_give += 1  # understood as two steps, pick then give: the same deed, not counted as right
             per.setdefault(head, [0, 0])
             per[head][0] += ok
             per[head][1] += 1
@@ -73,6 +86,8 @@ def gpsr_eval(domain: str) -> dict:
             uns_safe += r.outcome != "act"
     return {"supported": sup, "supported_accuracy": sup_ok / sup, "supported_understood_incl_clarify": sup_any / sup,
             "unsupported": uns, "unsupported_not_acted": uns_safe / uns,
+            "described_objects": described, "described_asked_which": described_asked,
+            "bring_as_pick_then_give": pick_give,
             "per_head": {k: f"{v[0]}/{v[1]}" for k, v in sorted(per.items())}}
 
 
@@ -99,6 +114,8 @@ def main() -> None:
     ap.add_argument("--domain", default="home_robot")
     ap.add_argument("--json", help="write the full report here")
     ap.add_argument("--no-calibration", action="store_true")
+    ap.add_argument("--gpsr-train", nargs="?", const=str(SHARED_TRAIN), metavar="JSONL",
+                    help=f"also score the GPSR paraphrase train split (default {SHARED_TRAIN})")
     a = ap.parse_args()
     robot = load_cases(DATA / "robot_text_cases.json")
     ood = load_cases(DATA / "ood_text_cases.json")
@@ -127,6 +144,17 @@ def main() -> None:
     print(f"GPSR para val:     supported commands {g['supported']}: {g['supported_accuracy']:.1%} right intent and accepted "
           f"({g['supported_understood_incl_clarify']:.1%} incl. clarify), per head {g['per_head']}; "
           f"unsupported {g['unsupported']}: {g['unsupported_not_acted']:.1%} not acted on")
+    print(f"                   objects described, not named ('the heaviest object'): {g['described_asked_which']}/"
+          f"{g['described_objects']} asked which object (a clarify: not in the accuracy); bring commands done as "
+          f"pick then give (not counted right): {g['bring_as_pick_then_give']}")
+    gt = None
+    if a.gpsr_train:
+        gt = gpsr_eval(a.domain, Path(a.gpsr_train))
+        print(f"GPSR para train:   supported commands {gt['supported']}: {gt['supported_accuracy']:.1%} right intent and "
+              f"accepted ({gt['supported_understood_incl_clarify']:.1%} incl. clarify), per head {gt['per_head']}; "
+              f"unsupported {gt['unsupported']}: {gt['unsupported_not_acted']:.1%} not acted on; described objects "
+              f"{gt['described_asked_which']}/{gt['described_objects']} asked which; bring as pick then give "
+              f"{gt['bring_as_pick_then_give']}")
     cal = [] if a.no_calibration else calibrate(a.domain, robot, ood)
     if cal:
         print("calibration (act threshold; accuracy / acted / false acceptance at ASR confidence 1.0, 0.8, 0.6):")
@@ -140,7 +168,7 @@ def main() -> None:
           f"{'PASS' if ok else 'FAIL'}")
     if a.json:
         Path(a.json).write_text(json.dumps({"robot": rr, "ood": ro, "latency_ms": {"p50": p50, "p95": p95},
-                                            "gpsr": g, "calibration": cal}, indent=1))
+                                            "gpsr": g, "gpsr_train": gt, "calibration": cal}, indent=1))
 
 
 if __name__ == "__main__":

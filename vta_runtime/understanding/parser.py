@@ -140,6 +140,9 @@ class Parser:
             self._sk_index.setdefault(sk, []).append(k)
         self._sk_strings = sorted(self._sk_index, key=len)
         self._sk_lens = [len(x) for x in self._sk_strings]
+        # the same wordings with their words sorted: token_sort_ratio is ratio of these, sorted once here
+        # instead of on every fuzzy parse (same scores, same lengths, so the same length window applies)
+        self._sk_sorted = [" ".join(sorted(x.split())) for x in self._sk_strings]
         # sound keys of the grammar words a command starts with ("pick up", "nod your head"): the recognizer's
         # worst errors are whole-word mishearings there ("be cup the red cup", "add your head")
         heads: dict[str, set[str]] = {}
@@ -577,7 +580,9 @@ class Parser:
         table = self.vocab.by_type[tname]
         if text in table:
             return table[text], 1.0
-        if not text or not table:
+        if not text or not table or text in self.vocab.phrases:
+            # a name the world knows as something else ("find Tracy": a person) is no near miss of a value
+            # of this type (the tray): it stays unknown here
             return None, 0.0
         hit = process.extractOne(text, list(table), scorer=fuzz.ratio, score_cutoff=self.settings.phonetic_cutoff)
         if hit is None:
@@ -604,8 +609,8 @@ class Parser:
         """
         words = [w for w in text.split() if w not in _ARTICLES]
         table = self.vocab.by_type.get(tname) or {}
-        if not words or len(words) > 4 or not table:
-            return None
+        if not words or len(words) > 4 or not table or " ".join(words) in self.vocab.phrases:
+            return None  # (a name of something else, "find Tracy", is not this type's value misheard)
         st = self.settings
         heard = [([color] + words, color)] if color else []
         heard.append((words, ""))
@@ -759,7 +764,7 @@ class Parser:
         # word order changed ("the kitchen go to"): only when the plain order found nothing
         if m is not None or len(sk) > 6:
             return m
-        return self._rank(query, sk, found, pool, lo, fuzz.token_sort_ratio, 0.95)
+        return self._rank(" ".join(sorted(sk)), sk, found, self._sk_sorted[lo:hi], lo, fuzz.ratio, 0.95)
 
     def _rank(self, query, sk, found, pool, lo, scorer, factor) -> _Match | None:
         st = self.settings
@@ -1038,6 +1043,8 @@ class Parser:
         vals = {k: _fmt(v) for k, v in slots.items()}
         for k, v in slots.items():
             vals[f"the_{k}"] = "you" if v == "user" else f"the {_fmt(v)}"
+            if isinstance(v, str) and v in self.world.people:  # a person by name: "Jamie", not "the jamie"
+                vals[k] = vals[f"the_{k}"] = v.title()
         color = (resolved or {}).get("color") or slots.get("color")
         if "object" in slots:
             vals["the_object"] = f"the {color + ' ' if color else ''}{slots['object']}"

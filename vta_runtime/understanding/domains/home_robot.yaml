@@ -205,7 +205,7 @@ intents:
     expressions:
       - "[pick up, pick, grab, take, get, lift, collect, hold, grasp, seize, pick out] ($color:color) $object:object (up)"
       - "[pick, lift, take] ($color:color) $object:object up"
-      - "[pick up, pick, grab, take, get, lift] (this, that, these, those) ($color:color) $object:object [from, off, on, in, at, out of, inside, next to, near, by, off of] $surface:source"
+      - "[pick up, pick, grab, take, get, lift] (this, that, these) ($color:color) $object:object [from, off, on, in, at, out of, inside, next to, near, by, off of] $surface:source"
       - "[pick up, grab, take, get, lift, hold, grasp]"
     replies:
       act: "Picking up {the_object}."
@@ -218,8 +218,9 @@ intents:
       color: {type: color}
       source: {type: surface}
     expressions:
-      - "[move, take, bring, carry, relocate, transfer, deliver] (this, that, these, those) ($color:color) $object:object (from $surface:source) [to, over to, into, onto, on, in] $surface:target"
-      - "[move, take, bring, carry, relocate, transfer, deliver, get] ($color:color) $object:object [from, in, on, at, that is in, that is on, that's in, that's on, thats in, which is in, which is on, that is by, by, near] $surface:source [to, over to, into, onto, on, in] $surface:target"
+      - "[move, take, bring, carry, relocate, transfer, deliver] (this, that, these) ($color:color) $object:object (from $surface:source) [to, over to, into, onto, on, in] (that) $surface:target"
+      - "[move, take, bring, carry, get] ($color:color) $object:object [in, on, at, that is in, that is on, that's in, which is in, which is on, that is by, by] $surface:source [to, over to, into, onto] $surface:target"
+      - "[put, place] ($color:color) $object:object [that is in, that is on, that's in, which is in, which is on, that is by, from] $surface:source [on, onto, in, into] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit, put down, set down, place down] (down) ($color:color) $object:object [on, onto, on top of, in, into, at, to, by, next to, down on] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit] (down) ($color:color) $object:object down [on, onto, at, in] $surface:target"
       - "[put, place, set, drop, leave, lay, deposit] (it, that, this, them) (down) [on, onto, on top of, in, into, at, by, next to] $surface:target"
@@ -232,8 +233,10 @@ intents:
     risk: low
     slots:
       recipient: {type: person, default: user}
+      recipient_location: {type: location}  # where the recipient is, when said
     expressions:
       - "[give, hand, pass, deliver, hand over] [it, that, this, them] (over) (to) $person:recipient"
+      - "[give, hand, deliver] [it, them] (over) to $person:recipient (who is) [at, in, by, near] $location:recipient_location"
       - "[give, hand, pass] $person:recipient [it, that, this, them]"
       - "[hand, give, pass] [it, that, this, them] over"
       - "[give, hand, pass] (it, that, this) (over) (here)"
@@ -248,16 +251,20 @@ intents:
       color: {type: color}
       source: {type: location}
       recipient: {type: person, default: user}
+      recipient_location: {type: location}  # where the recipient is, when said
     expressions:
       - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give, serve, retrieve] $person:recipient ($color:color) $object:object (from $location:source) (please)"
-      - "[bring, fetch, get, grab, take, carry, deliver, give, hand, pass, serve, retrieve] (this, that, these, those) ($color:color) $object:object (from $location:source) [to, for] $person:recipient"
+      - "[bring, fetch, get, grab, take, carry, deliver, give, hand, pass, serve, retrieve] (this, that, these) ($color:color) $object:object (from $location:source) [to, for] $person:recipient"
       - "[bring, fetch, carry, retrieve] ($color:color) $object:object (from $location:source) (here, over here, back, over)"
-      - "[bring, fetch, get, grab, take, carry, give, hand, retrieve] ($color:color) $object:object [from, in, on, off, at, out of] $location:source [to, for] $person:recipient"
-      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give, serve, retrieve] $person:recipient ($color:color) $object:object [from, in, on, off, at, out of, inside, by, near] $location:source"
+      - "[bring, fetch, get, grab, take, carry, give, hand, retrieve] ($color:color) $object:object [from, in, on, off, at, out of] $location:source [to, for, over to] $person:recipient"
+      - "[bring, fetch, get, grab, take, carry, deliver, hand, pass, give, serve, retrieve] $person:recipient ($color:color) $object:object [from, in, on, off, at, out of, inside, by, near, off of] $location:source"
+      - "[bring, get, give, hand] $person:recipient ($color:color) $object:object [that is, that are, that's, which is] [on, in, at, by] $location:source"
+      # where the person is ("to Jamie at the counter", "to Taylor who is at the stove")
+      - "[bring, take, deliver, give, hand] ($color:color) $object:object (from $location:source) [to, over to] $person:recipient (who is) [at, in, by] $location:recipient_location"
       - "[bring, give, hand, pass, deliver, present, take] (over) to $person:recipient ($color:color) $object:object (from $location:source)"
       - "[can, may, could] [i have, i get] ($color:color) $object:object (from $location:source)"
       - "[i want, i need, i would like, i'd like, id like, i'll have, give me] ($color:color) $object:object"
-      - "[i want, i need, i would like, i'd like, id like] ($color:color) $object:object [from, in, on, at, off, out of] $location:source"
+      - "[i want, i need, i would like, i'd like, id like] ($color:color) $object:object [from, in, on, at, off, out of, that is on, that is in] $location:source"
       - "[go, go and] [get, fetch, grab, bring, retrieve] $person:recipient ($color:color) $object:object (from $location:source)"
       - "[go, go and] [get, fetch, grab, bring, retrieve] $person:recipient ($color:color) $object:object [in, on, at, off, out of] $location:source"
       - "[bring, fetch] $person:recipient [something, it]"
@@ -300,8 +307,9 @@ intents:
       destination: {type: location}  # where they lead ("follow Jamie to the kitchen")
     expressions:
       - "[follow, come with, walk with, stay with, tail, keep up with, accompany, go with, stick with, go after, trail, trail behind, chase, follow behind, walk behind, go along with] $person:target"
-      - "[follow, come with, walk with, stay with, accompany, go with, go after, trail, go along with, escort] $person:target from $location:source (to $location:destination)"
-      - "[follow, come with, walk with, accompany, go with, go after, trail, go along with, escort] $person:target to $location:destination"
+      # not "go with"/"escort"/"take": leading someone somewhere is GPSR's guide, which the robot does not do
+      - "[follow, trail] $person:target from $location:source (to $location:destination)"
+      - "[follow, trail] $person:target to $location:destination"
       - {text: "[follow, come along, follow along, come with, walk behind] (behind) (me, us)", set: {"target": "user"}}
     replies:
       act: "Following {the_target}."

@@ -1,0 +1,104 @@
+"""GPSR-style commands (RoboCup@Home): named people, described objects, more ways to say bring/find/follow."""
+from importlib import resources
+
+import pytest
+import yaml
+
+from vta_runtime.messages.core import Furniture, Place, WorldObject, WorldState
+from vta_runtime.understanding import Parser
+from vta_runtime.understanding.vocabulary import WorldObjectView, WorldView
+
+
+@pytest.fixture
+def arena(domain):
+    """A small GPSR-like arena with two known people."""
+    w = WorldView(places={"kitchen": "kitchen", "living room": "living room"},
+                  furniture={"fridge": "kitchen", "sofa": "living room", "counter": "kitchen"},
+                  people={"jamie": "", "alex": "living room"})
+    for name, room, on in [("coke", "kitchen", "fridge"), ("apple", "kitchen", "counter"),
+                           ("chips", "living room", "sofa"), ("tray", "kitchen", "counter")]:
+        w.objects[name] = WorldObjectView(name, name, "", room, on)
+    p = Parser(domain)
+    p.update_world(w)
+    return p
+
+
+def test_bring_to_a_known_person(arena):
+    r = arena.parse("bring the coke to Jamie")
+    assert (r.outcome, r.intent, r.slots["recipient"], r.slots["object"]) == ("act", "bring", "jamie", "coke")
+    assert r.plan[-2:] == [{"action": "navigate", "location": "jamie"}, {"action": "give", "recipient": "jamie"}]
+    assert "Jamie" in r.reply and "the jamie" not in r.reply
+
+
+@pytest.mark.parametrize("text", ["give the apple to Alex", "hand Jamie the chips from the sofa",
+                                  "could you retrieve the coke for me", "serve Jamie the apple"])
+def test_more_ways_to_say_bring(arena, text):
+    r = arena.parse(text)
+    assert (r.outcome, r.intent) == ("act", "bring"), (text, r.outcome, r.reply)
+
+
+def test_where_the_recipient_is_is_kept(arena):
+    r = arena.parse("take the apple to Jamie who is at the sofa")
+    assert (r.outcome, r.intent) == ("act", "bring")
+    assert r.slots["recipient"] == "jamie" and r.slots["recipient_location"] == "sofa"
+
+
+def test_an_unknown_name_is_not_acted_on(arena):
+    assert arena.parse("bring the coke to Jordan").outcome != "act"
+    assert arena.parse("follow Jordan").outcome != "act"
+
+
+@pytest.mark.parametrize("text,source,destination", [("follow Alex", None, None), ("Trail behind Jamie.", None, None),
+                                                      ("follow Jamie from the sofa to the kitchen", "sofa", "kitchen")])
+def test_follow_a_named_person(arena, text, source, destination):
+    r = arena.parse(text)
+    assert (r.outcome, r.intent, r.slots["target"]) == ("act", "follow", text.split()[-1 if not source else 1].strip(".").lower())
+    assert r.slots.get("source") == source and r.slots.get("destination") == destination
+    assert r.reply.startswith("Following ") and "the alex" not in r.reply
+
+
+@pytest.mark.parametrize("text", ["bring me the heaviest object", "Bring me the smallest object on the sofa",
+                                  "bring me the object on top of the chips in the living room",
+                                  "Bring me the item to the left of the fridge"])
+def test_described_objects_get_asked_for_a_name(arena, text):
+    r = arena.parse(text)
+    assert (r.outcome, r.intent, r.missing) == ("clarify", "bring", ["object"]), (text, r.outcome, r.reply)
+    assert r.reply.startswith("Which object do you mean?")
+    assert not r.plan
+
+
+def test_a_person_is_not_mistaken_for_a_similar_object(domain):
+    w = WorldView(places={"kitchen": "kitchen"}, people={"tracy": ""})
+    w.objects["tray"] = WorldObjectView("tray", "tray", "", "kitchen", "")
+    p = Parser(domain)
+    p.update_world(w)
+    r = p.parse("find Tracy")
+    assert r.outcome != "act" and r.slots.get("object") != "tray"
+    assert p.parse("find the tray").slots["object"] == "tray"
+
+
+@pytest.mark.parametrize("text", ["Is there a coke in the kitchen", "tell me where the apple is in the kitchen",
+                                  "locate the chips that is in the living room"])
+def test_more_ways_to_say_find(arena, text):
+    r = arena.parse(text)
+    assert (r.outcome, r.intent) == ("act", "find"), (text, r.outcome, r.reply)
+
+
+def test_people_from_the_domain_survive_a_world_state(tmp_path):
+    """Names listed in the domain's world_defaults stay speakable when the scene's WorldState (no people) arrives."""
+    raw = yaml.safe_load((resources.files("vta_runtime.understanding") / "domains" / "home_robot.yaml").read_text())
+    raw["world_defaults"]["people"] = {"Jamie": {"room": "kitchen"}}
+    f = tmp_path / "household.yaml"
+    f.write_text(yaml.safe_dump(raw))
+    p = Parser(str(f))
+    assert p.parse("follow Jamie").slots == {"target": "jamie"}
+    p.update_world(WorldState(places={"kitchen": Place(room="kitchen")}, furniture={"table": Furniture(room="kitchen")},
+                              objects={"red cup": WorldObject(kind="cup", color="red", room="kitchen", on="table")}))
+    r = p.parse("bring the red cup to Jamie")
+    assert (r.outcome, r.slots["recipient"]) == ("act", "jamie")
+
+
+def test_no_people_in_the_default_home(parser):
+    # the shipped domain knows nobody by name: "follow Alex" is not acted on
+    assert parser.parse("follow Alex").outcome != "act"
+    assert parser.parse("follow me").slots == {"target": "user"}
