@@ -145,6 +145,9 @@ class Parser:
             self._sk_index.setdefault(sk, []).append(k)
         self._sk_strings = sorted(self._sk_index, key=len)
         self._sk_lens = [len(x) for x in self._sk_strings]
+        # the same wordings with their words sorted: token_sort_ratio is ratio of these, sorted once here
+        # instead of on every fuzzy parse (same scores, same lengths, so the same length window applies)
+        self._sk_sorted = [" ".join(sorted(x.split())) for x in self._sk_strings]
         # sound keys of the grammar words a command starts with ("pick up", "nod your head"): the recognizer's
         # worst errors are whole-word mishearings there ("be cup the red cup", "add your head")
         heads: dict[str, set[str]] = {}
@@ -170,6 +173,9 @@ class Parser:
             self.world = WorldView.from_world_state(world_state)
             if not (self.world.places or self.world.furniture or self.world.objects):
                 self.world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
+            elif not self.world.people:
+                # a WorldState names no people (no field for them yet): the household the domain lists stays known
+                self.world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
         self.vocab = Vocabulary(self.domain, self.world)
         self._compile()
 
@@ -185,7 +191,7 @@ class Parser:
             else:
                 pats_strict[tname] = self.vocab.pattern(tname)
                 pats_wild[tname] = r"(?:[^ ]+ ){1,4}?"
-        self._strict, self._wild = [], []
+        self._strict, self._wild, self._wild_described = [], [], []
         for it in self.domain.intents.values():
             for t in it.templates:
                 self._strict.append((re.compile(t.regex(pats_strict)), it, t))
@@ -196,6 +202,10 @@ class Parser:
                     pats = dict(pats_strict)
                     pats.update({r.type: pats_wild[r.type] for r in wild})
                     self._wild.append((re.compile(t.regex(pats)), it, t))
+                    if any(r.type in _COLORED_TYPES for r in wild):
+                        # a described object is longer than a name ("the object on top of the cookies")
+                        pats.update({r.type: _DESCRIBED_SPAN for r in wild if r.type in _COLORED_TYPES})
+                        self._wild_described.append((re.compile(t.regex(pats)), it, t))
         self._phrase_keys = {p: jellyfish.metaphone(p) for p in self.vocab.phrase_list if len(p) >= 3}
         self._loose_cache: dict[tuple[str, str, str], Entity | None] = {}  # per world: its values decide
         # expressions that are one slot value alone ("$gesture:name (...)"): their values, for _match_bare_value
@@ -605,7 +615,9 @@ class Parser:
         table = self.vocab.by_type[tname]
         if text in table:
             return table[text], 1.0
-        if not text or not table:
+        if not text or not table or text in self.vocab.phrases:
+            # a name the world knows as something else ("find Tracy": a person) is no near miss of a value
+            # of this type (the tray): it stays unknown here
             return None, 0.0
         hit = process.extractOne(text, list(table), scorer=fuzz.ratio, score_cutoff=self.settings.phonetic_cutoff)
         if hit is None:
@@ -632,8 +644,8 @@ class Parser:
         """
         words = [w for w in text.split() if w not in _ARTICLES]
         table = self.vocab.by_type.get(tname) or {}
-        if not words or len(words) > 4 or not table:
-            return None
+        if not words or len(words) > 4 or not table or " ".join(words) in self.vocab.phrases:
+            return None  # (a name of something else, "find Tracy", is not this type's value misheard)
         st = self.settings
         heard = [([color] + words, color)] if color else []
         heard.append((words, ""))
@@ -660,8 +672,19 @@ class Parser:
 
     def _match_wild(self, core: list[str]) -> _Match | None:
         s = " ".join(core) + " "
+        m = self._match_wild_in(s, self._wild)
+        if m is None and _DESCRIBED.search(s):
+            # "bring me the object on top of the cookies in the shower": too long for a name, but a description
+            # of one; taken only as that (the clarify then asks for the name), never as some other unknown value
+            m = self._match_wild_in(s, self._wild_described)
+            if m is not None and not (m.unknown and all(
+                    m.intent.slots[k].type in _COLORED_TYPES and _DESCRIBED.search(v) for k, v in m.unknown.items())):
+                m = None
+        return m
+
+    def _match_wild_in(self, s: str, regexes) -> _Match | None:
         best = None
-        for rx, it, t in self._wild:
+        for rx, it, t in regexes:
             mm = rx.fullmatch(s)
             if not mm:
                 continue
@@ -776,7 +799,7 @@ class Parser:
         # word order changed ("the kitchen go to"): only when the plain order found nothing
         if m is not None or len(sk) > 6:
             return m
-        return self._rank(query, sk, found, pool, lo, fuzz.token_sort_ratio, 0.95)
+        return self._rank(" ".join(sorted(sk)), sk, found, self._sk_sorted[lo:hi], lo, fuzz.ratio, 0.95)
 
     def _rank(self, query, sk, found, pool, lo, scorer, factor) -> _Match | None:
         st = self.settings
@@ -1055,6 +1078,8 @@ class Parser:
         vals = {k: _fmt(v) for k, v in slots.items()}
         for k, v in slots.items():
             vals[f"the_{k}"] = "you" if v == "user" else f"the {_fmt(v)}"
+            if isinstance(v, str) and v in self.world.people:  # a person by name: "Jamie", not "the jamie"
+                vals[k] = vals[f"the_{k}"] = v.title()
         color = (resolved or {}).get("color") or slots.get("color")
         if "object" in slots:
             vals["the_object"] = f"the {color + ' ' if color else ''}{slots['object']}"
@@ -1088,6 +1113,7 @@ def _plan_phrase(p: ParseOutcome) -> str:
 # descriptions instead of names: superlatives, relative positions, generic nouns ("the heaviest object")
 _DESCRIBED = re.compile(r"\b(\w+est|most|\w+most|object|objects|thing|things|item|items|whatever|left|right|top|"
                         r"above|below|under|behind|next|near|beside)\b")
+_DESCRIBED_SPAN = r"(?:[^ ]+ ){1,10}?"  # how many words a described object may take
 _VOICING = str.maketrans("BDGVZM", "PTKFSP")  # b/p, d/t, g/k, v/f, z/s, m/b: what a recognizer confuses most
 
 
