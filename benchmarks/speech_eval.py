@@ -139,15 +139,16 @@ def calibrate(out: Path, noise: str, snrs: list, model: str, asr, regenerate: bo
         labels.update(json.loads((out / name / "labels.json").read_text()))
     print(f"\ncalibration set: {sum(not r['ood'] for r in rows)} command and {sum(r['ood'] for r in rows)} "
           f"out-of-domain file-conditions, voices {CALIB_VOICES}, seed {CALIB_SEED}")
-    print(f"{'act margin':>10} {'confirm margin':>14} | {'accepted':>8} {'acted':>6} | {'OOD acted':>9} "
+    print(f"{'act margin':>10} {'confirm margin':>14} {'gap':>5} | {'accepted':>8} {'acted':>6} | {'OOD acted':>9} "
           f"{'OOD confirmed':>13}")
-    sweep = [(None, None)] + [(act, conf) for act in (-0.2, -0.1, 0.0, 0.1, 0.2, 0.4)
-                              for conf in (-1.0, -0.8, -0.6, -0.5, -0.4, -0.3) if conf <= act]
-    for act, conf in sweep:
+    sweep = [(None, None, None)] + [(act, conf, gap) for conf in (-3.0, -2.5, -2.0, -1.5, -1.0)
+                                    for act in (-0.5, 0.0, 0.5) for gap in (0.5, 1.0) if conf <= act]
+    for act, conf, gap in sweep:
         if act is None:  # the same transcripts without their rescored sentences
             p = Parser("home_robot")
         else:
-            p = Parser("home_robot", ParserSettings(rescore_act_margin=act, rescore_confirm_margin=conf))
+            p = Parser("home_robot", ParserSettings(rescore_act_margin=act, rescore_confirm_margin=conf,
+                                                    rescore_act_gap=gap))
             ok = acted = fa = fc = n_cmd = n_ood = 0
             for r in rows:
                 got = p.parse(r["transcript"], asr_confidence=r["asr_confidence"], alternatives=r["alternatives"],
@@ -162,7 +163,7 @@ def calibrate(out: Path, noise: str, snrs: list, model: str, asr, regenerate: bo
                     good, _ = score_case(j, labels[r["file"]])
                     ok += good
                     acted += good and j["outcome"] == "act"
-            label = f"{'no rescoring':>25}" if act is None else f"{act:>10.2f} {conf:>14.2f}"
+            label = f"{'no rescoring':>31}" if act is None else f"{act:>10.2f} {conf:>14.2f} {gap:>5.1f}"
             print(f"{label} | {ok / n_cmd:>8.1%} {acted / n_cmd:>6.1%} | {fa / n_ood:>9.1%} "
                   f"{fc / n_ood:>13.1%}")
     return 0
@@ -231,13 +232,16 @@ def main() -> int:
         reports[name] = r
     acc = reports["robot"]["overall"]["acceptance"]
     fa = reports["ood"]["overall"]["false_acceptance"]
+    asked = reports["ood"]["overall"]["ood_confirm_rate"]
+    acted = reports["robot"]["overall"]["acted"]
     per = ", ".join(f"{'clean' if x['snr'] == 'clean' else str(x['snr']) + ' dB'} {x['acceptance']:.1%}"
                     for x in reports["robot"]["per_snr"])
     lat = reports["robot"]["latency_ms"]
     ok = acc >= 0.95 and fa <= 0.01
     print(f"\nSUMMARY speech robot commands {acc:.1%} (>=95%; {per}) over {reports['robot']['overall']['commands']} "
           f"file-conditions, {len(voices)} voices | OOD speech acted on {fa:.1%} (<=1%) over "
-          f"{reports['ood']['overall']['out_of_domain']} | latency p50 {lat['p50']:.0f} ms p95 {lat['p95']:.0f} ms | "
+          f"{reports['ood']['overall']['out_of_domain']}, asked 'did you mean' {asked:.1%} | "
+          f"acted at once on {acted:.1%} of commands | latency p50 {lat['p50']:.0f} ms p95 {lat['p95']:.0f} ms | "
           f"beam {asr.beam_size}, {'no rescoring' if a.no_rescore else 'grammar rescoring'} | "
           f"{'PASS' if ok else 'FAIL'}")
     return 0

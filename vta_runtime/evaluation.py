@@ -205,10 +205,10 @@ def evaluate_audio(s: EvalSettings) -> dict:
         for n in names:
             x = audio[n] if cond == CLEAN else mix_at_snr(audio[n], noise, float(cond), rng)
             span, n_utts, vad_ms = _speech_span(ep, pre, x)
-            text, conf, alts, asr_ms, rescored = "", 0.0, [], 0.0, []
+            text, conf, alts, asr_ms, rescored, rescore_ms = "", 0.0, [], 0.0, [], 0.0
             if span is not None:
                 r = tr.transcribe(span, rescore=grammar.for_rescoring if grammar else None)
-                asr_ms = r.asr_ms
+                asr_ms, rescore_ms = r.asr_ms, r.rescore_ms
                 if r.is_speech:
                     text, conf, alts = r.text, r.confidence, list(r.alternatives)
                     rescored = [[c, m] for c, m in zip(r.rescored, r.rescored_margins)]
@@ -225,6 +225,7 @@ def evaluate_audio(s: EvalSettings) -> dict:
                          "utterances": n_utts,
                          "outcome": got["outcome"], "intent": got["intent"], "slots": got["slots"],
                          "latency_ms": {"vad": round(vad_ms, 2), "asr": round(asr_ms, 2), "parse": round(parse_ms, 3),
+                                        "rescore": round(rescore_ms, 2),
                                         "total": round(vad_ms + asr_ms + parse_ms, 2)}})
             bar.update(1)
             if s.progress:
@@ -237,9 +238,12 @@ def evaluate_audio(s: EvalSettings) -> dict:
         cmd = [r for r in rs if not r["ood"]]
         ood = [r for r in rs if r["ood"]]
         fa = sum(not r["passed"] for r in ood)
+        asked = sum(r["outcome"] == "confirm" for r in ood)  # "did you mean ...?" to speech that was no command
         return {"commands": len(cmd), "accepted": sum(r["passed"] for r in cmd),
                 "acceptance": sum(r["passed"] for r in cmd) / len(cmd) if cmd else None,
-                "out_of_domain": len(ood), "false_accepts": fa, "false_acceptance": fa / len(ood) if ood else None}
+                "acted": sum(r["passed"] and r["outcome"] == "act" for r in cmd) / len(cmd) if cmd else None,
+                "out_of_domain": len(ood), "false_accepts": fa, "false_acceptance": fa / len(ood) if ood else None,
+                "ood_confirmed": asked, "ood_confirm_rate": asked / len(ood) if ood else None}
 
     per_snr = [{"snr": c, **summary([r for r in rows if r["snr"] == c])} for c in conditions]
     tot = [r["latency_ms"]["total"] for r in rows]
@@ -247,6 +251,9 @@ def evaluate_audio(s: EvalSettings) -> dict:
     for stage in ("vad", "asr", "parse"):
         v = [r["latency_ms"][stage] for r in rows]
         latency[stage] = {"p50": percentile(v, 50), "p95": percentile(v, 95)}
+    # rescoring (inside the ASR time) runs only on transcripts that are no exact command: its cost there
+    v = [r["latency_ms"]["rescore"] for r in rows if r["latency_ms"]["rescore"] > 0]
+    latency["rescore"] = {"utterances": len(v), "p50": percentile(v, 50), "p95": percentile(v, 95)}
     return {"domain": parser.domain.path, "audio_dir": str(audio_dir), "labels": str(s.labels), "noise": s.noise,
             "seed": s.seed, "model": tr.settings.model, "asr_prompt": prompt, "files": len(names),
             "asr_settings": {f: getattr(tr.settings, f) for f in tr.settings.__struct_fields__},
@@ -307,6 +314,10 @@ def print_table(report: dict, out=sys.stdout) -> None:
     lat = report["latency_ms"]
     print(f"latency per file (VAD+ASR+parse): p50 {lat['p50']:.0f} ms, p95 {lat['p95']:.0f} ms "
           f"(ASR p50 {lat['asr']['p50']:.0f} ms, parse p95 {lat['parse']['p95']:.2f} ms)", file=out)
+    rs = lat.get("rescore") or {}
+    if rs.get("utterances"):
+        print(f"grammar rescoring (in the ASR time) on {rs['utterances']} files: p50 {rs['p50']:.0f} ms, "
+              f"p95 {rs['p95']:.0f} ms", file=out)
     for f in report["failures"][:20]:
         print(f"  fail [{_cond_label(f['snr'])}] {f['file']}: heard {f['transcript']!r} -> {f['outcome']} "
               f"{f['intent']} {f['slots']}: {f['why']}", file=out)

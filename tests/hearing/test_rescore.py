@@ -24,16 +24,16 @@ def _speech(text, voice="en-us", rate=160):
     return span
 
 
-def test_the_sentence_that_was_said_scores_above_ones_that_were_not(transcriber):
-    pcm = _speech("go to the kitchen")
-    said = ["Go to the bedroom.", "Turn left.", "Go to the kitchen please."]
-    r = transcriber.transcribe(pcm, rescore=lambda hyps: said)
-    assert "kitchen" in r.text.lower()
+def test_the_sentence_closest_to_what_was_said_scores_highest(robot_ear):
+    tr = robot_ear[0]
+    said = ["Turn left.", "Pick up the blue cup.", "Pick up the red cup please."]
+    r = tr.transcribe(_speech("pick up the red cup"), rescore=lambda hyps: said)
+    assert "red cup" in r.text.lower()
     margins = dict(zip(r.rescored, r.rescored_margins))
     assert r.text not in margins  # the transcript is the reference, never its own candidate
-    # "bedroom" is one word off, "turn left" nothing like it: scored accordingly, or dropped below the floor
-    assert margins.get("Go to the bedroom.", -9) > margins.get("Turn left.", -9)
-    assert all(m >= transcriber.settings.rescore_floor for m in r.rescored_margins)
+    # one word more ranks above one word wrong; "turn left", nothing like it, last or dropped below the floor
+    assert margins["Pick up the red cup please."] > margins["Pick up the blue cup."] > margins.get("Turn left.", -99)
+    assert all(m >= tr.settings.rescore_floor for m in r.rescored_margins)
     assert r.rescored_margins == sorted(r.rescored_margins, reverse=True)
 
 

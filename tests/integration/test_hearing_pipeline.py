@@ -21,6 +21,7 @@ from vta_runtime.hearing import Speaker, load_audio
 from vta_runtime.hearing.commands import synthesize_command
 from vta_runtime.runtime import EMBEDDED_ORDER, build_actor, start_all, stop_all
 from vta_runtime.session import SessionObserver
+from vta_runtime.testing import until
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "speech_commands"
 SR = 16000
@@ -38,7 +39,7 @@ class Pipeline:
         self.obs.start()
         self.seen: list[tuple[float, object]] = []
         self.subs = [self.bus.subscribe(s, on_message=lambda k, msg: self.seen.append((time.monotonic(), msg)))
-                     for s in (keys.UTTERANCE, keys.TRANSCRIPT, keys.PLAN, keys.GOAL, keys.ESTOP)]
+                     for s in (keys.UTTERANCE, keys.TRANSCRIPT, keys.TURN, keys.PLAN, keys.GOAL, keys.ESTOP)]
         over = {"humanoid": {"fast": self.fast},
                 "recovery": {"speak": False, "history_dir": str(self.tmp / "history")},
                 "mic": {"source": "none", **self.mic_over}}
@@ -220,3 +221,24 @@ async def test_bad_input_through_the_actors(tmp_path):
         await p.obs.wait_all_settled(60)
         finals = [t.text.lower() for t in p.of(m.Transcript) if not t.partial]
         assert any("left" in t for t in finals), (finals, p.by["vad"].counters, len(p.of(m.UtteranceAudio)))
+
+
+async def test_a_misheard_command_is_rescued_by_the_audio_and_done_after_a_yes(tmp_path):
+    """espeak's British voice at 140 wpm says "grab the water bottle"; tiny.en writes "Ramp the water bottle."
+    (measured). The ASR scores the grammar's sentences against the same audio, the robot asks "did you mean:
+    grab ...?" instead of giving up, and after "yes" the bottle is in its hand."""
+    x, _, _ = synthesize_command("grab the water bottle", Speaker("en", 140), 0.5, 0.7)
+    async with Pipeline(tmp_path) as p:
+        await p.by["mic"].play(write(tmp_path, "grab.wav", x))
+        await p.obs.wait_all_settled(30)
+        finals = [t for t in p.of(m.Transcript) if not t.partial]
+        assert finals, "nothing heard"
+        asked_or_done = p.of(m.Plan) or any(t.action == "ask" for t in p.of(m.DialogTurn))
+        assert asked_or_done, (finals[-1].text, finals[-1].rescored[:3], finals[-1].rescored_margins[:3],
+                               p.of(m.DialogTurn))
+        if not p.of(m.Plan):
+            uid = m.new_id()
+            p.obs.record(uid, "text", time.monotonic())
+            p.bus.publish(keys.TEXT, m.TextCommand(text="yes", utterance_id=uid, robot=p.bus.robot), actor="operator")
+        assert await until(lambda: "bottle" in (p.obs.robot.held_object or ""), 90), p.obs.robot.held_object
+        p.assert_healthy()

@@ -9,7 +9,8 @@ Entity paths (the one list; docs/recording.md repeats it for users):
     audio/utterances/<id>           AssetAudio (WAV) of the utterance, plus a TextLog summary
     audio/utterances/<id>/waveform  scalars: min/max envelope of the utterance (``waveform_hz`` points/s)
     operator/text                   TextLog: typed commands (--text)
-    asr/transcript                  TextLog: final transcripts with confidence ("no speech" drops at DEBUG)
+    asr/transcript                  TextLog: final transcripts with confidence and the best rescored grammar
+                                    sentences with their margins ("no speech" drops at DEBUG)
     asr/partial                     TextLog: partial transcripts
     asr/confidence                  scalar: confidence of each final transcript
     intent/parse                    TextLog: outcome, intent, slots, confidence, text
@@ -346,7 +347,11 @@ class RecorderActor(Actor):
             case m.Transcript(partial=True):
                 self._log("asr/partial", rr.TextLog(msg.text))
             case m.Transcript():
-                self._log("asr/transcript", rr.TextLog(f"{msg.text}  (conf {msg.confidence:.2f})"))
+                heard = f"{msg.text}  (conf {msg.confidence:.2f})"
+                if msg.rescored:  # what the audio says best among the grammar's sentences
+                    heard += "  rescored: " + "; ".join(
+                        f"{t} ({mg:+.2f})" for t, mg in list(zip(msg.rescored, msg.rescored_margins))[:3])
+                self._log("asr/transcript", rr.TextLog(heard))
                 self._log("asr/confidence", rr.Scalars(msg.confidence))
                 self._latency("asr", msg)
             case m.UtteranceDropped():

@@ -42,6 +42,7 @@ class AsrSettings(msgspec.Struct, kw_only=True, frozen=True):
         loop rules (a result failing them is not speech).
     max_prompt_tokens: the bias prompt is cut to this many tokens.
     rescore_limit: at most this many candidate sentences are scored against the audio (see `transcribe`).
+    rescore_prompt_tokens: the end of the bias prompt the scoring decodes after (0: none).
     rescore_floor: candidates whose mean token log-probability falls more than this below the transcript's
         are not returned (they explain the sound much worse than what was heard).
     """
@@ -63,7 +64,8 @@ class AsrSettings(msgspec.Struct, kw_only=True, frozen=True):
     compression_threshold: float = 2.4
     max_prompt_tokens: int = 120
     rescore_limit: int = 16
-    rescore_floor: float = -1.0
+    rescore_prompt_tokens: int = 24
+    rescore_floor: float = -3.0
     cache_dir: str | None = None
 
     def __post_init__(self):
@@ -169,6 +171,12 @@ def repair_loops(text: str, max_unit: int = 8) -> str:
             text = text[:first_end]
         else:
             text = text[:first_end] + text[spans[i + k * L - 1][2]:]
+
+
+def _sentence(text: str) -> str:
+    """ "go to the kitchen" / "Go to the kitchen!" -> "Go to the kitchen." (how candidates are scored)."""
+    t = re.sub(r"\s+", " ", str(text)).strip().rstrip(".!?,;: ")
+    return (t[:1].upper() + t[1:] + ".") if t else ""
 
 
 def _normalize(text: str) -> str:
@@ -372,23 +380,29 @@ class Transcriber:
         except Exception as e:  # the callback is the caller's code: its failure must not lose the transcript
             log.warning("rescoring candidates failed: %s: %s", type(e).__name__, e)
             return
-        base = res.text.strip()
-        cands = [c for c in dict.fromkeys(c.strip() for c in cands) if _normalize(c) != _normalize(base)]
+        base = _sentence(res.text)
+        cands = [c for c in dict.fromkeys(_sentence(c) for c in cands) if _normalize(c) != _normalize(base)]
         cands = cands[:self.settings.rescore_limit]
         if not cands:
             return
         enc, frames = self._last_enc
         tok = self._tok
+        # Every text is scored as one sentence ending in "." (the transcript too: punctuation is no evidence) and
+        # its words' mean token log-probability compared, the final "." left out.
         texts = [base] + cands
         ids = [tok.encode(" " + t) for t in texts]
-        keep = [k for k, t in enumerate(ids) if 0 < len(t) <= 64]
+        keep = [k for k, t in enumerate(ids) if 1 < len(t) <= 64]
         if 0 not in keep:
             return
         a = np.asarray(enc if enc.device == "cpu" else enc.to_device(ctranslate2.Device.cpu))
         batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(keep), axis=0)))
-        start = list(tok.sot_sequence) + [tok.no_timestamps]
+        # a short piece of the bias prompt: without one the decoder is unsure what kind of speech this is, and the
+        # margins separate commands from other speech far worse (measured: 39% vs 88% of right candidates above
+        # the 90th percentile of out-of-domain ones); the full prompt costs 8x a bare decode, 24 tokens 3x
+        prompt = self._prompt_ids[-self.settings.rescore_prompt_tokens:] if self.settings.rescore_prompt_tokens else []
+        start = ([tok.sot_prev] + prompt if prompt else []) + list(tok.sot_sequence) + [tok.no_timestamps]
         out = self._model.model.align(batch, start, [ids[k] for k in keep], frames)
-        lp = {k: float(np.mean(np.log(np.maximum(np.asarray(r.text_token_probs, np.float64), 1e-12))))
+        lp = {k: float(np.mean(np.log(np.maximum(np.asarray(r.text_token_probs[:-1], np.float64), 1e-12))))
               for k, r in zip(keep, out)}
         ranked = sorted(((lp[k] - lp[0], texts[k]) for k in keep if k), reverse=True)
         ranked = [(m, t) for m, t in ranked if m >= self.settings.rescore_floor]

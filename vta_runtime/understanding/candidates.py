@@ -16,10 +16,12 @@ are not generated.
 from __future__ import annotations
 
 import functools
+import heapq
 import itertools
 from dataclasses import dataclass, field
 
 import jellyfish
+import numpy as np
 from rapidfuzz import fuzz, process
 
 __all__ = ["CandidateSettings", "GrammarCandidates"]
@@ -36,14 +38,15 @@ class CandidateSettings:
     """Candidate generation. Costs are in words (a missing or extra word costs 1)."""
 
     wordings: int = 8  # best skeleton wordings kept per hypothesis
-    hypotheses: int = 3  # the transcript and this many-1 n-best alternatives are turned into candidates
+    hypotheses: int = 2  # the transcript and this many-1 n-best alternatives are turned into candidates
     fills: int = 8  # value combinations tried per wording (one slot: its 8 nearest values; two: 3 x 3 ...)
-    limit: int = 16  # candidates returned in all
+    limit: int = 16  # candidates returned in all (the ASR scores at most AsrSettings.rescore_limit)
     max_span: int = 3  # words one slot may absorb
     missing_slot_cost: float = 1.5  # a slot nobody said
     article_cost: float = 0.3  # an article said on one side only ("take bow" for "take a bow")
+    max_cost: float = 0.42  # wordings further than this (edit cost per word) from what was heard are not tried
     join_cost: float = 0.5  # two grammar words heard as one ("back up" as "macup"), on top of their difference
-    max_words: int = 10  # longer hypotheses are no single command: no candidates
+    max_words: int = 7  # longer hypotheses are no single command (or not one misheard): no candidates
     # the usual numbers, as Whisper writes them, when the heard one is no number ("high-tided breeze")
     typical_numbers: dict = field(default_factory=lambda: {
         "angle": ["90 degrees", "45 degrees", "180 degrees", "30 degrees"],
@@ -104,12 +107,15 @@ class GrammarCandidates:
                         joins = tuple((a, b, a + b) for a, b in zip(toks, toks[1:]) if isinstance(a, str) and
                                       isinstance(b, str) and a not in _ARTICLES and b not in _ARTICLES)
                         self._wordings.append((toks, lits, sum(1 for t in toks if not isinstance(t, str)), joins))
+        self._bound_tables()
         self._number_dim = {n: t.number for n, t in d.slot_types.items() if t.number}
         # canonical unit token ("deg") -> the word Whisper writes ("degrees")
         self._unit_display = {}
+        self._dim_units: dict[str, list[str]] = {}  # dimension -> its units as said ("meters", "centimeters")
         for canon, u in (d.get("units") or {}).items():
             words = [w for w in u["words"] if w.isalpha()]
             self._unit_display[canon] = max(words, key=len) if words else canon
+            self._dim_units.setdefault(u["dimension"], []).append(self._unit_display[canon])
         # slot phrases by type (what can fill a slot), with their sound keys
         self._phrases: dict[str, list[str]] = {}
         for tname, by in parser.vocab.by_type.items():
@@ -127,6 +133,36 @@ class GrammarCandidates:
                     if normalize_name(raw) != raw.lower():
                         self._surface.setdefault(normalize_name(raw), raw)
 
+    def _bound_tables(self) -> None:
+        """Count matrices (wording x literal word / slot type / joined pair) for the vectorised lower bounds."""
+        lit_ix, type_ix, join_ix = {}, {}, {}
+        for _toks, lits, _n, joins in self._wordings:
+            for w in lits:
+                lit_ix.setdefault(w, len(lit_ix))
+            for a, b, j in joins:
+                join_ix.setdefault((a, b, j), len(join_ix))
+            for t in _toks:
+                if not isinstance(t, str):
+                    type_ix.setdefault(t[1], len(type_ix))
+        n = len(self._wordings)
+        self._lit_words, self._types, self._joins = list(lit_ix), list(type_ix), list(join_ix)
+        self._L = np.zeros((n, max(1, len(lit_ix))), np.float32)
+        self._T = np.zeros((n, max(1, len(type_ix))), np.float32)
+        self._J = np.zeros((n, max(1, len(join_ix))), np.float32)
+        for k, (toks, lits, _n, joins) in enumerate(self._wordings):
+            for w in lits:
+                self._L[k, lit_ix[w]] += 1
+            for jn in joins:
+                self._J[k, join_ix[jn]] += 1
+            for t in toks:
+                if not isinstance(t, str):
+                    self._T[k, type_ix[t[1]]] += 1
+        self._join_a = np.array([lit_ix[a] for a, _b, _j in self._joins], np.int64)
+        self._join_b = np.array([lit_ix[b] for _a, b, _j in self._joins], np.int64)
+        self._n_lits = self._L.sum(1)
+        self._n_slots = self._T.sum(1)
+        self._size = np.maximum(1.0, self._n_lits + self._n_slots)
+
     # ---- public -------------------------------------------------------------
     def for_rescoring(self, hypotheses) -> list[str]:
         """The candidates worth scoring against the audio: none when the transcript already reads as an exact
@@ -139,6 +175,8 @@ class GrammarCandidates:
             return []
         if any(self.parser._negated(self.parser.normalize(h)) for h in hyps):
             return []
+        if len(p.parts) > 1:
+            return []  # several steps: candidates are single commands, they would drop one
         return self.candidates(hyps[:self.settings.hypotheses])
 
     def candidates(self, hypotheses, limit: int | None = None) -> list[str]:
@@ -147,13 +185,15 @@ class GrammarCandidates:
         out: list[str] = []
         seen = set()
         per_hyp = []
+        heard = set()
         for h in hypotheses or []:
             if not isinstance(h, str) or not h.strip() or len(h) > self.parser.settings.max_chars:
                 continue
             words = [w for w in self.parser.normalize(h) if w != ","]
             content = [w for w in words if w not in _ARTICLES]
-            if not content or len(content) > self.settings.max_words:
-                continue
+            if not content or len(content) > self.settings.max_words or tuple(words) in heard:
+                continue  # "Kitchen go to." and "Kitchen go to" are one hypothesis
+            heard.add(tuple(words))
             per_hyp.append(self._for_words(words))
         # interleave the hypotheses' lists so the best of each comes first
         for group in itertools.zip_longest(*per_hyp):
@@ -185,39 +225,36 @@ class GrammarCandidates:
 
         # Branch and bound: a literal word costs at least 1 - its best similarity to any heard word, so wordings
         # are aligned in order of that bound until the bound alone is worse than the kept ones.
-        # A slot costs at least its cheapest span (or being left out).
-        near = {}
-        slot_lb = {}
-        bounded = []
-        for toks, lits, slots, joins in self._wordings:
-            size = len(lits) + slots
-            lb = 0.0
-            for t in lits + tuple(j for _a, _b, j in joins):
-                if t not in near:
-                    near[t] = 1.0 - max(_word_sim(t, w) for w in content)
-            lb = sum(near[t] for t in lits)
-            # a pair heard as one word saves at most what its two bounds exceed the joined one by
-            lb -= sum(max(0.0, near[a] + near[b] - near[j] - s.join_cost) for a, b, j in joins)
-            for t in toks:
-                if not isinstance(t, str):
-                    tname = t[1]
-                    if tname not in slot_lb:
-                        slot_lb[tname] = min([s.missing_slot_cost] + [
-                            content_fill(tname, i, j)[0] for i in range(n) for j in range(i + 1, min(n, i + s.max_span) + 1)])
-                    lb += slot_lb[tname]
-            lb = max(lb, n - len(lits) - s.max_span * slots) / max(size, n)
-            bounded.append((lb, toks, size))
-        bounded.sort(key=lambda x: x[0])
+        # A slot costs at least its cheapest span (or being left out); all wordings at once.
+        near = np.array([1.0 - max(_word_sim(t, w) for w in content) for t in self._lit_words], np.float32)
+        if self._joins:  # a pair heard as one word saves at most what its two bounds exceed the joined one by
+            joined = np.array([1.0 - max(_word_sim(j, w) for w in content) for _a, _b, j in self._joins], np.float32)
+            jnear = np.maximum(0.0, near[self._join_a] + near[self._join_b] - joined - s.join_cost)
+        else:
+            jnear = np.zeros(1, np.float32)
+        slot_lb = np.array([min([s.missing_slot_cost] + [
+            content_fill(tname, i, j)[0] for i in range(n) for j in range(i + 1, min(n, i + s.max_span) + 1)])
+            for tname in self._types], np.float32) if self._types else np.zeros(1, np.float32)
+        bounds = self._L @ near + self._T @ slot_lb - self._J @ jnear
+        bounds = np.maximum(bounds, n - self._n_lits - s.max_span * self._n_slots) / np.maximum(self._size, n)
+        order = np.argsort(bounds, kind="stable")
+        bounded = ((float(bounds[k]), self._wordings[k][0], float(self._size[k])) for k in order)
         scored = []
-        worst = float("inf")
+        keep = 2 * s.wordings  # some kept ones differ only by an article
+        top: list[float] = []  # max-heap (negated) of the `keep` best costs so far
         for lb, toks, size in bounded:
-            if len(scored) >= s.wordings and lb >= worst:
+            if lb > s.max_cost or (len(top) >= keep and lb >= -top[0]):
                 break
             cost, fills = self._align(toks, words, slot_fill)
-            scored.append((cost / max(size, n), toks, fills))
-            if len(scored) >= s.wordings:
-                worst = sorted(c for c, *_ in scored)[s.wordings - 1]
+            cost /= max(size, n)
+            if cost > s.max_cost:
+                continue
+            scored.append((cost, toks, fills))
+            heapq.heappush(top, -cost)
+            if len(top) > keep:
+                heapq.heappop(top)
         scored.sort(key=lambda x: x[0])
+        self.last_costs = [c for c, *_ in scored[:s.wordings]]  # for tuning: the kept wordings' costs
         kept, seen = [], set()
         for _c, toks, fills in scored:
             bare = tuple(t for t in toks if t not in _ARTICLES)
@@ -289,8 +326,12 @@ class GrammarCandidates:
         s = self.settings
         dim = self._number_dim.get(tname)
         if dim is not None:
-            if any(ch.isdigit() for ch in text):  # the parser's normalize() already made "ninety" 90
-                return 0.1, (" ".join(self._unit_display.get(w, w) for w in text.split()),)
+            nums = [w for w in text.split() if any(ch.isdigit() for ch in w)]
+            if nums:  # the parser's normalize() already made "ninety" 90 and "meters" m
+                units = [self._unit_display[w] for w in text.split() if w in self._unit_display] or \
+                    self._dim_units.get(dim, [])
+                extra = len(text.split()) - len(nums[:1]) - (1 if units and units[0] in text else 0)
+                return 0.1 + 0.2 * max(0, extra), tuple(f"{nums[0]} {u}".strip() for u in units or [""])
             return 0.6, tuple(s.typical_numbers.get(dim, [])[:s.fills])
         phrases = self._phrases.get(tname) or []
         if not phrases:

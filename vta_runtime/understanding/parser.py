@@ -56,7 +56,9 @@ class ParserSettings:
     # log-probability of the sentence minus the transcript's. Calibrated on benchmarks/speech_eval.py --calibrate
     # (its own voices, sentences and seed, not the benchmark's).
     rescore_act_margin: float = 0.0  # at/above: the sentence explains the sound as well as the transcript: act
-    rescore_confirm_margin: float = -0.6  # at/above: "did you mean ...?"; below: not what was said
+    rescore_confirm_margin: float = -2.5  # at/above: "did you mean ...?"; below: not what was said
+    rescore_act_gap: float = 0.5  # acting also needs this lead over the best sentence that means something else
+    rescore_short_penalty: float = 1.0  # margin lost by a sentence shorter than what was heard, pro rata
 
 
 @dataclass
@@ -333,18 +335,37 @@ class Parser:
             pairs = [(str(c), float(m)) for c, m in rescored][:s.max_alternatives * 4]
         except (TypeError, ValueError):
             return best
+        def content(text: str) -> int:  # words that carry the command: no articles, fillers or politeness
+            toks = self._strip_edges(self._strip_seq(self.normalize(text), self.fillers))
+            return len([w for w in toks if w not in _ARTICLES and w != ","])
+
+        heard = content(texts[0]) if isinstance(texts[0], str) else 0
+        readings = []  # (margin, parse) of the sentences that read as a command, best first
         for cand, margin in pairs:
-            if not (margin >= s.rescore_confirm_margin) or len(cand) > s.max_chars:
-                continue  # also NaN
-            p = self._parse_one(cand, context, asr)
-            if p.outcome not in ("act", "confirm"):
+            if not (margin == margin) or len(cand) > s.max_chars:
+                continue  # NaN
+            # the decoder's per-token mean favours a sentence that leaves the hard part out ("Turn left." for
+            # "turn left forty-five degrees"): a sentence shorter than what was heard pays for the words it drops
+            words = content(cand)
+            if heard:
+                margin -= s.rescore_short_penalty * max(0.0, 1.0 - words / heard)
+            if margin < s.rescore_confirm_margin:
                 continue
-            if p.outcome == "act" and margin < s.rescore_act_margin:
-                p.outcome = "confirm"
-                p.reply = f"Did you mean: {(p.act_reply or p.reply).rstrip('.').lower()}? Say yes or no."
-            if (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
-                return p
+            p = self._parse_one(cand, context, asr)
+            if p.outcome in ("act", "confirm"):
+                readings.append((margin, p))
+        if not readings:
             return best
+        readings.sort(key=lambda r: -r[0])
+        margin, p = readings[0]
+        # the next best sentence that means something else: a near tie between two commands is no answer
+        rival = next((m for m, q in readings[1:] if (q.intent, q.slots) != (p.intent, p.slots)), None)
+        if p.outcome == "act" and (margin < s.rescore_act_margin or
+                                   (rival is not None and margin - rival < s.rescore_act_gap)):
+            p.outcome = "confirm"
+            p.reply = f"Did you mean: {(p.act_reply or p.reply).rstrip('.').lower()}? Say yes or no."
+        if (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
+            return p
         return best
 
     def _usable_alternatives(self, text, alternatives) -> list[str]:
