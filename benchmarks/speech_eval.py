@@ -139,33 +139,35 @@ def calibrate(out: Path, noise: str, snrs: list, model: str, asr, regenerate: bo
         labels.update(json.loads((out / name / "labels.json").read_text()))
     print(f"\ncalibration set: {sum(not r['ood'] for r in rows)} command and {sum(r['ood'] for r in rows)} "
           f"out-of-domain file-conditions, voices {CALIB_VOICES}, seed {CALIB_SEED}")
-    print(f"{'act margin':>10} {'confirm margin':>14} {'gap':>5} | {'accepted':>8} {'acted':>6} | {'OOD acted':>9} "
+    print(f"{'confirm':>8} {'act':>5} {'replace':>8} {'short':>6} {'act gap':>8} | {'accepted':>8} {'acted':>6} | "
+          f"{'OOD acted':>9} "
           f"{'OOD confirmed':>13}")
-    sweep = [(None, None, None)] + [(act, conf, gap) for conf in (-3.0, -2.5, -2.0, -1.5, -1.0)
-                                    for act in (-0.5, 0.0, 0.5) for gap in (0.5, 1.0) if conf <= act]
-    for act, conf, gap in sweep:
-        if act is None:  # the same transcripts without their rescored sentences
-            p = Parser("home_robot")
-        else:
-            p = Parser("home_robot", ParserSettings(rescore_act_margin=act, rescore_confirm_margin=conf,
-                                                    rescore_act_gap=gap))
-            ok = acted = fa = fc = n_cmd = n_ood = 0
-            for r in rows:
-                got = p.parse(r["transcript"], asr_confidence=r["asr_confidence"], alternatives=r["alternatives"],
-                              rescored=r["rescored"] if act is not None else None) if r["transcript"] else None
-                j = got.to_json() if got else {"outcome": "reject", "intent": None, "slots": {}}
-                if r["ood"]:
-                    n_ood += 1
-                    fa += j["outcome"] == "act"
-                    fc += j["outcome"] == "confirm"
-                else:
-                    n_cmd += 1
-                    good, _ = score_case(j, labels[r["file"]])
-                    ok += good
-                    acted += good and j["outcome"] == "act"
-            label = f"{'no rescoring':>31}" if act is None else f"{act:>10.2f} {conf:>14.2f} {gap:>5.1f}"
-            print(f"{label} | {ok / n_cmd:>8.1%} {acted / n_cmd:>6.1%} | {fa / n_ood:>9.1%} "
-                  f"{fc / n_ood:>13.1%}")
+    sweep = [None] + [dict(rescore_confirm_margin=conf, rescore_act_margin=act, rescore_act_gap=0.5,
+                           rescore_replace_margin=rep, rescore_short_penalty=short)
+                      for conf in (-3.0, -2.5, -2.0) for act in (0.0, 0.5) for rep in (-3.0, -2.0, -1.0)
+                      for short in (0.0, 1.0)]
+    for cfg in sweep:
+        # None: the same transcripts without their rescored sentences
+        p = Parser("home_robot", ParserSettings(**cfg) if cfg else None)
+        ok = acted = fa = fc = n_cmd = n_ood = 0
+        for r in rows:
+            got = p.parse(r["transcript"], asr_confidence=r["asr_confidence"], alternatives=r["alternatives"],
+                          rescored=r["rescored"] if cfg else None) if r["transcript"] else None
+            j = got.to_json() if got else {"outcome": "reject", "intent": None, "slots": {}}
+            if r["ood"]:
+                n_ood += 1
+                fa += j["outcome"] == "act"
+                fc += j["outcome"] == "confirm"
+            else:
+                n_cmd += 1
+                good, _ = score_case(j, labels[r["file"]])
+                ok += good
+                acted += good and j["outcome"] == "act"
+        label = f"{'no rescoring':>40}" if cfg is None else (
+            f"{cfg['rescore_confirm_margin']:>8.1f} {cfg['rescore_act_margin']:>5.1f} "
+            f"{cfg['rescore_replace_margin']:>8.1f} {cfg['rescore_short_penalty']:>6.1f} {0.5:>8.1f}")
+        print(f"{label} | {ok / n_cmd:>8.1%} {acted / n_cmd:>6.1%} | {fa / n_ood:>9.1%} "
+              f"{fc / n_ood:>13.1%}")
     return 0
 
 

@@ -76,3 +76,8 @@ def test_malformed_rescored_lists_never_crash_or_act_on_nan(parser, bad):
     if bad and isinstance(bad, list) and bad[0] and isinstance(bad[0], tuple) and len(bad[0]) == 2 \
             and bad[0][1] is not None and not isinstance(bad[0][1], str) and math.isnan(bad[0][1]):
         assert p.outcome != "act"
+
+
+def test_stops_are_never_rescored(grammar):
+    assert grammar.for_rescoring(["Stop."]) == []
+    assert grammar.for_rescoring(["Stop stop."]) == []

@@ -52,7 +52,8 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     domain: the domain whose phrases bias the ASR (default "home_robot").
     rescore: when a final is no exact command, score the grammar sentences that sound like it against the same
         audio and publish the close ones with the transcript (default True: spoken-command acceptance on
-        benchmarks/speech_eval.py, see the README; ~100-200 ms more ASR on those utterances only).
+        benchmarks/speech_eval.py 88.2% -> 93.8%, out-of-domain speech acted on 0.0%; costs ~0.4-0.75 s more ASR
+        on those utterances only, 2 cores; docs/domain-format.md "Grammar rescoring").
     """
 
     model: str = "tiny.en"

@@ -63,9 +63,9 @@ class AsrSettings(msgspec.Struct, kw_only=True, frozen=True):
     min_avg_logprob: float = -1.5
     compression_threshold: float = 2.4
     max_prompt_tokens: int = 120
-    rescore_limit: int = 16
+    rescore_limit: int = 12
     rescore_prompt_tokens: int = 24
-    rescore_floor: float = -3.0
+    rescore_floor: float = -3.5
     cache_dir: str | None = None
 
     def __post_init__(self):

@@ -166,12 +166,13 @@ class GrammarCandidates:
     # ---- public -------------------------------------------------------------
     def for_rescoring(self, hypotheses) -> list[str]:
         """The candidates worth scoring against the audio: none when the transcript already reads as an exact
-        command or says "don't ...". The callback for hearing.Transcriber.transcribe(rescore=...)."""
+        command, none for a stop (nothing may delay it) and none past "don't ...".
+        The callback for hearing.Transcriber.transcribe(rescore=...)."""
         hyps = [h for h in (hypotheses or []) if isinstance(h, str) and h.strip()]
         if not hyps:
             return []
         p = self.parser.parse(hyps[0], alternatives=hyps[1:], remember=False)
-        if p.outcome == "act" and p.quality >= 1.0:
+        if p.intent == "stop" or (p.outcome == "act" and p.quality >= 1.0):
             return []
         if any(self.parser._negated(self.parser.normalize(h)) for h in hyps):
             return []

@@ -54,9 +54,10 @@ class ParserSettings:
     loose_quality: float = 0.8  # match quality of such a value; x fuzzy_factor stays below act: confirmed, not acted
     # Grammar sentences the ASR scored against the audio (hearing.Transcriber rescore): the margin is the mean token
     # log-probability of the sentence minus the transcript's. Calibrated on benchmarks/speech_eval.py --calibrate
-    # (its own voices, sentences and seed, not the benchmark's).
+    # (its own voices, sentences and seed, not the benchmark's; docs/domain-format.md has the figures).
     rescore_act_margin: float = 0.0  # at/above: the sentence explains the sound as well as the transcript: act
-    rescore_confirm_margin: float = -2.5  # at/above: "did you mean ...?"; below: not what was said
+    rescore_confirm_margin: float = -3.0  # at/above: "did you mean ...?"; below: not what was said
+    rescore_replace_margin: float = -2.0  # from here a sentence's question replaces the transcript's own one
     rescore_act_gap: float = 0.5  # acting also needs this lead over the best sentence that means something else
     rescore_short_penalty: float = 1.0  # margin lost by a sentence shorter than what was heard, pro rata
 
@@ -364,8 +365,10 @@ class Parser:
                                    (rival is not None and margin - rival < s.rescore_act_gap)):
             p.outcome = "confirm"
             p.reply = f"Did you mean: {(p.act_reply or p.reply).rstrip('.').lower()}? Say yes or no."
-        if (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
-            return p
+        if _RANK[p.outcome] < _RANK[best.outcome]:
+            return p  # a question beats giving up; acting beats a question
+        if p.outcome == best.outcome == "confirm" and margin >= s.rescore_replace_margin and p.confidence > best.confidence:
+            return p  # two questions: the one the audio supports well enough
         return best
 
     def _usable_alternatives(self, text, alternatives) -> list[str]:
