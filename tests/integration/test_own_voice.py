@@ -26,16 +26,17 @@ async def test_robot_voice_in_the_mic_is_not_a_command(tmp_path):
         voices: list[m.ReplyAudio] = []
         sub = robot.bus.subscribe(keys.REPLY_AUDIO, on_message=lambda k, msg: voices.append(msg))
         start = robot.state
-        rec = await robot.say("say go to the bedroom")
+        rec = await robot.say("say go to the kitchen")
         assert rec.dialog == "execute"
         assert await robot.wait_for(lambda: voices, timeout=30), "the robot did not speak"
         voice = to_mono_16k(np.frombuffer(voices[0].pcm, np.float32)[:, None], voices[0].sample_rate)
-        # acoustic loopback: the robot's speaker is heard by its own microphone
+        # acoustic loopback: the robot's speaker is heard by its own microphone ("kitchen": a word tiny.en hears
+        # reliably in espeak's voice; "bedroom" came out as "mad room" once under load)
         await play_into_mic(robot, voice)
         heard = lambda: [u for u in robot.obs.utterances.values() if u.source == "audio" and u.settled.is_set()]
         assert await robot.wait_for(lambda: heard(), timeout=60), "the loopback audio was not transcribed"
         echo = heard()[0]
-        assert "bedroom" in echo.transcript.lower(), echo.transcript
+        assert "kitchen" in echo.transcript.lower(), echo.transcript
         assert echo.dialog == "none" and not echo.plan, echo.to_json()
         await asyncio.sleep(1.0)
         assert robot.moved_from(start) < 0.02, "the robot obeyed its own voice"
@@ -44,5 +45,5 @@ async def test_robot_voice_in_the_mic_is_not_a_command(tmp_path):
         robot.actors["intent"].settings.own_voice_window_s = 0.0
         robot.actors["intent"]._said.clear()
         await play_into_mic(robot, voice, seq0=10_000)
-        assert await robot.wait_for(lambda: robot.distance_to("bedroom") < 0.3, timeout=120)
+        assert await robot.wait_for(lambda: robot.distance_to("kitchen") < 0.3, timeout=120)
         sub.close()
