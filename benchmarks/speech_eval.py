@@ -165,7 +165,8 @@ def calibrate(out: Path, noise: str, snrs: list, model: str, asr, regenerate: bo
                 acted += good and j["outcome"] == "act"
         label = f"{'no rescoring':>40}" if cfg is None else (
             f"{cfg['rescore_confirm_margin']:>8.1f} {cfg['rescore_act_margin']:>5.1f} "
-            f"{cfg['rescore_replace_margin']:>8.1f} {cfg['rescore_short_penalty']:>6.1f} {0.5:>8.1f}")
+            f"{cfg['rescore_replace_margin']:>8.1f} {cfg['rescore_short_penalty']:>6.1f} "
+            f"{cfg['rescore_act_gap']:>8.1f}")
         print(f"{label} | {ok / n_cmd:>8.1%} {acted / n_cmd:>6.1%} | {fa / n_ood:>9.1%} "
               f"{fc / n_ood:>13.1%}")
     return 0

@@ -120,6 +120,7 @@ class AsrActor(Actor):
         try:
             if self._parser is None:
                 self._parser = Parser(load_domain(self.settings.domain))
+            # a fresh parser per world: the ASR thread may be reading the current one's vocabulary right now
             parser = Parser(self._parser.domain) if world is not None else self._parser
             if world is not None:
                 parser.update_world(world)

@@ -196,7 +196,6 @@ class Transcriber:
         self._prompt_text = ""
         self._prompt_ids: list[int] = []
         self._vad = None
-        self._last_enc = None  # (encoder output, frames) of the last single-window decode, for rescoring
         self.model_path = None
         self.device = None
 
@@ -276,7 +275,8 @@ class Transcriber:
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
         window overrides settings.window ("short"/"full") for this call.
         rescore: given the hypotheses (transcript first, then the n-best), returns candidate sentences (or []);
-            each is scored against this same audio through the decoder (forced, no prompt) and the result's
+            each is scored against this same audio through the decoder (forced, after the end of the bias
+            prompt: `rescore_prompt_tokens`) and the result's
             `rescored`/`rescored_margins` list the ones within `rescore_floor` of the transcript, best first.
             Not for partials; a failing callback only costs the rescoring.
         """
@@ -288,13 +288,12 @@ class Transcriber:
         with self._lock:
             if self._model is None:
                 self._load()
-            res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens)
-            if rescore is not None and res.is_speech and not partial and self._last_enc is not None:
-                self._rescore(res, rescore)
+            res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens,
+                                   rescore)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
-    def _transcribe(self, x, partial, use_prompt, window, max_new_tokens) -> AsrResult:
+    def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None) -> AsrResult:
         s = self.settings
         audio_s = x.size / SAMPLE_RATE
         res = AsrResult(audio_s=audio_s, partial=partial, language=self._tok.language_code)
@@ -311,7 +310,6 @@ class Transcriber:
             parts.append(part)
             if part["text"]:
                 texts.append(part["text"])
-        self._last_enc = parts[0]["enc"] if len(parts) == 1 else None
         best = min(parts, key=lambda p: p["avg_logprob"])  # the weakest window decides
         raw = " ".join(texts).strip()
         res.text = repair_loops(raw)
@@ -325,6 +323,8 @@ class Transcriber:
         if not res.is_speech:
             res.text = ""
             res.alternatives = []
+        elif rescore is not None and not partial and len(parts) == 1:
+            self._rescore(res, rescore, *parts[0]["enc"])
         return res
 
     def _decode(self, x, use_prompt, window, max_new_tokens, res) -> dict:
@@ -370,8 +370,8 @@ class Transcriber:
         return {"text": texts[0], "avg_logprob": float(avg), "no_speech_prob": float(out.no_speech_prob),
                 "alternatives": texts[1:], "enc": (enc, n // 2)}
 
-    def _rescore(self, res: AsrResult, rescore) -> None:
-        """Score candidate sentences against the last utterance's encoder output (caller holds the lock)."""
+    def _rescore(self, res: AsrResult, rescore, enc, frames: int) -> None:
+        """Score candidate sentences against this utterance's encoder output (caller holds the lock)."""
         import ctranslate2
 
         t0 = time.perf_counter()
@@ -385,7 +385,6 @@ class Transcriber:
         cands = cands[:self.settings.rescore_limit]
         if not cands:
             return
-        enc, frames = self._last_enc
         tok = self._tok
         # Every text is scored as one sentence ending in "." (the transcript too: punctuation is no evidence) and
         # its words' mean token log-probability compared, the final "." left out.

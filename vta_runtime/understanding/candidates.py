@@ -24,10 +24,11 @@ import jellyfish
 import numpy as np
 from rapidfuzz import fuzz, process
 
+from .parser import _ARTICLES
+from .parser import _ENT as _SLOT
+
 __all__ = ["CandidateSettings", "GrammarCandidates"]
 
-_SLOT, _NUM = "\u00a7", "#"  # the parser's skeleton placeholders
-_ARTICLES = frozenset({"the", "a", "an", "my", "our", "some"})
 _NEEDS_ARTICLE = frozenset({"location", "surface", "object", "thing"})
 _COLOR = "\u00a7color"
 _COLOR_OR_DET = frozenset({_COLOR, "your", "my", "the", "a", "an", "our", "this", "that"})
@@ -81,6 +82,7 @@ class GrammarCandidates:
         self.settings = settings or CandidateSettings()
         d = parser.domain
         # distinct wordings: tokens, with slots as (placeholder, slot type); articles kept for saying them back
+        # (numbers are told apart by their slot type: _number_dim)
         from .template import parse_template
 
         self._wordings: list[tuple[tuple, tuple, int, tuple]] = []  # (tokens, literals less articles, slots, joins)
@@ -96,7 +98,7 @@ class GrammarCandidates:
                         if w == _SLOT:
                             r = refs[k]
                             k += 1
-                            toks.append((_NUM if d.slot_types[r.type].number else _SLOT, r.type))
+                            toks.append((_SLOT, r.type))
                         else:
                             toks.append(w)
                     toks = tuple(toks)
@@ -255,7 +257,6 @@ class GrammarCandidates:
             if len(top) > keep:
                 heapq.heappop(top)
         scored.sort(key=lambda x: x[0])
-        self.last_costs = [c for c, *_ in scored[:s.wordings]]  # for tuning: the kept wordings' costs
         kept, seen = [], set()
         for _c, toks, fills in scored:
             bare = tuple(t for t in toks if t not in _ARTICLES)
@@ -306,7 +307,7 @@ class GrammarCandidates:
                             best = (c, before[j - 1][1])
                     cur[j] = best
             else:
-                kind, tname = t
+                tname = t[1]
                 for j in range(n + 1):
                     best = (prev[j][0] + s.missing_slot_cost, prev[j][1] + ((tname, None),))
                     for k in range(1, s.max_span + 2):  # + 1 for a leading article

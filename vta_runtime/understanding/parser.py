@@ -321,7 +321,7 @@ class Parser:
                 and not self._negated(self.normalize(best.text)):
             # the recognizer is unsure whether "don't" was said: never act on the reading without it
             best.outcome = "confirm"
-            best.reply = f"Did you mean: {(best.act_reply or best.reply).rstrip('.').lower()}? Say yes or no."
+            best.reply = _did_you_mean(best.act_reply or best.reply)
         best.parse_ms = (time.perf_counter() - t0) * 1000.0
         if context is not None and remember and best.outcome != "reject":
             context.remember(best)
@@ -364,7 +364,7 @@ class Parser:
         if p.outcome == "act" and (margin < s.rescore_act_margin or
                                    (rival is not None and margin - rival < s.rescore_act_gap)):
             p.outcome = "confirm"
-            p.reply = f"Did you mean: {(p.act_reply or p.reply).rstrip('.').lower()}? Say yes or no."
+            p.reply = _did_you_mean(p.act_reply or p.reply)
         if _RANK[p.outcome] < _RANK[best.outcome]:
             return p  # a question beats giving up; acting beats a question
         if p.outcome == best.outcome == "confirm" and margin >= s.rescore_replace_margin and p.confidence > best.confidence:
@@ -1028,7 +1028,7 @@ class Parser:
             out.outcome, out.reply = "act", act_reply
         elif out.confidence >= self.confirm_threshold:
             out.outcome = "confirm"
-            out.reply = f"Did you mean: {act_reply.rstrip('.').lower()}? Say yes or no."
+            out.reply = _did_you_mean(act_reply)
         else:
             out.outcome = "reject"
             out.reply = f"Sorry, I'm not sure what you meant. {self.examples_reply()}"
@@ -1118,6 +1118,12 @@ class Parser:
 class _Missing(dict):
     def __missing__(self, key):
         return "it"
+
+
+def _did_you_mean(reply: str) -> str:
+    """The confirmation question for what would be said on acting: "Okay, going to the kitchen." -> "Did you
+    mean: okay, going to the kitchen? Say yes or no." """
+    return f"Did you mean: {reply.rstrip('.').lower()}? Say yes or no."
 
 
 def _a(word: str) -> str:
