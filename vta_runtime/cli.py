@@ -16,8 +16,28 @@ DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 
 
 def _setup_logging(verbose: int) -> None:
-    level = logging.WARNING - 10 * verbose
+    level = min(max(logging.WARNING - 10 * verbose, logging.DEBUG), logging.CRITICAL)
     logging.basicConfig(level=level, format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+
+
+def _report_to_stdout(args: argparse.Namespace) -> bool:
+    return bool(getattr(args, "json", False)) or getattr(args, "report", None) == "-"
+
+
+def _human(args: argparse.Namespace) -> Any:
+    """Where the human-readable lines go: stderr when stdout carries the JSON report."""
+    return sys.stderr if _report_to_stdout(args) else sys.stdout
+
+
+def _write_report(args: argparse.Namespace, report: dict[str, Any]) -> None:
+    """--json / --report -: the report on stdout; --report PATH: to that file."""
+    if _report_to_stdout(args):
+        sys.stdout.write(json.dumps(report, indent=2) + "\n")
+        sys.stdout.flush()
+    if args.report and args.report != "-":
+        Path(args.report).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.report).write_text(json.dumps(report, indent=2))
+        print(f"report: {args.report}", file=_human(args))
 
 
 def _config(path: str | None) -> dict[str, Any]:
@@ -34,10 +54,11 @@ async def _run(args: argparse.Namespace) -> int:
     from vta_runtime.session import SessionObserver
 
     config = _config(args.config)
+    out = _human(args)
     audio_files = list(args.audio or [])
     if not audio_files and not args.text and not args.mic:
         audio_files = [str(DEMO_DIR / f) for f in DEMO_FILES]
-        print(f"no --audio/--text given: playing the bundled demo ({', '.join(DEMO_FILES)})")
+        print(f"no --audio/--text given: playing the bundled demo ({', '.join(DEMO_FILES)})", file=out)
     for f in audio_files:
         if not Path(f).is_file():
             print(f"error: audio file not found: {f}", file=sys.stderr)
@@ -51,7 +72,8 @@ async def _run(args: argparse.Namespace) -> int:
         "mic": {"source": "mic" if args.mic else "none", "realtime": not args.fast, "device": args.device},
         "intent": {"domain": args.domain},
         "asr": {"model": args.model, "domain": args.domain},
-        "recorder": {"path": args.record, "viewer": args.viewer or None, "serve_web": args.serve_web or None},
+        "recorder": {"path": args.record, "viewer": args.viewer or None, "serve_web": args.serve_web or None,
+                     "web_port": args.web_port},
     }
     robot = args.robot or config.get("robot", "robot1")
     bus = Bus.open(BusConfig(robot=robot, mode="embedded"))
@@ -93,7 +115,7 @@ async def _run(args: argparse.Namespace) -> int:
             mic.end_of_stream()
             ok = await drive(bus, obs, DriveOptions(audio=True, settle_timeout_s=args.timeout), stop) and ok
         elif args.mic:
-            print("listening on the microphone; Ctrl-C to stop")
+            print("listening on the microphone; Ctrl-C to stop", file=out)
             await stop.wait()
     finally:
         report = obs.report()
@@ -107,15 +129,12 @@ async def _run(args: argparse.Namespace) -> int:
         if capture is not None:
             capture.close()
         bus.close()
-    obs.print_summary(sys.stdout)
+    obs.print_summary(out)
     if rec is not None:
-        print(f"recording: {rec.path}  (open it with: rerun {rec.path})")
+        print(f"recording: {rec.path}  (open it with: rerun {rec.path})", file=out)
     if capture is not None:
-        print(f"messages: {capture.path} ({capture.count}; replay with: vta replay {capture.path})")
-    if args.report:
-        Path(args.report).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.report).write_text(json.dumps(report, indent=2))
-        print(f"report: {args.report}")
+        print(f"messages: {capture.path} ({capture.count}; replay with: vta replay {capture.path})", file=out)
+    _write_report(args, report)
     if bad_input:
         print("error: some audio could not be read (see above); nothing was done with it", file=sys.stderr)
         return 2
@@ -195,15 +214,22 @@ async def _send(args: argparse.Namespace) -> int:
         obs.close()
     report = obs.report()
     bus.close()
-    obs.print_summary(sys.stdout)
-    if args.report:
-        Path(args.report).write_text(json.dumps(report, indent=2))
+    obs.print_summary(_human(args))
+    _write_report(args, report)
     return 0 if ok else 1
 
 
 def _up(args: argparse.Namespace) -> int:
     from vta_runtime.supervisor import Supervisor
 
+    if bool(args.file) == bool(args.profile):
+        from vta_runtime.actor import SettingsError
+
+        raise SettingsError("give a deployment file or --profile local|secure (one of them)")
+    if args.profile:
+        from vta_runtime.profiles import profile_path
+
+        args.file = str(profile_path(args.profile))
     sup = Supervisor.from_file(args.file, fast=args.fast)
     return sup.run(texts=args.text, report=args.report, timeout=args.timeout, once=bool(args.text))
 
@@ -228,6 +254,13 @@ def _parse(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import Parser, load_domain
 
     parser = Parser(load_domain(args.domain))
+    if args.text == "-":
+        # hassil's convention: one utterance per line in, one JSON object per line out, flushed as it goes
+        for line in sys.stdin:
+            text = line.strip()
+            if text:
+                print(json.dumps(parser.parse(text).to_json()), flush=True)
+        return 0
     res = parser.parse(args.text).to_json()
     if args.json:
         print(json.dumps(res))
@@ -241,20 +274,45 @@ def _eval_text(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import eval_text
 
     report = eval_text(args.domain, args.cases)
-    out = json.dumps(report, indent=2)
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
-        (Path(args.out) / "eval_text.json").write_text(out)
+        (Path(args.out) / "eval_text.json").write_text(json.dumps(report, indent=2))
     summary = {k: v for k, v in report.items() if not isinstance(v, (list, dict))}
-    print(json.dumps(summary, indent=2))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+
+    def pct(x: float | None) -> str:
+        return "-" if x is None else f"{x:.1%}"
+
+    print(f"accuracy {pct(summary.get('accuracy'))} ({summary.get('accepted')}/{summary.get('commands')} commands); "
+          f"false acceptance {pct(summary.get('false_acceptance'))} "
+          f"({summary.get('false_accepts')}/{summary.get('out_of_domain')} out of domain)")
+    lat = report.get("latency_ms") or {}
+    print(f"parse latency ms: p50 {lat.get('p50', 0):.1f}, p95 {lat.get('p95', 0):.1f}, max {lat.get('max', 0):.1f}")
+    fails = report.get("failures", [])
+    for f in fails[:20]:
+        print(f"  FAIL {f['text']!r}: {f['why']}")
+    if len(fails) > 20:
+        print(f"  ... {len(fails) - 20} more failures" + (f" in {args.out}/eval_text.json" if args.out else ""))
     return 0
 
 
 def _eval_audio(args: argparse.Namespace) -> int:
     from vta_runtime.evaluation import run_eval
 
-    return run_eval(domain=args.domain, audio_dir=args.audio_dir, labels=args.labels, noise=args.noise,
-                    snrs=args.snr, seed=args.seed, out=args.out, model=args.model, limit=args.limit)
+    import contextlib
+
+    kw = dict(domain=args.domain, audio_dir=args.audio_dir, labels=args.labels, noise=args.noise,
+              snrs=args.snr, seed=args.seed, out=args.out, model=args.model, limit=args.limit)
+    if not args.json:
+        return run_eval(**kw)
+    with contextlib.redirect_stdout(sys.stderr):  # the table is for people; stdout carries only the JSON
+        rc = run_eval(**kw)
+    if rc == 0:
+        report = json.loads((Path(args.out) / "eval.json").read_text())
+        print(json.dumps({k: v for k, v in report.items() if k not in ("results", "failures")}, indent=2))
+    return rc
 
 
 def _import_rhino(args: argparse.Namespace) -> int:
@@ -277,7 +335,7 @@ def _deploy_init(args: argparse.Namespace) -> int:
 def _history(args: argparse.Namespace) -> int:
     from vta_runtime.history import print_history
 
-    return print_history(args.dir, args.n, rejected=args.rejected)
+    return print_history(args.dir, args.n, rejected=args.rejected, as_json=args.json)
 
 
 def _record(args: argparse.Namespace) -> int:
@@ -294,146 +352,190 @@ def _replay(args: argparse.Namespace) -> int:
     return asyncio.run(replay(_bus_config(args, config), args.file, speed=args.speed, from_stage=args.from_stage))
 
 
-def _add_net(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--connect", action="append", help="zenoh endpoint of a router, e.g. tcp/127.0.0.1:7447")
+def _add_net(p: argparse.ArgumentParser, timeout_help: str | None = None) -> None:
+    p.add_argument("--connect", action="append", metavar="ENDPOINT",
+                   help="zenoh endpoint of a router, e.g. tcp/127.0.0.1:7447 (repeatable)")
     p.add_argument("--robot", help="robot id (default robot1)")
-    p.add_argument("--config", help="TOML settings file")
-    p.add_argument("--zenoh-config", help="a zenoh JSON5 config file (TLS, auth)")
+    p.add_argument("--config", metavar="TOML", help="TOML settings file")
+    p.add_argument("--zenoh-config", metavar="JSON5", help="a zenoh JSON5 config file (TLS, auth)")
+    if timeout_help:
+        p.add_argument("--timeout", type=float, metavar="S", help=timeout_help)
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("vta-runtime")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown"
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # -v/-q work before and after the subcommand (`vta -v run` and `vta run -v`); the two counts add up
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-v", "--verbose", action="count", default=0, dest="verbose_sub",
+                        help="more log output (-vv: debug); also shows tracebacks of user errors")
+    common.add_argument("-q", "--quiet", action="count", default=0, dest="quiet_sub",
+                        help="less log output (errors only)")
     ap = argparse.ArgumentParser(prog="vta", description="voice-to-action runtime for humanoid robots")
-    ap.add_argument("-v", "--verbose", action="count", default=0)
-    sub = ap.add_subparsers(dest="cmd", required=True)
+    ap.add_argument("--version", action="version", version=f"vta {_version()}", help="print the version and exit")
+    ap.add_argument("-v", "--verbose", action="count", default=0,
+                    help="more log output (-vv: debug); also shows tracebacks of user errors")
+    ap.add_argument("-q", "--quiet", action="count", default=0, help="less log output (errors only)")
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("run", help="run every actor in one process (embedded: no router, no network)")
-    p.add_argument("--audio", action="append", help="audio file to play as the microphone (repeatable)")
+    def command(name: str, help: str, **kw: Any) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=help, description=help, parents=[common], **kw)
+
+    report_help = "write the report as JSON to this file ('-': to stdout, the summary then goes to stderr)"
+    json_help = "print the result as JSON on stdout (the human summary goes to stderr); same as --report -"
+
+    p = command("run", "run every actor in one process (embedded: no router, no network)")
+    p.add_argument("--audio", action="append", metavar="FILE", help="audio file to play as the microphone (repeatable)")
     p.add_argument("--text", action="append", help="a typed command that skips the ASR (repeatable, in order)")
     p.add_argument("--mic", action="store_true", help="listen on the live microphone (needs libportaudio2)")
-    p.add_argument("--device", help="microphone device")
+    p.add_argument("--device", help="microphone device (a name or an index; default: the system default)")
     p.add_argument("--fast", action="store_true", help="simulate and play files as fast as possible")
-    p.add_argument("--report", help="write the run's report as JSON here")
-    p.add_argument("--record", help="Rerun recording path (default out/recordings/vta-<time>.rrd)")
+    p.add_argument("--report", metavar="PATH", help=report_help)
+    p.add_argument("--json", action="store_true", help=json_help)
+    p.add_argument("--record", metavar="PATH", help="Rerun recording path (default out/recordings/vta-<time>.rrd)")
     p.add_argument("--no-record", action="store_true", help="write no Rerun recording")
     p.add_argument("--capture", metavar="FILE", help="also record every message to FILE for `vta replay`")
     p.add_argument("--viewer", action="store_true", help="spawn the Rerun viewer")
-    p.add_argument("--serve-web", action="store_true", help="serve the Rerun web viewer")
+    p.add_argument("--serve-web", action="store_true",
+                   help="serve the Rerun web viewer; it keeps serving after the run until Ctrl-C")
+    p.add_argument("--web-port", type=int, metavar="PORT", help="HTTP port of the web viewer (default 9090)")
     p.add_argument("--domain", help="domain name or YAML file (default home_robot)")
     p.add_argument("--model", help="ASR model: tiny.en (default), base, or a CTranslate2 folder")
-    p.add_argument("--config", help="TOML settings file")
+    p.add_argument("--config", metavar="TOML", help="TOML settings file")
     p.add_argument("--robot", help="robot id (default robot1)")
     p.add_argument("--interrupt-after", type=float, metavar="SIM_S",
                    help="send each next --text this many sim seconds after the previous one's first command "
                         "(instead of after it finished): e.g. a stop during navigation")
-    p.add_argument("--timeout", type=float, default=240.0, help="seconds to wait for one utterance to settle")
+    p.add_argument("--timeout", type=float, default=240.0, metavar="S",
+                   help="seconds to wait for one utterance to settle (default 240)")
     p.set_defaults(func=lambda a: asyncio.run(_run(a)))
 
-    p = sub.add_parser("actor", help="run one actor, connected to a router")
-    p.add_argument("name")
-    p.add_argument("--set", help="JSON object of settings overrides")
-    _add_net(p)
+    p = command("actor", "run one actor, connected to a router")
+    p.add_argument("name", help="the actor: mic, vad, asr, intent, recovery, controller, humanoid, recorder")
+    p.add_argument("--set", metavar="JSON", help="JSON object of settings overrides, e.g. '{\"model\": \"base\"}'")
+    _add_net(p, "seconds to wait for the router before giving up (rc 1; default: wait forever)")
     p.set_defaults(func=lambda a: asyncio.run(_actor(a)))
 
-    p = sub.add_parser("router", help="run eclipse-zenoh's router (router mode) on deploy/zenoh-router.json5")
-    p.add_argument("--config", default=None, help="zenoh JSON5 config (default deploy/zenoh-router.json5)")
-    p.add_argument("--listen", action="append", help="endpoint to listen on (overrides the config)")
+    p = command("router", "run eclipse-zenoh's router (router mode) on the packaged zenoh-router.json5")
+    p.add_argument("--config", default=None, metavar="JSON5",
+                   help="zenoh JSON5 config (default: the packaged deploy/zenoh-router.json5)")
+    p.add_argument("--listen", action="append", metavar="ENDPOINT",
+                   help="endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; overrides the config)")
     p.set_defaults(func=_router)
 
-    p = sub.add_parser("up", help="start the router and one process per actor from a deployment file")
-    p.add_argument("file", help="deployment TOML, e.g. deploy/local.toml")
+    p = command("up", "start the router and one process per actor from a deployment file or profile")
+    p.add_argument("file", nargs="?", help="deployment TOML, e.g. my-robot.toml (or use --profile)")
+    p.add_argument("--profile", help="a packaged deployment: local (plain tcp) or secure (TLS, auth, ACL)")
     p.add_argument("--text", action="append", help="send these commands once all actors are up, then stop")
-    p.add_argument("--report", help="with --text: write the report here")
-    p.add_argument("--fast", action="store_true")
-    p.add_argument("--timeout", type=float, default=240.0)
+    p.add_argument("--report", metavar="PATH", help="with --text: " + report_help)
+    p.add_argument("--fast", action="store_true", help="run the simulation as fast as possible")
+    p.add_argument("--timeout", type=float, default=240.0, metavar="S",
+                   help="with --text: seconds to wait for one utterance to settle (default 240)")
     p.set_defaults(func=_up)
 
-    p = sub.add_parser("send", help="send typed commands to a running robot and report what happened")
-    p.add_argument("--text", action="append", required=True)
-    p.add_argument("--report")
-    p.add_argument("--interrupt-after", type=float)
-    p.add_argument("--timeout", type=float, default=240.0)
-    _add_net(p)
-    p.set_defaults(func=lambda a: asyncio.run(_send(a)))
+    p = command("send", "send typed commands to a running robot and report what happened")
+    p.add_argument("--text", action="append", required=True, help="a command to send (repeatable, in order)")
+    p.add_argument("--report", metavar="PATH", help=report_help)
+    p.add_argument("--json", action="store_true", help=json_help)
+    p.add_argument("--interrupt-after", type=float, metavar="SIM_S",
+                   help="send each next --text this many sim seconds after the previous one's first command")
+    _add_net(p, "seconds to wait for the router, and for each command to settle (default 240)")
+    p.set_defaults(func=lambda a: asyncio.run(_send(a)), timeout=240.0)
 
-    p = sub.add_parser("schemas", help="export (or check) the messages' JSON Schema in schemas/")
-    p.add_argument("--write", action="store_true")
-    p.add_argument("--dir", default="schemas")
+    p = command("schemas", "export (or check) the JSON Schemas of the messages and the domain format")
+    p.add_argument("--write", action="store_true", help="write the schema files (default: check they are current)")
+    p.add_argument("--dir", default="schemas", help="the schema folder (default schemas)")
     p.set_defaults(func=_schemas)
 
-    p = sub.add_parser("parse", help="parse one command")
-    p.add_argument("text")
-    p.add_argument("--domain", default="home_robot")
-    p.add_argument("--json", action="store_true")
+    p = command("parse", "parse one command (or, with '-', one per line from stdin, one JSON per line out)")
+    p.add_argument("text", help="the command text, or '-' to read one utterance per line from stdin")
+    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    p.add_argument("--json", action="store_true", help="print the parse result as JSON (always so with '-')")
     p.set_defaults(func=_parse)
 
-    p = sub.add_parser("eval-text", help="score the parser on labelled text cases")
-    p.add_argument("--domain", default="home_robot")
-    p.add_argument("--cases", required=True)
-    p.add_argument("--out")
+    p = command("eval-text", "score the parser on labelled text cases")
+    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    p.add_argument("--cases", required=True, metavar="JSON",
+                   help="labelled cases: {\"text\": {\"intent\", \"slots\"}} or [{\"text\", \"intent\", \"slots\"}]")
+    p.add_argument("--out", metavar="DIR", help="also write the full report to DIR/eval_text.json")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_eval_text)
 
-    p = sub.add_parser("eval", help="score file -> VAD -> ASR -> parse on labelled audio")
-    p.add_argument("--domain", default="home_robot")
-    p.add_argument("--audio-dir", required=True)
-    p.add_argument("--labels", required=True)
-    p.add_argument("--noise")
-    p.add_argument("--snr", default="", help="comma-separated SNRs in dB, e.g. 6,9,12")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default="out/eval")
-    p.add_argument("--model", default="tiny.en")
-    p.add_argument("--limit", type=int)
+    p = command("eval", "score file -> VAD -> ASR -> parse on labelled audio")
+    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    p.add_argument("--audio-dir", required=True, metavar="DIR", help="folder of the audio files named in --labels")
+    p.add_argument("--labels", required=True, metavar="JSON",
+                   help="{\"FILE\": {\"intent\", \"slots\"}} (intent null: out of domain, must not act)")
+    p.add_argument("--noise", metavar="FILE", help="a noise recording to mix in at each --snr")
+    p.add_argument("--snr", default="", help="comma-separated SNRs in dB, e.g. 6,9,12 (needs --noise)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the noise offsets (default 0)")
+    p.add_argument("--out", default="out/eval", metavar="DIR", help="where eval.json and eval.png go (default out/eval)")
+    p.add_argument("--model", default="tiny.en", help="ASR model: tiny.en (default), base, or a CTranslate2 folder")
+    p.add_argument("--limit", type=int, metavar="N", help="evaluate only the first N files")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON (the table goes to stderr)")
     p.set_defaults(func=_eval_audio)
 
-    p = sub.add_parser("domain", help="domain tools")
-    dsub = p.add_subparsers(dest="domain_cmd", required=True)
-    q = dsub.add_parser("import-rhino", help="convert a Picovoice Rhino context YAML")
-    q.add_argument("src")
-    q.add_argument("-o", "--output", required=True)
+    p = command("domain", "domain tools")
+    dsub = p.add_subparsers(dest="domain_cmd", required=True, metavar="TOOL")
+    q = dsub.add_parser("import-rhino", help="convert a Picovoice Rhino context YAML", parents=[common])
+    q.add_argument("src", help="the Rhino context YAML")
+    q.add_argument("-o", "--output", required=True, help="the domain YAML to write")
     q.set_defaults(func=_import_rhino)
 
-    p = sub.add_parser("deploy", help="deployment tools")
-    dsub = p.add_subparsers(dest="deploy_cmd", required=True)
-    q = dsub.add_parser("init", help="generate a local CA, certificates, credentials and ACL for a secure deployment")
-    q.add_argument("dir")
+    p = command("deploy", "deployment tools")
+    dsub = p.add_subparsers(dest="deploy_cmd", required=True, metavar="TOOL")
+    q = dsub.add_parser("init", help="generate a local CA, certificates, credentials and ACL for a secure deployment",
+                        parents=[common])
+    q.add_argument("dir", help="where to write them (e.g. out/secure; nothing of it is meant to be committed)")
     q.add_argument("--actors", help="comma-separated actor names (default: all)")
     q.add_argument("--host", default="127.0.0.1", help="the router's host name or address for its certificate")
     q.set_defaults(func=_deploy_init)
 
-    p = sub.add_parser("history", help="print the latest utterances from the history log")
-    p.add_argument("-n", type=int, default=10)
-    p.add_argument("--dir", default="out/history")
+    p = command("history", "print the latest utterances from the history log")
+    p.add_argument("-n", type=int, default=10, metavar="N", help="how many utterances (default 10; 0: all)")
+    p.add_argument("--dir", default="out/history", help="the history folder (default out/history)")
     p.add_argument("--rejected", action="store_true", help="show the rejected/not-understood log")
+    p.add_argument("--json", action="store_true", help="one JSON object per utterance and line")
     p.set_defaults(func=_history)
 
-    p = sub.add_parser("record", help="record every message of a robot to a file")
-    p.add_argument("file")
-    p.add_argument("--duration", type=float)
-    _add_net(p)
+    p = command("record", "record every message of a robot to a file")
+    p.add_argument("file", help="the .vtarec file to write")
+    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds (default: at Ctrl-C)")
+    _add_net(p, "seconds to wait for the router before giving up (rc 1; default: wait forever)")
     p.set_defaults(func=_record)
 
-    p = sub.add_parser("replay", help="republish a recorded session")
-    p.add_argument("file")
-    p.add_argument("--speed", type=float, default=1.0)
+    p = command("replay", "republish a recorded session (or, without --connect, replay it into fresh actors)")
+    p.add_argument("file", help="a .vtarec file from `vta record` or `vta run --capture`")
+    p.add_argument("--speed", type=float, default=1.0, help="pace: 2 = twice as fast, 0 = as fast as possible")
     p.add_argument("--from-stage", default="mic", help="replay from this stage on: mic, vad, asr, intent")
-    _add_net(p)
+    _add_net(p, "seconds to wait for the router before giving up (rc 1; default: wait forever)")
     p.set_defaults(func=_replay)
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    _setup_logging(args.verbose)
+    args.verbose += args.verbose_sub
+    args.quiet += args.quiet_sub
+    _setup_logging(args.verbose - args.quiet)
     try:
         rc = args.func(args)
     except KeyboardInterrupt:
         rc = 130
     except Exception as exc:
-        from vta_runtime.errors import is_user_error
+        from vta_runtime.errors import exit_code, is_user_error
 
         if not is_user_error(exc) or args.verbose:
             raise
         print(f"error: {exc}", file=sys.stderr)
-        rc = 2
+        rc = exit_code(exc)
     return int(rc or 0)
 
 

@@ -91,21 +91,51 @@ def read_latest(path: Path, n: int) -> list[dict[str, Any]]:
     return out[-n:] if n > 0 else out
 
 
-def print_history(directory: str, n: int, rejected: bool = False) -> int:
-    path = Path(directory) / (REJECTED if rejected else MAIN)
-    rows = read_latest(path, n)
-    if not rows:
-        print(f"no history in {path}")
-        return 0
+def latest_utterances(path: Path, n: int) -> list[list[dict[str, Any]]]:
+    """The records of the last n utterances (0: all), grouped by utterance in order of first appearance.
+
+    Rotated files (``history.jsonl.1`` ... older) are read too when the current one holds fewer than n.
+    """
+    files = [path] + [path.with_name(f"{path.name}.{i}") for i in range(1, 100)]
+    rows: list[dict[str, Any]] = []
+    for f in files:
+        if not f.is_file():
+            break
+        rows = read_latest(f, 0) + rows
+        if n > 0 and len({r.get("utterance_id") for r in rows}) > n:
+            break
+    groups: dict[Any, list[dict[str, Any]]] = {}
     for r in rows:
-        when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(r.get("time", 0)))
-        if r.get("kind") == "result":
-            print(f"{when}  [{r.get('utterance_id')}] result {r.get('status')}: "
-                  + "; ".join(f"{x.get('action')} {x.get('status')} {x.get('reason', '')}".strip()
-                              for x in r.get("results", [])))
+        groups.setdefault(r.get("utterance_id"), []).append(r)
+    utterances = list(groups.values())
+    return utterances[-n:] if n > 0 else utterances
+
+
+def _line(r: dict[str, Any]) -> str:
+    when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(r.get("time", 0)))
+    if r.get("kind") == "result":
+        return (f"{when}  [{r.get('utterance_id')}] result {r.get('status')}: "
+                + "; ".join(f"{x.get('action')} {x.get('status')} {x.get('reason', '')}".strip()
+                            for x in r.get("results", [])))
+    return (f"{when}  [{r.get('utterance_id')}] {r.get('text')!r} -> {r.get('action')} "
+            f"{r.get('intent') or ''} {json.dumps(r.get('slots') or {})}"
+            + (f"  says: {r.get('reply')!r}" if r.get("reply") else ""))
+
+
+def print_history(directory: str, n: int, rejected: bool = False, as_json: bool = False) -> int:
+    """`vta history`: the last n utterances (every record of each), as lines or one JSON object per utterance."""
+    path = Path(directory) / (REJECTED if rejected else MAIN)
+    utterances = latest_utterances(path, n)
+    if not utterances:
+        print(f"no history in {path}", file=sys.stderr if as_json else sys.stdout)
+        return 0
+    for records in utterances:
+        if as_json:
+            print(json.dumps({"utterance_id": records[0].get("utterance_id"),
+                              "turns": [r for r in records if r.get("kind") != "result"],
+                              "results": [r for r in records if r.get("kind") == "result"]}, ensure_ascii=False))
         else:
-            print(f"{when}  [{r.get('utterance_id')}] {r.get('text')!r} -> {r.get('action')} "
-                  f"{r.get('intent') or ''} {json.dumps(r.get('slots') or {})}"
-                  + (f"  says: {r.get('reply')!r}" if r.get("reply") else ""))
+            for r in records:
+                print(_line(r))
     sys.stdout.flush()
     return 0

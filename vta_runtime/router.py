@@ -9,7 +9,8 @@ from pathlib import Path
 
 import zenoh
 
-DEFAULT_CONFIG = Path("deploy/zenoh-router.json5")
+#: the packaged router config (found from an installed copy too, whatever the working directory)
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "deploy" / "zenoh-router.json5"
 
 
 def router_config(config: str | None, listen: list[str] | None) -> zenoh.Config:

@@ -1,4 +1,8 @@
-"""JSON Schema of every message, exported into schemas/ (`vta schemas --write`)."""
+"""JSON Schemas exported into schemas/ (`vta schemas --write`): every message, and the domain file format.
+
+The messages' schema is generated from the msgspec Structs; the domain schema is the one the package
+ships and validates with (vta_runtime/understanding/domain.schema.json), copied out for readers.
+"""
 from __future__ import annotations
 
 import json
@@ -9,6 +13,7 @@ import msgspec
 from vta_runtime import messages as m
 
 FILE = "messages.schema.json"
+DOMAIN_FILE = "domain.schema.json"
 
 
 def messages_schema() -> dict:
@@ -19,20 +24,27 @@ def messages_schema() -> dict:
             "oneOf": [{"$ref": f"#/$defs/{t.__name__}"} for t in m.ALL_MESSAGES], "$defs": components}
 
 
-def _render() -> str:
-    return json.dumps(messages_schema(), indent=2, sort_keys=True) + "\n"
+def _rendered() -> dict[str, str]:
+    """File name -> the text it must have."""
+    from importlib import resources
+
+    domain = (resources.files("vta_runtime.understanding") / DOMAIN_FILE).read_text(encoding="utf-8")
+    return {FILE: json.dumps(messages_schema(), indent=2, sort_keys=True) + "\n", DOMAIN_FILE: domain}
 
 
 def write_schemas(directory: Path) -> list[Path]:
+    """Write every schema file into `directory`; returns their paths."""
     directory.mkdir(parents=True, exist_ok=True)
-    p = directory / FILE
-    p.write_text(_render())
-    return [p]
+    written = []
+    for name, text in _rendered().items():
+        p = directory / name
+        p.write_text(text)
+        written.append(p)
+    return written
 
 
 def check_schemas(directory: Path) -> list[str]:
-    """Names of schema files that are missing or differ from the code."""
-    p = directory / FILE
-    if not p.is_file() or p.read_text() != _render():
-        return [str(p)]
-    return []
+    """Paths of schema files that are missing or differ from the code (the domain schema's source is the
+    package copy: edit vta_runtime/understanding/domain.schema.json, then `vta schemas --write`)."""
+    return [str(directory / name) for name, text in _rendered().items()
+            if not (directory / name).is_file() or (directory / name).read_text() != text]

@@ -107,7 +107,7 @@ def test_eval_text_cli(tmp_path):
     cases = tmp_path / "cases.json"
     cases.write_text(json.dumps({"bick up the red cop": {"intent": "pick", "slots": {"object": "cup", "color": "red"}},
                                  "order a pizza": {"intent": None}}))
-    p = vta("eval-text", "--cases", str(cases), "--out", str(tmp_path / "o"))
+    p = vta("eval-text", "--cases", str(cases), "--out", str(tmp_path / "o"), "--json")
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout)
     assert s["accuracy"] == 1.0 and s["false_acceptance"] == 0.0

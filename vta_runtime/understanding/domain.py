@@ -79,13 +79,14 @@ class Domain:
         return list(self.raw.get("examples") or [])
 
 
-def _schema() -> dict:
-    # schemas/ lives at the repo root; the package keeps no copy, so look upward from here.
-    for parent in Path(__file__).resolve().parents:
-        p = parent / "schemas" / "domain.schema.json"
-        if p.is_file():
-            return json.loads(p.read_text())
-    return {}
+#: the domain format's JSON Schema: shipped in the package, so an installed copy validates too
+#: (`vta schemas --write` copies it to schemas/ for readers of the repository)
+SCHEMA_FILE = "domain.schema.json"
+
+
+def domain_schema() -> dict:
+    """The JSON Schema every domain file is validated against."""
+    return json.loads((resources.files(__package__) / SCHEMA_FILE).read_text(encoding="utf-8"))
 
 
 def domain_path(name_or_path: str | Path) -> Path:
@@ -143,20 +144,19 @@ def load_domain(name_or_path: str | Path = "home_robot") -> Domain:
     if not isinstance(raw, dict):
         raise DomainError(spath, 1, "a domain file must be a mapping with name, slot_types and intents")
     lines = _line_map(node)
-    schema = _schema()
-    if schema:
-        import jsonschema  # imported here: only loading needs it
+    import jsonschema  # imported here: only loading needs it
 
-        errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(raw), key=lambda e: list(map(str, e.path)))
-        if errors:
-            e = errors[0]
-            path = list(e.path)
-            if e.validator == "additionalProperties" and isinstance(e.instance, dict):
-                extra = [k for k in e.instance if k not in (e.schema.get("properties") or {})]
-                if extra:  # point at the unexpected key itself
-                    path.append(extra[0])
-            where = "/".join(map(str, e.path)) or "(top level)"
-            raise DomainError(spath, _line(lines, path), f"at {where}: {e.message}")
+    errors = sorted(jsonschema.Draft202012Validator(domain_schema()).iter_errors(raw),
+                    key=lambda e: list(map(str, e.path)))
+    if errors:
+        e = errors[0]
+        path = list(e.path)
+        if e.validator == "additionalProperties" and isinstance(e.instance, dict):
+            extra = [k for k in e.instance if k not in (e.schema.get("properties") or {})]
+            if extra:  # point at the unexpected key itself
+                path.append(extra[0])
+        where = "/".join(map(str, e.path)) or "(top level)"
+        raise DomainError(spath, _line(lines, path), f"at {where}: {e.message}")
     return _compile(raw, spath, lines)
 
 

@@ -48,13 +48,28 @@ def percentile(values, q: float) -> float:
     return float(np.percentile(np.asarray(values, dtype=float), q)) if len(values) else 0.0
 
 
+class CasesError(ValueError):
+    """A cases file that is missing, not JSON, or not shaped like labelled cases (a user error)."""
+
+
 def load_cases(path: str | Path) -> list[dict]:
     """Cases as a list of {"text", "intent", "slots"}; also accepts {"text": {"intent", "slots"}}."""
-    data = json.loads(Path(path).read_text(encoding="utf-8"))
-    if isinstance(data, dict):
+    p = Path(path)
+    if p.is_dir():
+        raise CasesError(f"{path} is a directory, not a JSON file of cases")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise CasesError(f"{path}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise CasesError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except json.JSONDecodeError as exc:
+        raise CasesError(f"{path}: not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    if isinstance(data, dict) and all(v is None or isinstance(v, dict) for v in data.values()):
         data = [{"text": k, **(v or {})} for k, v in data.items()]
     if not isinstance(data, list) or not all(isinstance(c, dict) and isinstance(c.get("text"), str) for c in data):
-        raise ValueError(f"{path}: cases must be a list of objects with a 'text' string")
+        raise CasesError(f"{path}: cases must be a list of objects with a 'text' string, "
+                         'or an object {"TEXT": {"intent": ..., "slots": {...}}}')
     return data
 
 
