@@ -18,7 +18,6 @@ import argparse
 import asyncio
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -33,7 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "speech_commands"
 SR = 16000
 LEAD_S = 0.3  # the mic actor's lead_silence_s default
-TARGETS = {"first_p50": 350.0, "first_p95": 600.0, "stop_p95": 250.0, "idle_cpu": 5.0, "rss_mb": 700.0}
+#: issue 16's targets, on the 2-core reference machine
+TARGETS = {"first_p50": 200.0, "first_p95": 350.0, "stop_p95": 150.0, "idle_cpu": 3.0, "rss_mb": 500.0}
 
 COMMANDS = ["Go to the kitchen.", "Turn left.", "Go to the bedroom.", "Turn right.", "Move forward one meter.",
             "Go to the living room.", "Pick up the red cup.", "Move backward half a meter.",
@@ -286,12 +286,101 @@ def baseline(items: list[Item]) -> dict:
     return {"transcript_ms": lat, "window_cost_ms": [c * 1000 for c in cost]}
 
 
-def peak_rss_mb(tmp: Path) -> float:
-    proc = subprocess.run([str(Path(sys.executable).parent / "vta"), "run", "--fast", "--no-record", "--report",
-                           str(tmp / "rss.json")], cwd=tmp, capture_output=True, text=True, timeout=300)
+def _proc_mb(field_name: str) -> float:
+    """VmRSS / VmHWM of this process in MB (Linux)."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(field_name + ":"):
+                return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+# Runs `vta run ARGS` in this interpreter and prints the process's own peak RSS at exit. Not
+# getrusage(RUSAGE_CHILDREN) of a subprocess: a child forked from this benchmark starts with the
+# benchmark's own resident pages counted in its high-water mark, which made earlier runs report
+# the benchmark's size (934-1005 MB) instead of vta's (about 460 MB without, 590 MB with the recorder).
+_PEAK_RUNNER = (
+    "import sys\n"
+    "from vta_runtime.cli import main\n"
+    "try:\n    rc = main(sys.argv[1:])\n"
+    "finally:\n"
+    "    hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM:')][0].split()[1]\n"
+    "    print('VTA_PEAK_KB', hwm, file=sys.stderr)\n"
+    "sys.exit(rc)\n")
+
+
+def peak_rss_mb(tmp: Path, *extra: str) -> float:
+    """Peak RSS (MB) of `vta run --fast` on the bundled demo, recording on unless extra says otherwise."""
+    proc = subprocess.run([sys.executable, "-c", _PEAK_RUNNER, "run", "--fast", "--report", str(tmp / "rss.json"),
+                           "--record", str(tmp / "rss.rrd"), *extra], cwd=tmp, capture_output=True, text=True,
+                          timeout=300)
     if proc.returncode != 0:
         print(proc.stderr[-2000:], file=sys.stderr)
-    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+    for line in proc.stderr.splitlines():
+        if line.startswith("VTA_PEAK_KB"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+async def _memory_child(tmp: Path) -> None:
+    """Per-component memory: RSS deltas as the embedded runtime loads, then the demo's growth and peak (JSON)."""
+    rows: list[tuple[str, float]] = []
+    last = _proc_mb("VmRSS")
+
+    def mark(name: str) -> None:
+        nonlocal last
+        now = _proc_mb("VmRSS")
+        rows.append((name, now - last))
+        last = now
+
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import EMBEDDED_ORDER, build_actor
+    from vta_runtime.session import SessionObserver
+
+    rows.append(("python, numpy, msgspec, zenoh, the runtime", last))
+    import ctranslate2  # noqa: F401
+    import faster_whisper  # noqa: F401
+    import onnxruntime  # noqa: F401
+    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
+    from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
+
+    SileroVAD()
+    mark("Silero VAD (one session per process)")
+    Transcriber(AsrSettings()).load()
+    mark("Whisper tiny.en weights (one copy: main ASR + stop spotter)")
+    bus = Bus.open(BusConfig(mode="embedded"))
+    obs = SessionObserver(bus)
+    obs.start()
+    over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
+            "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
+    actors = []
+    for n in EMBEDDED_ORDER:
+        a = build_actor(n, bus, {}, over.get(n))
+        await a.start()
+        actors.append(a)
+        mark(f"actor {n}")
+    mains = [asyncio.ensure_future(a.main()) for a in actors]
+    await asyncio.wait_for(obs.world_ready.wait(), 60)
+    mic = {a.name: a for a in actors}["mic"]
+    demo = ROOT / "vta_runtime" / "assets" / "commands"
+    for f in ("go_to_the_kitchen.wav", "pick_up_the_red_cup.wav"):
+        await mic.play(str(demo / f))
+        await obs.wait_all_settled(120)
+    mark("growth while running the demo (decoder buffers, recording, caches)")
+    peak = _proc_mb("VmHWM")
+    await close_pipeline(bus, obs, actors, mains)
+    print(json.dumps({"rows": rows, "peak_mb": peak}))
+
+
+def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float]:
+    proc = subprocess.run([sys.executable, __file__, "--memory-child", str(tmp)], capture_output=True, text=True,
+                          timeout=300)
+    try:
+        out = json.loads(proc.stdout.strip().splitlines()[-1])
+        return [tuple(r) for r in out["rows"]], out["peak_mb"]
+    except (IndexError, ValueError, KeyError):
+        print(proc.stderr[-2000:], file=sys.stderr)
+        return [], float("nan")
 
 
 async def _idle_child(seconds: float) -> None:
@@ -327,68 +416,101 @@ def idle_cpu(seconds: float = 10.0) -> float:
         return float("nan")
 
 
+SECTIONS = ("latency", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer recordings and stop trials")
+    ap.add_argument("--only", metavar="LIST", help=f"comma-separated sections to run (default all): {','.join(SECTIONS)}")
     ap.add_argument("--idle-child", type=float, help=argparse.SUPPRESS)
+    ap.add_argument("--memory-child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.idle_child:
         asyncio.run(_idle_child(args.idle_child))
         return
+    if args.memory_child:
+        asyncio.run(_memory_child(Path(args.memory_child)))
+        return
+    only = set(args.only.split(",")) if args.only else set(SECTIONS)
+    unknown = only - set(SECTIONS)
+    if unknown:
+        ap.error(f"unknown section(s) {', '.join(sorted(unknown))}; known: {', '.join(SECTIONS)}")
     tmp = Path(tempfile.mkdtemp(prefix="vta-latency-"))
-    items = make_items(tmp, args.quick)
-    print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
-          f"{sum(i.kind == 'real' for i in items)} real), streamed in real time through the actors")
-    info = asyncio.run(run_latency(items, tmp))
-    for it in items:
-        lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.lat.items()}
-        print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
-    series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
-              for k in ("vad_end", "transcript", "parse", "first_command")}
-    for k, v in series.items():
-        print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
-    print(f"speculative finals used: {info['speculative_hits']}")
-    stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
-    sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
-    for s in stops:
-        print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
-              f"robot speed before {s['speed_before']:.2f} m/s)")
-    print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
-          f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
-    fs, ft = false_stop_rate()
-    print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%})")
-    base = baseline(items)
-    bt = base["transcript_ms"]
-    # the baseline's first command = its transcript + our own parse->command overhead
-    over = [i.lat["first_command"] - i.lat["transcript"] for i in items if "first_command" in i.lat
-            and "transcript" in i.lat]
-    bfirst = [b + pct(over, 50) for b in bt]
-    rtf_ms = pct(base["window_cost_ms"], 50)
-    print(f"baseline (5 s windows + transcribe()): transcript p50 {pct(bt, 50):.0f} ms p95 {pct(bt, 95):.0f} ms; "
-          f"window cost p50 {rtf_ms:.0f} ms (RTF {rtf_ms / 5000:.3f})")
-    from vta_runtime.hearing import AsrSettings, Transcriber, load_audio
-
-    tr = Transcriber(AsrSettings()).load()
-    ms, au = 0.0, 0.0
-    for it in items:
-        x = load_audio(it.path)
-        r = tr.transcribe(x)
-        ms += r.asr_ms
-        au += x.size / SR
-    rtf = ms / 1000.0 / au
-    print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
-    rss = peak_rss_mb(tmp)
-    print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB")
-    cpu = idle_cpu()
-    print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
-    f, tr_ = series["first_command"], series["transcript"]
     ok = lambda c: "ok" if c else "MISS"  # noqa: E731
-    print(f"SUMMARY first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
-          f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]; transcript p50 {pct(tr_, 50):.0f} ms "
-          f"vs baseline {pct(bt, 50):.0f} ms ({pct(bt, 50) / pct(tr_, 50):.1f}x faster; first command "
-          f"{pct(bfirst, 50) / pct(f, 50):.1f}x); stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}]; "
-          f"false stops {fs}/{ft}; RTF {rtf:.3f}; RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]; "
-          f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+    summary: list[str] = []
+    items = make_items(tmp, args.quick) if only & {"latency", "baseline", "rtf"} else []
+    series: dict[str, list[float]] = {}
+    if "latency" in only:
+        print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
+              f"{sum(i.kind == 'real' for i in items)} real), streamed in real time through the actors")
+        info = asyncio.run(run_latency(items, tmp))
+        for it in items:
+            lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.lat.items()}
+            print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+        series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
+                  for k in ("vad_end", "transcript", "parse", "first_command")}
+        for k, v in series.items():
+            print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
+        print(f"speculative finals used: {info['speculative_hits']}")
+        f = series["first_command"]
+        summary.append(f"first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
+                       f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]")
+    if "stop" in only:
+        stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
+        sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
+        for s in stops:
+            print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
+                  f"robot speed before {s['speed_before']:.2f} m/s)")
+        print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
+              f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
+        summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "
+                       f"({len(sms)}/{len(stops)} stopped)")
+    if "false_stops" in only:
+        fs, ft = false_stop_rate()
+        print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%})")
+        summary.append(f"false stops {fs}/{ft}")
+    if "baseline" in only:
+        base = baseline(items)
+        bt = base["transcript_ms"]
+        rtf_ms = pct(base["window_cost_ms"], 50)
+        print(f"baseline (5 s windows + transcribe()): transcript p50 {pct(bt, 50):.0f} ms p95 {pct(bt, 95):.0f} ms; "
+              f"window cost p50 {rtf_ms:.0f} ms (RTF {rtf_ms / 5000:.3f})")
+        if series.get("transcript"):
+            tr_, f = series["transcript"], series["first_command"]
+            # the baseline's first command = its transcript + our own parse->command overhead
+            over = [i.lat["first_command"] - i.lat["transcript"] for i in items if "first_command" in i.lat
+                    and "transcript" in i.lat]
+            bfirst = [b + pct(over, 50) for b in bt]
+            summary.append(f"transcript p50 {pct(tr_, 50):.0f} ms vs baseline {pct(bt, 50):.0f} ms "
+                           f"({pct(bt, 50) / pct(tr_, 50):.1f}x faster; first command {pct(bfirst, 50) / pct(f, 50):.1f}x)")
+    if "rtf" in only:
+        from vta_runtime.hearing import AsrSettings, Transcriber, load_audio
+
+        tr = Transcriber(AsrSettings()).load()
+        ms, au = 0.0, 0.0
+        for it in items:
+            x = load_audio(it.path)
+            ms += tr.transcribe(x).asr_ms
+            au += x.size / SR
+        rtf = ms / 1000.0 / au
+        print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
+        summary.append(f"RTF {rtf:.3f}")
+    if "memory" in only:
+        rows, peak = memory_table(tmp)
+        print("memory of the embedded runtime, RSS added by each part as it loads (MB):")
+        for name, mb in rows:
+            print(f"  {mb:7.1f}  {name}")
+        print(f"  {peak:7.1f}  peak (the demo, recorder on)")
+        rss = peak_rss_mb(tmp)
+        rss_nr = peak_rss_mb(tmp, "--no-record")
+        print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB; with --no-record: {rss_nr:.0f} MB")
+        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]")
+    if "idle" in only:
+        cpu = idle_cpu()
+        print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
+        summary.append(f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+    print("SUMMARY " + "; ".join(summary))
 
 
 if __name__ == "__main__":

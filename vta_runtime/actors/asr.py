@@ -84,8 +84,10 @@ class AsrActor(Actor):
         self.tr = Transcriber(AsrSettings(model=s.model, language=s.language, cpu_threads=s.cpu_threads,
                                           beam_size=s.beam_size))
         await asyncio.to_thread(self.tr.load)
-        # the spotter owns a second, 1-thread tiny model: it must answer while the main ASR is busy
-        self.spotter = StopSpotter() if s.stop_spotter else None
+        # the spotter has its own Transcriber (its own worker of the shared tiny.en weights): it must
+        # answer while the main ASR is busy
+        spot_asr = AsrSettings(model="tiny.en", cpu_threads=s.cpu_threads)
+        self.spotter = StopSpotter(asr=spot_asr) if s.stop_spotter else None
         if self.spotter is not None:
             await asyncio.to_thread(self.spotter.load)
         self._asr_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="asr")

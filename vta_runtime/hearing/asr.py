@@ -183,8 +183,33 @@ def _normalize(text: str) -> str:
     return re.sub(r"[^a-z' ]+", " ", text.lower()).strip()
 
 
+_MODELS: dict[tuple[str, str, str, int], object] = {}
+_MODELS_LOCK = threading.Lock()
+#: CTranslate2 workers of a shared model: the main ASR and the stop spotter each get one, so neither
+#: waits for the other, and the replicas share one copy of the weights (measured: 77 MB for one
+#: tiny.en, 77 MB for two workers, 162 MB for two separately loaded models)
+MODEL_WORKERS = 2
+
+
+def _shared_model(path: str, device: str, compute: str, cpu_threads: int):
+    """One faster-whisper model per (folder, device, compute type, threads) and process."""
+    from faster_whisper import WhisperModel
+
+    key = (path, device, compute, cpu_threads)
+    with _MODELS_LOCK:
+        model = _MODELS.get(key)
+        if model is None:
+            model = _MODELS[key] = WhisperModel(path, device=device, compute_type=compute, cpu_threads=cpu_threads,
+                                                num_workers=MODEL_WORKERS, local_files_only=True)
+        return model
+
+
 class Transcriber:
     """faster-whisper/CTranslate2 Whisper with a short encoder window. Thread-safe (one call at a time).
+
+    Transcribers of one process with the same model, device and thread count share the weights
+    (`MODEL_WORKERS` CTranslate2 workers); each keeps its own prompt and lock, so two of them decode
+    at the same time.
 
     load() loads the model (not at construction: no work until asked); transcribe() loads on first use.
     """
@@ -210,7 +235,6 @@ class Transcriber:
 
     def _load(self) -> None:
         import ctranslate2
-        from faster_whisper import WhisperModel
         from faster_whisper.tokenizer import Tokenizer
 
         from .vad import SileroVAD
@@ -221,8 +245,7 @@ class Transcriber:
         if device == "auto":
             device = "cuda" if ctranslate2.get_cuda_device_count() > 0 else "cpu"
         compute = s.compute_type if s.compute_type != "default" else ("float16" if device == "cuda" else "int8")
-        self._model = WhisperModel(str(self.model_path), device=device, compute_type=compute,
-                                   cpu_threads=s.cpu_threads, num_workers=1, local_files_only=True)
+        self._model = _shared_model(str(self.model_path), device, compute, s.cpu_threads)
         self.device = device
         self.multilingual = self._model.model.is_multilingual
         if not self.multilingual and s.language not in ("en", "auto"):

@@ -39,16 +39,20 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
 
 
 class StopSpotter:
-    """Detect stop commands. Give it a Transcriber to share one, or None to own a light 1-thread tiny.en.
+    """Detect stop commands. Give it a Transcriber to share one (and its lock), or None to own one.
 
     Owning one is what we recommend: the main ASR may be busy for hundreds of ms with a long
-    utterance, and a second small model (about 40 MB) answers while it is.
+    utterance, and the spotter's own Transcriber answers while it is. `asr` are the settings of that
+    Transcriber (default tiny.en, 1 thread); with the main ASR's model and thread count it shares the
+    main ASR's weights in memory (a second CTranslate2 worker, see hearing.asr.MODEL_WORKERS) yet
+    decodes on its own.
     """
 
-    def __init__(self, transcriber: Transcriber | None = None, settings: StopSettings | None = None):
+    def __init__(self, transcriber: Transcriber | None = None, settings: StopSettings | None = None,
+                 asr: AsrSettings | None = None):
         self.settings = s = settings or StopSettings()
         self._own = transcriber is None
-        self.transcriber = transcriber or Transcriber(AsrSettings(cpu_threads=1))
+        self.transcriber = transcriber or Transcriber(asr or AsrSettings(cpu_threads=1))
         singles = {w for w in s.words if " " not in w}
         self._singles = singles
         self._phrases = [tuple(w.split()) for w in s.words if " " in w]

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import threading
 
 import numpy as np
 
@@ -18,24 +19,43 @@ def silero_model_path() -> str:
     return os.path.join(os.path.dirname(faster_whisper.__file__), "assets", "silero_vad_v6.onnx")
 
 
+_SESSIONS: dict[str, object] = {}
+_SESSIONS_LOCK = threading.Lock()
+
+
+def _shared_session(path: str):
+    """One onnxruntime session per model file and process: every SileroVAD of the process shares it.
+
+    The model is stateless (the LSTM state is passed in and out of each run), and onnxruntime's run()
+    may be called from several threads at once, so the VAD actor, the ASR's speech gate and the
+    stop spotter all use one copy of the weights and of onnxruntime's buffers.
+    """
+    with _SESSIONS_LOCK:
+        sess = _SESSIONS.get(path)
+        if sess is None:
+            import onnxruntime
+
+            opts = onnxruntime.SessionOptions()
+            opts.inter_op_num_threads = 1
+            opts.intra_op_num_threads = 1
+            opts.enable_cpu_mem_arena = False
+            opts.log_severity_level = 4
+            sess = _SESSIONS[path] = onnxruntime.InferenceSession(
+                path, providers=["CPUExecutionProvider"], sess_options=opts)
+        return sess
+
+
 class SileroVAD:
     """Streaming speech probability for 512-sample frames of 16 kHz float32 audio.
 
     Keeps the LSTM state and the 64-sample context between calls; reset() starts a new stream.
     One thread only: the session is single-threaded on purpose (0.15 ms a frame), so the VAD
-    never competes with the ASR for cores.
+    never competes with the ASR for cores. Every instance of a process shares one session
+    (the stream state lives in the instance).
     """
 
     def __init__(self, model_path: str | None = None):
-        import onnxruntime
-
-        opts = onnxruntime.SessionOptions()
-        opts.inter_op_num_threads = 1
-        opts.intra_op_num_threads = 1
-        opts.enable_cpu_mem_arena = False
-        opts.log_severity_level = 4
-        self._session = onnxruntime.InferenceSession(
-            model_path or silero_model_path(), providers=["CPUExecutionProvider"], sess_options=opts)
+        self._session = _shared_session(os.path.abspath(model_path or silero_model_path()))
         self.reset()
 
     def reset(self) -> None:
