@@ -237,7 +237,11 @@ class Actor:
     async def start(self) -> None:
         """setup, then subscribe, declare liveliness and start the loops."""
         self.state = "setup"
-        await self.setup()
+        try:
+            await self.setup()
+        except BaseException:
+            self.state = "stopped"  # nothing was started: shutdown() must not clean up a half-built actor
+            raise
         loop = asyncio.get_running_loop()
         for stream in self.subscribes:
             self._subs.append(self.bus.subscribe(

@@ -80,6 +80,8 @@ class BusConfig:
     user: str | None = None
     password: str | None = None
     tls_root_ca: str | None = None
+    #: how long opening waits for a router in ``connect`` (None: forever, retrying; then opening fails)
+    connect_timeout_s: float | None = None
 
     def zenoh_config(self) -> zenoh.Config:
         """Build the zenoh configuration for this mode."""
@@ -95,9 +97,14 @@ class BusConfig:
             conf.insert_json5("scouting/gossip/enabled", "false")
         if self.connect:
             conf.insert_json5("connect/endpoints", json.dumps(self.connect))
-            # keep retrying a router that is down or restarting, instead of failing the actor
-            conf.insert_json5("connect/timeout_ms", "-1")
-            conf.insert_json5("connect/exit_on_failure", "false")
+            # keep retrying a router that is down or restarting, instead of failing the actor;
+            # with a timeout, opening fails after it (a lost router later is still reconnected)
+            if self.connect_timeout_s is None:
+                conf.insert_json5("connect/timeout_ms", "-1")
+                conf.insert_json5("connect/exit_on_failure", "false")
+            else:
+                conf.insert_json5("connect/timeout_ms", str(max(1, int(self.connect_timeout_s * 1000))))
+                conf.insert_json5("connect/exit_on_failure", "true")
         if self.listen:
             conf.insert_json5("listen/endpoints", json.dumps(self.listen))
         if self.user:

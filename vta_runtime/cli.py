@@ -40,6 +40,22 @@ def _write_report(args: argparse.Namespace, report: dict[str, Any]) -> None:
         print(f"report: {args.report}", file=_human(args))
 
 
+def _json_object(text: str, flag: str) -> dict[str, Any]:
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _settings_error(f"{flag}: not valid JSON: {exc.msg} at column {exc.colno}") from None
+    if not isinstance(value, dict):
+        raise _settings_error(f"{flag}: must be a JSON object, e.g. '{{\"model\": \"base\"}}'")
+    return value
+
+
+def _settings_error(text: str) -> Exception:
+    from vta_runtime.actor import SettingsError
+
+    return SettingsError(text)
+
+
 def _config(path: str | None) -> dict[str, Any]:
     from vta_runtime.actor import read_toml
 
@@ -47,10 +63,55 @@ def _config(path: str | None) -> dict[str, Any]:
 
 
 # ---- vta run ---------------------------------------------------------------------------------------
+async def _stop_robot(bus: Any, obs: Any) -> None:
+    from vta_runtime.interrupts import estop
+
+    print("interrupted: stopping the robot (Ctrl-C again to quit at once)", file=sys.stderr, flush=True)
+    if not await estop(bus, obs, "operator interrupt (Ctrl-C)"):
+        print("warning: the robot did not report that it is at rest", file=sys.stderr)
+    await obs.wait_all_settled(2.0, quiet_s=0.2)  # the stopped plan's result belongs in the report
+
+
+def _check_audio_files(files: list[str]) -> None:
+    for f in files:
+        p = Path(f)
+        if p.is_dir():
+            raise _settings_error(f"--audio {f} is a directory: give audio files (e.g. --audio {f}/*.wav)")
+        if not p.is_file():
+            raise FileNotFoundError(f"audio file not found: {f}")
+
+
+async def _progress(obs: Any, out: Any) -> None:
+    """Real time: say when the robot starts acting on an utterance (a long wait otherwise looks like a hang)."""
+    told: set[str] = set()
+    while True:
+        for uid in list(obs.order):
+            r = obs.utterances[uid]
+            if r.t_first_command and uid not in told:
+                told.add(uid)
+                print(f"[{uid}] acting on {r.transcript!r} (Ctrl-C stops the robot)", file=out, flush=True)
+        await asyncio.sleep(0.05)
+
+
+async def _play(mic: Any, obs: Any, files: list[str], timeout: float) -> bool:
+    """Play each file into the mic; say so for a file in which nothing was heard. False: unreadable audio."""
+    readable = True
+    for f in files:
+        before = set(obs.order)
+        if not await mic.play(f):
+            readable = False
+            continue
+        await obs.wait_all_settled(timeout)
+        new = [obs.utterances[u] for u in obs.order if u not in before]
+        if not any(r.transcript and not r.dropped for r in new):
+            print(f"no speech heard in {f}", file=sys.stderr, flush=True)
+    return readable
+
+
 async def _run(args: argparse.Namespace) -> int:
     from vta_runtime.bus import Bus, BusConfig
-    from vta_runtime.runtime import (EMBEDDED_ORDER, DriveOptions, build_actor, drive, install_signal_handlers,
-                                     start_all, stop_all)
+    from vta_runtime.interrupts import Interrupts, until_stopped
+    from vta_runtime.runtime import EMBEDDED_ORDER, DriveOptions, build_actor, drive, stop_all
     from vta_runtime.session import SessionObserver
 
     config = _config(args.config)
@@ -59,10 +120,9 @@ async def _run(args: argparse.Namespace) -> int:
     if not audio_files and not args.text and not args.mic:
         audio_files = [str(DEMO_DIR / f) for f in DEMO_FILES]
         print(f"no --audio/--text given: playing the bundled demo ({', '.join(DEMO_FILES)})", file=out)
-    for f in audio_files:
-        if not Path(f).is_file():
-            print(f"error: audio file not found: {f}", file=sys.stderr)
-            return 2
+    _check_audio_files(audio_files)
+    if args.serve_web and args.no_record:
+        raise _settings_error("--serve-web serves the recording: drop --no-record")
     use_audio = bool(audio_files) or args.mic
     names = [n for n in EMBEDDED_ORDER if use_audio or n not in ("asr", "vad", "mic")]
     if args.no_record:
@@ -77,8 +137,28 @@ async def _run(args: argparse.Namespace) -> int:
     }
     robot = args.robot or config.get("robot", "robot1")
     bus = Bus.open(BusConfig(robot=robot, mode="embedded"))
-    stop = asyncio.Event()
-    install_signal_handlers(stop)
+    actors: list[Any] = []
+    try:  # settings first (a bad one is an error before anything starts), then the ASR model, then start
+        actors = [build_actor(n, bus, config, overrides.get(n)) for n in names]
+        asr = next((a for a in actors if a.name == "asr"), None)
+        if asr is not None:
+            from vta_runtime.hearing import resolve_model
+
+            await asyncio.to_thread(resolve_model, asr.settings.model)
+        for a in actors:
+            try:
+                await a.start()
+            except Exception as exc:
+                from vta_runtime.errors import is_user_error
+
+                if not is_user_error(exc) or args.verbose:
+                    raise
+                raise _settings_error(f"actor {a.name!r} could not start: {exc}") from None
+    except BaseException:
+        await stop_all(actors)
+        bus.close()
+        raise
+    sig = Interrupts()
     obs = SessionObserver(bus)
     obs.start()
     capture = None
@@ -86,58 +166,61 @@ async def _run(args: argparse.Namespace) -> int:
         from vta_runtime.replay import Capture
 
         capture = Capture(bus, args.capture)  # every message, for `vta replay`
-    actors = []
-    try:
-        for n in names:
-            actors.append(build_actor(n, bus, config, overrides.get(n)))
-        await start_all(actors)
-    except Exception as exc:
-        print(f"error: could not start actor {n!r}: {exc}", file=sys.stderr)
-        await stop_all(actors)
-        bus.close()
-        return 2
-    mains = [asyncio.get_running_loop().create_task(a.main(), name=f"main:{a.name}") for a in actors]
+    loop = asyncio.get_running_loop()
+    mains = [loop.create_task(a.main(), name=f"main:{a.name}") for a in actors]
     by_name = {a.name: a for a in actors}
-    ok = True
-    bad_input = False
-    try:
-        opts = DriveOptions(texts=list(args.text or []), audio=False, interrupt_after_s=args.interrupt_after,
-                            settle_timeout_s=args.timeout)
-        ok = await drive(bus, obs, opts, stop)
+    rec = by_name.get("recorder")
+    progress = None if args.fast else loop.create_task(_progress(obs, out), name="run:progress")
+
+    async def session() -> tuple[bool, bool]:
+        """(every utterance settled, every audio file was readable)"""
+        ok = await drive(bus, obs, DriveOptions(texts=list(args.text or []), interrupt_after_s=args.interrupt_after,
+                                                settle_timeout_s=args.timeout), sig.stop)
+        readable = True
         mic = by_name.get("mic")
         if mic is not None and audio_files:
-            for f in audio_files:
-                if stop.is_set():
-                    break
-                if not await mic.play(f):
-                    bad_input = True
-                await obs.wait_all_settled(args.timeout)
+            readable = await _play(mic, obs, audio_files, args.timeout)
             mic.end_of_stream()
-            ok = await drive(bus, obs, DriveOptions(audio=True, settle_timeout_s=args.timeout), stop) and ok
+            ok = await drive(bus, obs, DriveOptions(audio=True, settle_timeout_s=args.timeout), sig.stop) and ok
         elif args.mic:
             print("listening on the microphone; Ctrl-C to stop", file=out)
-            await stop.wait()
+            await sig.stop.wait()
+        return ok, readable
+
+    try:
+        ok, readable = await until_stopped(session(), sig.stop) or (False, True)
+        if sig.interrupted and not args.mic:
+            await _stop_robot(bus, obs)
     finally:
+        if progress is not None:
+            progress.cancel()
         report = obs.report()
-        rec = by_name.get("recorder")
         if rec is not None:
             report["recording"] = rec.path
         obs.close()
-        await stop_all(actors)
-        for t in mains:
-            t.cancel()
+        serving = rec if args.serve_web and getattr(rec, "web_url", "") and not sig.interrupted else None
+        await stop_all([a for a in actors if a is not serving])
         if capture is not None:
             capture.close()
-        bus.close()
     obs.print_summary(out)
     if rec is not None:
         print(f"recording: {rec.path}  (open it with: rerun {rec.path})", file=out)
     if capture is not None:
         print(f"messages: {capture.path} ({capture.count}; replay with: vta replay {capture.path})", file=out)
     _write_report(args, report)
-    if bad_input:
+    if serving is not None:
+        # the printed URL stays good: the viewer serves the finished recording until Ctrl-C
+        print(f"the web viewer keeps serving this run at {serving.web_url}; Ctrl-C to stop", file=out, flush=True)
+        await sig.stop.wait()
+        await stop_all([serving])
+    for t in mains:
+        t.cancel()
+    bus.close()
+    if not readable:
         print("error: some audio could not be read (see above); nothing was done with it", file=sys.stderr)
         return 2
+    if sig.interrupted and serving is None and not args.mic:
+        return sig.exit_code
     return 0 if ok else 1
 
 
@@ -152,19 +235,25 @@ def _bus_config(args: argparse.Namespace, config: dict[str, Any]):
     auth = config.get("auth", {})
     return BusConfig(robot=robot, mode="client" if connect else "embedded", connect=list(connect),
                      config_file=args.zenoh_config or config.get("zenoh_config"),
-                     user=auth.get("user"), password=auth.get("password"))
+                     user=auth.get("user"), password=auth.get("password"),
+                     connect_timeout_s=getattr(args, "timeout", None))
 
 
 async def _actor(args: argparse.Namespace) -> int:
-    from vta_runtime.bus import Bus
+    from vta_runtime.connection import open_bus
     from vta_runtime.runtime import build_actor, install_signal_handlers
 
     config = _config(args.config)
-    bus = Bus.open(_bus_config(args, config))
+    overrides = _json_object(args.set, "--set") if args.set else {}
+    cfg = _bus_config(args, config)
+    bus = await open_bus(cfg, cfg.connect_timeout_s)
     stop = asyncio.Event()
     install_signal_handlers(stop)
-    overrides = json.loads(args.set) if args.set else {}
-    actor = build_actor(args.name, bus, config, overrides)
+    try:
+        actor = build_actor(args.name, bus, config, overrides)
+    except BaseException:
+        bus.close()
+        raise
     try:
         await actor.start()
     except Exception as exc:
@@ -197,25 +286,40 @@ def _router(args: argparse.Namespace) -> int:
 
 
 async def _send(args: argparse.Namespace) -> int:
-    from vta_runtime.bus import Bus
-    from vta_runtime.runtime import DriveOptions, drive, install_signal_handlers
+    from vta_runtime.connection import open_bus
+    from vta_runtime.errors import Unreachable
+    from vta_runtime.interrupts import Interrupts, until_stopped
+    from vta_runtime.runtime import DriveOptions, drive
     from vta_runtime.session import SessionObserver
 
     config = _config(args.config)
-    bus = Bus.open(_bus_config(args, config))
-    stop = asyncio.Event()
-    install_signal_handlers(stop)
+    cfg = _bus_config(args, config)
+    if not cfg.connect:
+        raise _settings_error("vta send talks to a running robot: give --connect tcp/HOST:PORT "
+                              "(or `connect` in --config)")
+    bus = await open_bus(cfg, args.timeout)
+    sig = Interrupts()
     obs = SessionObserver(bus)
     obs.start()
     try:
-        ok = await drive(bus, obs, DriveOptions(texts=list(args.text), interrupt_after_s=args.interrupt_after,
-                                                settle_timeout_s=args.timeout), stop)
+        if not await until_stopped(obs.world_ready.wait(), sig.stop, args.timeout):
+            if sig.interrupted:
+                return sig.exit_code
+            raise Unreachable(f"no robot {bus.robot!r} answered on {', '.join(cfg.connect)} within "
+                              f"{args.timeout:g} s (no world state: is its humanoid actor running?)")
+        ok = await until_stopped(drive(bus, obs, DriveOptions(
+            texts=list(args.text), interrupt_after_s=args.interrupt_after, settle_timeout_s=args.timeout),
+            sig.stop), sig.stop)
+        if sig.interrupted:
+            await _stop_robot(bus, obs)
     finally:
         obs.close()
-    report = obs.report()
-    bus.close()
+        report = obs.report()
+        bus.close()
     obs.print_summary(_human(args))
     _write_report(args, report)
+    if sig.interrupted:
+        return sig.exit_code
     return 0 if ok else 1
 
 

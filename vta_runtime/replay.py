@@ -28,6 +28,7 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig, decode
+from vta_runtime.connection import open_bus
 
 FORMAT = "vta-record"
 VERSION = 1
@@ -306,7 +307,7 @@ async def record(config: BusConfig, path: str, duration: float | None = None) ->
     """`vta record`: every message of the robot until Ctrl-C (or `duration` seconds)."""
     from vta_runtime.runtime import install_signal_handlers
 
-    bus = Bus.open(config)
+    bus = await open_bus(config, config.connect_timeout_s)  # says that it waits for the router; rc 1 after a timeout
     try:
         cap = Capture(bus, path)
     except OSError as exc:
@@ -411,7 +412,7 @@ async def replay(config: BusConfig, path: str, speed: float = 1.0, from_stage: s
     stop = asyncio.Event()
     install_signal_handlers(stop)
     if config.mode != "embedded" or config.connect:
-        bus = Bus.open(config)
+        bus = await open_bus(config, config.connect_timeout_s)
         await asyncio.sleep(0.5)  # let subscribers discover this session
         sent, skipped = await replay_frames(bus, selected, speed, stop)
         bus.close()

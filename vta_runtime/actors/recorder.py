@@ -59,6 +59,7 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.errors import UserError
 
 
 class RecorderSettings(msgspec.Struct, kw_only=True):
@@ -213,14 +214,17 @@ class RecorderActor(Actor):
                       file=sys.stderr)
         self.rec.set_sinks(*sinks)
         self.rec.send_blueprint(default_blueprint())
+        self.web_url = ""
         if s.serve_web:
             try:
                 uri = self.rec.serve_grpc()
                 rr.serve_web_viewer(web_port=s.web_port, connect_to=uri, open_browser=False)
-                print(f"Rerun web viewer: http://127.0.0.1:{s.web_port}/?url={urllib.parse.quote(uri, safe='')}",
-                      file=sys.stderr)
             except (RuntimeError, OSError) as exc:
-                self.log.error("could not serve the web viewer (%s); recording to %s", exc, self.path)
+                # asked for a viewer and got none: a clear error (a busy port is the usual cause), not a log line
+                raise UserError(f"could not serve the Rerun web viewer on port {s.web_port} ({exc}); "
+                                "is another viewer running? pick a free port with --web-port") from None
+            self.web_url = f"http://127.0.0.1:{s.web_port}/?url={urllib.parse.quote(uri, safe='')}"
+            print(f"Rerun web viewer: {self.web_url}", file=sys.stderr)
         self.sim_time = 0.0
         self.logged = 0
         self._last_robot = -1e9
