@@ -223,6 +223,30 @@ def _schemas(args: argparse.Namespace) -> int:
     return 0
 
 
+def _serve(args: argparse.Namespace) -> int:
+    from vta_runtime.robot import RobotOptions
+    from vta_runtime.web import ServeOptions, serve
+
+    config = _config(args.config)
+    secure = None
+    if args.secure:
+        from vta_runtime.security import Deployment
+
+        secure = Deployment.load(args.secure)
+    token_file = args.token_file or (str(secure.http_token) if secure else None)
+    token = Path(token_file).read_text().strip() if token_file else None
+    connect = list(args.connect or []) or ([secure.endpoint] if secure else [])
+    opts = ServeOptions(host=args.host, port=args.port, token=token or None,
+                        rate_limit=args.rate_limit if args.rate_limit is not None else (20 if secure else None),
+                        allow_plans=secure is None)
+    robot = RobotOptions(fast=args.fast, hearing=not args.no_hearing, connect=connect,
+                         zenoh_config=args.zenoh_config or (str(secure.client_config("gateway")) if secure else None),
+                         robot=args.robot or config.get("robot", "robot1"), name="gateway", domain=args.domain,
+                         model=args.model, record=args.record or "", history_dir=args.history_dir, speak=True,
+                         config=config)
+    return asyncio.run(serve(opts, robot))
+
+
 # ---- understanding -------------------------------------------------------------------------------
 def _parse(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import Parser, load_domain
@@ -354,6 +378,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=240.0)
     _add_net(p)
     p.set_defaults(func=lambda a: asyncio.run(_send(a)))
+
+    p = sub.add_parser("serve", help="the HTTP API, the OpenAI-compatible transcription and the web console")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1; others need a token)")
+    p.add_argument("--port", type=int, default=8080, help="port to listen on (default 8080; 0 picks a free one)")
+    p.add_argument("--connect", action="append", help="join a running deployment at this zenoh endpoint "
+                                                       "(default: run the embedded robot in this process)")
+    p.add_argument("--zenoh-config", help="a zenoh JSON5 config for --connect (TLS, credentials)")
+    p.add_argument("--secure", metavar="DIR", help="the secure profile made by `vta deploy init DIR`: join its "
+                                                    "router as 'gateway', require its HTTP token, rate-limit")
+    p.add_argument("--token-file", help="require this bearer token (file contents) on every API request")
+    p.add_argument("--rate-limit", type=int, metavar="N", help="requests per second per client (stop exempt)")
+    p.add_argument("--fast", action="store_true", help="embedded: simulate as fast as possible")
+    p.add_argument("--no-hearing", action="store_true", help="embedded: no VAD/ASR (text only, starts faster)")
+    p.add_argument("--domain", help="embedded: domain name or YAML file (default home_robot)")
+    p.add_argument("--model", help="ASR model (default tiny.en)")
+    p.add_argument("--record", help="embedded: also write a Rerun recording here")
+    p.add_argument("--history-dir", default="out/history", help="embedded: dialog history (default out/history)")
+    p.add_argument("--robot", help="robot id (default robot1)")
+    p.add_argument("--config", help="TOML settings file")
+    p.set_defaults(func=_serve)
 
     p = sub.add_parser("schemas", help="export (or check) the messages' JSON Schema in schemas/")
     p.add_argument("--write", action="store_true")

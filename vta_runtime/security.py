@@ -28,8 +28,14 @@ from typing import Any
 
 from vta_runtime.actor import SettingsError
 
-#: every actor of the runtime (vta_runtime.runtime.EMBEDDED_ORDER), in start order
-ALL_ACTORS: tuple[str, ...] = ("recorder", "humanoid", "controller", "recovery", "intent", "asr", "vad", "mic")
+#: every actor of the runtime (vta_runtime.runtime.EMBEDDED_ORDER, in start order, then the HTTP gateway)
+ALL_ACTORS: tuple[str, ...] = ("recorder", "humanoid", "controller", "recovery", "intent", "asr", "vad", "mic",
+                               "gateway")
+#: keys a user may publish on besides its own chunk: the HTTP gateway is a remote operator (typed commands)
+#: and a remote microphone (push-to-talk); it publishes no parse, plan or goal
+DELEGATED: dict[str, tuple[str, ...]] = {"gateway": ("operator/text", "mic/audio")}
+#: the HTTP gateway's bearer token (`vta serve --secure DIR`, the gateway actor's token_file)
+HTTP_TOKEN = "http.token"
 #: the user of `vta up`'s own session and `vta send`: publishes typed commands (vta/<r>/operator/text)
 OPERATOR = "operator"
 #: the router's log filter that shows access-control denials ("... is unauthorized to Put (ingress) on KEY")
@@ -134,7 +140,7 @@ def acl_config(users: list[str], robot: str = "*") -> dict[str, Any]:
         rules.append({"id": f"own-{u}", "permission": "allow", "flows": ["ingress"],
                       "messages": [*DATA_MESSAGES, "liveliness_token"],
                       # `vta/r/u/**` also covers the liveliness token `vta/r/u`
-                      "key_exprs": [f"vta/{r}/{u}/**"]})
+                      "key_exprs": [f"vta/{r}/{u}/**", *(f"vta/{r}/{k}" for k in DELEGATED.get(u, ()))]})
         subjects.append({"id": f"user-{u}", "usernames": [u]})
         policies.append({"id": f"own-{u}", "rules": [f"own-{u}"], "subjects": [f"user-{u}"]})
     return {"enabled": True, "default_permission": "deny", "rules": rules, "subjects": subjects,
@@ -148,7 +154,7 @@ def may_publish(user: str, key: str) -> bool:
         return False
     if len(parts) == 4 and parts[3] == "estop":
         return True
-    return parts[2] == user
+    return parts[2] == user or "/".join(parts[2:]) in DELEGATED.get(user, ())
 
 
 # ---- certificates -------------------------------------------------------------------------------
@@ -266,6 +272,7 @@ def init_deployment(directory: Path | str, actors: list[str] | None = None, host
     for u, p in passwords.items():
         written.append(_write(d / "clients" / f"{u}.json5",
                               json.dumps(client_config(d, profile, u, p), indent=2) + "\n", secret=True))
+    written.append(_write(d / HTTP_TOKEN, secrets.token_urlsafe(32) + "\n", secret=True))
     written.append(_write(d / "profile.json", json.dumps({"actors": profile.actors, "users": profile.users,
                                                           "endpoint": profile.endpoint, "robot": profile.robot},
                                                          indent=2) + "\n"))
@@ -293,6 +300,22 @@ class Deployment:
     @property
     def router_config(self) -> Path:
         return self.directory / "router.json5"
+
+    @property
+    def http_token(self) -> Path:
+        """The HTTP gateway's bearer token file (older deployments have none: SecurityError)."""
+        p = self.directory / HTTP_TOKEN
+        if not p.is_file():
+            raise SecurityError(f"{self.directory} has no {HTTP_TOKEN}: regenerate it with `vta deploy init`")
+        return p
+
+    @property
+    def endpoint(self) -> str:
+        """The router's endpoint, as `vta deploy init` wrote it."""
+        try:
+            return json.loads((self.directory / "profile.json").read_text())["endpoint"]
+        except (OSError, ValueError, KeyError):
+            raise SecurityError(f"{self.directory}/profile.json is missing or broken: run `vta deploy init`") from None
 
     def client_config(self, user: str) -> Path:
         """The zenoh client config of one user; SecurityError if it has none."""

@@ -38,12 +38,17 @@ class UtteranceRecord:
     results: list[dict[str, str]] = field(default_factory=list)
     plan_status: str = ""
     dropped: str = ""
+    parse_confidence: float = 0.0  # the parser's confidence in what it understood
+    steps_done: int = 0  # plan steps that ended (any status), while the plan runs
+    step_progress: float = 0.0  # the running step's own progress (0..1), from the body's feedback
+    current_action: str = ""
     t_transcript: float = 0.0
     t_parse: float = 0.0
     t_turn: float = 0.0
     t_first_command: float = 0.0
     t_done: float = 0.0
     settled: asyncio.Event = field(default_factory=asyncio.Event)
+    decided: asyncio.Event = field(default_factory=asyncio.Event)  # the dialog's turn came (or it was dropped)
 
     def latency_ms(self) -> dict[str, float]:
         out: dict[str, float] = {}
@@ -79,8 +84,13 @@ class StopRecord:
 class SessionObserver:
     """Collects a run's story from the bus; `wait_settled` blocks until an utterance is done."""
 
-    def __init__(self, bus: Bus) -> None:
+    def __init__(self, bus: Bus, trace_limit: int | None = None) -> None:
         self.bus = bus
+        #: keep at most this many robot states in `trace` (a long-running server); None: all of them
+        self.trace_limit = trace_limit
+        #: called as fn(key, message) after the observer took each message in (event streams)
+        self.listeners: list[Any] = []
+        self._state_waiters: list[asyncio.Future[None]] = []
         self.utterances: dict[str, UtteranceRecord] = {}
         self.order: list[str] = []
         self.world: m.WorldState | None = None
@@ -121,9 +131,24 @@ class SessionObserver:
     def _settle(self, rec: UtteranceRecord) -> None:
         if not rec.t_done:
             rec.t_done = time.monotonic()
+        rec.decided.set()
         rec.settled.set()
 
+    async def state_changed(self, timeout: float = 0.5) -> None:
+        """Return at the next robot state (or after `timeout`)."""
+        fut = asyncio.get_running_loop().create_future()
+        self._state_waiters.append(fut)
+        try:
+            await asyncio.wait_for(fut, timeout)
+        except asyncio.TimeoutError:
+            pass
+
     def _on(self, key: str, msg: Any) -> None:
+        self._take(msg)
+        for fn in self.listeners:
+            fn(key, msg)
+
+    def _take(self, msg: Any) -> None:
         now = time.monotonic()
         uid = getattr(msg, "utterance_id", "")
         match msg:
@@ -149,6 +174,7 @@ class SessionObserver:
             case m.ParseResult():
                 rec = self.record(uid)
                 rec.t_parse = rec.t_parse or now
+                rec.parse_confidence = msg.confidence
                 if not rec.transcript:
                     rec.transcript = msg.text
             case m.DialogTurn():
@@ -157,6 +183,7 @@ class SessionObserver:
                 rec.dialog, rec.outcome, rec.intent, rec.slots = msg.action, msg.outcome, msg.intent, dict(msg.slots)
                 rec.plan = [{"action": s.action, **s.args} for s in msg.plan]
                 rec.reply, rec.plan_id = msg.reply, msg.plan_id
+                rec.decided.set()
                 if msg.action != "execute":
                     self._settle(rec)
             case m.DialogPrompt():
@@ -167,6 +194,13 @@ class SessionObserver:
                 rec = self.record(uid)
                 rec.t_first_command = rec.t_first_command or now
                 self.first_command_seen.set()
+            case m.ActionFeedback() if uid:
+                rec = self.record(uid)
+                rec.current_action, rec.step_progress = msg.action, max(0.0, min(1.0, msg.progress))
+            case m.ActionResult() if uid:
+                rec = self.record(uid)
+                rec.steps_done += 1
+                rec.step_progress, rec.current_action = 0.0, ""
             case m.PlanResult():
                 rec = self.record(uid)
                 rec.results, rec.plan_status = list(msg.results), msg.status
@@ -176,7 +210,13 @@ class SessionObserver:
                 if self.robot_start is None:
                     self.robot_start = msg
                 self.trace.append((msg.sim_time, msg.x, msg.y, msg.speed))
+                if self.trace_limit is not None and len(self.trace) > 2 * self.trace_limit:
+                    del self.trace[:-self.trace_limit]
                 self._track_stops(msg)
+                waiters, self._state_waiters = self._state_waiters, []
+                for f in waiters:
+                    if not f.done():
+                        f.set_result(None)
             case m.WorldState():
                 self.world = msg
                 self.world_ready.set()
@@ -184,6 +224,8 @@ class SessionObserver:
                 st = self.robot
                 self.stops.append(StopRecord(now, msg.source, msg.reason,
                                              st.sim_time if st else None, st.speed if st else None))
+                if self.trace_limit is not None and len(self.stops) > 100:
+                    del self.stops[:-100]
             case _:
                 pass
 

@@ -13,6 +13,7 @@ ACTORS: dict[str, str] = {
     "controller": "vta_runtime.actors.controller:ControllerActor",
     "humanoid": "vta_runtime.actors.humanoid:HumanoidActor",
     "recorder": "vta_runtime.actors.recorder:RecorderActor",
+    "gateway": "vta_runtime.actors.gateway:GatewayActor",
 }
 
 

@@ -158,7 +158,8 @@ class HumanoidActor(Actor):
             tick += 1
             if tick % max(1, self.settings.state_every) == 0:
                 self.publish(keys.ROBOT_STATE, m.RobotState(**st, wall_contacts=int(sim.stats["wall_contacts"]),
-                                                            distance_travelled=float(sim.stats["distance_travelled"])))
+                                                            distance_travelled=float(sim.stats["distance_travelled"]),
+                                                            estops=self.estops))
             if self.settings.poses_period_s > 0 and now_sim - last_poses >= self.settings.poses_period_s:
                 last_poses = now_sim
                 self.publish_poses(now_sim)

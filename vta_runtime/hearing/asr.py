@@ -103,6 +103,7 @@ class AsrResult(msgspec.Struct, kw_only=True):
     rescored: list[str] = []
     rescored_margins: list[float] = []
     rescore_ms: float = 0.0
+    words: list[tuple[str, float, float]] = []  # (word, start s, end s), with transcribe(words=True)
 
 
 def compression_ratio(text: str) -> float:
@@ -269,7 +270,7 @@ class Transcriber:
 
     def transcribe(self, pcm: np.ndarray, partial: bool = False, *, use_prompt: bool = True,
                    window: str | None = None, max_new_tokens: int | None = None,
-                   rescore: Callable[[list[str]], list[str]] | None = None) -> AsrResult:
+                   rescore: Callable[[list[str]], list[str]] | None = None, words: bool = False) -> AsrResult:
         """Transcribe 16 kHz mono float32 audio (blocking: call it through asyncio.to_thread).
 
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
@@ -279,6 +280,8 @@ class Transcriber:
             prompt: `rescore_prompt_tokens`) and the result's
             `rescored`/`rescored_margins` list the ones within `rescore_floor` of the transcript, best first.
             Not for partials; a failing callback only costs the rescoring.
+        words: also time each word of the transcript (`words`), by cross-attention alignment as faster-whisper's
+            word_timestamps does (one more decoder pass).
         """
         a = np.asarray(pcm)
         if a.ndim != 1:
@@ -289,11 +292,11 @@ class Transcriber:
             if self._model is None:
                 self._load()
             res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens,
-                                   rescore)
+                                   rescore, words)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
-    def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None) -> AsrResult:
+    def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None, words=False) -> AsrResult:
         s = self.settings
         audio_s = x.size / SAMPLE_RATE
         res = AsrResult(audio_s=audio_s, partial=partial, language=self._tok.language_code)
@@ -325,7 +328,19 @@ class Transcriber:
             res.alternatives = []
         elif rescore is not None and not partial and len(parts) == 1:
             self._rescore(res, rescore, *parts[0]["enc"])
+        if words and res.is_speech and len(parts) == 1:
+            self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
         return res
+
+    def _align_words(self, res: AsrResult, enc, frames: int) -> None:
+        """Word start/end times of the transcript from the decoder's cross-attention (caller holds the lock);
+        frames: the mel frames of the audio itself (not the padding)."""
+        ids = [t for t in self._tok.encode(" " + res.text.strip()) if t < self._tok.eot]
+        if not ids:
+            return
+        found = self._model.find_alignment(self._tok, [ids], enc, frames)
+        res.words = [(w["word"].strip(), round(float(w["start"]), 3), round(float(w["end"]), 3))
+                     for w in (found[0] if found else []) if w["word"].strip()]
 
     def _decode(self, x, use_prompt, window, max_new_tokens, res) -> dict:
         import ctranslate2

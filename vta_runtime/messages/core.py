@@ -325,6 +325,7 @@ class RobotState(Message, tag="robot_state"):
     stopped: bool = False
     wall_contacts: int = 0
     distance_travelled: float = 0.0
+    estops: int = 0  # e-stops the body has handled since it started: a stop's sender waits for it to grow
 
 
 class WorldState(Message, tag="world_state"):
