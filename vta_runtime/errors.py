@@ -19,7 +19,7 @@ def is_user_error(exc: BaseException) -> bool:
     from vta_runtime.actor import SettingsError
 
     names = {"DomainError", "AudioError", "ModelNotFound", "MicrophoneUnavailable", "RecordingError", "TtsError",
-             "CasesError"}
+             "CasesError", "ServeError"}
     return isinstance(exc, (UserError, SettingsError, FileNotFoundError, KeyError)) or type(exc).__name__ in names
 
 
