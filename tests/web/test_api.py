@@ -192,3 +192,43 @@ def test_audio_over_the_length_limit(client):
     sf.write(buf, np.zeros(16000 * 31, np.float32), 16000, format="WAV", subtype="PCM_16")
     r = client.post("/api/v1/asr/transcribe", json={"audio_data": base64.b64encode(buf.getvalue()).decode()})
     assert r.status_code == 413 and r.json()["code"] == "ASR_005", r.text
+
+
+def test_mic_socket_is_a_remote_microphone_and_events_tell_the_story(server):
+    """Push-to-talk as the console does it: float32 16 kHz frames on /api/v1/mic; the event stream shows
+    the transcript, the parse, the decision and the robot's state."""
+    import asyncio
+
+    import numpy as np
+    import websockets
+
+    from vta_runtime.hearing import load_audio
+
+    pcm = load_audio(ASSETS / "turn_left.wav")
+    ws_base = server.replace("http://", "ws://")
+
+    async def go():
+        async with websockets.connect(ws_base + "/api/v1/events") as ev, \
+                websockets.connect(ws_base + "/api/v1/mic") as mic:
+            assert json.loads(await ev.recv())["type"] == "map"
+            await mic.send(json.dumps({"type": "start"}))
+            assert json.loads(await mic.recv())["type"] == "listening"
+            audio = np.concatenate([np.zeros(4800, np.float32), pcm, np.zeros(8000, np.float32)])
+            for i in range(0, len(audio), 2048):
+                await mic.send(audio[i:i + 2048].astype("<f4").tobytes())
+                await asyncio.sleep(2048 / 16000 / 8)
+            await mic.send(json.dumps({"type": "end"}))
+            seen: dict[str, dict] = {}
+            async def collect():
+                while not ("turn" in seen and "transcript" in seen and "robot" in seen and "plan_result" in seen):
+                    e = json.loads(await ev.recv())
+                    if e["type"] != "transcript" or not e["partial"]:
+                        seen.setdefault(e["type"], e)
+            await asyncio.wait_for(collect(), 90)
+            return seen
+
+    seen = asyncio.run(go())
+    assert "left" in seen["transcript"]["text"].lower(), seen["transcript"]
+    assert seen["parse"]["intent"] == "turn" and seen["turn"]["action"] == "execute"
+    assert seen["plan_result"]["status"] == "succeeded"
+    assert {"x", "y", "yaw", "room"} <= set(seen["robot"])

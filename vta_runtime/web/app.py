@@ -88,7 +88,10 @@ def token_middleware(token: str) -> Any:
             if scope["type"] in ("http", "websocket") and not _is_public(scope["path"]):
                 if not hmac.compare_digest(_token_of(scope).encode(), expected):
                     if scope["type"] == "websocket":
-                        await send({"type": "websocket.close", "code": 4401})
+                        # accept, then close with 4401: the client learns why (a refused handshake is only a 403)
+                        await receive()
+                        await send({"type": "websocket.accept"})
+                        await send({"type": "websocket.close", "code": 4401, "reason": "missing or wrong token"})
                         return
                     body = msgspec.json.encode(ApiError("AUTH_001", "missing or wrong token").body())
                     await send({"type": "http.response.start", "status": 401,
