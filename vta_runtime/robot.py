@@ -319,8 +319,10 @@ class Robot:
             self._capture = []
             try:
                 pad = np.zeros(int(0.3 * 16000), np.float32)
-                await self.stream_audio(np.concatenate([pad, np.asarray(pcm, np.float32), pad]), realtime=rt)
-                self.end_audio()
+                try:
+                    await self.stream_audio(np.concatenate([pad, np.asarray(pcm, np.float32), pad]), realtime=rt)
+                finally:
+                    self.end_audio()  # even when cancelled midway: the VAD never keeps a half utterance open
                 await self._vad_quiet()
                 return list(self._capture)
             finally:

@@ -235,7 +235,8 @@ def create_app(robot: Any, opts: ServeOptions | None = None) -> Any:
         check_model(None, data.language)
         pcm = await decode_audio(b64(data.audio_data), data.format)
         try:
-            uids = await asyncio.wait_for(robot.play(pcm), data.timeout)
+            # an uploaded file needs no live pacing: as fast as the VAD keeps up, whatever the simulation's pace
+            uids = await asyncio.wait_for(robot.play(pcm, realtime=False), data.timeout)
         except asyncio.TimeoutError:
             raise ApiError("VLA_001", f"the microphone stayed busy for {data.timeout:g} s") from None
         if not uids:
