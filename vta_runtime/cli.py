@@ -46,12 +46,23 @@ async def _run(args: argparse.Namespace) -> int:
     names = [n for n in EMBEDDED_ORDER if use_audio or n not in ("asr", "vad", "mic")]
     if args.no_record:
         names.remove("recorder")
+    ros2: dict[str, Any] = {}
+    if args.ros2 is not None or args.ros2_mirror:
+        # as the body, the ROS 2 robot takes the simulation's place; mirrored, the simulation stays
+        body = not args.ros2_mirror
+        names.insert(names.index("humanoid") + 1, "ros2")
+        if body:
+            names.remove("humanoid")
+        ros2 = {"ros2": {"body": body, "mapping": args.ros2_mapping, "connect": [args.ros2] if args.ros2 else None}}
+        if body:
+            ros2["controller"] = {"watch": ["ros2", "intent", "recovery"]}
     overrides: dict[str, dict[str, Any]] = {
         "humanoid": {"fast": args.fast or None},
         "mic": {"source": "mic" if args.mic else "none", "realtime": not args.fast, "device": args.device},
         "intent": {"domain": args.domain},
         "asr": {"model": args.model, "domain": args.domain},
         "recorder": {"path": args.record, "viewer": args.viewer or None, "serve_web": args.serve_web or None},
+        **ros2,
     }
     robot = args.robot or config.get("robot", "robot1")
     bus = Bus.open(BusConfig(robot=robot, mode="embedded"))
@@ -326,6 +337,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="send each next --text this many sim seconds after the previous one's first command "
                         "(instead of after it finished): e.g. a stop during navigation")
     p.add_argument("--timeout", type=float, default=240.0, help="seconds to wait for one utterance to settle")
+    p.add_argument("--ros2", nargs="?", const="", metavar="ENDPOINT",
+                   help="a ROS 2 robot (rmw_zenoh) is the body instead of the simulation; ENDPOINT: its zenoh "
+                        "router (default: the mapping's, tcp/127.0.0.1:7447)")
+    p.add_argument("--ros2-mirror", action="store_true",
+                   help="keep the simulation as the body and mirror transcripts, intents and the stop to ROS 2")
+    p.add_argument("--ros2-mapping", metavar="TOML", help="the ROS 2 mapping file (default: a stock Nav2 robot)")
     p.set_defaults(func=lambda a: asyncio.run(_run(a)))
 
     p = sub.add_parser("actor", help="run one actor, connected to a router")

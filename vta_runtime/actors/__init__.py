@@ -13,6 +13,7 @@ ACTORS: dict[str, str] = {
     "controller": "vta_runtime.actors.controller:ControllerActor",
     "humanoid": "vta_runtime.actors.humanoid:HumanoidActor",
     "recorder": "vta_runtime.actors.recorder:RecorderActor",
+    "ros2": "vta_runtime.actors.ros2:Ros2Actor",
 }
 
 

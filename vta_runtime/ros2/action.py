@@ -87,6 +87,10 @@ class ActionClient:
     def send_goal_key(self) -> str:
         return self._send.key
 
+    @property
+    def send_goal_hash(self) -> str:
+        return self._send.type_hash
+
     def send_goal(self, goal_id: bytes, goal: dict, on_reply: Reply, timeout_s: float) -> None:
         self._send.call({"goal_id": {"uuid": list(goal_id)}, "goal": goal}, on_reply, timeout_s)
 
