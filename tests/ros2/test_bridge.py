@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 import zenoh
 
-from conftest import ROOT, run_report, terminate
-from test_wire import Bool, String, Twist, Vector3
+from tests.conftest import ROOT, run_report, terminate
+from tests.ros2.dds_types import Bool, String, Twist, Vector3
 
 from vta_runtime.ros2 import Attachment, Interfaces, data_key
 from vta_runtime.testing import EmbeddedRobot, until

@@ -8,14 +8,12 @@ types declared here, not from the bridge's definitions.
 
 import json
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
-import cyclonedds_idl as idl
-import cyclonedds_idl.types as t
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from tests.ros2.dds_types import Bool, SendGoalRequest, String, Twist, Vector3
 from vta_runtime.ros2 import (Attachment, AttachmentError, CdrError, EntityKind, Interfaces, Qos, data_key,
                               dds_type_name, entity_token, node_token, parse_token)
 from vta_runtime.ros2.keys import NodeId
@@ -96,74 +94,7 @@ def test_attachment_reads_back_with_zenoh_ros2_sdk():
             Attachment.decode(bad)
 
 
-# ---- CDR, read back by Cyclone DDS's CDR layer from types declared here --------------------------
-@dataclass
-class String(idl.IdlStruct, typename="std_msgs::msg::dds_::String_"):
-    data: str
-
-
-@dataclass
-class Bool(idl.IdlStruct, typename="std_msgs::msg::dds_::Bool_"):
-    data: bool
-
-
-@dataclass
-class Vector3(idl.IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
-    x: t.float64
-    y: t.float64
-    z: t.float64
-
-
-@dataclass
-class Twist(idl.IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
-    linear: Vector3
-    angular: Vector3
-
-
-@dataclass
-class Time(idl.IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
-    sec: t.int32
-    nanosec: t.uint32
-
-
-@dataclass
-class Header(idl.IdlStruct, typename="std_msgs::msg::dds_::Header_"):
-    stamp: Time
-    frame_id: str
-
-
-@dataclass
-class Quaternion(idl.IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
-    x: t.float64
-    y: t.float64
-    z: t.float64
-    w: t.float64
-
-
-@dataclass
-class Pose(idl.IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
-    position: Vector3  # Point has the same layout
-    orientation: Quaternion
-
-
-@dataclass
-class PoseStamped(idl.IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
-    header: Header
-    pose: Pose
-
-
-@dataclass
-class Goal(idl.IdlStruct, typename="nav2_msgs::action::dds_::NavigateToPose_Goal_"):
-    pose: PoseStamped
-    behavior_tree: str
-
-
-@dataclass
-class SendGoalRequest(idl.IdlStruct, typename="nav2_msgs::action::dds_::NavigateToPose_SendGoal_Request_"):
-    goal_id: t.array[t.uint8, 16]
-    goal: Goal
-
-
+# ---- CDR, read back by Cyclone DDS's CDR layer from types declared in tests/ros2/dds_types.py ----
 def test_cdr_reads_back_with_cyclone_dds(interfaces):
     assert String.deserialize(interfaces.encode("std_msgs/msg/String", {"data": "go to the kitchen – ✓"})) == \
         String("go to the kitchen – ✓")
@@ -196,3 +127,16 @@ def test_malformed_cdr_is_a_clear_error(payload):
 
 
 _SHARED = Interfaces()
+
+
+def test_mapping_file_is_the_defaults_and_bad_mappings_are_refused(tmp_path):
+    from vta_runtime.ros2 import Mapping, MappingError, load_mapping
+
+    assert load_mapping(Path(__file__).resolve().parents[2] / "deploy" / "ros2_mapping.toml") == Mapping()
+    for text, why in [('[topics]\ncmd_vel = "/cmd vel"', "bad token"), ('[topics]\ncmd_vell = "/x"', "cmd_vell"),
+                      ('domain_id = 999', "0..232"), ('[actions]\npick = "gripper"', "must be one of"),
+                      ('[velocity]\nlinear_mps = 5.0', "max_"), ('domain_id = "zero"', "int")]:
+        p = tmp_path / "m.toml"
+        p.write_text(text)
+        with pytest.raises(MappingError, match=why):
+            load_mapping(p)

@@ -92,7 +92,9 @@ class Ros2Actor(Actor):
         self.body = self.settings.body
         self.interfaces = await asyncio.to_thread(Interfaces, self.map.interface_dirs)
         endpoints = self.settings.connect or self.map.connect
-        conf = BusConfig(robot=self.robot, mode="client", connect=list(endpoints)).zenoh_config()
+        # a peer, as rmw_zenoh's nodes are: it opens at once and keeps trying a robot that is not up yet
+        # (a client would block here until the router answers)
+        conf = BusConfig(robot=self.robot, mode="peer", connect=list(endpoints)).zenoh_config()
         self.session = await asyncio.to_thread(zenoh.open, conf)
         self.node = Node(self.session, self.interfaces, self.map.node_name, namespace=self.map.namespace,
                          domain_id=self.map.domain_id)
