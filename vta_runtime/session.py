@@ -222,7 +222,7 @@ class SessionObserver:
     # ---- report ----------------------------------------------------------------
     def world_json(self) -> dict[str, Any]:
         w, r = self.world, self.robot
-        out: dict[str, Any] = {"robot": {}, "user": {}, "places": {}, "furniture": {}, "objects": {}}
+        out: dict[str, Any] = {"robot": {}, "user": {}, "places": {}, "furniture": {}, "objects": {}, "people": {}}
         if r is not None:
             out["robot"] = {"x": r.x, "y": r.y, "yaw": r.yaw, "held_object": r.held_object, "room": r.room,
                             "speed": r.speed, "sim_time": r.sim_time, "wall_contacts": r.wall_contacts,
@@ -234,6 +234,8 @@ class SessionObserver:
                                 for k, f in w.furniture.items()}
             out["objects"] = {k: {"x": o.x, "y": o.y, "z": o.z, "kind": o.kind, "color": o.color, "on": o.on,
                                   "held": o.held, "room": o.room} for k, o in w.objects.items()}
+            out["people"] = {k: {"x": p.x, "y": p.y, "room": p.room, "near": p.near, "posture": p.posture,
+                                 "gesture": p.gesture, "holding": list(p.holding)} for k, p in w.people.items()}
             if r is None:
                 out["robot"] = {"x": w.robot_pose.x, "y": w.robot_pose.y, "yaw": w.robot_pose.yaw,
                                 "held_object": w.held_object}

@@ -29,6 +29,9 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
         subscribers (a recorder started later) get it too (default 5).
     watch / watchdog_s: the dead-man: when the controller's heartbeat is silent this long (wall s;
         a dead controller, a lost router), the body stops by itself (default controller, 3 s).
+    people: who else is in the home, each {name, x, y, yaw (deg), posture (standing | sitting | lying),
+        gesture ("" | waving | raising left arm | raising right arm | pointing left | pointing right),
+        gender (female | male | "")} (default []: the shipped household, sim/layout.py PEOPLE).
     """
 
     fast: bool = False
@@ -38,6 +41,7 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     scene_period_s: float = 5.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
     watchdog_s: float = 3.0
+    people: list[dict[str, str | float]] = []
 
 
 class HumanoidActor(Actor):
@@ -50,8 +54,10 @@ class HumanoidActor(Actor):
 
     async def setup(self) -> None:
         from vta_runtime.sim import HomeSim, SimSettings
+        from vta_runtime.sim.layout import PersonSpec
 
-        self.sim = await asyncio.to_thread(HomeSim, SimSettings())
+        people = tuple(PersonSpec(**p) for p in self.settings.people) if self.settings.people else None
+        self.sim = await asyncio.to_thread(HomeSim, SimSettings(people=people))
         self._goal_utt: dict[str, tuple[str, str]] = {}  # goal_id -> (utterance_id, plan_id)
         self._say_until: dict[str, float] = {}
         self._last_world = -1e9

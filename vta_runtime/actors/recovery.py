@@ -89,7 +89,8 @@ class RecoveryActor(Actor):
                 done = self._plans.pop(msg.plan_id, None)
                 for r in msg.results:
                     # what the body found out is the answer: "I'm in the kitchen, holding the red cup"
-                    if r.get("action") in ("status", "find") and r.get("status") == "succeeded" and r.get("reason"):
+                    if r.get("action") in ("status", "find", "find_person") and r.get("status") == "succeeded" \
+                            and r.get("reason"):
                         self._say(r["reason"], msg.utterance_id)
                 failed = next((r for r in msg.results if r.get("status") not in ("succeeded",)), None)
                 if failed and msg.status in ("failed", "rejected"):

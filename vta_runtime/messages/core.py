@@ -14,7 +14,7 @@ __all__ = [
     "Transcript", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
     "DialogPrompt", "SpokenReply", "ReplyAudio",
     "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
-    "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState",
+    "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState", "Person",
     "RobotState", "WorldState", "Geom", "SceneGeometry", "GeomPoses", "EStop", "ControlCommand", "Health", "ALL_MESSAGES",
 ]
 
@@ -292,9 +292,13 @@ class WorldObject(msgspec.Struct, kw_only=True):
     y: float = 0.0
     z: float = 0.0
     room: str = ""
-    on: str = ""  # furniture it rests on, "" if none
+    on: str = ""  # furniture it rests on, "user" or a person's name when handed over, "" if none
     held: bool = False
     visible: bool = False
+    # physical properties, read from the MuJoCo model (appended: older messages decode with the defaults)
+    mass: float = 0.0  # kg
+    size: list[float] = []  # full extent along x, y, z in metres
+    category: str = ""  # what kind of thing it is ("tableware", "drink", "fruit", ...)
 
 
 class UserState(msgspec.Struct, kw_only=True):
@@ -304,6 +308,20 @@ class UserState(msgspec.Struct, kw_only=True):
     y: float = 0.0
     yaw: float = 0.0
     room: str = ""
+
+
+class Person(msgspec.Struct, kw_only=True):
+    """Someone in the home besides the user: where they are, their posture and gesture, the gender word for them."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0  # degrees
+    room: str = ""
+    near: str = ""  # the furniture they are at ("" none close)
+    posture: str = "standing"  # standing | sitting | lying
+    gesture: str = ""  # "" | waving | raising left arm | raising right arm | pointing left | pointing right
+    gender: str = ""  # female | male | ""
+    holding: list[str] = []  # objects handed to them
 
 
 class RobotState(Message, tag="robot_state"):
@@ -337,6 +355,7 @@ class WorldState(Message, tag="world_state"):
     user: UserState = msgspec.field(default_factory=UserState)
     robot_pose: Pose2D = msgspec.field(default_factory=Pose2D)
     held_object: str = ""
+    people: dict[str, Person] = {}  # by name (appended: older messages decode with no people)
 
 
 class Geom(msgspec.Struct, kw_only=True):

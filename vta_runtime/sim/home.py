@@ -8,11 +8,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ..messages.core import Furniture, Place, Pose2D, UserState, WorldObject, WorldState
+from ..messages.core import Furniture, Person, Place, Pose2D, UserState, WorldObject, WorldState
 from .arm import ArmIK
 from .event import SimEvent
 from .grid import OccupancyGrid
 from .layout import HOUSE_X, HOUSE_Y, Layout, body_name, room_of
+from .people import People
 from .scene import ARM_JOINTS, ROBOT_GROUP, shipped_mjcf_path
 from .settings import SimSettings
 from . import skills
@@ -59,6 +60,12 @@ class HomeSim:
         self.places: dict[str, tuple[float, float, float]] = dict(self.layout.places)
         self.furniture = {f.name: f for f in self.layout.furniture}
         self.objects = {o.name: o for o in self.layout.objects}
+        specs = s.people if s.people is not None else self.layout.people
+        self.people = People(m, d, tuple(specs), self.layout.furniture)
+        for p in self.people:
+            if not self._in_house(p.x, p.y):
+                raise ValueError(f"{p.name} must be inside the house")
+        self.categories = self._read_categories()
         # commands
         self.cmd = np.zeros(3)  # desired body-frame (vx, vy, wz) from the running skill
         self.vel = np.zeros(3)  # limited body-frame command actually sent
@@ -116,6 +123,7 @@ class HomeSim:
         self.obj_body = {o.name: m.body(body_name(o.name)).id for o in self.layout.objects}
         self.obj_qadr = {o.name: int(m.jnt_qposadr[m.joint(body_name(o.name)).id])
                          for o in self.layout.objects}
+        self.obj_geom_size = {o.name: self._extent(self.obj_geom[o.name]) for o in self.layout.objects}
         self.user_mocap = int(m.body_mocapid[m.body("user").id])
         self.user_hand_body = m.body("user_hand").id
         self.eye_site = m.site("eye").id
@@ -163,6 +171,7 @@ class HomeSim:
         self._apply_base()
         self._apply_body()
         self._move_user()
+        self.people.step(self.control_dt)
         self._physics()
         xy = np.array([self.data.qpos[self.qx], self.data.qpos[self.qy]])
         self.stats["distance_travelled"] += float(np.linalg.norm(xy - self._last_xy))
@@ -255,13 +264,18 @@ class HomeSim:
             p = self.object_pos(name)
             objs[name] = WorldObject(kind=spec.kind, color=spec.color, x=float(p[0]), y=float(p[1]),
                                      z=float(p[2]), room=room_of(p[0], p[1]), on=self.support_of(name),
-                                     held=name == self.held, visible=self.visible(name))
+                                     held=name == self.held, visible=self.visible(name),
+                                     mass=float(self.model.body_mass[self.obj_body[name]]),
+                                     size=list(self.obj_geom_size[name]), category=self.categories.get(name, ""))
+        people = {p.name: Person(x=p.x, y=p.y, yaw=math.degrees(wrap(p.yaw)), room=room_of(p.x, p.y),
+                                 near=self.near(p.x, p.y), posture=p.posture, gesture=p.gesture, gender=p.gender,
+                                 holding=sorted(p.carrying)) for p in self.people}
         ux, uy, uyaw = self.user_pose()
         x, y, yaw = self.pose()
         return WorldState(sim_time=self.time, places=places, furniture=furn, objects=objs,
                           user=UserState(x=ux, y=uy, yaw=math.degrees(uyaw), room=room_of(ux, uy)),
                           robot_pose=Pose2D(x=x, y=y, yaw=math.degrees(wrap(yaw))),
-                          held_object=self.held)
+                          held_object=self.held, people=people)
 
     def scene_geoms(self) -> list[dict]:
         """Static description of every geom (for 3D logging): name, body, type, size, rgba, group."""
@@ -304,6 +318,36 @@ class HomeSim:
         self.data.mocap_quat[self.user_mocap] = [math.cos(a / 2), 0, 0, math.sin(a / 2)]
         mujoco.mj_kinematics(self.model, self.data)
 
+    def place_person(self, name: str, x: float | None = None, y: float | None = None, yaw_deg: float | None = None,
+                     posture: str | None = None, gesture: str | None = None) -> None:
+        """Put someone of the household somewhere, and/or change their posture or gesture (tests, scenarios)."""
+        px, py, _ = self.people.pose(name) if name in self.people else (0.0, 0.0, 0.0)
+        if not self._in_house(x if x is not None else px, y if y is not None else py):
+            raise ValueError(f"{name} must be inside the house")
+        self.people.place(name, x, y, yaw_deg, posture, gesture)
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def near(self, x: float, y: float, within: float = 1.0) -> str:
+        """The furniture whose edge is closest to (x, y) in the same room, if within `within` m ("" none)."""
+        room = room_of(x, y)
+        best = ("", within)
+        for f in self.layout.furniture:
+            if room_of(f.x, f.y) != room:
+                continue
+            d = math.hypot(max(abs(x - f.x) - f.hx, 0.0), max(abs(y - f.y) - f.hy, 0.0))
+            if d <= best[1]:
+                best = (f.name, d)
+        return best[0]
+
+    def obstacle_field(self, skip: str = "") -> np.ndarray:
+        """The planning clearance field with the user and every person (but `skip`) as round obstacles."""
+        ux, uy, _ = self.user_pose()
+        f = self.grid.with_disc(ux, uy, self.settings.user_radius)
+        for p in self.people:
+            if p.name != skip:
+                f = np.minimum(f, self.grid.with_disc(p.x, p.y, self.settings.person_radius))
+        return f
+
     def add_place(self, name: str, x: float, y: float, yaw: float = 0.0) -> None:
         """Add a named place (yaw degrees); it must be inside the house and free for the robot."""
         name = skills.norm(name)
@@ -343,9 +387,12 @@ class HomeSim:
         return self.data.xpos[self.obj_body[name]].copy()
 
     def support_of(self, name: str) -> str:
-        """Furniture the object rests on, "user" if the user holds it, "" otherwise."""
+        """Furniture the object rests on, "user" or a person's name if they hold it, "" otherwise."""
         if name in self.user_has:
             return "user"
+        for p in self.people:
+            if name in p.carrying:
+                return p.name
         if name == self.held:
             return ""
         p = self.object_pos(name)
@@ -416,6 +463,31 @@ class HomeSim:
             m.eq_data[eq, 10] = 1.0
         d.eq_active[eq] = 1 if on else 0
 
+    def _read_categories(self) -> dict[str, str]:
+        """Object categories from the model's custom text (`category:<body>`)."""
+        m = self.model
+        out = {}
+        for i in range(m.ntext):
+            key = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_TEXT, i) or ""
+            if key.startswith("category:"):
+                adr, n = int(m.text_adr[i]), int(m.text_size[i])
+                body = key.removeprefix("category:")
+                name = next((o for o in self.objects if body_name(o) == body), None)
+                if name:
+                    out[name] = bytes(m.text_data[adr:adr + n - 1]).decode()
+        return out
+
+    def _extent(self, g: int) -> tuple[float, float, float]:
+        """Full size (x, y, z, metres) of a geom as modelled."""
+        t, sz = self.model.geom_type[g], self.model.geom_size[g]
+        if t == mujoco.mjtGeom.mjGEOM_BOX:
+            return float(2 * sz[0]), float(2 * sz[1]), float(2 * sz[2])
+        if t == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            return float(2 * sz[0]), float(2 * sz[0]), float(2 * sz[1])
+        if t == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            return float(2 * sz[0]), float(2 * sz[0]), float(2 * (sz[1] + sz[0]))
+        return float(2 * sz[0]), float(2 * sz[0]), float(2 * sz[0])
+
     # ---- control internals -------------------------------------------------
     def _finish(self, goal: Goal, status: str, reason: str) -> None:
         self.pending.append(SimEvent(kind="result", goal_id=goal.goal_id, action=goal.action,
@@ -473,17 +545,20 @@ class HomeSim:
         uy = (s_ * want[0] + c * want[1]) / math.hypot(want[0], want[1])
         horizon = v * v / (2 * s.max_accel) + v * s.lookahead_time_s + 0.05
         cx, cy, _ = self.user_pose()
+        # the user and everyone else: (x, y, the distance the robot's centre must keep)
+        bodies = [(cx, cy, s.robot_radius + s.user_radius)] + \
+            [(p.x, p.y, s.robot_radius + s.person_radius) for p in self.people]
         c0 = self.grid.clearance_at(x, y)
-        u0 = math.hypot(x - cx, y - cy)
-        need_u = s.robot_radius + s.user_radius
+        d0 = [math.hypot(x - bx, y - by) for bx, by, _ in bodies]
         for t in np.arange(0.04, horizon + 1e-9, 0.04):
             px, py = x + ux * t, y + uy * t
             c1 = self.grid.clearance_at(px, py)
             if c1 < s.robot_radius + 0.01 and c1 < c0:
                 return True
-            u1 = math.hypot(px - cx, py - cy)
-            if u1 < need_u and u1 < u0:
-                return True
+            for (bx, by, need), before in zip(bodies, d0):
+                d1 = math.hypot(px - bx, py - by)
+                if d1 < need and d1 < before:
+                    return True
         return False
 
     def _apply_body(self) -> None:

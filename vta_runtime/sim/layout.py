@@ -1,4 +1,4 @@
-"""The home's layout table: rooms, walls with doorways, furniture, objects, places, the user.
+"""The home's layout table: rooms, walls with doorways, furniture, objects, places, the user and other people.
 
 Pure data (metres, degrees). `scene.py` turns it into MJCF; `HomeSim` reads names, rooms and
 places from it. The house spans x in [0, 10], y in [0, 8]:
@@ -61,6 +61,7 @@ class ObjectSpec:
     size: tuple[float, ...]  # MJCF half sizes: box (hx,hy,hz), cylinder (r, half_h), sphere (r,)
     rgba: tuple[float, float, float, float]
     mass: float = 0.15
+    category: str = ""  # what kind of thing it is ("tableware", "drink", ...): written into the MJCF
 
     @property
     def half_height(self) -> float:
@@ -108,25 +109,25 @@ FURNITURE: tuple[FurnitureSpec, ...] = (
 
 OBJECTS: tuple[ObjectSpec, ...] = (
     ObjectSpec("red cup", "cup", "red", "kitchen table", 2.25, 6.12, "cylinder", (0.035, 0.05),
-               (0.85, 0.1, 0.1, 1.0), 0.12),
+               (0.85, 0.1, 0.1, 1.0), 0.12, "tableware"),
     ObjectSpec("blue cup", "cup", "blue", "kitchen table", 2.6, 6.12, "cylinder", (0.035, 0.05),
-               (0.1, 0.2, 0.85, 1.0), 0.12),
+               (0.1, 0.2, 0.85, 1.0), 0.12, "tableware"),
     ObjectSpec("glass", "glass", "", "kitchen counter", 0.55, 6.9, "cylinder", (0.03, 0.055),
-               (0.8, 0.9, 0.95, 0.5), 0.1),
+               (0.8, 0.9, 0.95, 0.5), 0.1, "tableware"),
     ObjectSpec("water bottle", "water bottle", "", "kitchen counter", 0.55, 6.2, "cylinder",
-               (0.035, 0.11), (0.6, 0.8, 1.0, 0.7), 0.3),
+               (0.035, 0.11), (0.6, 0.8, 1.0, 0.7), 0.3, "drink"),
     ObjectSpec("blue book", "book", "blue", "shelf", 4.38, 7.1, "box", (0.07, 0.05, 0.015),
-               (0.1, 0.25, 0.8, 1.0), 0.25),
+               (0.1, 0.25, 0.8, 1.0), 0.25, "book"),
     ObjectSpec("red book", "book", "red", "desk", 8.1, 0.65, "box", (0.07, 0.05, 0.015),
-               (0.8, 0.15, 0.1, 1.0), 0.25),
+               (0.8, 0.15, 0.1, 1.0), 0.25, "book"),
     ObjectSpec("apple", "apple", "red", "coffee table", 8.2, 6.1, "sphere", (0.04,),
-               (0.8, 0.05, 0.05, 1.0), 0.15),
+               (0.8, 0.05, 0.05, 1.0), 0.15, "fruit"),
     ObjectSpec("phone", "phone", "", "coffee table", 8.65, 6.1, "box", (0.04, 0.075, 0.008),
-               (0.1, 0.1, 0.1, 1.0), 0.15),
+               (0.1, 0.1, 0.1, 1.0), 0.15, "electronics"),
     ObjectSpec("keys", "keys", "", "desk", 8.7, 0.65, "box", (0.04, 0.025, 0.01),
-               (0.75, 0.7, 0.3, 1.0), 0.05),
+               (0.75, 0.7, 0.3, 1.0), 0.05, "personal item"),
     ObjectSpec("green ball", "ball", "green", "bed", 1.6, 1.6, "sphere", (0.05,),
-               (0.1, 0.75, 0.2, 1.0), 0.1),
+               (0.1, 0.75, 0.2, 1.0), 0.1, "toy"),
 )
 
 # Places the robot can stand at: (x, y, yaw_deg). The charging station is home.
@@ -142,6 +143,32 @@ PLACES: dict[str, tuple[float, float, float]] = {
 
 USER_START = (7.0, 6.6, -90.0)  # standing in the living room, facing south
 
+POSTURES = ("standing", "sitting", "lying")
+GESTURES = ("", "waving", "raising left arm", "raising right arm", "pointing left", "pointing right")
+MAX_PEOPLE = 6  # person slots in the MJCF (mocap bodies); the layout or the settings say who fills them
+
+
+@dataclass(frozen=True)
+class PersonSpec:
+    """Someone in the home besides the user: where, how (posture, gesture) and the gender word the data needs."""
+
+    name: str
+    x: float
+    y: float
+    yaw: float = 0.0  # degrees
+    posture: str = "standing"  # one of POSTURES
+    gesture: str = ""  # one of GESTURES ("" none)
+    gender: str = ""  # "female" | "male" | ""
+
+
+PEOPLE: tuple[PersonSpec, ...] = (
+    PersonSpec("alex", 3.4, 7.4, -135.0, "standing", "waving", "male"),
+    PersonSpec("robin", 9.1, 7.35, -90.0, "sitting", "", "female"),
+    PersonSpec("jamie", 5.6, 7.5, -60.0, "standing", "raising left arm", "male"),
+    PersonSpec("tracy", 0.9, 0.7, 0.0, "lying", "", "female"),
+    PersonSpec("morgan", 9.3, 1.9, 180.0, "standing", "pointing right", "female"),
+)
+
 
 @dataclass(frozen=True)
 class Layout:
@@ -153,6 +180,7 @@ class Layout:
     objects: tuple[ObjectSpec, ...] = OBJECTS
     places: dict[str, tuple[float, float, float]] = field(default_factory=lambda: dict(PLACES))
     user_start: tuple[float, float, float] = USER_START
+    people: tuple[PersonSpec, ...] = PEOPLE
 
 
 def room_of(x: float, y: float, rooms: tuple[Room, ...] = ROOMS) -> str:

@@ -12,7 +12,7 @@ import math
 from importlib import resources
 from pathlib import Path
 
-from .layout import WALL_H, WALL_T, Layout, body_name
+from .layout import MAX_PEOPLE, WALL_H, WALL_T, Layout, body_name
 
 ROBOT_GROUP = 3  # geom group of the robot: excluded from line-of-sight rays
 
@@ -178,6 +178,41 @@ def _user(start: tuple[float, float, float]) -> str:
     </body>"""
 
 
+def person_body(i: int) -> str:
+    """Name of the i-th person slot's mocap body (its geoms are `<body>_torso`, `_legs`, `_head`, `_larm`,
+    `_rarm`, its receiving hand the body `<body>_hand`)."""
+    return f"person{i}"
+
+
+PERSON_PARTS = ("torso", "legs", "head", "larm", "rarm")
+
+
+def _person_slot(i: int) -> str:
+    """A person slot: a mocap body whose part geoms `sim.people` poses (posture, gesture) and colours at run time.
+    Standing pose here; an empty slot is parked outside the house and drawn transparent."""
+    b = person_body(i)
+    parts = {"torso": 'type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16"',
+             "legs": 'type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12"',
+             "head": 'type="sphere" pos="0 0 1.6" size="0.11"',
+             "larm": 'type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04"',
+             "rarm": 'type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04"'}
+    geoms = "\n".join(f'      <geom name="{b}_{k}" {v} rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>'
+                      for k, v in parts.items())
+    return f"""
+    <body name="{b}" mocap="true" pos="{_f(-2.0 - i, -2.0, 0)}">
+{geoms}
+      <body name="{b}_hand" pos="0.33 -0.22 0.97">
+        <geom name="{b}_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>"""
+
+
+def _categories(layout: Layout) -> str:
+    """What kind of thing each object is, as MJCF custom text (`category:<body>`), read back by HomeSim."""
+    return "\n".join(f'    <text name="category:{body_name(o.name)}" data="{o.category}"/>'
+                     for o in layout.objects if o.category)
+
+
 def _actuators() -> str:
     a = ['    <velocity name="base_x" joint="base_x" kv="3000" ctrlrange="-2 2" forcerange="-800 800"/>',
          '    <velocity name="base_y" joint="base_y" kv="3000" ctrlrange="-2 2" forcerange="-800 800"/>',
@@ -202,14 +237,14 @@ def _welds(layout: Layout) -> str:
     out = []
     for o in layout.objects:
         b = body_name(o.name)
-        for hand in ("r_hand", "l_hand", "user_hand"):
+        for hand in ("r_hand", "l_hand", "user_hand", *(f"{person_body(i)}_hand" for i in range(MAX_PEOPLE))):
             out.append(f'    <weld name="{hand}:{b}" body1="{hand}" body2="{b}" active="false" '
                        f'solref="0.01 1"/>')
     return "\n".join(out)
 
 
 def build_mjcf(layout: Layout | None = None) -> str:
-    """The full MJCF document of the home, its objects, the user and the humanoid."""
+    """The full MJCF document of the home, its objects, the user, the person slots and the humanoid."""
     layout = layout or Layout()
     start = layout.places["charging station"]
     parts = [
@@ -237,6 +272,7 @@ def build_mjcf(layout: Layout | None = None) -> str:
         *_furniture(layout),
         *_objects(layout),
         _user(layout.user_start),
+        *(_person_slot(i) for i in range(MAX_PEOPLE)),
         _robot(start),
         "  </worldbody>",
         "  <actuator>",
@@ -245,6 +281,9 @@ def build_mjcf(layout: Layout | None = None) -> str:
         "  <equality>",
         _welds(layout),
         "  </equality>",
+        "  <custom>",
+        _categories(layout),
+        "  </custom>",
         "</mujoco>",
     ]
     return "\n".join(parts) + "\n"

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .layout import PersonSpec
+
 
 @dataclass
 class SimSettings:
@@ -38,3 +40,8 @@ class SimSettings:
     hfov_deg: float = 100.0
     vfov_deg: float = 75.0
     feedback_period_s: float = 0.5
+    # people besides the user: None = the layout's household (layout.PEOPLE); a scenario may place others
+    people: tuple[PersonSpec, ...] | None = None
+    person_radius: float = 0.25  # a person's footprint for planning and the collision stop
+    person_speed: float = 0.5  # m/s, walking when followed or guided
+    guide_distance: float = 1.0  # a guided person walks this far behind the robot

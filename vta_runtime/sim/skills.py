@@ -50,8 +50,10 @@ def _num(v, what: str) -> float:
 # ---- name resolution --------------------------------------------------------
 
 def resolve_location(sim: HomeSim, name) -> tuple[str, str] | None:
-    """('place'|'furniture'|'object'|'user', canonical name) or None."""
+    """('place'|'furniture'|'object'|'user'|'person', canonical name) or None."""
     n = norm(name)
+    if n in sim.people:
+        return "person", n
     n = ALIASES.get(n, n)
     if n == "user":
         return "user", "user"
@@ -93,6 +95,8 @@ def where_is(sim: HomeSim, name: str) -> str:
     on = sim.support_of(name)
     if on == "user":
         return f"you have the {name}"
+    if on in sim.people:
+        return f"{on.title()} has the {name}"
     p = sim.object_pos(name)
     from .layout import room_of
     room = room_of(p[0], p[1])
@@ -164,14 +168,12 @@ def _ik(sim: HomeSim, side: str, qpos, target, tol=0.015):
 
 def _plan_to(sim: HomeSim, x: float, y: float):
     rx, ry, _ = sim.pose()
-    ux, uy, _ = sim.user_pose()
-    field = sim.grid.with_disc(ux, uy, sim.settings.user_radius)
-    return sim.grid.plan((rx, ry), (x, y), sim.inflation, sim.comfort, field)
+    return sim.grid.plan((rx, ry), (x, y), sim.inflation, sim.comfort, sim.obstacle_field())
 
 
 def _user_field(sim: HomeSim):
-    ux, uy, _ = sim.user_pose()
-    return sim.grid.with_disc(ux, uy, sim.settings.user_radius)
+    """The clearance field with the user and every person in it."""
+    return sim.obstacle_field()
 
 
 def _pick_plan(sim: HomeSim, name: str, side: str = "r"):
@@ -327,11 +329,12 @@ def make(sim: HomeSim, action: str, args: dict):
         return place(sim, name, *plan)
     if action == "give":
         rec = norm(args.get("recipient", "user") or "user")
-        if ALIASES.get(rec, rec) != "user":
-            return f"I can only give things to you, not to '{rec}'"
+        rec = rec if rec in sim.people else ALIASES.get(rec, rec)
+        if rec != "user" and rec not in sim.people:
+            return f"I don't know anyone called '{rec}'"
         if not sim.held:
             return "I'm not holding anything"
-        return give(sim)
+        return give(sim, rec)
     if action == "gesture":
         name = norm(args.get("name", ""))
         if name not in GESTURES:
@@ -347,13 +350,47 @@ def make(sim: HomeSim, action: str, args: dict):
         return look_at(sim, r)
     if action == "follow":
         tgt = norm(args.get("target", "user") or "user")
-        if ALIASES.get(tgt, tgt) != "user":
-            return "I can only follow you"
+        tgt = tgt if tgt in sim.people else ALIASES.get(tgt, tgt)
+        if tgt != "user" and tgt not in sim.people:
+            return f"I don't know anyone called '{tgt}'"
         dur = _num(args.get("duration_s", 10.0) if args.get("duration_s") is not None else 10.0,
                    "duration_s")
         if dur <= 0 or dur > s.max_follow_s:
             return f"I can follow for up to {s.max_follow_s:g} s"
-        return follow(sim, dur)
+        dest = args.get("destination") or ""
+        if tgt == "user" or not dest:
+            return follow(sim, dur, tgt)
+        goal = _walk_goal(sim, dest, tgt)
+        if isinstance(goal, str):
+            return goal
+        return follow(sim, s.max_follow_s, tgt, goal)
+    if action == "guide":
+        who = norm(args.get("target", args.get("person", "")) or "")
+        if who not in sim.people:
+            return f"I don't know anyone called '{who}'" if who else "whom should I guide?"
+        dest = args.get("destination", args.get("location", ""))
+        if not isinstance(dest, str) or not dest.strip():
+            return "where should I take them?"
+        r = resolve_location(sim, dest)
+        if r is None or r[0] == "object":
+            return f"I don't know where the {norm(dest)} is"
+        if r == ("person", who):
+            return f"I can't take {who.title()} to {who.title()}"
+        target = _nav_target(sim, *r)
+        if isinstance(target, str):
+            return target
+        return guide(sim, who, r, target)
+    if action == "find_person":
+        desc = {k: norm(args.get(k) or "") for k in ("name", "room", "location", "posture", "gesture", "gender")}
+        found = find_people(sim, **desc)
+        if not found:
+            return f"I don't know of anyone {describe_person_query(desc)}"
+        x, y, _ = sim.pose()
+        found.sort(key=lambda n: math.hypot(sim.people.pose(n)[0] - x, sim.people.pose(n)[1] - y))
+        target = _nav_target(sim, "person", found[0])
+        if isinstance(target, str):
+            return target
+        return navigate(sim, ("person", found[0]), target, found_person=True)
     if action == "find":
         obj = args.get("object", "")
         if not isinstance(obj, str) or not obj.strip():
@@ -412,19 +449,83 @@ def _nav_target(sim: HomeSim, kind: str, name: str):
             return f"I can't find a way to the {name}"
         (cx, cy, yaw), path = plan
         return cx, cy, yaw, path
-    # the user: stand give_distance away, facing them
-    ux, uy, _ = sim.user_pose()
+    # the user or a person: stand give_distance away (further when that is inside furniture), facing them
+    ux, uy, _ = sim.user_pose() if kind == "user" else sim.people.pose(name)
     rx, ry, _ = sim.pose()
     field = _user_field(sim)
     base = math.atan2(ry - uy, rx - ux)
-    for k in range(12):
-        a = base + (k + 1) // 2 * (math.pi / 6) * (1 if k % 2 else -1)
-        cx, cy = ux + s.give_distance * math.cos(a), uy + s.give_distance * math.sin(a)
-        if sim.grid.clearance_at(cx, cy, field) >= sim.inflation:
-            path = _plan_to(sim, cx, cy)
-            if path:
-                return cx, cy, math.atan2(uy - cy, ux - cx), path
-    return "I can't find a way to you"
+    for dist in (s.give_distance, s.give_distance + 0.3, s.give_distance + 0.6):
+        for k in range(12):
+            a = base + (k + 1) // 2 * (math.pi / 6) * (1 if k % 2 else -1)
+            cx, cy = ux + dist * math.cos(a), uy + dist * math.sin(a)
+            if sim.grid.clearance_at(cx, cy, field) >= sim.inflation:
+                path = _plan_to(sim, cx, cy)
+                if path:
+                    return cx, cy, math.atan2(uy - cy, ux - cx), path
+    return "I can't find a way to you" if kind == "user" else f"I can't find a way to {name.title()}"
+
+
+def _walk_goal(sim: HomeSim, dest, who: str):
+    """Where a person walks to for a destination (a place, furniture or the user), or a reason."""
+    if not isinstance(dest, str) or not dest.strip():
+        return "where are they going?"
+    r = resolve_location(sim, dest)
+    if r is None or r[0] in ("object", "person"):
+        return f"I don't know where the {norm(dest)} is"
+    kind, name = r
+    if kind == "place":
+        return sim.places[name][:2]
+    if kind == "user":
+        ux, uy, _ = sim.user_pose()
+        return ux + 0.7, uy
+    f = sim.furniture[name]
+    field = sim.obstacle_field(skip=who)
+    px, py, _ = sim.people.pose(who)
+    best = None
+    for a in np.linspace(0, 2 * math.pi, 16, endpoint=False):
+        cx = f.x + math.cos(a) * (f.hx + 0.45)
+        cy = f.y + math.sin(a) * (f.hy + 0.45)
+        if sim.grid.clearance_at(cx, cy, field) >= sim.settings.person_radius + 0.05:
+            d = math.hypot(cx - px, cy - py)
+            if best is None or d < best[0]:
+                best = (d, (cx, cy))
+    return best[1] if best else f"there is no room for {who.title()} at the {name}"
+
+
+def find_people(sim: HomeSim, name: str = "", room: str = "", location: str = "", posture: str = "",
+                gesture: str = "", gender: str = "") -> list[str]:
+    """The people who fit a description (every field that is given)."""
+    from .layout import room_of
+    out = []
+    for p in sim.people:
+        if name and p.name != name:
+            continue
+        if room and room_of(p.x, p.y) != room:
+            continue
+        if location and sim.near(p.x, p.y) != location and room_of(p.x, p.y) != location:
+            continue
+        if (posture and p.posture != posture) or (gesture and p.gesture != gesture) or (gender and p.gender != gender):
+            continue
+        out.append(p.name)
+    return out
+
+
+def describe_person_query(desc: dict) -> str:
+    """ "called Robin, sitting, in the kitchen" for a find_person description."""
+    bits = [f"called {desc['name'].title()}" if desc.get("name") else "", desc.get("gender", ""),
+            desc.get("posture", ""), desc.get("gesture", ""),
+            f"in the {desc['room']}" if desc.get("room") else "", f"at the {desc['location']}" if desc.get("location") else ""]
+    return ", ".join(b for b in bits if b) or "here"
+
+
+def describe_person(sim: HomeSim, name: str) -> str:
+    """ "Robin is sitting at the sofa in the living room" """
+    from .layout import room_of
+    p = sim.people.people[name]
+    near = sim.near(p.x, p.y)
+    where = (f"at the {near} " if near else "") + f"in the {room_of(p.x, p.y)}"
+    how = p.posture + (f" and {p.gesture}" if p.gesture else "")
+    return f"{name.title()} is {how} {where}"
 
 
 # ---- motion primitives (sub-generators) --------------------------------------
@@ -621,14 +722,15 @@ def go(sim: HomeSim, x, y, yaw, path, label: str):
 
 # ---- skills -----------------------------------------------------------------
 
-def navigate(sim: HomeSim, resolved, target):
+def navigate(sim: HomeSim, resolved, target, found_person: bool = False):
     kind, name = resolved
     x, y, yaw, path = target
-    label = "you" if kind == "user" else f"the {name}"
+    label = "you" if kind == "user" else name.title() if kind == "person" else f"the {name}"
     ok, reason = yield from go(sim, x, y, yaw, path, f"going to {label}")
     if not ok:
         return "failed", reason, ""
-    rx, ry, _ = sim.pose()
+    if found_person:  # what was found is the answer: "Robin is sitting at the sofa in the living room"
+        return "succeeded", describe_person(sim, name), f"I found {label}"
     return "succeeded", "", f"I'm at {label}"
 
 
@@ -743,14 +845,19 @@ def place(sim: HomeSim, furn: str, spot, stand, path):
     return "succeeded", "", f"I put the {name} on the {furn}"
 
 
-def give(sim: HomeSim):
+def _hand_of(sim: HomeSim, who: str) -> np.ndarray:
+    return sim.data.xpos[sim.user_hand_body].copy() if who == "user" else sim.people.hand(who)
+
+
+def give(sim: HomeSim, who: str = "user"):
     name, side = sim.held, sim.held_side
-    target = _nav_target(sim, "user", "user")
+    kind = "user" if who == "user" else "person"
+    target = _nav_target(sim, kind, who)
     if isinstance(target, str):
         return "failed", target, ""
-    # stand so the holding hand reaches the user's hand
-    hand = sim.data.xpos[sim.user_hand_body].copy()
-    ux, uy, _ = sim.user_pose()
+    # stand so the holding hand reaches the receiver's hand
+    hand = _hand_of(sim, who)
+    ux, uy, _ = sim.user_pose() if who == "user" else sim.people.pose(who)
     rx, ry, _ = sim.pose()
     field = _user_field(sim)
     best = None
@@ -769,10 +876,10 @@ def give(sim: HomeSim):
         if path is not None:
             target = (best[1], best[2], best[3], path)
     x, y, yaw, path = target
-    ok, reason = yield from go(sim, x, y, yaw, path, "coming to you")
+    ok, reason = yield from go(sim, x, y, yaw, path, "coming to you" if who == "user" else f"going to {who.title()}")
     if not ok:
         return "failed", reason, ""
-    hand = sim.data.xpos[sim.user_hand_body].copy()
+    hand = _hand_of(sim, who)
     yield from head_to(sim, *_head_angles(sim, hand))
     site = sim.data.site_xpos[sim.grasp_site[side]].copy()
     obj = sim.object_pos(name)
@@ -781,17 +888,22 @@ def give(sim: HomeSim):
     yield from arm_to(sim, side, q, 1.2)
     near = float(np.linalg.norm(sim.object_pos(name) - goal_obj))
     if near < 0.15:
-        # hand-over: the user's hand takes the object (weld to the user), the robot lets go
+        # hand-over: the receiver's hand takes the object (weld to their hand), the robot lets go
         sim.set_weld(f"{side}_hand", name, False)
-        sim.set_weld("user_hand", name, True)
-        sim.user_has.add(name)
+        if who == "user":
+            sim.set_weld("user_hand", name, True)
+            sim.user_has.add(name)
+        else:
+            sim.set_weld(sim.people.hand_weld_body(who), name, True)
+            sim.people.people[who].carrying.add(name)
         sim.fingers[side] = 0.1
         sim.held = ""
         yield from wait(sim, 0.3)
         yield from stow(sim)
         return "succeeded", "", f"here is the {name}"
-    # out of the user's reach: keep holding it out, close to the user
-    return "succeeded", f"I'm holding the {name} out for you", f"here is the {name}"
+    # out of the receiver's reach: keep holding it out, close to them
+    whom = "you" if who == "user" else who.title()
+    return "succeeded", f"I'm holding the {name} out for {whom}", f"here is the {name}"
 
 
 GESTURE_KEYS = {
@@ -847,16 +959,44 @@ def look_at(sim: HomeSim, resolved):
     return "succeeded", "", f"looking at {label}"
 
 
-def follow(sim: HomeSim, duration: float):
+def follow(sim: HomeSim, duration: float, who: str = "user", goal: tuple[float, float] | None = None):
+    """Keep follow_distance behind the user or a person. With a goal, the person walks there (waiting while the
+    robot falls far behind) and the skill ends when they have arrived with the robot behind them."""
     s = sim.settings
     t_end = sim.time + duration
     yield from stow(sim)
+    label = "you" if who == "user" else who.title()
+    route: list = []
+    if goal is not None:
+        px, py, _ = sim.people.pose(who)
+        path = sim.grid.plan((px, py), goal, s.person_radius + 0.05, s.person_radius + 0.3,
+                             sim.obstacle_field(skip=who))
+        if path is None:
+            return "failed", f"{label} can't get there from here", ""
+        route = [tuple(map(float, q)) for q in path[1:]]
     plan_t = -1e9
     pts = None
+    arrived_t = None
     while sim.time < t_end:
         x, y, yaw = sim.pose()
-        ux, uy, _ = sim.user_pose()
+        ux, uy, _ = sim.user_pose() if who == "user" else sim.people.pose(who)
         d = math.hypot(ux - x, uy - y)
+        if goal is not None:
+            # they walk on while the robot keeps up, and wait for it when it falls behind
+            person = sim.people.people[who]
+            if d > 3.0 and person.walking:
+                route = person.path + route if not route else route
+                sim.people.stop(who)
+            elif d <= 2.5 and route:
+                sim.people.walk(who, route, s.person_speed)
+                route = []
+            if not person.walking and not route:
+                arrived_t = sim.time if arrived_t is None else arrived_t
+                if d < s.follow_distance + 0.5 or sim.time - arrived_t > 15.0:
+                    sim.cmd[:] = 0.0
+                    if d < s.follow_distance + 0.5:
+                        return "succeeded", "", f"I followed {label}"
+                    return "failed", f"I lost {label}", ""
         face = math.atan2(uy - y, ux - x)
         if d < s.follow_distance + 0.2:
             sim.cmd[:] = (0.0, 0.0, float(np.clip(2.0 * math.atan2(math.sin(face - yaw), math.cos(face - yaw)), -1, 1)))
@@ -884,9 +1024,86 @@ def follow(sim: HomeSim, duration: float):
                 sim.cmd[:] = (max(v, 0.0), 0.0, float(np.clip(2.5 * alpha, -s.max_yaw_rate, s.max_yaw_rate)))
             else:
                 sim.cmd[:] = 0.0
-        yield (1.0 - (t_end - sim.time) / duration, "following you")
+        yield (1.0 - (t_end - sim.time) / duration, f"following {label}")
     sim.cmd[:] = 0.0
-    return "succeeded", "", f"I followed you for {duration:g} s"
+    if goal is not None:
+        sim.people.stop(who)
+        return "failed", f"{label} didn't get there in time", ""
+    return "succeeded", "", f"I followed {label} for {duration:g} s"
+
+
+def guide(sim: HomeSim, who: str, resolved, target):
+    """Lead a person to a place: go to them if they are not close, then drive there with them walking
+    guide_distance behind along the robot's track; at the end they step up beside the robot."""
+    s = sim.settings
+    label = who.title()
+    px, py, _ = sim.people.pose(who)
+    rx, ry, _ = sim.pose()
+    if math.hypot(px - rx, py - ry) > 2.0:
+        t = _nav_target(sim, "person", who)
+        if isinstance(t, str):
+            return "failed", t, ""
+        ok, reason = yield from go(sim, *t, f"going to {label}")
+        if not ok:
+            return "failed", reason, ""
+        target = _nav_target(sim, *resolved)
+        if isinstance(target, str):
+            return "failed", target, ""
+    x, y, yaw, path = target
+    trail = [sim.pose()[:2]]
+    person = sim.people.people[who]
+
+    def lead():  # the person walks along the track the robot left, guide_distance behind it
+        rxy = sim.pose()[:2]
+        if math.hypot(rxy[0] - trail[-1][0], rxy[1] - trail[-1][1]) > 0.05:
+            trail.append(rxy)
+        along, j = 0.0, len(trail) - 1
+        while j > 0 and along < s.guide_distance:
+            along += math.hypot(trail[j][0] - trail[j - 1][0], trail[j][1] - trail[j - 1][1])
+            j -= 1
+        if along < s.guide_distance:
+            return
+        k = min(range(len(trail)), key=lambda i: math.hypot(trail[i][0] - person.x, trail[i][1] - person.y))
+        if k <= j:
+            sim.people.walk(who, trail[k:j + 1], s.max_speed + 0.1)
+
+    where = "you" if resolved[0] == "user" else resolved[1].title() if resolved[0] == "person" else f"the {resolved[1]}"
+    gen = go(sim, x, y, yaw, path, f"taking {label} to {where}")
+    while True:
+        try:
+            out = next(gen)
+        except StopIteration as done:
+            ok, reason = done.value
+            break
+        lead()
+        yield out
+    if not ok:
+        sim.people.stop(who)
+        return "failed", reason, ""
+    # at the destination: they come up beside the robot, on the side that is free
+    from .layout import room_of
+    rx, ry, ryaw = sim.pose()
+    room = room_of(rx, ry)
+    field = sim.obstacle_field(skip=who)
+    field = np.minimum(field, sim.grid.with_disc(rx, ry, s.robot_radius))
+    spot = None
+    for a in (math.pi / 2, -math.pi / 2, math.pi / 4, -math.pi / 4, 0.0, 3 * math.pi / 4, -3 * math.pi / 4):
+        cx, cy = rx + 0.9 * math.cos(ryaw + a), ry + 0.9 * math.sin(ryaw + a)
+        if room_of(cx, cy) == room and sim.grid.clearance_at(cx, cy, field) >= s.person_radius + 0.05:
+            walk = sim.grid.plan((person.x, person.y), (cx, cy), s.person_radius, s.person_radius + 0.2, field)
+            if walk:
+                spot = walk
+                break
+    if spot:
+        sim.people.walk(who, spot[1:], s.person_speed)
+    t_end = sim.time + 15.0
+    while person.walking and sim.time < t_end:
+        sim.cmd[:] = 0.0
+        yield (1.0, f"waiting for {label}")
+    sim.people.stop(who)
+    if math.hypot(person.x - rx, person.y - ry) > s.guide_distance + 1.0:
+        return "failed", f"{label} didn't keep up", ""
+    return "succeeded", "", f"I brought {label} to {where}"
 
 
 def _scan(sim: HomeSim, name: str):

@@ -107,6 +107,72 @@
       </body>
     </body>
 
+    <body name="person0" mocap="true" pos="-2 -2 0">
+      <geom name="person0_torso" type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person0_legs" type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person0_head" type="sphere" pos="0 0 1.6" size="0.11" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person0_larm" type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person0_rarm" type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <body name="person0_hand" pos="0.33 -0.22 0.97">
+        <geom name="person0_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+
+    <body name="person1" mocap="true" pos="-3 -2 0">
+      <geom name="person1_torso" type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person1_legs" type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person1_head" type="sphere" pos="0 0 1.6" size="0.11" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person1_larm" type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person1_rarm" type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <body name="person1_hand" pos="0.33 -0.22 0.97">
+        <geom name="person1_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+
+    <body name="person2" mocap="true" pos="-4 -2 0">
+      <geom name="person2_torso" type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person2_legs" type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person2_head" type="sphere" pos="0 0 1.6" size="0.11" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person2_larm" type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person2_rarm" type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <body name="person2_hand" pos="0.33 -0.22 0.97">
+        <geom name="person2_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+
+    <body name="person3" mocap="true" pos="-5 -2 0">
+      <geom name="person3_torso" type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person3_legs" type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person3_head" type="sphere" pos="0 0 1.6" size="0.11" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person3_larm" type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person3_rarm" type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <body name="person3_hand" pos="0.33 -0.22 0.97">
+        <geom name="person3_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+
+    <body name="person4" mocap="true" pos="-6 -2 0">
+      <geom name="person4_torso" type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person4_legs" type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person4_head" type="sphere" pos="0 0 1.6" size="0.11" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person4_larm" type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person4_rarm" type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <body name="person4_hand" pos="0.33 -0.22 0.97">
+        <geom name="person4_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+
+    <body name="person5" mocap="true" pos="-7 -2 0">
+      <geom name="person5_torso" type="capsule" fromto="0 0 0.85 0 0 1.35" size="0.16" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person5_legs" type="capsule" fromto="0 0 0.1 0 0 0.85" size="0.12" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person5_head" type="sphere" pos="0 0 1.6" size="0.11" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person5_larm" type="capsule" fromto="0 0.21 1.35 0 0.23 0.85" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <geom name="person5_rarm" type="capsule" fromto="0 -0.21 1.35 0.3 -0.22 1.0" size="0.04" rgba="0.6 0.6 0.6 1" group="2" contype="0" conaffinity="0"/>
+      <body name="person5_hand" pos="0.33 -0.22 0.97">
+        <geom name="person5_hand" type="sphere" size="0.045" rgba="0.95 0.75 0.6 1" group="2" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+
     <body name="robot" pos="0 0 0" childclass="robot">
       <joint name="base_x" type="slide" axis="1 0 0" damping="0"/>
       <joint name="base_y" type="slide" axis="0 1 0" damping="0"/>
@@ -235,32 +301,104 @@
     <weld name="r_hand:red_cup" body1="r_hand" body2="red_cup" active="false" solref="0.01 1"/>
     <weld name="l_hand:red_cup" body1="l_hand" body2="red_cup" active="false" solref="0.01 1"/>
     <weld name="user_hand:red_cup" body1="user_hand" body2="red_cup" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:red_cup" body1="person0_hand" body2="red_cup" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:red_cup" body1="person1_hand" body2="red_cup" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:red_cup" body1="person2_hand" body2="red_cup" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:red_cup" body1="person3_hand" body2="red_cup" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:red_cup" body1="person4_hand" body2="red_cup" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:red_cup" body1="person5_hand" body2="red_cup" active="false" solref="0.01 1"/>
     <weld name="r_hand:blue_cup" body1="r_hand" body2="blue_cup" active="false" solref="0.01 1"/>
     <weld name="l_hand:blue_cup" body1="l_hand" body2="blue_cup" active="false" solref="0.01 1"/>
     <weld name="user_hand:blue_cup" body1="user_hand" body2="blue_cup" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:blue_cup" body1="person0_hand" body2="blue_cup" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:blue_cup" body1="person1_hand" body2="blue_cup" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:blue_cup" body1="person2_hand" body2="blue_cup" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:blue_cup" body1="person3_hand" body2="blue_cup" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:blue_cup" body1="person4_hand" body2="blue_cup" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:blue_cup" body1="person5_hand" body2="blue_cup" active="false" solref="0.01 1"/>
     <weld name="r_hand:glass" body1="r_hand" body2="glass" active="false" solref="0.01 1"/>
     <weld name="l_hand:glass" body1="l_hand" body2="glass" active="false" solref="0.01 1"/>
     <weld name="user_hand:glass" body1="user_hand" body2="glass" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:glass" body1="person0_hand" body2="glass" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:glass" body1="person1_hand" body2="glass" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:glass" body1="person2_hand" body2="glass" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:glass" body1="person3_hand" body2="glass" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:glass" body1="person4_hand" body2="glass" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:glass" body1="person5_hand" body2="glass" active="false" solref="0.01 1"/>
     <weld name="r_hand:water_bottle" body1="r_hand" body2="water_bottle" active="false" solref="0.01 1"/>
     <weld name="l_hand:water_bottle" body1="l_hand" body2="water_bottle" active="false" solref="0.01 1"/>
     <weld name="user_hand:water_bottle" body1="user_hand" body2="water_bottle" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:water_bottle" body1="person0_hand" body2="water_bottle" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:water_bottle" body1="person1_hand" body2="water_bottle" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:water_bottle" body1="person2_hand" body2="water_bottle" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:water_bottle" body1="person3_hand" body2="water_bottle" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:water_bottle" body1="person4_hand" body2="water_bottle" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:water_bottle" body1="person5_hand" body2="water_bottle" active="false" solref="0.01 1"/>
     <weld name="r_hand:blue_book" body1="r_hand" body2="blue_book" active="false" solref="0.01 1"/>
     <weld name="l_hand:blue_book" body1="l_hand" body2="blue_book" active="false" solref="0.01 1"/>
     <weld name="user_hand:blue_book" body1="user_hand" body2="blue_book" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:blue_book" body1="person0_hand" body2="blue_book" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:blue_book" body1="person1_hand" body2="blue_book" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:blue_book" body1="person2_hand" body2="blue_book" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:blue_book" body1="person3_hand" body2="blue_book" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:blue_book" body1="person4_hand" body2="blue_book" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:blue_book" body1="person5_hand" body2="blue_book" active="false" solref="0.01 1"/>
     <weld name="r_hand:red_book" body1="r_hand" body2="red_book" active="false" solref="0.01 1"/>
     <weld name="l_hand:red_book" body1="l_hand" body2="red_book" active="false" solref="0.01 1"/>
     <weld name="user_hand:red_book" body1="user_hand" body2="red_book" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:red_book" body1="person0_hand" body2="red_book" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:red_book" body1="person1_hand" body2="red_book" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:red_book" body1="person2_hand" body2="red_book" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:red_book" body1="person3_hand" body2="red_book" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:red_book" body1="person4_hand" body2="red_book" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:red_book" body1="person5_hand" body2="red_book" active="false" solref="0.01 1"/>
     <weld name="r_hand:apple" body1="r_hand" body2="apple" active="false" solref="0.01 1"/>
     <weld name="l_hand:apple" body1="l_hand" body2="apple" active="false" solref="0.01 1"/>
     <weld name="user_hand:apple" body1="user_hand" body2="apple" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:apple" body1="person0_hand" body2="apple" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:apple" body1="person1_hand" body2="apple" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:apple" body1="person2_hand" body2="apple" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:apple" body1="person3_hand" body2="apple" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:apple" body1="person4_hand" body2="apple" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:apple" body1="person5_hand" body2="apple" active="false" solref="0.01 1"/>
     <weld name="r_hand:phone" body1="r_hand" body2="phone" active="false" solref="0.01 1"/>
     <weld name="l_hand:phone" body1="l_hand" body2="phone" active="false" solref="0.01 1"/>
     <weld name="user_hand:phone" body1="user_hand" body2="phone" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:phone" body1="person0_hand" body2="phone" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:phone" body1="person1_hand" body2="phone" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:phone" body1="person2_hand" body2="phone" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:phone" body1="person3_hand" body2="phone" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:phone" body1="person4_hand" body2="phone" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:phone" body1="person5_hand" body2="phone" active="false" solref="0.01 1"/>
     <weld name="r_hand:keys" body1="r_hand" body2="keys" active="false" solref="0.01 1"/>
     <weld name="l_hand:keys" body1="l_hand" body2="keys" active="false" solref="0.01 1"/>
     <weld name="user_hand:keys" body1="user_hand" body2="keys" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:keys" body1="person0_hand" body2="keys" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:keys" body1="person1_hand" body2="keys" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:keys" body1="person2_hand" body2="keys" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:keys" body1="person3_hand" body2="keys" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:keys" body1="person4_hand" body2="keys" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:keys" body1="person5_hand" body2="keys" active="false" solref="0.01 1"/>
     <weld name="r_hand:green_ball" body1="r_hand" body2="green_ball" active="false" solref="0.01 1"/>
     <weld name="l_hand:green_ball" body1="l_hand" body2="green_ball" active="false" solref="0.01 1"/>
     <weld name="user_hand:green_ball" body1="user_hand" body2="green_ball" active="false" solref="0.01 1"/>
+    <weld name="person0_hand:green_ball" body1="person0_hand" body2="green_ball" active="false" solref="0.01 1"/>
+    <weld name="person1_hand:green_ball" body1="person1_hand" body2="green_ball" active="false" solref="0.01 1"/>
+    <weld name="person2_hand:green_ball" body1="person2_hand" body2="green_ball" active="false" solref="0.01 1"/>
+    <weld name="person3_hand:green_ball" body1="person3_hand" body2="green_ball" active="false" solref="0.01 1"/>
+    <weld name="person4_hand:green_ball" body1="person4_hand" body2="green_ball" active="false" solref="0.01 1"/>
+    <weld name="person5_hand:green_ball" body1="person5_hand" body2="green_ball" active="false" solref="0.01 1"/>
   </equality>
+  <custom>
+    <text name="category:red_cup" data="tableware"/>
+    <text name="category:blue_cup" data="tableware"/>
+    <text name="category:glass" data="tableware"/>
+    <text name="category:water_bottle" data="drink"/>
+    <text name="category:blue_book" data="book"/>
+    <text name="category:red_book" data="book"/>
+    <text name="category:apple" data="fruit"/>
+    <text name="category:phone" data="electronics"/>
+    <text name="category:keys" data="personal item"/>
+    <text name="category:green_ball" data="toy"/>
+  </custom>
 </mujoco>
