@@ -1,4 +1,4 @@
-"""HTTP benchmark: a real `vta serve --fast` (embedded robot) on a loopback port, driven with httpx.
+"""HTTP benchmark: a real `vta serve` (the embedded robot, real time) on a loopback port, driven with httpx.
 
 Run: .venv/bin/python benchmarks/http.py [--n 300] [--asr-n 15] [--clients 50] [--seconds 60] [--json OUT.json]
 Targets (issue 17):
@@ -51,7 +51,8 @@ def free_port() -> int:
 
 def start_server(tmp: Path) -> tuple[subprocess.Popen, str]:
     port = free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "vta_runtime.cli", "serve", "--fast", "--port", str(port),
+    # real time, as a robot runs (--fast steps the simulation flat out on the server's loop while anything moves)
+    proc = subprocess.Popen([sys.executable, "-m", "vta_runtime.cli", "serve", "--port", str(port),
                              "--history-dir", str(tmp / "history")], cwd=tmp, stdout=subprocess.DEVNULL,
                             stderr=open(tmp / "serve.log", "w"))
     url = f"http://127.0.0.1:{port}"
@@ -91,8 +92,8 @@ def bench_transcribe(url: str, n: int) -> dict:
     body = {"audio_data": base64.b64encode(raw).decode(), "format": "wav"}
     # the in-process door: the same Robot.transcribe the server uses, on its own model with the same settings
     # and a world-biased prompt (a body in this process publishes the same home's names)
-    http_ms, local_ms, texts = [], [], set()
-    with SyncRobot(fast=True, actors=["humanoid"]) as robot, httpx.Client(base_url=url, timeout=60) as c:
+    http_ms, local_ms, wire_ms, texts = [], [], [], set()
+    with SyncRobot(actors=["humanoid"]) as robot, httpx.Client(base_url=url, timeout=60) as c:
         robot.transcribe(raw)  # load the model
         c.post("/api/v1/asr/transcribe", json=body)
         for _ in range(n):
@@ -104,9 +105,12 @@ def bench_transcribe(url: str, n: int) -> dict:
             http_ms.append((time.perf_counter() - t0) * 1000.0)
             assert r.status_code == 200, r.text
             texts.add((res.text, r.json()["transcription"]))
+            # what HTTP itself adds (base64, JSON, the socket): the round trip less the server's own decode + ASR
+            wire_ms.append(http_ms[-1] - r.json()["processing_time"] * 1000.0)
     return {"n": n, "audio_s": 1.92, "http_p50_ms": round(statistics.median(http_ms), 1),
             "in_process_p50_ms": round(statistics.median(local_ms), 1),
             "overhead_p50_ms": round(statistics.median(http_ms) - statistics.median(local_ms), 1),
+            "round_trip_minus_server_p50_ms": round(statistics.median(wire_ms), 1),
             "same_text": all(a.strip() == b.strip() for a, b in texts), "texts": sorted(texts)}
 
 
@@ -178,7 +182,7 @@ def main() -> int:
     ok = e["round_trip_p50_ms"] <= 5.0 and t["overhead_p50_ms"] <= 30.0 and ld["errors"] == 0 and ld["lost"] == 0
     print(f"SUMMARY http: extract-intent p50 {e['round_trip_p50_ms']} ms round trip (parse {e['parse_p50_ms']} ms; "
           f"target <= 5) | transcribe 2 s: http {t['http_p50_ms']} ms vs in-process {t['in_process_p50_ms']} ms "
-          f"(+{t['overhead_p50_ms']} ms; target <= 30) | {ld['clients']} clients {ld['seconds']} s: {ld['answered']}"
+          f"({t['overhead_p50_ms']:+} ms; target <= +30; HTTP itself {t['round_trip_minus_server_p50_ms']} ms) | {ld['clients']} clients {ld['seconds']} s: {ld['answered']}"
           f"/{ld['sent']} answered, {ld['errors']} errors, {ld['lost']} lost, {ld['rps']} req/s, p95 {ld['p95_ms']} ms"
           f" | {'all targets met' if ok else 'TARGET MISSED'}")
     return 0

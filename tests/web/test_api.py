@@ -142,6 +142,14 @@ def test_stop_answers_after_zero_velocity(client):
     assert distance_to(client, "bedroom") > 0.5
 
 
+def test_map_has_the_home_people_objects_and_robot(client):
+    m = client.get("/api/v1/map").json()
+    assert len(m["walls"]) >= 10 and "kitchen" in m["places"] and "kitchen table" in m["furniture"]
+    assert "red cup" in m["objects"] and m["user"] and m["robot"]
+    assert m["people"], "no people on the map"
+    assert all({"x", "y", "room", "posture"} <= set(p) for p in m["people"].values())
+
+
 def test_unknown_execution_and_path(client):
     r = client.get("/api/v1/executions/nope")
     assert r.status_code == 404 and r.json()["code"] == "EXEC_001"

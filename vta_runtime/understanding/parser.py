@@ -169,16 +169,21 @@ class Parser:
     def update_world(self, world_state) -> None:
         """Take a messages.WorldState (None: the domain's world_defaults). Its names become slot values."""
         if world_state is None:
-            self.world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
+            world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
         elif isinstance(world_state, WorldView):
-            self.world = world_state
+            world = world_state
         else:
-            self.world = WorldView.from_world_state(world_state)
-            if not (self.world.places or self.world.furniture or self.world.objects):
-                self.world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
-            elif not self.world.people:
+            world = WorldView.from_world_state(world_state)
+            if not (world.places or world.furniture or world.objects):
+                world = WorldView.from_defaults(self.domain.get("world_defaults") or {})
+            elif not world.people:
                 # a WorldState names no people (no field for them yet): the household the domain lists stays known
-                self.world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
+                world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
+        if getattr(self, "vocab", None) is not None and world == self.world:
+            # the body republishes the world twice a second; rebuilding the vocabulary costs tens of ms on the
+            # caller's loop, and the same names give the same vocabulary
+            return
+        self.world = world
         self.vocab = Vocabulary(self.domain, self.world)
         self._compile()
 

@@ -144,7 +144,7 @@ def robot_status(st: m.RobotState | None, current: str | None) -> s.RobotStatus:
 
 def map_of(world: m.WorldState | None, robot: m.RobotState | None, scene: m.SceneGeometry | None,
            poses: m.GeomPoses | None) -> dict[str, Any]:
-    """The home in 2D for the console: walls, furniture, places, objects, the user and the robot (metres)."""
+    """The home in 2D for the console: walls, furniture, places, objects, people, the user and the robot (metres)."""
     walls: list[list[float]] = []
     if scene is not None and poses is not None:
         where = {n: i for i, n in enumerate(poses.names)}
@@ -154,13 +154,14 @@ def map_of(world: m.WorldState | None, robot: m.RobotState | None, scene: m.Scen
                 continue
             walls.append([round(poses.pos[3 * i], 3), round(poses.pos[3 * i + 1], 3),
                           round(g.size[0], 3), round(g.size[1], 3)])
-    out: dict[str, Any] = {"walls": walls, "places": {}, "furniture": {}, "objects": {}, "user": None,
+    out: dict[str, Any] = {"walls": walls, "places": {}, "furniture": {}, "objects": {}, "people": {}, "user": None,
                            "robot": None, "path": [list(p) for p in (poses.planned_path if poses else [])]}
     if world is not None:
         out["places"] = {k: {"x": p.x, "y": p.y, "room": p.room} for k, p in world.places.items()}
         out["furniture"] = {k: {"x": f.x, "y": f.y, "half_x": f.half_x, "half_y": f.half_y, "room": f.room}
                             for k, f in world.furniture.items()}
         out["objects"] = objects_of(world)
+        out["people"] = people_of(world)
         out["user"] = {"x": world.user.x, "y": world.user.y, "yaw": world.user.yaw, "room": world.user.room}
     if robot is not None:
         out["robot"] = robot_json(robot)
@@ -170,6 +171,12 @@ def map_of(world: m.WorldState | None, robot: m.RobotState | None, scene: m.Scen
 def objects_of(world: m.WorldState) -> dict[str, Any]:
     return {k: {"x": round(o.x, 3), "y": round(o.y, 3), "color": o.color, "kind": o.kind, "held": o.held,
                 "on": o.on} for k, o in world.objects.items()}
+
+
+def people_of(world: m.WorldState) -> dict[str, Any]:
+    """The home's people besides the user, by name (an older body publishes none)."""
+    return {k: {"x": round(p.x, 3), "y": round(p.y, 3), "room": p.room, "posture": p.posture, "gesture": p.gesture}
+            for k, p in getattr(world, "people", {}).items()}
 
 
 def robot_json(st: m.RobotState) -> dict[str, Any]:

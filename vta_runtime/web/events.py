@@ -126,7 +126,7 @@ class EventHub:
                 return {"type": "robot", **contract.robot_json(msg)}
             case m.WorldState() if now - self._last_world >= 1.0:
                 self._last_world = now
-                return {"type": "world", "objects": contract.objects_of(msg),
+                return {"type": "world", "objects": contract.objects_of(msg), "people": contract.people_of(msg),
                         "user": {"x": msg.user.x, "y": msg.user.y, "room": msg.user.room}}
             case m.GeomPoses() if msg.planned_path != self._last_path:
                 self._last_path = [list(p) for p in msg.planned_path]

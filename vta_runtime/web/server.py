@@ -37,7 +37,10 @@ def uvicorn_server(app: Any, opts: ServeOptions) -> Any:
     import uvicorn
 
     config = uvicorn.Config(app, host=opts.host, port=opts.port, log_level="warning", access_log=False,
-                            lifespan="on", ws="websockets-sansio", ws_max_size=2 * 1024 * 1024, timeout_graceful_shutdown=3)
+                            lifespan="on", ws="websockets-sansio", ws_max_size=2 * 1024 * 1024, timeout_graceful_shutdown=3,
+                            # longer than clients keep an idle connection (httpx: 5 s), so that the client, not the
+                            # server, closes it: no request is sent on a connection the server is closing
+                            timeout_keep_alive=30, backlog=512)
     return uvicorn.Server(config)
 
 

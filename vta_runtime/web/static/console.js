@@ -4,7 +4,7 @@
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const state = { map: null, robot: null, objects: {}, user: null, path: [], token: localStorage.getItem("vta-token") || "" };
+const state = { map: null, robot: null, objects: {}, people: {}, user: null, path: [], token: localStorage.getItem("vta-token") || "" };
 
 // ---- HTTP with the token (asked once when the server wants one) ------------------------------------------
 function headers() {
@@ -44,9 +44,9 @@ const fmtPlan = (plan) => (plan || []).map((s) => s.action + (s.location ? " " +
 function onEvent(ev) {
   switch (ev.type) {
     case "map": state.map = ev; state.robot = ev.robot; state.objects = ev.objects || {}; state.user = ev.user;
-      state.path = ev.path || []; break;
+      state.people = ev.people || {}; state.path = ev.path || []; break;
     case "robot": state.robot = ev; showRobot(); break;
-    case "world": state.objects = ev.objects; state.user = ev.user; break;
+    case "world": state.objects = ev.objects; state.user = ev.user; state.people = ev.people || {}; break;
     case "path": state.path = ev.points; break;
     case "command": show("transcript", ev.text); log("you typed: " + ev.text); break;
     case "speech_started": show("transcript", "…"); break;
@@ -188,6 +188,11 @@ function draw() {
   for (const [name, o] of Object.entries(state.objects || {})) {
     g.fillStyle = COLORS[o.color] || COLORS[""]; g.beginPath(); g.arc(X(o.x), Y(o.y), o.held ? 3 : 5, 0, 7); g.fill();
     g.strokeStyle = "#333"; g.lineWidth = 0.5; g.stroke(); g.lineWidth = 1;
+  }
+  for (const [name, p] of Object.entries(state.people || {})) {
+    g.fillStyle = "#7c3aed"; g.beginPath(); g.arc(X(p.x), Y(p.y), 7, 0, 7); g.fill();
+    g.fillStyle = "#5b21b6"; g.font = "10px sans-serif";
+    g.fillText(name + (p.gesture ? " (" + p.gesture + ")" : ""), X(p.x) + 9, Y(p.y) + 3);
   }
   if (state.user) {
     g.fillStyle = "#2563eb"; g.beginPath(); g.arc(X(state.user.x), Y(state.user.y), 8, 0, 7); g.fill();
