@@ -73,3 +73,22 @@ def test_no_listening_beyond_localhost_without_a_token(tmp_path):
     proc = run_vta("serve", "--host", "0.0.0.0", "--port", "0", "--no-hearing", timeout=60, cwd=tmp_path)
     assert proc.returncode == 2, proc.stdout + proc.stderr
     assert "without a token" in proc.stderr
+
+
+def test_secure_profile_gives_the_gateway_a_token_and_only_operator_and_mic_keys(tmp_path):
+    import stat
+
+    from vta_runtime.security import Deployment, acl_config, init_deployment, may_publish
+
+    init_deployment(tmp_path / "s", actors=["humanoid", "gateway"])
+    dep = Deployment.load(tmp_path / "s")
+    assert len(dep.http_token.read_text().strip()) >= 32
+    assert stat.S_IMODE(dep.http_token.stat().st_mode) == 0o600
+    assert dep.endpoint.startswith("tls/") and dep.client_config("gateway").is_file()
+    for key, ok in (("vta/robot1/operator/text", True), ("vta/robot1/mic/audio", True), ("vta/robot1/gateway/x", True),
+                    ("vta/robot1/gateway/estop", True), ("vta/robot1/intent/parse", False),
+                    ("vta/robot1/recovery/plan", False), ("vta/robot1/controller/goal", False)):
+        assert may_publish("gateway", key) is ok, key
+    assert not may_publish("humanoid", "vta/robot1/operator/text")
+    rule = next(r for r in acl_config(["gateway"])["rules"] if r["id"] == "own-gateway")
+    assert set(rule["key_exprs"]) == {"vta/*/gateway/**", "vta/*/operator/text", "vta/*/mic/audio"}
