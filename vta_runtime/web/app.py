@@ -88,7 +88,10 @@ def token_middleware(token: str) -> Any:
             if scope["type"] in ("http", "websocket") and not _is_public(scope["path"]):
                 if not hmac.compare_digest(_token_of(scope).encode(), expected):
                     if scope["type"] == "websocket":
-                        await send({"type": "websocket.close", "code": 4401})
+                        # accept, then close with 4401: the client learns why (a refused handshake is only a 403)
+                        await receive()
+                        await send({"type": "websocket.accept"})
+                        await send({"type": "websocket.close", "code": 4401, "reason": "missing or wrong token"})
                         return
                     body = msgspec.json.encode(ApiError("AUTH_001", "missing or wrong token").body())
                     await send({"type": "http.response.start", "status": 401,
@@ -232,7 +235,8 @@ def create_app(robot: Any, opts: ServeOptions | None = None) -> Any:
         check_model(None, data.language)
         pcm = await decode_audio(b64(data.audio_data), data.format)
         try:
-            uids = await asyncio.wait_for(robot.play(pcm), data.timeout)
+            # an uploaded file needs no live pacing: as fast as the VAD keeps up, whatever the simulation's pace
+            uids = await asyncio.wait_for(robot.play(pcm, realtime=False), data.timeout)
         except asyncio.TimeoutError:
             raise ApiError("VLA_001", f"the microphone stayed busy for {data.timeout:g} s") from None
         if not uids:
