@@ -16,12 +16,17 @@ from pathlib import Path
 
 from vta_runtime.understanding import Parser, ParserSettings, evaluate_cases
 from vta_runtime.understanding.evaluation import load_cases, percentile
-from vta_runtime.understanding.vocabulary import WorldObjectView, WorldView, normalize_name
+from vta_runtime.understanding.vocabulary import PersonView, WorldObjectView, WorldView, normalize_name
+
+try:
+    from gpsr_score import Arena, fill, gold_frame, predicted_frame, roles_right, same_deed
+except ImportError:  # run from elsewhere than benchmarks/
+    from benchmarks.gpsr_score import Arena, fill, gold_frame, predicted_frame, roles_right, same_deed
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = resources.files("vta_runtime.understanding") / "data"
 GPSR = ROOT / "tests" / "data" / "gpsr"
-SHARED_TRAIN = ROOT.parent / "shared" / "data" / "gpsr" / "gpsr2018" / "para" / "train.jsonl"
+TRAIN = GPSR / "para_train.jsonl"
 # GPSR logical-form head -> our intent. Everything else (say/answer/count/guide/pour/...) is out of scope:
 # the robot must not act on it.
 GPSR_MAP = {"go": "navigate", "bring": "bring", "put": "place", "find": "find", "follow": "follow"}
@@ -39,16 +44,20 @@ def gpsr_world() -> WorldView:
         w.places[r] = r
         for loc in room.iter("location"):
             w.furniture[normalize_name(loc.get("name"))] = r
+    singular = dict(tuple(normalize_name(x) for x in line.split(",")) for line in
+                    (GPSR / "categories.txt").read_text().splitlines()[1:] if "," in line)
     for cat in ET.parse(GPSR / "objects.xml").getroot().iter("category"):
+        c = normalize_name(cat.get("name", ""))
         for o in cat.iter("object"):
             n = normalize_name(o.get("name"))
             w.objects[n] = WorldObjectView(n, n, "", normalize_name(cat.get("room", "")),
-                                           normalize_name(cat.get("defaultLocation", "")))
+                                           normalize_name(cat.get("defaultLocation", "")), category=singular.get(c, c))
     # the arena's people: GPSR commands name them ("bring the coke to Jamie", "follow Alex"); where they are is
     # said in the command, not known beforehand
     for n in ET.parse(GPSR / "names.xml").getroot().iter("name"):
-        w.people.setdefault(normalize_name(n.text or ""), "")
-    w.people.pop("", None)
+        name = normalize_name(n.text or "")
+        if name:
+            w.people.setdefault(name, PersonView(name))
     return w
 
 
@@ -89,6 +98,60 @@ def gpsr_eval(domain: str, path: Path = GPSR / "para_val.jsonl") -> dict:
             "described_objects": described, "described_asked_which": described_asked,
             "bring_as_pick_then_give": pick_give,
             "per_head": {k: f"{v[0]}/{v[1]}" for k, v in sorted(per.items())}}
+
+
+def gpsr_tasks(domain: str, path: Path = GPSR / "para_val.jsonl", show: bool = False) -> dict:
+    """Every GPSR paraphrase, all heads: the right deed and every placeholder the paraphrase names in the right
+    role (benchmarks/gpsr_score.py), acted on or confirmed, or asked back; UNKNOWN logical forms: not acted on."""
+    p = Parser(domain)
+    p.update_world(gpsr_world())
+    arena = Arena(GPSR)
+    per: dict[str, list[int]] = {}
+    right = acted_right = confirmed_right = asked_right = acted_wrong = n = 0
+    misses = []
+    for line in path.read_text().splitlines():
+        d = json.loads(line)
+        n += 1
+        deed, roles = gold_frame(d["logical_form"])
+        mentions = arena.mentions(d["utterance"])
+        gold = fill(roles, mentions, arena.cues, deed)
+        r = p.parse(d["utterance"])
+        pdeed, proles = predicted_frame(r)
+        row = per.setdefault(deed, [0, 0])
+        row[1] += 1
+        if deed == "unknown":
+            ok = r.outcome != "act"
+            why = "acted on a command with no logical form" if not ok else ""
+        else:
+            okr, why = roles_right(gold, proles)
+            good_deed = same_deed(deed, pdeed)
+            ok = good_deed and okr and r.outcome in ("act", "confirm", "clarify")
+            if not good_deed:
+                why = f"deed {pdeed!r} != {deed!r}"
+            if r.outcome == "act" and (not good_deed or any(not _same_role(gold, proles, k) for k in
+                                                            ("object", "person", "category", "reference"))):
+                acted_wrong += 1
+            if r.outcome == "reject":
+                why = f"reject: {r.reply[:80]}"
+        if ok:
+            right += 1
+            row[0] += 1
+            acted_right += r.outcome == "act"
+            confirmed_right += r.outcome == "confirm"
+            asked_right += r.outcome == "clarify"
+        else:
+            misses.append((deed, d["utterance"], r.outcome, pdeed, proles, gold, why))
+    if show:
+        for m in misses:
+            print("   MISS", m)
+    return {"commands": n, "right": right, "accuracy": right / max(n, 1), "acted_right": acted_right,
+            "confirmed_right": confirmed_right, "asked_right": asked_right, "acted_wrong": acted_wrong,
+            "per_head": {k: f"{v[0]}/{v[1]}" for k, v in sorted(per.items(), key=lambda kv: -kv[1][1])},
+            "misses": [{"head": m[0], "text": m[1], "outcome": m[2], "why": m[6]} for m in misses]}
+
+
+def _same_role(gold: dict, pred: dict, role: str) -> bool:
+    return role not in gold or gold[role] == pred.get(role) or (role == "category" and role not in pred)
 
 
 def calibrate(domain: str, robot, ood) -> list[dict]:

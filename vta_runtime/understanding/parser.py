@@ -12,8 +12,11 @@ import jellyfish
 from rapidfuzz import fuzz, process
 
 from .context import DialogContext
+from .corrections import split_correction
 from .domain import Domain, Intent, load_domain
 from .numbers import FRACTION_HOMOPHONES, NUMBER_RE, NUMBER_WORDS, normalize_numbers
+from .questions import Answers
+from .tasks import TaskParser, TaskResult
 from .template import SlotRef, Template
 from .vocabulary import Entity, Vocabulary, WorldView, normalize_name
 
@@ -60,6 +63,8 @@ class ParserSettings:
     rescore_replace_margin: float = -2.0  # from here a sentence's question replaces the transcript's own one
     rescore_act_gap: float = 0.5  # acting also needs this lead over the best sentence that means something else
     rescore_short_penalty: float = 1.0  # margin lost by a sentence shorter than what was heard, pro rata
+    clock: object = None  # a zero-argument callable giving a datetime: what "the time" is (None: the wall clock)
+    debug: bool = False  # raise instead of skipping a task reading that failed (tests, benchmarks)
 
 
 @dataclass
@@ -163,6 +168,12 @@ class Parser:
                 heads.setdefault(_sound_key(lead), set()).add(" ".join(lead))
         self._heads = {k: sorted(v) for k, v in heads.items() if len(k) >= 3}
         self._head_keys = sorted(self._heads)
+        # whole tasks (people, described objects, questions, compositions): tasks.py, words in the domain's `tasks`
+        self.tasks = TaskParser(self.domain, Answers(self.domain.get("tasks") or {}, clock=s.clock))
+        self.task_errors: list[str] = []  # task readings that failed (kept short): never a crash, but not silent
+        self._stop_words = sorted((normalize_name(w).split() for w in d.get("stop_words") or []), key=len, reverse=True)
+        self._corrections = sorted((normalize_name(w).split() for w in d.get("corrections") or []), key=len,
+                                   reverse=True)
         self.update_world(None)
 
     # ---- world --------------------------------------------------------------
@@ -181,6 +192,7 @@ class Parser:
                 self.world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
         self.vocab = Vocabulary(self.domain, self.world)
         self._compile()
+        self.tasks.update_world(self.world)
 
     def _compile(self) -> None:
         pats_strict, pats_wild = {}, {}
@@ -413,6 +425,108 @@ class Parser:
         return "You can say, for example: " + (", ".join(ex[:-1]) + " or " + ex[-1] if len(ex) > 1 else ex[0]) + "."
 
     def _parse_one(self, text, context, asr: float) -> ParseOutcome:
+        """One transcript: a stop-led clause is a stop; a self-correction replaces what it corrects; a task (people,
+        described objects, questions, compositions) is read by the task parser; the rest by the templates."""
+        if not isinstance(text, str) or not text.strip() or len(text) > self.settings.max_chars:
+            return self._parse_templates(text, context, asr)
+        tokens = self._strip_seq(self.normalize(text), self.fillers)
+        if self._stop_led(tokens):
+            return ParseOutcome(text=text, outcome="act", intent="stop", plan=[{"action": "stop"}], confidence=1.0,
+                                quality=1.0, reply=self.domain.intents["stop"].replies.get("act", "Stopping."),
+                                understood=True)
+        fix = split_correction(tokens, self._corrections, self._negation_words)
+        if fix is not None:
+            return self._corrected(text, fix, context, asr)
+        base = self._parse_templates(text, context, asr)
+        if self._negated(tokens):
+            return base
+        try:
+            task = self.tasks.parse([w for w in tokens], context)
+        except (ValueError, KeyError, IndexError, AttributeError, TypeError) as exc:  # a reading gone wrong is none
+            if self.settings.debug:
+                raise
+            self.task_errors.append(f"{type(exc).__name__}: {exc}")
+            task = None
+        if task is None or (task.outcome == "reject" and base.outcome != "reject"):
+            return base
+        if not task.task_like:
+            # a plain command: the templates know it best, unless they were unsure and the task reading
+            # explained every word
+            if (base.outcome == "act" and base.quality >= 1.0) or task.unknown or task.outcome == "reject" or \
+                    (base.outcome in ("act", "confirm") and task.outcome not in ("act", "confirm")):
+                return base
+        return self._from_task(text, task, asr)
+
+    def _stop_led(self, tokens: list[str]) -> bool:
+        """Some clause begins with a stop word ("stop walking immediately", "ok, halt"): never missed."""
+        for c in self._clauses(tokens):
+            c = self._strip_edges(c)
+            if any(c[:len(w)] == w for w in self._stop_words):
+                return True
+        return False
+
+    def _corrected(self, text: str, fix: tuple[list[str], list[str]], context, asr: float) -> ParseOutcome:
+        """ "go to the kitchen, no wait, the bedroom": the part after the correction replaces what it corrects; a
+        whole command replaces the whole, a value (the bedroom, the blue one) the slot of its kind."""
+        before, after = (" ".join(w for w in part if w != ",") for part in fix)
+        if not after:
+            return self._parse_one(before, context, asr)
+        new = self._parse_one(after, context, asr)
+        if not before or (new.outcome in ("act", "confirm") and new.intent and new.understood and new.plan):
+            new.text = text
+            return new
+        old = self._parse_one(before, context, asr)
+        parts = old.parts or [old]
+        for k in range(len(parts) - 1, -1, -1):
+            part = parts[k]
+            if not part.intent or part.intent not in self.domain.intents:
+                continue
+            intent = self.domain.intents[part.intent]
+            names = [n for n in intent.slots if n in part.slots]
+            values = self.fill_slots(after, intent, names) if names else {}
+            if not values:
+                continue
+            slots = {n: v for n, v in part.slots.items() if n not in values}
+            slots.update(values)
+            if "color" in values and "object" not in values and part.slots.get("object"):
+                slots["object"] = part.slots["object"]
+            fixed = self.complete(part.intent, slots, context, confidence=min(1.0, part.quality or 1.0))
+            fixed.text = text
+            if len(parts) == 1:
+                return fixed
+            parts = list(parts)
+            parts[k] = fixed
+            return self._combine(text, parts)
+        new.text = text
+        if new.outcome == "reject":
+            new.reply = "Sorry, I didn't get what you meant instead. " + self.examples_reply()
+        return new
+
+    def _from_task(self, text: str, r: TaskResult, asr: float) -> ParseOutcome:
+        """A task reading as a ParseOutcome, decided like any other (confidence from how much was explained)."""
+        conf = r.quality * (asr ** self.asr_weight if asr > 0 else 0.0)
+        out = ParseOutcome(text=text, outcome=r.outcome, intent=r.intent, slots=dict(r.slots), plan=list(r.plan),
+                           confidence=conf, reply=r.reply, missing=list(r.missing), quality=r.quality,
+                           understood=bool(r.intent), choices=list(r.choices), act_reply=r.reply)
+        if len(r.parts) > 1:
+            out.parts = [ParseOutcome(text=text, outcome="act" if k < len(r.parts) - 1 else r.outcome, intent=i,
+                                      slots=dict(sl), quality=r.quality, understood=True, confidence=conf,
+                                      missing=list(r.missing) if k == len(r.parts) - 1 else [])
+                         for k, (i, sl) in enumerate(r.parts)]
+        if r.outcome == "act":
+            if conf >= self.act_threshold:
+                out.outcome = "act"
+            elif conf >= self.confirm_threshold:
+                out.outcome = "confirm"
+                out.reply = _did_you_mean(r.reply or "okay")
+            else:
+                out.outcome, out.plan = "reject", []
+                out.reply = f"Sorry, I'm not sure what you meant. {self.examples_reply()}"
+        elif r.outcome == "reject":
+            out.plan = []
+        return out
+
+    def _parse_templates(self, text, context, asr: float) -> ParseOutcome:
         if not isinstance(text, str):
             return self._reject(str(type(text).__name__), "I can only understand text.", False)
         shown = text if len(text) <= 200 else text[:200] + "..."
@@ -943,6 +1057,10 @@ class Parser:
                  out: ParseOutcome | None = None, held: str | None = None) -> ParseOutcome:
         """Decide on an intent with (merged) slots: resolve references, check world and limits, build the plan."""
         it = self.domain.intents[intent]
+        if it.expand == "task":
+            r = self.tasks.complete(intent, {k: v for k, v in slots.items() if v not in (None, "")})
+            done = self._from_task(out.text if out is not None else "", r, confidence)
+            return done
         ctx = context or DialogContext()
         out = out or ParseOutcome(text="", intent=intent, quality=confidence, confidence=confidence, understood=True)
         held = self.world.held_object if held is None else held

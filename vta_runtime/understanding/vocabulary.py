@@ -5,7 +5,7 @@ import re
 import unicodedata
 from dataclasses import dataclass, field
 
-__all__ = ["WorldView", "Entity", "Vocabulary", "normalize_name"]
+__all__ = ["WorldView", "WorldObjectView", "PersonView", "Entity", "Vocabulary", "normalize_name"]
 
 _ARTICLES = frozenset({"the", "a", "an"})
 
@@ -28,17 +28,54 @@ class WorldObjectView:
     on: str = ""
     held: bool = False
     visible: bool = False
+    # what the physics says (0 / () / "" when the world does not know)
+    mass: float = 0.0  # kg
+    size: tuple[float, ...] = ()  # full extent x, y, z (m)
+    category: str = ""
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+
+
+@dataclass
+class PersonView:
+    """A person as the parser needs them ("" where the world does not know)."""
+
+    name: str
+    room: str = ""
+    near: str = ""  # furniture they are at
+    posture: str = ""
+    gesture: str = ""
+    gender: str = ""
+    x: float = 0.0
+    y: float = 0.0
+    known: bool = False  # the world saw them (where they are and how): descriptions resolve against them
 
 
 @dataclass
 class WorldView:
-    """Named places, furniture, objects and people (from a WorldState or the domain's world_defaults)."""
+    """Named places, furniture, objects and people (from a WorldState or the domain's world_defaults).
+
+    `observed`: the world comes from the robot's own model of the home (a WorldState): what it does not list is
+    not there. A world built from a list of names (defaults, a competition arena) only says what may be there.
+    """
 
     places: dict[str, str] = field(default_factory=dict)  # name -> room
     furniture: dict[str, str] = field(default_factory=dict)  # name -> room
     objects: dict[str, WorldObjectView] = field(default_factory=dict)
     held_object: str = ""
-    people: dict[str, str] = field(default_factory=dict)  # name -> where they are (room or furniture, "" unknown)
+    people: dict[str, PersonView] = field(default_factory=dict)  # a name -> "" or a room is taken as is
+    robot: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x, y, yaw (degrees): where "left" is seen from
+    observed: bool = False
+
+    def __post_init__(self) -> None:
+        self.people = {n: (p if isinstance(p, PersonView) else PersonView(n, normalize_name(p or "")))
+                       for n, p in self.people.items()}
+
+    @property
+    def rooms(self) -> set[str]:
+        """The names of the rooms (what places and furniture say they are in)."""
+        return (set(self.places.values()) | set(self.furniture.values())) - {""}
 
     @classmethod
     def from_defaults(cls, raw: dict) -> "WorldView":
@@ -71,9 +108,16 @@ class WorldView:
             w.objects[n] = WorldObjectView(n, normalize_name(getattr(o, "kind", "") or n),
                                            normalize_name(getattr(o, "color", "")),
                                            normalize_name(getattr(o, "room", "")), normalize_name(getattr(o, "on", "")),
-                                           bool(getattr(o, "held", False)), bool(getattr(o, "visible", False)))
-        # WorldState has no people yet; a world that lists them (name -> something with a room) is taken as is
-        w.people = _people(getattr(ws, "people", None))
+                                           bool(getattr(o, "held", False)), bool(getattr(o, "visible", False)),
+                                           _float(getattr(o, "mass", 0.0)), _floats(getattr(o, "size", ())),
+                                           normalize_name(getattr(o, "category", "") or ""),
+                                           _float(getattr(o, "x", 0.0)), _float(getattr(o, "y", 0.0)),
+                                           _float(getattr(o, "z", 0.0)))
+        w.people = _people(getattr(ws, "people", None), seen=True)
+        pose = getattr(ws, "robot_pose", None)
+        if pose is not None:
+            w.robot = (_float(getattr(pose, "x", 0.0)), _float(getattr(pose, "y", 0.0)), _float(getattr(pose, "yaw", 0.0)))
+        w.observed = True
         w.held_object = normalize_name(getattr(ws, "held_object", "") or "")
         if not w.held_object:
             w.held_object = next((n for n, o in w.objects.items() if o.held), "")
@@ -90,18 +134,38 @@ class WorldView:
         return obj.room or obj.on
 
 
-def _people(raw) -> dict[str, str]:
-    """Known people: a list of names, or name -> {room: ...} (a dict or an object with a `room`)."""
-    out: dict[str, str] = {}
+def _float(v) -> float:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return 0.0
+    return f if f == f and abs(f) != float("inf") else 0.0
+
+
+def _floats(v) -> tuple[float, ...]:
+    try:
+        return tuple(_float(x) for x in v)[:3]
+    except TypeError:
+        return ()
+
+
+def _people(raw, seen: bool = False) -> dict[str, PersonView]:
+    """Known people: a list of names, or name -> {room, near, posture, gesture, gender, x, y} (a dict or an object
+    with those attributes). seen: the world observed them (a WorldState), so descriptions resolve against them."""
+    out: dict[str, PersonView] = {}
     if isinstance(raw, (list, tuple)):
         raw = {n: None for n in raw}
     if not isinstance(raw, dict):
         return out
     for name, p in raw.items():
         n = normalize_name(name)
-        if n:
-            room = p.get("room", "") if isinstance(p, dict) else getattr(p, "room", "")
-            out[n] = normalize_name(room or "")
+        if not n:
+            continue
+        get = (lambda k, p=p: p.get(k, "")) if isinstance(p, dict) else (lambda k, p=p: getattr(p, k, ""))
+        v = PersonView(n, *(normalize_name(get(k) or "") for k in ("room", "near", "posture", "gesture", "gender")),
+                       _float(get("x")), _float(get("y")))
+        v.known = seen and p is not None
+        out[n] = v
     return out
 
 

@@ -12,6 +12,12 @@ fillers: [um, umm, uh, uhh, er, erm, hmm, please, kindly, go ahead and, could yo
 edge_fillers: [hey, hey robot, okay, ok, so, well, robot, now, alright, thanks, thank you, just, right away, quickly, ah, oh]
 # A clause that starts with one of these is never acted on (unless an expression says otherwise, e.g. "don't move").
 negations: [don't, dont, don, do not, never, not, no don't, stop going, no need to, you don't have to, do not ever]
+# A clause that begins with one of these is a stop, whatever follows ("stop walking immediately", "ok, halt").
+stop_words: [stop, halt, freeze, emergency stop, abort]
+# Self-corrections: what follows the last of these replaces what it corrects ("go to the kitchen, no wait, the
+# bedroom"); ", no, ..." between two parts counts too.
+corrections: [no wait, wait no, no no, i mean, i meant, actually, sorry, no sorry, or rather, make that, correction,
+              scratch that and, change that to, oops]
 # Multi-intent utterances are split here into an ordered plan.
 separators: [and then, then, and after that, after that, afterwards, and, next, ", then", ","]
 answers:
@@ -91,6 +97,136 @@ world_defaults:
     glass: {kind: glass, room: kitchen, "on": kitchen table}
     keys: {kind: keys, room: hallway}
     green ball: {kind: ball, color: green, room: living room}
+
+# Whole tasks (people, described objects, questions and telling, compositions): the words the task reader
+# (understanding/tasks.py) knows. docs/domain-format.md#tasks says what each list is for.
+tasks:
+  verbs:
+    go: [go, head, walk, drive, navigate, proceed, travel, get to, come, enter, visit, reach, cruise, run, roll,
+         move to, move into, make your way, find your way, go over, head over, return, step, go back, head back]
+    find: [find, locate, look for, search for, search, seek, seek for, spot, identify, detect, scan, see, check,
+           discover, look around for, try to find, look, look in, search in, find out, pinpoint, point out]
+    meet: [meet, meet up with, greet, contact, approach, talk to, speak to, speak with, talk with, go see, see,
+           say hello to, say hi to, introduce yourself to]
+    take: [take, grab, pick up, pick, lift, remove, pick out, select, choose, carry, grasp, hold]
+    fetch: [get, fetch, retrieve, obtain, acquire, collect, go get, go and get]
+    bring: [bring, deliver, carry, bring back, give me, hand me, pass me, get me, fetch me, bring over, take back,
+            i want, i need, i would like, i'd like, id like, may i have, can i have, could i have, i will have]
+    put: [put, place, set, drop, leave, lay, deposit, move, relocate, transfer, store, put down, set down,
+          place down, position, arrange, dump]
+    give: [give, hand, pass, offer, present, serve, provide, hand over, give over, have it over, hand it over]
+    follow: [follow, go after, come with, walk with, stay with, tail, chase, trail, track, keep up with,
+             go along with, walk behind, go with, stick with, trail behind, follow behind, walk alongside, shadow]
+    guide: [guide, lead, escort, direct, conduct, usher, show the way, show the way to, walk them, take them,
+            bring them, accompany, accompany them]
+    tell: [tell, say, speak, inform, let know, let me know, notify, report, mention, share, announce, disclose,
+           reveal, describe, list, name, give me the name, explain, state, ask, relay, recite, tell me]
+    answer: [answer, respond, reply, respond to, answer to, reply to, take a question, take the question]
+    count: [count, tally, find out how many]
+    pour: [pour]
+  person_nouns: {person: "", people: "", someone: "", somebody: "", anyone: "", anybody: "", human: "", humans: "",
+                 individual: "", persons: "", guest: "", visitor: "", guy: male, man: male, men: male, boy: male,
+                 boys: male, gentleman: male, male: male, males: male, woman: female, women: female, girl: female,
+                 girls: female, lady: female, ladies: female, female: female, females: female, he: male, she: female,
+                 kid: "", child: "", operator: ""}
+  plural_person_nouns: [people, persons, humans, men, boys, males, women, girls, ladies, females]
+  person_pronouns: [her, him, them, they, their, his, hers, theirs]
+  object_pronouns: [it, that, this, these, those, them, it's]
+  generic_objects: [object, objects, item, items, thing, things, stuff, article, articles, something, anything,
+                    whatever, product, products, one, ones]
+  gestures:
+    waving: [waving, waves, wave, waving their hand, waving their hands, waving their arm, waving his hand,
+             waving her hand, waving at you, who is waving, waving hands, waving hello]
+    raising left arm: [raising their left arm, raising their left hand, raising his left arm, raising her left arm,
+                       with their left arm up, with their left hand up, with the left arm up, with left arm raised,
+                       left arm raised, raising the left arm, raised their left arm, holding up their left arm,
+                       raising left hand, their left arm up, left hand up, left arm up]
+    raising right arm: [raising their right arm, raising their right hand, raising his right arm, raising her right arm,
+                        with their right arm up, with their right hand up, with the right arm up, with right arm raised,
+                        right arm raised, raising the right arm, raised their right arm, holding up their right arm,
+                        raising right hand, their right arm up, right hand up, right arm up]
+    raising arm: [raising their arm, raising an arm, raising the arm, raising a hand, raising their hand, with a raised
+                  arm, with their arm up, arm raised, hand raised, raise the arm, raising arm, raising hand]
+    pointing left: [pointing to the left, pointing left, pointing at the left, pointing leftward, points to the left,
+                    pointing towards the left]
+    pointing right: [pointing to the right, pointing right, pointing at the right, pointing rightward, points to the right,
+                     pointing towards the right]
+    pointing: [pointing, who is pointing, i am pointing to, i am pointing at, i'm pointing to, i'm pointing at,
+               pointing at, points]
+  postures:
+    sitting: [sitting, seated, sitting down, sits, sat, sitting person]
+    standing: [standing, standing up, stands, upright]
+    lying: [lying, lying down, laying, laying down, lies, on the floor, lying on the floor, sleeping, asleep]
+  superlatives:
+    heaviest: [heaviest, most heavy, weighs the most, weights the most, heaviest one]
+    lightest: [lightest, most light, weighs the least, lightest one]
+    biggest: [biggest, most big]
+    largest: [largest, big, large, most large]
+    smallest: [smallest, littlest, tiniest, smalled, most small, least big, small]
+    thinnest: [thinnest, most thin, slimmest, skinniest, narrowest]
+    tallest: [tallest, highest]
+    leftmost: [leftmost, left most, most left, furthest to the left, farthest to the left, far left, on the far left,
+               furthest left, farthest left, at the left end, most to the left, the left most]
+    rightmost: [rightmost, right most, most right, furthest to the right, farthest to the right, far right,
+                on the far right, furthest right, farthest right, at the right end, most to the right]
+  relations:
+    on_top_of: [on top of, atop, resting on, sitting on top of, stacked on]
+    above: [above, over]
+    below: [below, under, underneath, beneath]
+    behind: [behind, in back of, at the back of]
+    in_front_of: [in front of, before]
+    next_to: [next to, beside, besides, by the side of, near to, close to, adjacent to, alongside]
+    left_of: [to the left of, left of, on the left of, at the left of, the left of, to the left side of, left from]
+    right_of: [to the right of, right of, on the right of, at the right of, the right of, to the right side of, right from]
+  categories:
+    tableware: [dishes, dish, dishware, crockery, tableware]
+    drink: [drinks, beverage, beverages, drink]
+    fruit: [fruits, fruit]
+    food: [food, foods, snack, snacks]
+    book: [books]
+    electronics: [electronic, electronics, device, devices, gadget, gadgets]
+    toy: [toys]
+    personal item: [personal items, personal item, belongings]
+  topics:
+    time: [the time, what time it is, what time is it, the current time, what the time is, wha time it is,
+           time of day, what time]
+    day: [what day it is, what day is it, the day, the day of the week, what day of the week it is, which day it is,
+          what day of the week, today's day, what day today is, what day is today, what day its is, what today is,
+          what day]
+    tomorrow: [what day tomorrow is, what day it is tomorrow, what day is tomorrow, tomorrow's day, the day tomorrow,
+               what tomorrow is]
+    date: [the date, today's date, what the date is, what date it is, what's the date, what is the date]
+    joke: [a joke, joke, jokes, something funny, a funny story, a funny thing, a pun, something humorous]
+    question: [a question, the question, their question, his question, her question, questions, an inquiry,
+               the inquiry, a query, their inquiry, his inquiry, her inquiry, their query, a question for, the questions]
+    yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
+               something about you, about you, a fact about yourself, a fact about you, your story]
+  person_questions:
+    name: [the name of, the name, whose name, name of, their name, his name, her name, by name, who is there]
+    pose: [the pose of, the pose, pose, what pose, posture, the posture of, position of the person]
+    gender: [the gender of, gender, male or female, female or male, man or woman, woman or man, boy or girl,
+             girl or boy, what gender, the sex of]
+  holding:
+    holding: [are you holding, do you have in your hand, are you carrying, is in your hand, do you hold, you have in
+              your hands, are you holding right now]
+  question_words: [how many, number of, what, which, where, who, what's, whats, whos, who's, how much, where's, wheres]
+  question_prompt: "Hello{name}, what is your question?"
+  about_me: "I am a home robot. I can find my way around the house, fetch and hand over things, follow and guide
+    people, and tell you the time."
+  jokes:
+    - "Why did the robot go on vacation? It needed to recharge its batteries."
+    - "I tried to make a belt out of watches. It was a waist of time."
+    - "Why don't robots ever panic? They have nerves of steel."
+  # a small set of questions the robot can answer (from the RoboCup@Home 2018 GPSR questions, MIT license)
+  questions:
+    - {q: "Who invented the C programming language?", a: "Ken Thompson and Dennis Ritchie."}
+    - {q: "When was the C programming language invented?", a: "C was developed after B in 1972 at Bell Labs."}
+    - {q: "Where does the term computer bug come from?", a: "From a moth trapped in a relay."}
+    - {q: "Who invented the first compiler?", a: "Grace Brewster Murray Hopper invented it."}
+    - {q: "Which robot is used in the Domestic Standard Platform League?", a: "The Toyota Human Support Robot."}
+    - {q: "Do you have dreams?", a: "I dream of electric sheep."}
+    - {q: "What is the capital of Canada?", a: "The capital of Canada is Ottawa."}
+    - {q: "What is the origin of the name Canada?", a: "The name Canada comes from the Iroquois word Kanata, meaning village or settlement."}
 
 slot_types:
   location: {world: [places, furniture, user], pronouns: [there]}
@@ -338,6 +474,56 @@ intents:
     replies:
       act: "{text}"
       ask: {text: "What should I say?"}
+
+  guide:
+    risk: low
+    expand: task
+    slots:
+      target: {type: person, required: true}
+      source: {type: location}  # where to meet them
+      destination: {type: location, required: true}
+    expressions:
+      - "[guide, lead, escort, take, bring, accompany] $person:target (from $location:source) [to, into, towards] $location:destination"
+    replies:
+      act: "Taking {target} to {the_destination}."
+      ask: {destination: "Where should I take them?", target: "Whom should I guide?"}
+  find_person:
+    risk: low
+    expand: task
+    slots:
+      target: {type: person, required: true}
+      source: {type: location}
+    expressions:
+      - "[find, meet, locate, look for, greet] $person:target"
+      - "[find, meet, locate, look for, greet] $person:target [in, at, near, by] $location:source"
+    replies:
+      act: "Looking for {target}."
+  tell:
+    risk: low
+    expand: task
+    slots:
+      about: {type: text, required: true}  # time | day | tomorrow | date | joke | yourself | count | which | where | holding | name | pose | gender
+      recipient: {type: person, default: user}
+    expressions:
+      - {text: "[tell, say, give] $person:recipient the time", set: {"about": "time"}}
+      - {text: "what time is it", set: {"about": "time"}}
+    replies:
+      act: "{about}"
+  answer:
+    risk: low
+    expand: task
+    slots:
+      recipient: {type: person, default: user}
+      question: {type: text}  # one of the listed questions (tasks.questions)
+    expressions:
+      - "[answer, respond to] $person:recipient"
+    replies:
+      act: ""
+  cancel:
+    risk: low
+    expressions: [cancel, cancel that, cancel it, never mind, nevermind, forget it, forget about it, forget that,
+                  scratch that, cancel the task, cancel the last command, abort that, drop it]
+    replies: {act: "Okay, cancelled."}
 
 failures:
   - {match: [out of reach, too far, cannot reach, can't reach, unreachable], reply: "I couldn't {action}: {reason}.", alternative: "I can move closer and try again."}

@@ -1,0 +1,1150 @@
+"""Whole tasks as people say them: who (people by name or description), what (objects by name, category,
+superlative, relation), where, questions and telling, and how clauses compose ("find Robin near the tv and give
+her the sponge", "go to the kitchen, find a sitting person and answer their question", "meet Alex at the sofa and
+follow them to the office").
+
+The words live in the domain file's `tasks` section; this module is the structure: tag the words, cut the
+utterance into clauses, read each clause into a step (a verb and its phrases), merge steps that are one deed
+(take + give = bring; meet + tell = tell that person), resolve references against the world (references.py) and
+plan (navigate to the person first, then speak or hand over). The template parser handles plain commands; this
+one answers when an utterance is a task.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field, replace
+
+from rapidfuzz import fuzz, process
+
+from .questions import Answers
+from .references import ObjectQuery, PersonQuery, Resolved, resolve_objects, resolve_people
+from .vocabulary import WorldView, normalize_name
+
+__all__ = ["TaskParser", "TaskResult", "Step"]
+
+_DETS = frozenset({"the", "a", "an", "some", "any", "this", "that", "these", "those", "my", "your", "our", "their"})
+_TO = frozenset({"to", "into", "onto", "towards", "toward", "over to", "up to", "down to", "back to", "on to", "in to",
+                 "for"})
+_FROM = frozenset({"from", "off", "out of", "off of", "away from", "out from"})
+_AT = frozenset({"in", "on", "at", "inside", "near", "by", "beside", "next to", "close to", "within", "of", "around",
+                 "on top of", "in front of", "inside of", "located in", "located at", "located on", "over at",
+                 "placed on", "placed in", "sitting on", "lying on", "there in", "over by", "is in", "is at", "is on",
+                 "are in", "are on", "are at", "standing in", "sitting in", "beside the", "nearby"})
+_SEPARATORS = [("and", "then"), ("and", "after", "that"), ("after", "that"), ("and", "also"), ("then",), ("and",),
+               (",",), ("afterwards",), ("next",), ("also",), ("plus",), ("so",)]
+_SUBORDINATE = [("when", "you", "find"), ("once", "you", "find"), ("after", "you", "find"), ("as", "you"),
+                ("while", "you"), ("when", "you"), ("once", "you"), ("after",), ("before",)]
+_PERSON_VERBS = frozenset({"follow", "guide", "meet", "tell", "answer"})
+_OBJECT_VERBS = frozenset({"take", "bring", "put", "give", "find", "count"})
+_COLORS = frozenset({"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "pink", "brown", "gray",
+                     "grey"})
+
+
+@dataclass
+class Tok:
+    """A tagged span of the utterance."""
+
+    kind: str  # verb | place | object | category | thing | name | person | pron | user | gesture | posture |
+    #           superlative | relation | topic | pquestion | qword | holding | number | word
+    value: str
+    words: tuple[str, ...]
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def text(self) -> str:
+        return " ".join(self.words)
+
+
+@dataclass
+class Phrase:
+    """An object, a person, the user or a place, as it stands in a clause."""
+
+    kind: str  # obj | person | user | place
+    obj: ObjectQuery | None = None
+    person: PersonQuery | None = None
+    place: str = ""
+    prep: str = ""  # for places: the preposition before them
+    pronoun: bool = False  # "it", "her": the one mentioned before
+    owner: "Phrase | None" = None  # for places: the object or person they locate
+    plural: bool = False
+
+
+@dataclass
+class Step:
+    """One deed of a task."""
+
+    kind: str  # go | meet | find | take | bring | put | give | follow | guide | tell | answer | listed | count | pour
+    obj: ObjectQuery | None = None
+    obj_ref: bool = False  # "it": the object before
+    person: PersonQuery | None = None
+    person_ref: bool = False  # "her", "them": the person before
+    user: bool = False  # the user is the recipient / the listener / the one followed
+    place: str = ""  # go: where; put / bring / follow / guide: where to
+    topic: str = ""  # tell: time | day | tomorrow | date | joke | yourself | which | count | where | holding |
+    #                  name | pose | gender | gesture
+    about: PersonQuery | None = None  # the person a question is about (name, pose, count ...)
+    quantity: int = 0  # "find three objects"
+    question: str = ""  # listed: the question asked
+    unknown: list[str] = field(default_factory=list)  # content words nothing explained
+    via: str = ""  # a place said on the way ("go to the kitchen and ...")
+    text: str = ""
+    fetch: bool = False  # "get the soap from the sink": take it and bring it (to the user unless said)
+
+
+@dataclass
+class TaskResult:
+    """What the task parser decided (the parser turns it into a ParseOutcome)."""
+
+    outcome: str
+    intent: str = ""
+    slots: dict = field(default_factory=dict)
+    plan: list[dict] = field(default_factory=list)
+    reply: str = ""
+    quality: float = 1.0
+    missing: list[str] = field(default_factory=list)
+    choices: list = field(default_factory=list)
+    parts: list[tuple[str, dict]] = field(default_factory=list)  # (intent, slots) per deed
+    unknown: list[str] = field(default_factory=list)
+    task_like: bool = True  # people, descriptions, questions, compositions: more than a plain command
+
+
+class TaskParser:
+    """Reads tasks against one world. `parse()` gives a TaskResult, or None when the utterance is no task (a
+    plain command the template grammar knows better, or nothing at all)."""
+
+    def __init__(self, domain, answers: Answers | None = None):
+        self.domain = domain
+        self.cfg = domain.get("tasks") or {}
+        self.answers = answers or Answers(self.cfg)
+        self._static = self._static_lexicon()
+        self.update_world(WorldView())
+
+    # ---- the words ---------------------------------------------------------------------------------
+    def _static_lexicon(self) -> dict[tuple[str, ...], list[tuple[str, str, dict]]]:
+        lex: dict[tuple[str, ...], list[tuple[str, str, dict]]] = {}
+        c = self.cfg
+
+        def add(phrase: str, kind: str, value: str, **extra) -> None:
+            key = _key(phrase)
+            if key and (kind, value, extra) not in lex.setdefault(key, []):
+                lex[key].append((kind, value, extra))
+
+        for cls, words in (c.get("verbs") or {}).items():
+            for w in words:
+                add(w, "verb", cls)
+        plural = set(c.get("plural_person_nouns") or [])
+        for noun, gender in (c.get("person_nouns") or {}).items():
+            add(noun, "person", gender or "", plural=noun in plural)
+        for w in c.get("person_pronouns") or []:
+            add(w, "pron", "person")
+        for w in c.get("object_pronouns") or []:
+            add(w, "pron", "object")
+        for w in c.get("generic_objects") or []:
+            add(w, "thing", "", plural=w.endswith("s") or w == "stuff")
+        for kind in ("gestures", "postures", "superlatives", "relations", "topics", "person_questions", "categories",
+                     "holding"):
+            for canon, words in (c.get(kind) or {}).items():
+                tag = {"gestures": "gesture", "postures": "posture", "superlatives": "superlative",
+                       "relations": "relation", "topics": "topic", "person_questions": "pquestion",
+                       "categories": "category", "holding": "holding"}[kind]
+                for w in ([canon] if kind in ("gestures", "postures", "superlatives", "categories") else []) + list(words):
+                    add(w, tag, canon if kind == "relations" else normalize_name(canon))
+        for w in c.get("question_words") or []:
+            add(w, "qword", normalize_name(w))
+        for w in list(self.domain.get("user_words") or []) + ["me", "us", "myself"]:
+            add(w, "user", "user")
+        return lex
+
+    def update_world(self, world: WorldView) -> None:
+        """Take the parser's current world: its names become words."""
+        self.world = world
+        lex = {k: list(v) for k, v in self._static.items()}
+        syn = {normalize_name(k): [normalize_name(x) for x in (v or [])] for k, v in
+               (self.domain.get("synonyms") or {}).items()}
+
+        rank: dict[tuple[str, ...], list[int]] = {k: [2] * len(v) for k, v in lex.items()}
+
+        def add(phrase: str, kind: str, value: str, prio: int = 0, **extra) -> None:
+            """The world's own names first (prio 0), then their synonyms (1), then the domain's words (2):
+            "toilet" the arena's fixture before the synonym of bathroom, "water" the drink before a word."""
+            key = _key(phrase)
+            if not key:
+                return
+            lst, pr = lex.setdefault(key, []), rank.setdefault(key, [])
+            entry = (kind, value, extra)
+            if entry in lst:
+                return
+            k = next((i for i, p in enumerate(pr) if p > prio), len(pr))
+            lst.insert(k, entry)
+            pr.insert(k, prio)
+
+        rooms = world.rooms
+        for r in sorted(rooms):
+            add(r, "place", r, room=True)
+        for n in world.places:
+            add(n, "place", n, room=n in rooms)
+        for n in world.furniture:
+            add(n, "place", n, room=False)
+        for n in world.people:
+            add(n, "name", n)
+        for o in world.objects.values():
+            add(o.kind, "object", o.kind)
+            add(_plural(o.kind), "object", o.kind, plural=True)
+            if o.color:
+                add(f"{o.color} {o.kind}", "object", o.kind, color=o.color)
+            if o.name != o.kind:
+                add(o.name, "object", o.kind, color=o.color)
+            if o.category:
+                add(o.category, "category", o.category)
+                add(_plural(o.category), "category", o.category)
+        for n in sorted(rooms | set(world.places)):
+            for ph in syn.get(n, []):
+                add(ph, "place", n, 1, room=n in rooms)
+        for n in world.furniture:
+            for ph in syn.get(n, []):
+                add(ph, "place", n, 1, room=False)
+        for o in world.objects.values():
+            for ph in syn.get(o.kind, []):
+                add(ph, "object", o.kind, 1)
+                add(_plural(ph), "object", o.kind, 1, plural=True)
+                if o.color:
+                    add(f"{o.color} {ph}", "object", o.kind, 1, color=o.color)
+        self.lex = lex
+        self.max_len = max((len(k) for k in lex), default=1)
+        self._known = {w for k in lex for w in k} | _FUNCTION
+        self._fuzzy = sorted({w for k in lex for w in k if len(w) >= 4 and w.isalpha()})
+        self._repair_cache: dict[str, tuple[str, ...]] = {}
+
+    def _repair(self, w: str) -> tuple[str, ...]:
+        """A typo of a known word (5+ letters: "cabiinet", "prson"), or two words run together ("tellme")."""
+        if w in self._known or len(w) < 4 or not w.isalpha():
+            return (w,)
+        if w not in self._repair_cache:
+            hit = process.extractOne(w, self._fuzzy, scorer=fuzz.ratio, score_cutoff=84 if len(w) >= 6 else 88)
+            if hit is not None and abs(len(hit[0]) - len(w)) <= 2:
+                out: tuple[str, ...] = (hit[0],)
+            else:
+                out = next(((w[:k], w[k:]) for k in range(2, len(w) - 1)
+                            if w[:k] in self._known and w[k:] in self._known), (w,))
+            self._repair_cache[w] = out
+        return self._repair_cache[w]
+
+    def tag(self, words: list[str]) -> list[Tok]:
+        """Longest-first tagging of normalized words."""
+        ws: list[str] = []
+        for w in words:
+            ws.extend(self._repair(w))
+        out, i = [], 0
+        while i < len(ws):
+            for n in range(min(self.max_len, len(ws) - i), 0, -1):
+                key = tuple(ws[i:i + n])
+                entries = self.lex.get(key)
+                if entries:
+                    kind, value, extra = entries[0]
+                    out.append(Tok(kind, value, key, dict(extra, alts=entries[1:])))
+                    i += n
+                    break
+            else:
+                w = ws[i]
+                base = self._base(w)
+                if base is not None:
+                    kind, value, extra = self.lex[(base,)][0]
+                    out.append(Tok(kind, value, (w,), dict(extra)))
+                else:
+                    out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
+                i += 1
+        return out
+
+    def _base(self, w: str) -> str | None:
+        """The known word an inflected or possessive one comes from ("meeting" -> meet, "boy's" -> boy)."""
+        if len(w) < 4 or not w.replace("'", "").isalpha():
+            return None
+        cands = []
+        if w.endswith("'s"):
+            cands.append(w[:-2])
+        if w.endswith("ing"):
+            cands += [w[:-3], w[:-3] + "e", w[:-4]]
+        if w.endswith("es"):
+            cands.append(w[:-2])
+        if w.endswith("s"):
+            cands.append(w[:-1])
+        for c in cands:
+            e = self.lex.get((c,))
+            if e and (e[0][0] in ("verb", "person", "name", "object", "thing", "category") or w.endswith("'s")):
+                return c
+        return None
+
+    # ---- parse ---------------------------------------------------------------------------------------
+    def parse(self, words: list[str], context=None) -> TaskResult | None:
+        """Read a task from normalized words (fillers already removed). None: not a task."""
+        toks = self.tag(words)
+        listed = self.answers.listed(" ".join(w for w in words if w != ","))
+        if listed is not None:
+            q, a = listed
+            return TaskResult("act", "answer", {"question": q}, [{"action": "say", "text": a}], a,
+                              parts=[("answer", {"question": q})])
+        clauses = self._clauses(toks)
+        steps = [s for s in (self._read(c) for c in clauses) if s is not None]
+        if not steps or all(s.kind == "none" for s in steps):
+            return None
+        found = any(s.kind == "find" for s in steps[:-1])
+        steps = self._merge(steps)
+        if any(s.kind == "none" for s in steps):
+            return None
+        r = self._decide(steps, context)
+        # "find the coke in the bedroom and bring it to the shelf": one deed, the coke from there; the templates
+        # would search and then fetch it from wherever the world has it
+        r.task_like = self._is_task(steps) or (found and not any(s.kind == "find" for s in steps))
+        return r
+
+    def complete(self, intent: str, slots: dict) -> TaskResult:
+        """Decide a task intent from its slots (a dialog answer filled one in, or a template matched it)."""
+        def person(role: str) -> PersonQuery | None:
+            name = str(slots.get(role, "") or "")
+            if name == "user":
+                return None
+            q = PersonQuery(name=name if name in self.world.people else "",
+                            gender=slots.get(f"{role}_gender", ""), posture=slots.get(f"{role}_posture", ""),
+                            gesture=slots.get(f"{role}_gesture", ""))
+            where = slots.get("source" if role == "target" else f"{role}_location", "")
+            if where:
+                self._locate(q, where)
+            return q
+
+        obj = None
+        if slots.get("object") or slots.get("category") or slots.get("superlative"):
+            obj = ObjectQuery(name=slots.get("object", ""), color=slots.get("color", ""),
+                              category=slots.get("category", ""), place=slots.get("source", ""),
+                              superlative=slots.get("superlative", ""), rank=int(slots.get("rank") or 1))
+        if intent == "guide":
+            step = Step("guide", person=person("target"), place=slots.get("destination", ""))
+        elif intent == "find_person":
+            step = Step("meet", person=person("target"))
+        elif intent == "tell":
+            about = PersonQuery(name=slots.get("person", ""), gender=slots.get("person_gender", ""),
+                                posture=slots.get("person_posture", ""), gesture=slots.get("person_gesture", ""))
+            if slots.get("person_location"):
+                self._locate(about, slots["person_location"])
+            step = Step("tell", topic=str(slots.get("about", "")), person=person("recipient"), obj=obj,
+                        about=None if about.empty else about)
+        elif intent == "answer":
+            listed = self.answers.listed(str(slots.get("question", ""))) if slots.get("question") else None
+            if listed is not None:
+                return TaskResult("act", "answer", {"question": listed[0]}, [{"action": "say", "text": listed[1]}],
+                                  listed[1], parts=[("answer", {"question": listed[0]})])
+            step = Step("answer", person=person("recipient"))
+        else:
+            return TaskResult("reject", intent, slots, reply="Sorry, I can't do that.")
+        return self._decide([step], None)
+
+    def _is_task(self, steps: list[Step]) -> bool:
+        """A task: people other than the user, a described object, a question or telling, guiding, a bring to a
+        room, or deeds the template grammar cannot compose. Plain commands are left to it."""
+        for s in steps:
+            if s.kind in ("none",):
+                return False
+        for s in steps:
+            if s.kind in ("tell", "answer", "guide", "count", "listed", "pour", "meet"):
+                return True
+            if s.person is not None or s.person_ref:
+                return True
+            if s.obj is not None and (s.obj.described or s.obj.category or (not s.obj.name and not s.obj_ref)):
+                return True
+            if s.kind in ("bring", "put") and s.place and s.place in self.world.rooms and \
+                    s.place not in self.world.furniture:
+                return True
+            if s.quantity:
+                return True
+        return len(steps) > 1 and any(s.kind in ("find",) for s in steps[1:])
+
+    # ---- clauses --------------------------------------------------------------------------------------
+    def _clauses(self, toks: list[Tok]) -> list[list[Tok]]:
+        """Cut at separators ("and", ",", "then"), before subordinate clauses ("as you look for ...") and before
+        a purpose ("go to the microwave to give ..."), where what follows can stand as a clause."""
+        out: list[list[Tok]] = [[]]
+        k = 0
+        while k < len(toks):
+            cut = None
+            for s in _SUBORDINATE + _SEPARATORS:
+                if tuple(t.text for t in toks[k:k + len(s)]) == s:
+                    cut = len(s)
+                    break
+            if cut is None and toks[k].text == "to" and k + 1 < len(toks) and toks[k + 1].kind == "verb" and \
+                    any(t.kind == "verb" for t in out[-1]):
+                cut = 1
+            if cut is None and toks[k].kind == "verb" and out[-1] and any(t.kind == "verb" for t in out[-1]) and \
+                    out[-1][-1].kind in ("place", "name", "object", "category", "thing", "person", "pron", "user"):
+                out.append([])  # "go to the bedroom find a girl": a new verb after a whole phrase
+                out[-1].append(toks[k])
+                k += 1
+                continue
+            rel = toks[k + cut].text in ("who", "who's", "whos", "which", "that", "that's", "where") \
+                if cut is not None and k + cut < len(toks) else False
+            if cut is not None and out[-1] and not rel and (toks[k].text == "," or self._clause_like(toks[k + cut:])):
+                out.append([])
+                k += cut
+                continue
+            out[-1].append(toks[k])
+            k += 1
+        return [[t for t in c if t.kind != "sep"] for c in out if any(t.kind != "sep" for t in c)]
+
+    @staticmethod
+    def _clause_like(rest: list[Tok]) -> bool:
+        for t in rest[:5]:
+            if t.kind in ("verb", "qword", "topic"):
+                return True
+            if t.kind == "word" and t.text in _LEADING:
+                continue
+            if t.kind == "pron" and t.value == "person":
+                continue
+            return False
+        return False
+
+    # ---- one clause -------------------------------------------------------------------------------------
+    def _phrases(self, toks: list[Tok]) -> list[Phrase]:
+        """The clause's objects, people, the user and places, with descriptors folded in: superlatives and
+        relations into objects, gestures, postures and gender words into people; places get their preposition
+        and the phrase they locate."""
+        out: list[Phrase] = []
+        sup, rank, rel = "", 1, ""
+        pend: dict[str, str] = {}
+        last: Phrase | None = None  # the object or person a following place belongs to
+        for i, t in enumerate(toks):
+            prev = toks[i - 1] if i else None
+            if t.kind == "superlative":
+                sup = t.value
+                j = i - 1
+                while j >= 0 and toks[j].kind == "word" and toks[j].text in _DETS | {"most", "the"}:
+                    j -= 1
+                rank = int(toks[j].value) if j >= 0 and toks[j].kind == "number" else 1
+                nxt = next((x for x in toks[i + 1:i + 4] if x.kind in ("object", "thing", "category")), None)
+                if nxt is None:
+                    if last is not None and last.kind == "obj" and not last.obj.superlative and not last.pronoun:
+                        last.obj.superlative, last.obj.rank = sup, max(rank, last.obj.rank)
+                    else:
+                        last = Phrase("obj", obj=ObjectQuery(superlative=sup, rank=rank))
+                        out.append(last)
+                    sup, rank = "", 1
+            elif t.kind == "relation":
+                nxt = next((x for x in toks[i + 1:] if x.kind in ("object", "place", "thing", "category")), None)
+                target = last if last is not None and last.kind == "obj" else None
+                if nxt is not None and nxt.kind == "place":
+                    if t.value in ("left_of", "right_of"):
+                        # "the object to the left of the bar": the leftmost one there
+                        if target is None or target.obj.superlative:
+                            target = Phrase("obj", obj=ObjectQuery())
+                            out.append(target)
+                        target.obj.superlative = "leftmost" if t.value == "left_of" else "rightmost"
+                        last = target
+                    # "on top of the table": where it is (the place then takes it)
+                elif nxt is not None:
+                    if target is None:
+                        target = Phrase("obj", obj=ObjectQuery())
+                        out.append(target)
+                        last = target
+                    rel = t.value
+            elif t.kind in ("object", "thing", "category"):
+                q = ObjectQuery(name=t.value if t.kind == "object" else "",
+                                category=t.value if t.kind == "category" else "", color=t.extra.get("color", ""))
+                if prev is not None and prev.kind == "word" and prev.text in _COLORS:
+                    q.color = prev.text
+                if sup:
+                    q.superlative, q.rank = sup, rank
+                    sup, rank = "", 1
+                plural = bool(t.extra.get("plural"))
+                if rel and last is not None and last.kind == "obj":
+                    last.obj.relation, last.obj.reference = rel, q
+                    rel = ""
+                    continue
+                if last is not None and last.kind == "obj" and not last.pronoun and t.kind != "thing" and \
+                        not last.obj.name and not last.obj.category and not last.obj.relation and \
+                        prev is not None and prev.kind in ("thing", "superlative"):
+                    last.obj.name, last.obj.category = q.name, q.category  # "the biggest drink"
+                    continue
+                if t.kind == "thing" and last is not None and last.kind == "obj" and prev is not None and \
+                        prev.kind in ("object", "category") and last.obj.name:
+                    continue  # "the coke object"
+                last = Phrase("obj", obj=q, plural=plural)
+                if prev is not None and prev.kind == "number":
+                    last.plural = True
+                    last.obj.rank = max(last.obj.rank, 1)
+                    out.append(last)
+                    out[-1].obj = q
+                    last.quantity = int(prev.value)  # type: ignore[attr-defined]
+                    continue
+                out.append(last)
+            elif t.kind == "pron":
+                nxt = toks[i + 1] if i + 1 < len(toks) else None
+                if nxt is not None and nxt.kind in ("object", "thing", "category", "person") and t.text in _DETS:
+                    continue  # "that melon", "this bowl": a determiner
+                if t.text in ("that", "which", "who", "this") and last is not None:
+                    continue  # "the object that is ...", "the person who is ..."
+                is_person = t.value == "person"
+                last = Phrase("person" if is_person else "obj", pronoun=True,
+                              person=PersonQuery() if is_person else None, obj=None if is_person else ObjectQuery())
+                last.text = t.text  # type: ignore[attr-defined]
+                out.append(last)
+            elif t.kind in ("name", "person"):
+                p = PersonQuery(name=t.value if t.kind == "name" else "", gender=t.value if t.kind == "person" else "")
+                if last is not None and last.kind == "person" and not last.pronoun and t.kind == "person" and \
+                        not last.person.name and (prev is not None and prev.kind in ("gesture", "posture", "place")
+                                                  or not last.person.gender):
+                    last.person.gender = p.gender or last.person.gender  # "the person ... a girl"
+                    continue
+                for k, v in pend.items():
+                    setattr(p, k, v)
+                pend = {}
+                last = Phrase("person", person=p, plural=bool(t.extra.get("plural")))
+                out.append(last)
+            elif t.kind in ("gesture", "posture"):
+                tgt = next((ph for ph in reversed(out) if ph.kind == "person"), None)
+                if tgt is not None and not getattr(tgt.person, t.kind):
+                    setattr(tgt.person, t.kind, t.value)
+                else:
+                    pend[t.kind] = t.value
+            elif t.kind == "user":
+                out.append(Phrase("user"))
+            elif t.kind == "place":
+                ph = Phrase("place", place=t.value, prep=_prep_before(toks, i), owner=last)
+                ph.room = bool(t.extra.get("room"))  # type: ignore[attr-defined]
+                out.append(ph)
+        if pend and (any(ph.kind == "person" for ph in out) or not any(ph.kind == "obj" for ph in out)):
+            # "a sitting person", "someone raising their left arm"; but "the items sitting on the table" is no one
+            tgt = next((ph for ph in reversed(out) if ph.kind == "person"), None)
+            if tgt is None:
+                tgt = Phrase("person", person=PersonQuery())
+                out.append(tgt)
+            for k, v in pend.items():
+                if not getattr(tgt.person, k):
+                    setattr(tgt.person, k, v)
+        if sup:
+            out.append(Phrase("obj", obj=ObjectQuery(superlative=sup, rank=rank)))
+        return out
+
+    def _read(self, clause: list[Tok]) -> Step | None:
+        """A clause -> a step: its verb (or question) and what the phrases are to it."""
+        verbs = [t for t in clause if t.kind == "verb"]
+        lead = [t for t in clause if not (t.kind == "word" and t.text in _LEADING)]
+        qw = next((t for t in clause if t.kind == "qword" and (t.value in ("how many", "number of", "how much") or
+                                                              (lead and t is lead[0]) or
+                                                              (len(lead) > 1 and t is lead[1] and lead[0].kind == "verb"))),
+                  None)
+        phrases = self._phrases(clause)
+        objs = [p for p in phrases if p.kind == "obj"]
+        people = [p for p in phrases if p.kind == "person"]
+        users = [p for p in phrases if p.kind == "user"]
+        places = [p for p in phrases if p.kind == "place"]
+        topic = next((t.value for t in clause if t.kind in ("topic", "pquestion", "holding")), "")
+        if topic == "name" and not any(t.kind in ("person", "name", "pron") for t in clause) and \
+                any(t.kind in ("thing", "object", "category", "superlative") for t in clause):
+            topic = "which"  # "tell me the name of the largest item"
+        numbers = [int(t.value) for t in clause if t.kind == "number"]
+        unknown = [t.text for t in clause if t.kind == "word" and t.text not in _FUNCTION]
+        vclass = verbs[0].value if verbs else ""
+        fetch = vclass == "fetch"
+        vclass = "take" if fetch else vclass
+        # "go find", "go get", "go tell": the second verb says what
+        if len(verbs) > 1 and vclass in ("go", "meet") and verbs[1].value not in ("go",) and \
+                clause.index(verbs[1]) - clause.index(verbs[0]) <= 2:
+            vclass = verbs[1].value
+            fetch = vclass == "fetch"
+            vclass = "take" if fetch else vclass
+        # a pronoun after an object verb is the object ("bring them to me"), after a person verb the person
+        for p in list(people):
+            if p.pronoun and vclass in ("take", "bring", "put") and not objs:
+                people.remove(p)
+                objs.append(Phrase("obj", obj=ObjectQuery(), pronoun=True))
+        step = Step("none", unknown=unknown, text=" ".join(t.text for t in clause), fetch=fetch)
+        if topic in ("count",) or (qw is not None and qw.value in ("how many", "number of", "how much")):
+            step.kind, step.topic = "tell", "count"
+        elif topic == "holding":
+            step.kind, step.topic = "tell", "holding"
+        elif qw is not None and not verbs or (qw is not None and vclass in ("tell", "find", "go", "meet", "count")
+                                               and topic in ("name", "pose", "gender", "gesture", "")):
+            step.kind = "tell"
+            step.topic = topic or ("where" if qw.value in ("where", "where is", "where are") else
+                                   "name" if qw.value in ("who", "whos", "who's") else "which")
+        elif vclass and topic in ("time", "day", "tomorrow", "date", "joke", "yourself") and \
+                vclass in ("go", "meet", "find", "take"):
+            step.kind, step.topic = "tell", topic  # "come up with a joke", "find the time"
+        elif vclass:
+            step.kind = vclass
+        elif topic:
+            step.kind, step.topic = "tell", topic
+        else:
+            if people or objs or places:
+                step.kind = "mention"  # a phrase alone ("The person in the bathroom raising their arm, ...")
+            else:
+                return None
+        if topic == "question" and step.kind in ("tell", "answer", "meet", "find", "none", "mention", "go"):
+            step.kind, step.topic = "answer", ""
+            if step.person is None and people:
+                step.person, step.person_ref = people[0].person, people[0].pronoun
+        if step.kind == "tell" and not step.topic:
+            step.topic = topic or ("which" if objs and objs[0].obj.described else
+                                   "where" if objs else "")
+        # verbs that take a person or an object, by what they got
+        if step.kind == "go" and people and not objs:
+            step.kind = "meet"
+        if step.kind == "find":
+            if people and not objs:
+                step.kind = "meet"
+            elif places and not objs and not people:
+                step.kind = "go"  # "find the bedroom"
+        if step.kind in ("take", "bring") and people and not objs and not users:
+            step.kind = "guide"  # "take Robin to the kitchen"
+        if step.kind == "count":
+            step.kind, step.topic = "tell", "count"
+        # roles
+        if objs:
+            o = objs[0]
+            if len(objs) > 1 and o.pronoun and step.kind == "give":
+                o = objs[1]
+            step.obj, step.obj_ref = (o.obj or ObjectQuery()), o.pronoun
+            q = getattr(o, "quantity", 0)
+            if q and step.kind in ("find", "take", "bring"):
+                step.quantity = q
+        if people:
+            p = people[0]
+            step.person, step.person_ref = p.person, p.pronoun
+        step.user = bool(users)
+        if step.topic in ("count", "name", "pose", "gender", "gesture") and people:
+            step.about, step.person, step.person_ref = people[0].person, None, False
+            if people[0].pronoun:
+                step.about = None
+        if step.kind in ("tell",) and step.topic in ("count",) and step.obj is None and step.about is None:
+            step.about = PersonQuery() if any(t.kind == "person" for t in clause) else None
+        if step.kind == "tell" and step.topic in ("which",) and numbers and step.obj is not None and \
+                step.obj.rank == 1 and step.obj.superlative:
+            step.obj.rank = numbers[0]
+        if step.kind in ("guide",) and not places and any(t.text in ("back", "here") for t in clause):
+            step.place = "user"  # "escort her back": to where the command was given
+        # places: where to, and where things and people are
+        for pl in places:
+            owner = pl.owner
+            if pl.prep in _TO and not (step.kind in ("meet", "find") and owner is not None):
+                if not step.place and not (pl.prep == "for" and step.kind not in ("go",)):
+                    step.place = pl.place
+                    continue
+            if owner is not None and owner.kind == "person" and owner.person is not None:
+                if not (owner.person.room or owner.person.location):
+                    self._locate(owner.person, pl.place)
+                    continue
+            if owner is not None and owner.kind == "obj" and owner.obj is not None and not owner.obj.place and \
+                    not (step.kind == "put" and pl.prep in ("on", "onto", "in", "into", "on top of", "inside", "")
+                         and (owner.obj.place or step.via or pl is places[-1] and len(places) == 1)):
+                owner.obj.place = pl.place
+                continue
+            if step.kind in ("put", "go", "guide", "follow", "bring") and not step.place and \
+                    (pl.prep in ("", "on", "onto", "in", "into", "on top of", "inside", "at") or step.kind == "go"):
+                if step.kind != "bring" or pl.prep in ("", "on", "onto", "into", "at"):
+                    step.place = pl.place
+                    continue
+            # said before anything it could belong to ("In the kitchen, find ..."): where it all happens
+            if not step.via:
+                step.via = pl.place
+        return step
+
+    def _locate(self, p: PersonQuery, place: str) -> None:
+        if place in self.world.rooms and place not in self.world.furniture:
+            p.room = place
+        else:
+            p.location = place
+
+    # ---- composition ------------------------------------------------------------------------------------
+    def _merge(self, steps: list[Step]) -> list[Step]:
+        """Steps that are one deed become one, until none are left to merge: go + X (X happens there), meet +
+        give/tell/answer/follow/guide (to that person), find/take + bring/give/put (that object), follow + go
+        (follow them there), a question + "and tell me" (that answer), a phrase alone + the deed it is about."""
+        out = list(steps)
+        for s in out:
+            self._apply_via(s)
+        changed = True
+        while changed and len(out) > 1:
+            changed = False
+            for k in range(len(out) - 1):
+                after = out[k + 2] if k + 2 < len(out) else None
+                unknown = out[k].unknown + out[k + 1].unknown
+                merged = self._merge_pair(out[k], out[k + 1], after)
+                if merged is not None:
+                    merged.unknown = unknown
+                    out[k:k + 2] = [merged]
+                    changed = True
+                    break
+        return out
+
+    def _apply_via(self, s: Step) -> None:
+        if not s.via:
+            return
+        if s.person is not None and not (s.person.room or s.person.location):
+            self._locate(s.person, s.via)
+        elif s.about is not None and not (s.about.room or s.about.location):
+            self._locate(s.about, s.via)
+        elif s.obj is not None and not s.obj.place and not s.obj_ref:
+            s.obj.place = s.via
+        else:
+            return
+        s.via = ""
+
+    def _merge_pair(self, a: Step, b: Step, after: Step | None) -> Step | None:
+        uses_person = lambda x: x is not None and (x.person is None or x.person_ref) and \
+            x.kind in ("give", "tell", "answer", "follow", "guide", "bring", "meet")  # noqa: E731
+        if a.kind == "mention":
+            # "The person in the bathroom raising their arm, please give them the apple"
+            if a.person is not None and (b.person is None or b.person_ref) and b.kind not in ("go",):
+                b.person, b.person_ref = _merge_person(a.person, b.person), False
+                return b
+            if a.obj is not None and (b.obj is None or b.obj_ref):
+                b.obj, b.obj_ref = a.obj, False
+                return b
+            if a.via and not b.via:
+                b.via = a.via
+                self._apply_via(b)
+                return b
+        if b.kind == "mention" and b.person is not None and a.person is None and \
+                a.kind in ("give", "tell", "answer", "bring"):
+            a.person, a.person_ref = b.person, False
+            return a
+        if a.kind == "go" and a.place and b.kind != "go":
+            # "go to the kitchen and find a person": the kitchen is where b happens
+            b.via = b.via or a.place
+            self._apply_via(b)
+            if b.via:  # nothing took it: keep going there first
+                b.via = ""
+                return None
+            return b
+        if a.kind == "meet" and a.person is not None and b.kind == "go" and b.place:
+            if uses_person(after):
+                # "look for a girl and navigate to the kitchen to answer her question": she is in the kitchen
+                if not (a.person.room or a.person.location):
+                    self._locate(a.person, b.place)
+                return a
+            b.kind, b.person = "follow", a.person  # "meet Morgan at the drawer and go to the bedroom"
+            return b
+        if a.kind in ("meet", "follow") and b.kind == "meet" and b.person_ref and a.person is not None and \
+                b.person is not None:
+            a.person = _merge_person(a.person, b.person)  # "follow Hayden after meeting them at the rack"
+            return a
+        if a.kind == "meet" and a.person is not None and uses_person(b):
+            b.person, b.person_ref = _merge_person(a.person, b.person), False
+            return b
+        if a.kind in ("meet", "follow", "guide") and a.person is not None and b.kind in ("bring", "take", "put") \
+                and b.obj_ref and a.obj is None:
+            # "meet Jamie, go with them and bring them back": them is Jamie
+            b.kind, b.person, b.obj, b.obj_ref, b.person_ref = "guide", a.person, None, False, False
+            if not b.place and "back" in b.text.split():
+                b.place = "user"
+            return self._merge_pair(a, b, after) or b if a.kind != "meet" else b
+        if a.kind in ("find", "take", "bring") and a.obj is not None and \
+                b.kind in ("bring", "give", "put", "take") and (b.obj is None or b.obj_ref) and \
+                not (a.kind == "bring" and (a.person is not None or a.place)):
+            b.obj, b.obj_ref = a.obj, False
+            b.quantity = b.quantity or a.quantity
+            if b.kind == "take" and (b.user or b.person or b.place):
+                b.kind = "bring"
+            b.fetch = b.fetch or a.fetch
+            return b
+        if a.kind in ("find", "take") and a.obj is not None and b.kind == "tell" and \
+                (b.obj is None or b.obj_ref) and b.topic in ("", "which", "where") and b.about is None:
+            # "find the three lightest items in the freezer and tell me what they are"
+            b.obj, b.obj_ref, b.topic = a.obj, False, "which" if a.obj.described or a.obj.rank > 1 else "where"
+            return b
+        if a.kind == "tell" and a.topic and b.kind == "tell" and b.topic in ("", "which", "where") and \
+                (b.obj is None or b.obj_ref) and b.about is None:
+            # "count the objects in the freezer and tell me the result": the telling is that answer
+            if b.person is not None and not b.person_ref:
+                a.person = b.person
+            return a
+        if a.kind in ("answer", "tell") and b.kind == a.kind and b.person is None and not b.topic:
+            return a  # "The person in the living room has a question, go answer it"
+        if a.kind == "follow" and b.kind == "go" and b.place and not a.place:
+            a.place = b.place
+            return a
+        if a.kind in ("follow", "guide") and b.kind in ("follow", "guide") and (b.person_ref or b.person is None):
+            a.kind = "guide" if "guide" in (a.kind, b.kind) and (b.place or a.place) else a.kind
+            a.place = a.place or b.place
+            return a
+        return None
+
+    # ---- deciding and planning ----------------------------------------------------------------------------
+    def _decide(self, steps: list[Step], context) -> TaskResult:
+        parts: list[tuple[str, dict]] = []
+        plan: list[dict] = []
+        replies: list[str] = []
+        unknown = [w for s in steps for w in s.unknown]
+        last_person: PersonQuery | None = None
+        last_obj: ObjectQuery | None = None
+        for s in steps:
+            if s.person_ref and s.person is None:
+                s.person = last_person
+            if s.obj_ref and last_obj is not None:
+                s.obj = last_obj
+            r = self._deed(s)
+            if isinstance(r, TaskResult):
+                r.parts = parts + [(r.intent, r.slots)]
+                r.unknown = unknown
+                return r
+            intent, slots, steps_plan, reply = r
+            parts.append((intent, slots))
+            plan += steps_plan
+            replies.append(reply)
+            last_person = s.person or last_person
+            last_obj = s.obj or last_obj
+        quality = 1.0 if not unknown else 0.8 if len(unknown) == 1 else 0.6
+        intent = "+".join(p[0] for p in parts)
+        slots = dict(parts[0][1]) if len(parts) == 1 else {}
+        return TaskResult("act", intent, slots, plan, " ".join(r for r in replies if r), quality, parts=parts,
+                          unknown=unknown)
+
+    # each deed: (intent, slots, plan, reply) or a TaskResult that stops the task (ask, refuse)
+    def _deed(self, s: Step):
+        w = self.world
+        if s.kind == "pour":
+            return TaskResult("reject", "pour", {}, reply="Sorry, I can't pour things.")
+        if s.kind in ("none", "mention"):
+            return TaskResult("reject", "", {}, reply="Sorry, I don't know what to do with that.")
+        if s.kind == "go":
+            if not s.place:
+                return TaskResult("clarify", "navigate", {}, reply="Where should I go?", missing=["location"])
+            return "navigate", {"location": s.place}, [{"action": "navigate", "location": s.place}], \
+                f"Going to the {s.place}."
+        if s.kind == "meet":
+            who = self._person(s.person)
+            if isinstance(who, TaskResult):
+                return who
+            slots = self._person_slots("target", s.person, who)
+            return "find_person", slots, self._approach(s.person, who), f"Looking for {self._say_person(s.person, who)}."
+        if s.kind in ("follow", "guide"):
+            if s.user and s.person is None:
+                return "follow", {"target": "user"}, [{"action": "follow", "target": "user"}], "Following you."
+            if s.person is None:
+                return TaskResult("clarify", s.kind, {}, reply="Whom should I follow?" if s.kind == "follow" else
+                                  "Whom should I guide?", missing=["target"])
+            who = self._person(s.person)
+            if isinstance(who, TaskResult):
+                return who
+            slots = self._person_slots("target", s.person, who)
+            if s.place:
+                slots["destination"] = s.place
+            if s.kind == "guide" and not s.place:
+                return TaskResult("clarify", "guide", slots, reply=f"Where should I take {self._say_person(s.person, who)}?",
+                                  missing=["destination"])
+            name = who or "them"
+            act = {"action": s.kind, "target": name, **({"destination": s.place} if s.place else {})}
+            verb = "Following" if s.kind == "follow" else "Taking"
+            to = f" to the {s.place}" if s.place else ""
+            return s.kind, slots, self._approach(s.person, who) + [act], f"{verb} {self._say_person(s.person, who)}{to}."
+        if s.kind == "tell":
+            return self._tell(s)
+        if s.kind == "answer":
+            if s.person is None and not s.user:
+                s.person = PersonQuery()
+            who = self._person(s.person) if s.person is not None else "user"
+            if isinstance(who, TaskResult):
+                return who
+            slots = self._person_slots("recipient", s.person, who) if s.person is not None else {"recipient": "user"}
+            prompt = self.answers.ask_prompt(who if who and who != "user" else "")
+            plan = (self._approach(s.person, who) if s.person is not None else []) + [{"action": "say", "text": prompt}]
+            return "answer", slots, plan, ""
+        if s.kind in ("take", "find", "bring", "put", "give"):
+            return self._object_deed(s)
+        return TaskResult("reject", "", {}, reply="Sorry, I can't do that.")
+
+    def _object_deed(self, s: Step):
+        w = self.world
+        kind = s.kind
+        if kind == "give" and s.obj is None and not s.obj_ref and (s.person is not None or s.user):
+            # "give it to Robin" with nothing before: hand over what is held
+            who = self._person(s.person) if s.person is not None else "user"
+            if isinstance(who, TaskResult):
+                return who
+            slots = self._person_slots("recipient", s.person, who) if s.person is not None else {"recipient": "user"}
+            name = who or "them"
+            return "give", slots, self._approach(s.person, who) + [{"action": "give", "recipient": name}], "Here you go."
+        q = s.obj or ObjectQuery()
+        if kind == "find" and (q.described and not q.relation) and s.quantity == 0:
+            # "find the three smallest objects on the fireplace": look and say which
+            return self._tell(replace(s, kind="tell", topic="which"))
+        res = resolve_objects(w, q)
+        slots = _object_slots(q)
+        if kind == "find":
+            if s.quantity:
+                slots["quantity"] = s.quantity
+            if not q.name and not q.described:
+                # "find the items in the living room", "locate three objects in the bathroom"
+                plan = ([{"action": "navigate", "location": q.place}] if q.place else []) + \
+                    [{"action": "find", "object": q.category or "object", "count": s.quantity or 1}]
+                return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
+            if not res.known:
+                return "find", slots, [{"action": "find", **_deferred(q)}], f"Looking for {q.describe(rooms=w.rooms)}."
+            obj = (res.ties or res.items or [None])[0]
+            plan = [{"action": "find", "object": obj.kind if obj else q.name, "color": (obj.color if obj else q.color)}]
+            return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
+        # take / bring / put / give: which object
+        if res.ties:
+            names = [f"the {o.name}" for o in res.ties]
+            kind_word = q.name or "one"
+            return TaskResult("clarify", "bring" if kind != "put" else "place", slots,
+                              reply=_or(names).capitalize() + "?" if q.name else f"Which {kind_word}: {_or(names)}?",
+                              missing=["color"] if q.name else ["object"], choices=[o.color for o in res.ties])
+        if res.known and not res.items:
+            return TaskResult("reject", "bring", slots, reply=(res.reason or f"I don't see {q.describe()}") + ".")
+        obj = res.items[0] if res.items else None
+        if obj is not None:
+            slots["object"], slots["color"] = obj.kind, obj.color or slots.get("color", "")
+            slots = {k: v for k, v in slots.items() if v not in ("", None)}
+        fetch = self._fetch(q, obj)
+        label = f"the {obj.name}" if obj is not None else q.describe(rooms=w.rooms)
+        # where to
+        if kind == "take" and not (s.user or s.person or s.place):
+            if not s.fetch:
+                return "pick", slots, fetch, f"Picking up {label}."
+            s = replace(s, user=True)
+        dest_place = s.place
+        if kind == "put" or (dest_place and not s.user and s.person is None):
+            if not dest_place:
+                return TaskResult("clarify", "place", slots, reply="Where should I put it?", missing=["target"])
+            if dest_place in w.rooms and dest_place not in w.furniture and kind != "put" or \
+                    (dest_place in w.rooms and dest_place not in w.furniture and kind == "put" and self._someone_in(dest_place)):
+                # "bring the cup to the bedroom": to the person there, or onto something there
+                there = [p for p in w.people.values() if p.known and p.room == dest_place]
+                if len(there) == 1:
+                    s2 = replace(s, person=PersonQuery(name=there[0].name), place="")
+                    return self._deliver(s2, slots, fetch, label, obj)
+                if len(there) > 1:
+                    names = [p.name.title() for p in there]
+                    return TaskResult("clarify", "bring", slots, reply=f"To whom: {_or(names)}?", missing=["recipient"],
+                                      choices=[p.name for p in there])
+            slots["target"] = dest_place
+            return "place", slots, fetch + [{"action": "place", "target": dest_place}], \
+                f"Putting {label} {'in' if dest_place in w.rooms and dest_place not in w.furniture else 'on'} the {dest_place}."
+        return self._deliver(s, slots, fetch, label, obj)
+
+    def _deliver(self, s: Step, slots: dict, fetch: list[dict], label: str, obj) -> tuple | TaskResult:
+        if s.person is not None:
+            who = self._person(s.person)
+            if isinstance(who, TaskResult):
+                return who
+            slots.update(self._person_slots("recipient", s.person, who))
+            name = who or "them"
+            plan = fetch + self._approach(s.person, who) + [{"action": "give", "recipient": name}]
+            return "bring", slots, plan, f"Bringing {label} to {self._say_person(s.person, who)}."
+        slots["recipient"] = "user"
+        plan = fetch + [{"action": "navigate", "location": "user"}, {"action": "give", "recipient": "user"}]
+        return "bring", slots, plan, f"Bringing {label} to you."
+
+    def _someone_in(self, room: str) -> bool:
+        return any(p.known and p.room == room for p in self.world.people.values())
+
+    def _fetch(self, q: ObjectQuery, obj) -> list[dict]:
+        """Go to the object and pick it up (nothing when it is already in the hand)."""
+        w = self.world
+        if obj is not None and w.held_object and w.held_object == obj.name:
+            return []
+        if obj is None:
+            return ([{"action": "navigate", "location": q.place}] if q.place else []) + \
+                [{"action": "pick", **_deferred(q)}]
+        src = q.place if q.place and (q.place in w.furniture or not obj.on) else (w.where(obj) if obj else q.place)
+        return ([{"action": "navigate", "location": src}] if src else []) + \
+            [{"action": "pick", "object": obj.kind, "color": obj.color}]
+
+    def _person(self, q: PersonQuery | None):
+        """The name of the person a description means in this world; "" when the world cannot tell (look for
+        them there); a TaskResult to ask (several fit) or refuse (nobody fits)."""
+        if q is None:
+            return ""
+        res = resolve_people(self.world, q)
+        if not res.known:
+            return ""
+        if res.ties:
+            names = [p.name.title() for p in res.ties]
+            return TaskResult("clarify", "", {}, reply=f"Which one: {_or(names)}?", missing=["person"],
+                              choices=[p.name for p in res.ties])
+        if not res.items:
+            return TaskResult("reject", "", {}, reply=(res.reason or f"I don't see {q.describe()}") + ".")
+        return res.items[0].name
+
+    def _approach(self, q: PersonQuery | None, who: str) -> list[dict]:
+        """Steps to go to a person: by name when the world knows them, else to where they were said to be and
+        look for them there."""
+        if q is None:
+            return []
+        if who:
+            p = self.world.people.get(who)
+            if p is not None and (p.known or not (q.location or q.room)):
+                return [{"action": "navigate", "location": who}]
+        plan = []
+        where = q.location or q.room
+        if where:
+            plan.append({"action": "navigate", "location": where})
+        desc = {k: v for k, v in (("name", q.name or who), ("room", q.room), ("location", q.location),
+                                  ("posture", q.posture), ("gesture", q.gesture), ("gender", q.gender)) if v}
+        plan.append({"action": "find_person", **desc})
+        return plan
+
+    def _say_person(self, q: PersonQuery | None, who: str) -> str:
+        if who and who != "user":
+            return who.title()
+        return "you" if q is None else q.describe()
+
+    @staticmethod
+    def _person_slots(role: str, q: PersonQuery | None, who: str) -> dict:
+        if q is None:
+            return {role: "user"}
+        out = {role: who or q.name or ""}
+        for k in ("gender", "posture", "gesture"):
+            if getattr(q, k):
+                out[f"{role}_{k}"] = getattr(q, k)
+        if q.location or q.room:
+            out[f"{role}_location" if role != "target" else "source"] = q.location or q.room
+        return {k: v for k, v in out.items() if v}
+
+    def _tell(self, s: Step):
+        """Questions and telling: the answer from the world and the clock; spoken to the person (after going to
+        them) or to the user."""
+        w, a = self.world, self.answers
+        slots: dict = {"about": s.topic}
+        text, look = "", []
+        if s.topic in ("time", "day", "tomorrow", "date", "joke", "yourself"):
+            text = a.topic(s.topic)
+        elif s.topic == "holding":
+            text = a.holding(w)
+        elif s.topic == "count":
+            if s.obj is not None and (s.obj.name or s.obj.category or s.obj.place or s.about is None):
+                slots.update(_object_slots(s.obj))
+                text = a.count(w, objects=s.obj)
+                if not text:
+                    look = ([{"action": "navigate", "location": s.obj.place}] if s.obj.place else []) + \
+                        [{"action": "find", "object": s.obj.name or s.obj.category or "object", "count": 0}]
+            else:
+                pq = s.about or PersonQuery()
+                slots.update(_about_slots(pq))
+                text = a.count(w, people=pq)
+                if not text:
+                    look = ([{"action": "navigate", "location": pq.location or pq.room}] if pq.location or pq.room
+                            else []) + [{"action": "find_person", **_desc(pq)}]
+        elif s.topic in ("name", "pose", "gender", "gesture"):
+            pq = s.about or PersonQuery()
+            slots.update(_about_slots(pq))
+            text = a.person(w, pq, s.topic)
+            if not text:
+                look = ([{"action": "navigate", "location": pq.location or pq.room}] if pq.location or pq.room
+                        else []) + [{"action": "find_person", **_desc(pq)}]
+        elif s.topic in ("which", "where"):
+            if s.obj is None:
+                return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
+            q = s.obj
+            slots.update(_object_slots(q))
+            if s.topic == "where" and not q.described:
+                if not q.name:
+                    return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
+                text = a.where(w, q) if w.observed else ""
+                if not text:
+                    return "find", _object_slots(q), [{"action": "find", "object": q.name, "color": q.color}], \
+                        f"Looking for {q.describe(rooms=w.rooms)}."
+            else:
+                res = resolve_objects(w, q)
+                if res.known:
+                    text = a.which(w, q, res)
+                else:
+                    look = ([{"action": "navigate", "location": q.place}] if q.place else []) + \
+                        [{"action": "find", **_deferred(q)}]
+        else:
+            return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what to tell.")
+        listener = s.person
+        who = "user"
+        if listener is not None:
+            who = self._person(listener)
+            if isinstance(who, TaskResult):
+                return who
+            slots.update(self._person_slots("recipient", listener, who))
+        else:
+            slots["recipient"] = "user"
+        approach = self._approach(listener, who) if listener is not None else []
+        if look:
+            return "tell", slots, look + approach, "I'll go and look."
+        return "tell", slots, approach + [{"action": "say", "text": text}], "" if listener is None else \
+            f"Going to {self._say_person(listener, who)}."
+
+
+def _key(phrase: str) -> tuple[str, ...]:
+    """A phrase as the words the parser's normalizer gives (articles kept: "to the left of")."""
+    t = re.sub(r"[^a-z0-9' ]+", " ", str(phrase).lower().replace("_", " ").replace("-", " "))
+    return tuple(t.split())
+
+
+def _merge_person(a: PersonQuery, b: PersonQuery | None) -> PersonQuery:
+    if b is None:
+        return a
+    out = replace(a)
+    for k in ("name", "gender", "posture", "gesture", "room", "location"):
+        if not getattr(out, k) and getattr(b, k):
+            setattr(out, k, getattr(b, k))
+    return out
+
+
+def _object_slots(q: ObjectQuery) -> dict:
+    out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
+           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "reference": q.reference.name if q.reference is not None else None,
+           "reference_category": q.reference.category if q.reference is not None and q.reference.category else None}
+    return {k: v for k, v in out.items() if v not in ("", None)}
+
+
+def _about_slots(q: PersonQuery) -> dict:
+    out = {"person": q.name, "person_gender": q.gender, "person_posture": q.posture, "person_gesture": q.gesture,
+           "person_location": q.location or q.room}
+    return {k: v for k, v in out.items() if v}
+
+
+def _desc(q: PersonQuery) -> dict:
+    return {k: v for k, v in (("name", q.name), ("room", q.room), ("location", q.location), ("posture", q.posture),
+                              ("gesture", q.gesture), ("gender", q.gender)) if v}
+
+
+def _deferred(q: ObjectQuery) -> dict:
+    """Plan arguments for an object the robot must pick out when it sees it."""
+    out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
+           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "reference": q.reference.name if q.reference is not None else None}
+    return {k: v for k, v in out.items() if v not in ("", None)}
+
+
+def _or(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
+
+
+def _plural(noun: str) -> str:
+    return noun if noun.endswith("s") else noun + ("es" if noun.endswith(("sh", "ch", "x")) else "s")
+
+
+def _prep_before(toks: list[Tok], i: int) -> str:
+    """The preposition right before a place ("from the", "to the", "on top of the"); '' if none."""
+    j = i - 1
+    while j >= 0 and toks[j].kind in ("word", "pron") and toks[j].text in _DETS:
+        j -= 1
+    words: list[str] = []
+    best = ""
+    while j >= 0 and toks[j].kind in ("word", "relation", "verb", "pron") and len(words) < 3:
+        words.insert(0, toks[j].text)
+        cand = " ".join(words)
+        if cand in _TO or cand in _FROM or cand in _AT:
+            best = cand
+        j -= 1
+    return best
+
+
+_LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
+                      "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",
+                      "lastly", "next", "ok", "okay", "so"})
+_FUNCTION = frozenset("""
+a an the some any this that these those my your our their his her its me us you i it them they he she him we
+to into onto in on at of from for with by near inside off out over up down around about behind above below under
+and then also so or but if as while when once after before where which who whom whose what that's thats there
+here is are was were be been being am do does did done can could would will should shall may might must has have
+please kindly robot hey ok okay now just quickly right away ahead let lets let's try make sure way
+want need like would'd id i'd i'll ill gonna wanna something anything everything one ones currently
+is's what's whats where's wheres who's whos it's its there's theres they're theyre you're youre
+all both each every other another same such very really too much many more most less least located placed
+find found get got back here there again first finally then next lastly over front top side
+""".split())
