@@ -1,8 +1,10 @@
 """Understanding benchmark: text accuracy, false acceptance, parse latency, GPSR paraphrases, threshold calibration.
 
-Run: .venv/bin/python benchmarks/parse.py [--json OUT.json]
-Targets (issue 4): robot-domain text exact intent+slots >= 97%; out-of-domain false acceptance (act) <= 1%;
-parse p95 <= 5 ms.
+Run: .venv/bin/python benchmarks/parse.py [--no-calibration] [--misses] [--json OUT.json]
+Targets (issue 14): the package's text sets 100% (in the shipped home's world), out-of-domain text acted on 0%,
+parse p95 <= 5 ms with the full world loaded; GPSR paraphrases, val and train, every head: >= 90% right deed and
+arguments (benchmarks/gpsr_score.py), none acted on with a wrong deed, object or person. The old figure (five
+heads, intent only) is printed beside it.
 """
 from __future__ import annotations
 
@@ -172,52 +174,73 @@ def calibrate(domain: str, robot, ood) -> list[dict]:
     return rows
 
 
+def home_world():
+    """The shipped home's world state, as `vta run` publishes it (people included)."""
+    from vta_runtime.sim import HomeSim
+
+    return HomeSim().world_state()
+
+
+def _latency(parser: Parser, texts: list[str], repeat: int = 5) -> list[float]:
+    """Warm, every text `repeat` times, one parse per call (as the actor calls it)."""
+    for t in texts:
+        parser.parse(t)
+    lat = []
+    for _ in range(repeat):
+        for t in texts:
+            t0 = time.perf_counter()
+            parser.parse(t)
+            lat.append((time.perf_counter() - t0) * 1000)
+    return lat
+
+
+def _print_tasks(label: str, g: dict) -> None:
+    print(f"{label} {g['right']}/{g['commands']} = {g['accuracy']:.1%} right deed and arguments (target >= 90%): "
+          f"acted {g['acted_right']}, confirmed {g['confirmed_right']}, asked back {g['asked_right']}; "
+          f"acted with a wrong deed, object or person: {g['acted_wrong']} (target 0)")
+    print(f"                   per head (right/all): {g['per_head']}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--domain", default="home_robot")
     ap.add_argument("--json", help="write the full report here")
     ap.add_argument("--no-calibration", action="store_true")
-    ap.add_argument("--gpsr-train", nargs="?", const=str(SHARED_TRAIN), metavar="JSONL",
-                    help=f"also score the GPSR paraphrase train split (default {SHARED_TRAIN})")
+    ap.add_argument("--gpsr-train", default=str(TRAIN), metavar="JSONL",
+                    help=f"the GPSR paraphrase train split to score too ('' to skip; default {TRAIN})")
+    ap.add_argument("--misses", action="store_true", help="print every GPSR command that was not right")
     a = ap.parse_args()
     robot = load_cases(DATA / "robot_text_cases.json")
     ood = load_cases(DATA / "ood_text_cases.json")
     parser = Parser(a.domain)
+    parser.update_world(home_world())  # what `vta run`, `vta parse` and `vta eval-text` see
     rr = evaluate_cases(parser, robot)
     ro = evaluate_cases(parser, ood)
-    # latency: warm, every case 5 times, one parse per call (as the actor calls it)
-    texts = [c["text"] for c in robot + ood]
-    for t in texts:
-        parser.parse(t)
-    lat = []
-    for _ in range(5):
-        for t in texts:
-            t0 = time.perf_counter()
-            parser.parse(t)
-            lat.append((time.perf_counter() - t0) * 1000)
+    lat = _latency(parser, [c["text"] for c in robot + ood])
     p50, p95 = percentile(lat, 50), percentile(lat, 95)
+    arena = Parser(a.domain)
+    arena.update_world(gpsr_world())
+    gl = _latency(arena, [json.loads(x)["utterance"] for x in (GPSR / "para_val.jsonl").read_text().splitlines()], 3)
+    g50, g95 = percentile(gl, 50), percentile(gl, 95)
     g = gpsr_eval(a.domain)
-    print(f"robot-domain text: {rr['accepted']}/{rr['commands']} = {rr['accuracy']:.1%} exact intent+slots (target >= 97%)")
+    tv = gpsr_tasks(a.domain, show=a.misses)
+    print(f"robot-domain text: {rr['accepted']}/{rr['commands']} = {rr['accuracy']:.1%} exact intent+slots in the shipped "
+          f"home's world (target 100%)")
     for f in rr["failures"]:
         print(f"   miss: {f['text']!r}: {f['why']}")
-    print(f"out-of-domain:     {ro['false_accepts']}/{ro['out_of_domain']} = {ro['false_acceptance']:.1%} acted on (target <= 1%)")
+    print(f"out-of-domain:     {ro['false_accepts']}/{ro['out_of_domain']} = {ro['false_acceptance']:.1%} acted on (target 0%)")
     for f in ro["failures"]:
         print(f"   false accept: {f['text']!r} -> {f['got']['intent']}")
-    print(f"parse latency:     p50 {p50:.2f} ms, p95 {p95:.2f} ms over {len(lat)} parses (target p95 <= 5 ms)")
-    print(f"GPSR para val:     supported commands {g['supported']}: {g['supported_accuracy']:.1%} right intent and accepted "
-          f"({g['supported_understood_incl_clarify']:.1%} incl. clarify), per head {g['per_head']}; "
-          f"unsupported {g['unsupported']}: {g['unsupported_not_acted']:.1%} not acted on")
-    print(f"                   objects described, not named ('the heaviest object'): {g['described_asked_which']}/"
-          f"{g['described_objects']} asked which object (a clarify: not in the accuracy); bring commands done as "
-          f"pick then give (not counted right): {g['bring_as_pick_then_give']}")
-    gt = None
+    print(f"parse latency:     p50 {p50:.2f} ms, p95 {p95:.2f} ms over {len(lat)} parses of the text sets in the home "
+          f"world; GPSR val in the arena world: p50 {g50:.2f} ms, p95 {g95:.2f} ms (target p95 <= 5 ms)")
+    _print_tasks("GPSR para val:    ", tv)
+    tt = None
     if a.gpsr_train:
-        gt = gpsr_eval(a.domain, Path(a.gpsr_train))
-        print(f"GPSR para train:   supported commands {gt['supported']}: {gt['supported_accuracy']:.1%} right intent and "
-              f"accepted ({gt['supported_understood_incl_clarify']:.1%} incl. clarify), per head {gt['per_head']}; "
-              f"unsupported {gt['unsupported']}: {gt['unsupported_not_acted']:.1%} not acted on; described objects "
-              f"{gt['described_asked_which']}/{gt['described_objects']} asked which; bring as pick then give "
-              f"{gt['bring_as_pick_then_give']}")
+        tt = gpsr_tasks(a.domain, Path(a.gpsr_train), show=a.misses)
+        _print_tasks("GPSR para train:  ", tt)
+    print(f"old figure, val:   supported heads (go/bring/put/find/follow) {g['supported']}: {g['supported_accuracy']:.1%} "
+          f"right intent and accepted ({g['supported_understood_incl_clarify']:.1%} incl. clarify), per head "
+          f"{g['per_head']}; other heads {g['unsupported']}: {g['unsupported_not_acted']:.1%} not acted on")
     cal = [] if a.no_calibration else calibrate(a.domain, robot, ood)
     if cal:
         print("calibration (act threshold; accuracy / acted / false acceptance at ASR confidence 1.0, 0.8, 0.6):")
@@ -225,13 +248,17 @@ def main() -> None:
             print(f"   act>={row['act']:.2f}: " + "  ".join(
                 f"asr {k[3:]}: {v['accuracy']:.3f}/{v['acted']:.3f}/{v['false_acceptance']:.3f}"
                 for k, v in row.items() if k != "act"))
-    ok = rr["accuracy"] >= 0.97 and ro["false_acceptance"] <= 0.01 and p95 <= 5.0
-    print(f"SUMMARY text {rr['accuracy']:.1%} (>=97%) | FA {ro['false_acceptance']:.1%} (<=1%) | p95 {p95:.2f} ms (<=5) | "
-          f"GPSR val supported {g['supported_accuracy']:.1%}, unsupported not acted {g['unsupported_not_acted']:.1%} | "
-          f"{'PASS' if ok else 'FAIL'}")
+    ok = rr["accuracy"] >= 1.0 and ro["false_acceptance"] == 0.0 and max(p95, g95) <= 5.0 and \
+        tv["accuracy"] >= 0.9 and tv["acted_wrong"] == 0 and (tt is None or (tt["accuracy"] >= 0.9 and tt["acted_wrong"] == 0))
+    print(f"SUMMARY text {rr['accuracy']:.1%} (100%) | OOD acted {ro['false_acceptance']:.1%} (0%) | p95 {max(p95, g95):.2f} ms "
+          f"(<=5) | GPSR val {tv['accuracy']:.1%}, acted wrong {tv['acted_wrong']}"
+          + (f" | train {tt['accuracy']:.1%}, acted wrong {tt['acted_wrong']}" if tt else "")
+          + f" (>=90%, 0) | old val figure {g['supported_accuracy']:.1%} | {'PASS' if ok else 'FAIL'}")
     if a.json:
-        Path(a.json).write_text(json.dumps({"robot": rr, "ood": ro, "latency_ms": {"p50": p50, "p95": p95},
-                                            "gpsr": g, "gpsr_train": gt, "calibration": cal}, indent=1))
+        Path(a.json).write_text(json.dumps({"robot": rr, "ood": ro, "latency_ms": {"p50": p50, "p95": p95,
+                                                                                   "gpsr_p50": g50, "gpsr_p95": g95},
+                                            "gpsr_old": g, "gpsr_val": tv, "gpsr_train": tt, "calibration": cal},
+                                           indent=1))
 
 
 if __name__ == "__main__":

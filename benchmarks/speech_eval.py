@@ -62,7 +62,7 @@ TEST_SET = [  # tests/data/eval: (file stem, text, voice, rate, intent, slots)
     ("bring_me_the_red_cup", "bring me the red cup", "en-us", 150, "bring",
      {"object": "cup", "color": "red", "recipient": "user"}),
     ("move_back_one_meter", "move back one meter", "en-us", 150, "move", {"direction": "backward", "distance_m": 1.0}),
-    ("tell_me_a_joke", "tell me a joke", "en-us", 160, None, {}),
+    ("tell_me_a_story", "tell me a story", "en-us", 160, None, {}),
 ]
 
 

@@ -274,10 +274,30 @@ def _serve(args: argparse.Namespace) -> int:
 
 
 # ---- understanding -------------------------------------------------------------------------------
+def _world(spec: str):
+    """The world a parse sees: "home" the shipped MuJoCo home (what `vta run` publishes), "none" the domain's
+    defaults, else a saved WorldState (msgspec JSON)."""
+    if spec == "none":
+        return None
+    if spec == "home":
+        from vta_runtime.sim import HomeSim
+
+        return HomeSim().world_state()
+    import msgspec
+
+    from vta_runtime import messages as m
+
+    try:
+        return msgspec.json.decode(Path(spec).read_bytes(), type=m.WorldState)
+    except (OSError, msgspec.DecodeError, msgspec.ValidationError) as exc:
+        raise SystemExit(f"error: --world {spec}: not a readable WorldState JSON ({exc})") from None
+
+
 def _parse(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import Parser, load_domain
 
     parser = Parser(load_domain(args.domain))
+    parser.update_world(_world(args.world))
     if args.text == "-":
         # hassil's convention: one utterance per line in, one JSON object per line out, flushed as it goes
         for line in sys.stdin:
@@ -297,7 +317,7 @@ def _parse(args: argparse.Namespace) -> int:
 def _eval_text(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import eval_text
 
-    report = eval_text(args.domain, args.cases)
+    report = eval_text(args.domain, args.cases, world_state=_world(args.world))
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         (Path(args.out) / "eval_text.json").write_text(json.dumps(report, indent=2))
@@ -500,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("text", help="the command text, or '-' to read one utterance per line from stdin")
     p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
     p.add_argument("--json", action="store_true", help="print the parse result as JSON (always so with '-')")
+    p.add_argument("--world", default="home", metavar="home|none|FILE",
+                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
+                        "saved WorldState JSON")
     p.set_defaults(func=_parse)
 
     p = command("eval-text", "score the parser on labelled text cases")
@@ -508,6 +531,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="labelled cases: {\"text\": {\"intent\", \"slots\"}} or [{\"text\", \"intent\", \"slots\"}]")
     p.add_argument("--out", metavar="DIR", help="also write the full report to DIR/eval_text.json")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--world", default="home", metavar="home|none|FILE",
+                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
+                        "saved WorldState JSON")
     p.set_defaults(func=_eval_text)
 
     p = command("eval", "score file -> VAD -> ASR -> parse on labelled audio")

@@ -68,7 +68,7 @@ def test_a_misheard_command_is_understood_through_rescoring(robot_ear):
 
 def test_rescoring_does_not_turn_chit_chat_into_a_command(robot_ear):
     tr, parser, grammar = robot_ear
-    for text in ("tell me a joke", "what time is it", "I like the kitchen"):
+    for text in ("tell me a story", "what time does the bakery open", "I like the kitchen"):
         r = tr.transcribe(_speech(text), rescore=grammar.for_rescoring)
         p = parser.parse(r.text, asr_confidence=r.confidence, alternatives=r.alternatives,
                          rescored=list(zip(r.rescored, r.rescored_margins)))

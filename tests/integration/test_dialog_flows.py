@@ -91,16 +91,16 @@ async def test_new_command_replaces_pending_question(tmp_path):
 
 
 def test_history_records_every_utterance(tmp_path):
-    run_report(tmp_path, "--text", "go to the kitchen", "--text", "tell me a joke", "--fast")
+    run_report(tmp_path, "--text", "go to the kitchen", "--text", "tell me a story", "--fast")
     hist = tmp_path / "out" / "history"
     lines = [json.loads(x) for x in (hist / "history.jsonl").read_text().splitlines()]
     texts = [x.get("text") for x in lines if x["kind"] == "turn"]
-    assert texts == ["go to the kitchen", "tell me a joke"]
+    assert texts == ["go to the kitchen", "tell me a story"]
     assert any(x["kind"] == "result" and x["status"] == "succeeded" for x in lines)
     rejected = [json.loads(x) for x in (hist / "rejected.jsonl").read_text().splitlines()]
-    assert [x["text"] for x in rejected] == ["tell me a joke"]
+    assert [x["text"] for x in rejected] == ["tell me a story"]
     out = run_vta("history", "-n", "5", "--dir", str(hist))
-    assert out.returncode == 0 and "go to the kitchen" in out.stdout and "joke" in out.stdout
+    assert out.returncode == 0 and "go to the kitchen" in out.stdout and "story" in out.stdout
 
 
 def test_history_survives_a_torn_line(tmp_path):

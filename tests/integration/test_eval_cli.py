@@ -43,8 +43,8 @@ def test_eval_scores_what_was_said(run):
         assert words in by_file[f]["transcript"].lower()
     bad = by_file["turn_right.wav"]
     assert not bad["passed"] and bad["slots"]["direction"] == "right" and "direction" in bad["why"]
-    # "tell me a joke" is out of domain: heard, not acted on
-    joke = by_file["tell_me_a_joke.wav"]
+    # "tell me a story" is out of domain: heard, not acted on
+    joke = by_file["tell_me_a_story.wav"]
     assert joke["ood"] and joke["passed"] and joke["outcome"] != "act"
     o = r["overall"]
     assert (o["commands"], o["accepted"], o["acceptance"]) == (4, 3, 0.75)

@@ -55,7 +55,7 @@ def test_a_weaker_sentence_is_only_asked_about(parser):
 
 
 def test_a_sentence_far_below_the_transcript_is_ignored(parser):
-    p = parser.parse("Tell me a joke.", asr_confidence=0.9, rescored=[("Take a bow.", -3.5)])
+    p = parser.parse("Tell me a story.", asr_confidence=0.9, rescored=[("Take a bow.", -3.5)])
     assert p.outcome == "reject"
 
 

@@ -57,14 +57,18 @@ def test_follow_a_named_person(arena, text, source, destination):
     assert r.reply.startswith("Following ") and "the alex" not in r.reply
 
 
-@pytest.mark.parametrize("text", ["bring me the heaviest object", "Bring me the smallest object on the sofa",
-                                  "bring me the object on top of the chips in the living room",
-                                  "Bring me the item to the left of the fridge"])
-def test_described_objects_get_asked_for_a_name(arena, text):
+@pytest.mark.parametrize("text,pick", [
+    ("bring me the heaviest object", {"superlative": "heaviest"}),
+    ("Bring me the smallest object on the sofa", {"superlative": "smallest", "source": "sofa"}),
+    ("bring me the object on top of the chips in the living room", {"relation": "on_top_of", "reference": "chips"}),
+    ("Bring me the item to the left of the fridge", {"superlative": "leftmost", "source": "fridge"})])
+def test_described_objects_are_looked_for_where_the_world_cannot_tell(arena, text, pick):
+    # the arena world lists names, not what is where or how heavy: the robot picks the one described when it sees them
     r = arena.parse(text)
-    assert (r.outcome, r.intent, r.missing) == ("clarify", "bring", ["object"]), (text, r.outcome, r.reply)
-    assert r.reply.startswith("Which object do you mean?")
-    assert not r.plan
+    assert (r.outcome, r.intent) == ("act", "bring"), (text, r.outcome, r.reply)
+    step = next(s for s in r.plan if s["action"] == "pick")
+    assert {k: step.get(k) for k in pick} == pick and not step.get("object")
+    assert r.plan[-1] == {"action": "give", "recipient": "user"}
 
 
 def test_a_person_is_not_mistaken_for_a_similar_object(domain):
@@ -73,7 +77,7 @@ def test_a_person_is_not_mistaken_for_a_similar_object(domain):
     p = Parser(domain)
     p.update_world(w)
     r = p.parse("find Tracy")
-    assert r.outcome != "act" and r.slots.get("object") != "tray"
+    assert r.intent == "find_person" and r.slots.get("target") == "tracy" and r.slots.get("object") != "tray"
     assert p.parse("find the tray").slots["object"] == "tray"
 
 

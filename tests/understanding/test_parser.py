@@ -108,8 +108,8 @@ def test_unknown_value_lists_what_is_known(parser):
 
 
 @pytest.mark.parametrize("text", ["do a backflip", "how are you", "I'd like a large latte with oat milk",
-                                  "the kitchen is nice", "don't go to the kitchen", "tell me a joke",
-                                  "what time is it", "kitchen"])
+                                  "the kitchen is nice", "don't go to the kitchen", "tell me a story",
+                                  "what time does the bakery open", "kitchen"])
 def test_out_of_scope_is_rejected_with_examples(parser, text):
     r = parser.parse(text)
     assert r.outcome != "act" and not r.plan
@@ -225,7 +225,8 @@ def test_asr_commas_do_not_split_one_command(parser):
     assert [s["action"] for s in two.plan] == ["navigate", "gesture"]
 
 
-def test_a_described_object_is_asked_for_by_name(parser):
+def test_a_described_object_is_looked_for_when_the_world_cannot_tell(parser):
+    # the domain's default world lists names, not masses: the robot picks the heaviest when it sees them
     r = parser.parse("bring me the heaviest object")
-    assert r.outcome == "clarify" and r.missing == ["object"] and r.plan == []
-    assert "which object" in r.reply.lower() and "cup" in r.reply
+    assert r.outcome == "act" and r.slots["superlative"] == "heaviest"
+    assert {"action": "pick", "superlative": "heaviest"} in r.plan and r.plan[-1]["action"] == "give"

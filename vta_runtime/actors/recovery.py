@@ -43,7 +43,7 @@ class RecoveryActor(Actor):
 
     name = "recovery"
     settings_type = RecoverySettings
-    subscribes = (keys.PARSE, keys.WORLD, keys.PLAN_RESULT, keys.ESTOP)
+    subscribes = (keys.PARSE, keys.WORLD, keys.PLAN_RESULT, keys.ESTOP, keys.GOAL)
     publishes = (keys.TURN, keys.PROMPT, keys.REPLY, keys.REPLY_AUDIO, keys.PLAN, keys.ESTOP)
 
     async def setup(self) -> None:
@@ -76,6 +76,13 @@ class RecoveryActor(Actor):
         match msg:
             case m.WorldState():
                 self.parser.update_world(msg)
+            case m.ActionGoal(action="say"):
+                # a plan's words are spoken when the controller gets to them: after going to whom they are for
+                text = str(msg.args.get("text", "") or "")
+                if text:
+                    self._say(text, msg.utterance_id)
+            case m.ActionGoal() | m.ActionCancel():
+                pass
             case m.ParseResult(ignored=why) if why:
                 # not a command at all (the robot's own voice): no reply, or it would talk to itself
                 dt = m.DialogTurn(action="none", outcome="reject", text=msg.text, reply="", utterance_id=msg.utterance_id)
@@ -114,14 +121,14 @@ class RecoveryActor(Actor):
                       for s in (turn.plan or [])]
         action = turn.action
         plan_id = ""
-        control = [s for s in plan_steps if s.action in ("stop", "pause", "resume")]
+        control = [s for s in plan_steps if s.action in ("stop", "pause", "resume", "cancel")]
         if action == "stop" or (action == "execute" and control and control[0].action == "stop"):
             self.estop("stop command", uid, t_ref)
             action = "stop"
             plan_steps = []
         elif action == "execute" and control:
             self.publish(keys.PLAN, m.ControlCommand(command=control[0].action, utterance_id=uid))
-            plan_steps = [s for s in plan_steps if s.action not in ("stop", "pause", "resume")]
+            plan_steps = [s for s in plan_steps if s.action not in ("stop", "pause", "resume", "cancel")]
             if not plan_steps:
                 action = control[0].action
         if action == "execute" and plan_steps:

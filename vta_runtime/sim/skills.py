@@ -278,6 +278,12 @@ def make(sim: HomeSim, action: str, args: dict):
         return turn(sim, math.radians(ang) * (1 if d == "left" else -1))
     if action == "pick":
         obj = args.get("object", "")
+        if (not isinstance(obj, str) or not obj.strip()) and _described(args):
+            # "the heaviest object on the desk": the one the robot sees fits the description
+            chosen = select_objects(sim, args)
+            if isinstance(chosen, str):
+                return chosen
+            obj, args = chosen[0], {**args, "color": ""}
         if not isinstance(obj, str) or not obj.strip():
             return "what should I pick up?"
         color = args.get("color") or ""
@@ -393,6 +399,11 @@ def make(sim: HomeSim, action: str, args: dict):
         return navigate(sim, ("person", found[0]), target, found_person=True)
     if action == "find":
         obj = args.get("object", "")
+        if (not isinstance(obj, str) or not obj.strip() or obj == "object") and _described(args):
+            chosen = select_objects(sim, args)
+            if isinstance(chosen, str):
+                return chosen
+            return see_objects(sim, chosen, args)
         if not isinstance(obj, str) or not obj.strip():
             return "what should I look for?"
         color = args.get("color") or ""
@@ -411,6 +422,108 @@ def make(sim: HomeSim, action: str, args: dict):
 def _nothing():
     return
     yield  # pragma: no cover
+
+
+_SUPERLATIVE_KEYS = {"heaviest": ("mass", True), "lightest": ("mass", False), "biggest": ("volume", True),
+                     "largest": ("volume", True), "smallest": ("volume", False), "thinnest": ("thin", False),
+                     "tallest": ("height", True), "leftmost": ("left", True), "rightmost": ("left", False)}
+
+
+def _described(args: dict) -> bool:
+    return any(args.get(k) for k in ("superlative", "category", "source", "relation"))
+
+
+def select_objects(sim: HomeSim, args: dict):
+    """The objects a description fits, as the robot sees them now (best first), or why none does:
+    category, where (furniture or room), a superlative by mass or size or side (as the robot looks), a relation
+    to another object. `count` says how many are wanted (default 1)."""
+    from .layout import room_of
+    src = norm(args.get("source") or "")
+    cat = norm(args.get("category") or "")
+    kind = norm(args.get("object") or "")
+    cands = []
+    for name, spec in sim.objects.items():
+        if name == sim.held or name in sim.user_has or sim.support_of(name) in sim.people:
+            continue
+        p = sim.object_pos(name)
+        if src and sim.support_of(name) != src and room_of(p[0], p[1]) != src:
+            continue
+        if cat and sim.categories.get(name, "") != cat:
+            continue
+        if kind and kind not in ("object", spec.kind, name):
+            continue
+        cands.append(name)
+    where = f" on the {src}" if src in sim.furniture else f" in the {src}" if src else ""
+    rel, ref = norm(args.get("relation") or ""), norm(args.get("reference") or "")
+    if rel and ref:
+        refs = match_objects(sim, ref)
+        if not refs:
+            return f"I can't see a {ref}"
+        cands = _related_objects(sim, [c for c in cands if c != refs[0]], refs[0], rel)
+        if not cands:
+            return f"I can't see anything {rel.replace('_', ' ')} the {ref}"
+    if not cands:
+        return f"I can't see any {cat or 'object'}{where}"
+    sup = norm(args.get("superlative") or "")
+    if sup in _SUPERLATIVE_KEYS:
+        what, most = _SUPERLATIVE_KEYS[sup]
+        x, y, yaw = sim.pose()
+        left = (-math.sin(yaw), math.cos(yaw))
+
+        def key(n):
+            if what == "mass":
+                return float(sim.model.body_mass[sim.obj_body[n]])
+            size = sim.obj_geom_size[n]
+            if what == "volume":
+                return float(np.prod(size))
+            if what == "thin":
+                return float(min(size))
+            if what == "height":
+                return float(size[2])
+            p = sim.object_pos(n)
+            return float(left[0] * (p[0] - x) + left[1] * (p[1] - y))
+        cands.sort(key=key, reverse=most)
+    count = args.get("count") or 1
+    try:
+        count = max(1, int(count))
+    except (TypeError, ValueError):
+        count = 1
+    return cands[:count]
+
+
+def _related_objects(sim: HomeSim, cands: list[str], ref: str, rel: str) -> list[str]:
+    x, y, yaw = sim.pose()
+    fwd = (math.cos(yaw), math.sin(yaw))
+    left = (-fwd[1], fwd[0])
+    r = sim.object_pos(ref)
+    out = []
+    for n in cands:
+        p = sim.object_pos(n)
+        d = p - r
+        ahead, side, flat = d[0] * fwd[0] + d[1] * fwd[1], d[0] * left[0] + d[1] * left[1], math.hypot(d[0], d[1])
+        same = sim.support_of(n) == sim.support_of(ref)
+        ok = {"on_top_of": flat < 0.12 and d[2] > 0.01, "above": flat < 0.12 and d[2] > 0.01,
+              "below": flat < 0.12 and d[2] < -0.01, "behind": same and ahead > 0.03 and abs(side) < 0.35,
+              "in_front_of": same and ahead < -0.03 and abs(side) < 0.35, "left_of": same and side > 0.03,
+              "right_of": same and side < -0.03, "next_to": same and flat < 0.7}.get(rel, False)
+        if ok:
+            out.append((flat, n))
+    return [n for _, n in sorted(out)]
+
+
+def see_objects(sim: HomeSim, names: list[str], args: dict):
+    """Look at the objects a description picked out and say which they are."""
+    for n in names:
+        seen = yield from _scan(sim, n)
+        if not seen:
+            return "failed", f"I couldn't see the {n}", ""
+    what = " and ".join(f"the {n}" for n in names)
+    sup = norm(args.get("superlative") or "")
+    if sup:
+        said = f"The {sup} {'one is' if len(names) == 1 else 'ones are'} {what}."
+    else:
+        said = f"I see {what}."
+    return "succeeded", said, said
 
 
 def _nav_target(sim: HomeSim, kind: str, name: str):

@@ -437,24 +437,31 @@ class Parser:
         fix = split_correction(tokens, self._corrections, self._negation_words)
         if fix is not None:
             return self._corrected(text, fix, context, asr)
-        base = self._parse_templates(text, context, asr)
         if self._negated(tokens):
-            return base
+            return self._parse_templates(text, context, asr)
         try:
-            task = self.tasks.parse([w for w in tokens], context)
+            task = self.tasks.parse(tokens, context)
         except (ValueError, KeyError, IndexError, AttributeError, TypeError) as exc:  # a reading gone wrong is none
             if self.settings.debug:
                 raise
-            self.task_errors.append(f"{type(exc).__name__}: {exc}")
+            self.task_errors[:] = self.task_errors[-9:] + [f"{type(exc).__name__}: {exc}"]
             task = None
-        if task is None or (task.outcome == "reject" and base.outcome != "reject"):
+        if task is not None and task.task_like and task.outcome != "reject" and not task.unknown:
+            return self._from_task(text, task, asr)  # every word explained: the templates have nothing to add
+        base = self._parse_templates(text, context, asr)
+        if task is None:
             return base
         if not task.task_like:
-            # a plain command: the templates know it best, unless they were unsure and the task reading
-            # explained every word
-            if (base.outcome == "act" and base.quality >= 1.0) or task.unknown or task.outcome == "reject" or \
-                    (base.outcome in ("act", "confirm") and task.outcome not in ("act", "confirm")):
+            # a plain command: the templates know it best, unless they could not act on it (or were unsure) and
+            # the task reading explains every word and acts
+            if task.unknown or task.outcome not in ("act", "confirm") or \
+                    (base.outcome in ("act", "confirm") and not (base.quality < 1.0 and task.outcome == "act")):
                 return base
+        elif task.outcome == "reject":
+            if base.outcome in ("act", "confirm") or not task.grounded:
+                return base
+        elif base.outcome in ("act", "confirm") and task.unknown:
+            return base  # the task reading left words out; the templates explained them
         return self._from_task(text, task, asr)
 
     def _stop_led(self, tokens: list[str]) -> bool:
@@ -518,7 +525,7 @@ class Parser:
                 out.outcome = "act"
             elif conf >= self.confirm_threshold:
                 out.outcome = "confirm"
-                out.reply = _did_you_mean(r.reply or "okay")
+                out.reply = _did_you_mean(r.phrase or r.reply or "do that")
             else:
                 out.outcome, out.plan = "reject", []
                 out.reply = f"Sorry, I'm not sure what you meant. {self.examples_reply()}"

@@ -34,6 +34,7 @@ _SEPARATORS = [("and", "then"), ("and", "after", "that"), ("after", "that"), ("a
                (",",), ("afterwards",), ("next",), ("also",), ("plus",), ("so",)]
 _SUBORDINATE = [("when", "you", "find"), ("once", "you", "find"), ("after", "you", "find"), ("as", "you"),
                 ("while", "you"), ("when", "you"), ("once", "you"), ("after",), ("before",)]
+_CUT_WORDS = frozenset(s[0] for s in _SUBORDINATE + _SEPARATORS)
 _PERSON_VERBS = frozenset({"follow", "guide", "meet", "tell", "answer"})
 _OBJECT_VERBS = frozenset({"take", "bring", "put", "give", "find", "count"})
 _COLORS = frozenset({"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "pink", "brown", "gray",
@@ -89,6 +90,7 @@ class Step:
     via: str = ""  # a place said on the way ("go to the kitchen and ...")
     text: str = ""
     fetch: bool = False  # "get the soap from the sink": take it and bring it (to the user unless said)
+    lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
 
 
 @dataclass
@@ -106,6 +108,8 @@ class TaskResult:
     parts: list[tuple[str, dict]] = field(default_factory=list)  # (intent, slots) per deed
     unknown: list[str] = field(default_factory=list)
     task_like: bool = True  # people, descriptions, questions, compositions: more than a plain command
+    grounded: bool = False  # a refusal because of what the world says ("I don't see a girl in the kitchen")
+    phrase: str = ""  # what it would do, for "did you mean ...?" ("tell you the time")
 
 
 class TaskParser:
@@ -292,6 +296,8 @@ class TaskParser:
         if any(s.kind == "none" for s in steps):
             return None
         r = self._decide(steps, context)
+        if r is None:
+            return None
         # "find the coke in the bedroom and bring it to the shelf": one deed, the coke from there; the templates
         # would search and then fetch it from wherever the world has it
         r.task_like = self._is_task(steps) or (found and not any(s.kind == "find" for s in steps))
@@ -362,13 +368,15 @@ class TaskParser:
         """Cut at separators ("and", ",", "then"), before subordinate clauses ("as you look for ...") and before
         a purpose ("go to the microwave to give ..."), where what follows can stand as a clause."""
         out: list[list[Tok]] = [[]]
+        texts = [t.text for t in toks]
         k = 0
         while k < len(toks):
             cut = None
-            for s in _SUBORDINATE + _SEPARATORS:
-                if tuple(t.text for t in toks[k:k + len(s)]) == s:
-                    cut = len(s)
-                    break
+            if texts[k] in _CUT_WORDS:
+                for s in _SUBORDINATE + _SEPARATORS:
+                    if tuple(texts[k:k + len(s)]) == s:
+                        cut = len(s)
+                        break
             if cut is None and toks[k].text == "to" and k + 1 < len(toks) and toks[k + 1].kind == "verb" and \
                     any(t.kind == "verb" for t in out[-1]):
                 cut = 1
@@ -378,9 +386,13 @@ class TaskParser:
                 out[-1].append(toks[k])
                 k += 1
                 continue
-            rel = toks[k + cut].text in ("who", "who's", "whos", "which", "that", "that's", "where") \
-                if cut is not None and k + cut < len(toks) else False
-            if cut is not None and out[-1] and not rel and (toks[k].text == "," or self._clause_like(toks[k + cut:])):
+            # ", who's at the cabinet": a relative clause stays with its person
+            rel = texts[k] == "," and k + 1 < len(toks) and texts[k + 1] in ("who", "who's", "whos", "which", "that",
+                                                                             "that's", "where")
+            bare = bool(out[-1]) and all(t.kind == "verb" or (t.kind == "word" and t.text in _LEADING)
+                                         for t in out[-1])
+            if cut is not None and out[-1] and not rel and not (bare and texts[k] == "and") and \
+                    (toks[k].text == "," or self._clause_like(toks[k + cut:])):
                 out.append([])
                 k += cut
                 continue
@@ -540,12 +552,17 @@ class TaskParser:
             topic = "which"  # "tell me the name of the largest item"
         numbers = [int(t.value) for t in clause if t.kind == "number"]
         unknown = [t.text for t in clause if t.kind == "word" and t.text not in _FUNCTION]
+        lost = any(t.kind == "word" and t.text not in _FUNCTION and k > 0 and
+                   (clause[k - 1].kind == "verb" or clause[k - 1].text in _ROLE_PREPS or
+                    (k > 1 and clause[k - 1].text in _DETS and clause[k - 2].text in _ROLE_PREPS))
+                   for k, t in enumerate(clause))
         vclass = verbs[0].value if verbs else ""
         fetch = vclass == "fetch"
         vclass = "take" if fetch else vclass
-        # "go find", "go get", "go tell": the second verb says what
-        if len(verbs) > 1 and vclass in ("go", "meet") and verbs[1].value not in ("go",) and \
-                clause.index(verbs[1]) - clause.index(verbs[0]) <= 2:
+        # "go find", "go get", "go tell", "find and follow": the second verb says what
+        if len(verbs) > 1 and (vclass in ("go", "meet", "find") or (clause.index(verbs[1]) - clause.index(verbs[0]) == 2
+                                                                    and clause[clause.index(verbs[0]) + 1].text == "and")) \
+                and verbs[1].value not in ("go",) and clause.index(verbs[1]) - clause.index(verbs[0]) <= 2:
             vclass = verbs[1].value
             fetch = vclass == "fetch"
             vclass = "take" if fetch else vclass
@@ -554,7 +571,7 @@ class TaskParser:
             if p.pronoun and vclass in ("take", "bring", "put") and not objs:
                 people.remove(p)
                 objs.append(Phrase("obj", obj=ObjectQuery(), pronoun=True))
-        step = Step("none", unknown=unknown, text=" ".join(t.text for t in clause), fetch=fetch)
+        step = Step("none", unknown=unknown, text=" ".join(t.text for t in clause), fetch=fetch, lost=lost)
         if topic in ("count",) or (qw is not None and qw.value in ("how many", "number of", "how much")):
             step.kind, step.topic = "tell", "count"
         elif topic == "holding":
@@ -583,6 +600,10 @@ class TaskParser:
         if step.kind == "tell" and not step.topic:
             step.topic = topic or ("which" if objs and objs[0].obj.described else
                                    "where" if objs else "")
+        if step.kind in ("meet", "find", "go") and users and not people and not objs:
+            return Step("none")  # "greet me", "come to me": the templates' commands
+        if step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
+            return Step("none")  # "who are you": not about anyone in the home
         # verbs that take a person or an object, by what they got
         if step.kind == "go" and people and not objs:
             step.kind = "meet"
@@ -767,11 +788,15 @@ class TaskParser:
         return None
 
     # ---- deciding and planning ----------------------------------------------------------------------------
-    def _decide(self, steps: list[Step], context) -> TaskResult:
+    def _decide(self, steps: list[Step], context) -> TaskResult | None:
         parts: list[tuple[str, dict]] = []
         plan: list[dict] = []
         replies: list[str] = []
         unknown = [w for s in steps for w in s.unknown]
+        if any(s.lost for s in steps):
+            return None  # an unknown word where a role goes ("to Jordan"): the templates say what is unknown
+        if unknown and any(s.kind in ("tell", "answer") for s in steps):
+            return None  # a question half understood ("what time does the bakery open") is not answered
         last_person: PersonQuery | None = None
         last_obj: ObjectQuery | None = None
         for s in steps:
@@ -783,6 +808,8 @@ class TaskParser:
             if isinstance(r, TaskResult):
                 r.parts = parts + [(r.intent, r.slots)]
                 r.unknown = unknown
+                r.grounded = r.outcome == "reject" and r.reply.startswith(("I don't see", "I don't know anyone",
+                                                                           "Sorry, I can't pour"))
                 return r
             intent, slots, steps_plan, reply = r
             parts.append((intent, slots))
@@ -790,11 +817,12 @@ class TaskParser:
             replies.append(reply)
             last_person = s.person or last_person
             last_obj = s.obj or last_obj
-        quality = 1.0 if not unknown else 0.8 if len(unknown) == 1 else 0.6
+        quality = 1.0 if not unknown else 0.7 if len(unknown) == 1 else 0.55  # a word unexplained: confirm
         intent = "+".join(p[0] for p in parts)
         slots = dict(parts[0][1]) if len(parts) == 1 else {}
+        phrase = ", then ".join(_phrase(i, sl, r) for (i, sl), r in zip(parts, replies))
         return TaskResult("act", intent, slots, plan, " ".join(r for r in replies if r), quality, parts=parts,
-                          unknown=unknown)
+                          unknown=unknown, phrase=phrase)
 
     # each deed: (intent, slots, plan, reply) or a TaskResult that stops the task (ask, refuse)
     def _deed(self, s: Step):
@@ -872,8 +900,15 @@ class TaskParser:
                 slots["quantity"] = s.quantity
             if not q.name and not q.described:
                 # "find the items in the living room", "locate three objects in the bathroom"
-                plan = ([{"action": "navigate", "location": q.place}] if q.place else []) + \
-                    [{"action": "find", "object": q.category or "object", "count": s.quantity or 1}]
+                there = [o for o in (res.ties or res.items)] if res.known else []
+                if w.observed and q.place and not there:
+                    return TaskResult("reject", "find", slots, reply=(res.reason or
+                                                                     f"I don't see {q.describe(rooms=w.rooms)}") + ".")
+                plan = [{"action": "navigate", "location": q.place}] if q.place else []
+                if there:
+                    plan += [{"action": "find", "object": o.kind, "color": o.color} for o in there[:s.quantity or 3]]
+                else:
+                    plan.append({"action": "find", **_deferred(q), "count": s.quantity or 1})
                 return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
             if not res.known:
                 return "find", slots, [{"action": "find", **_deferred(q)}], f"Looking for {q.describe(rooms=w.rooms)}."
@@ -881,14 +916,15 @@ class TaskParser:
             plan = [{"action": "find", "object": obj.kind if obj else q.name, "color": (obj.color if obj else q.color)}]
             return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
         # take / bring / put / give: which object
+        deed_intent = {"take": "pick", "put": "place"}.get(kind, "bring") if not (kind == "take" and s.fetch) else "bring"
         if res.ties:
             names = [f"the {o.name}" for o in res.ties]
             kind_word = q.name or "one"
-            return TaskResult("clarify", "bring" if kind != "put" else "place", slots,
+            return TaskResult("clarify", deed_intent, slots,
                               reply=_or(names).capitalize() + "?" if q.name else f"Which {kind_word}: {_or(names)}?",
                               missing=["color"] if q.name else ["object"], choices=[o.color for o in res.ties])
         if res.known and not res.items:
-            return TaskResult("reject", "bring", slots, reply=(res.reason or f"I don't see {q.describe()}") + ".")
+            return TaskResult("reject", deed_intent, slots, reply=(res.reason or f"I don't see {q.describe()}") + ".")
         obj = res.items[0] if res.items else None
         if obj is not None:
             slots["object"], slots["color"] = obj.kind, obj.color or slots.get("color", "")
@@ -1038,10 +1074,9 @@ class TaskParser:
             if s.topic == "where" and not q.described:
                 if not q.name:
                     return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
-                text = a.where(w, q) if w.observed else ""
-                if not text:
-                    return "find", _object_slots(q), [{"action": "find", "object": q.name, "color": q.color}], \
-                        f"Looking for {q.describe(rooms=w.rooms)}."
+                # "where is the phone": the robot looks and says where it is (the find skill's answer)
+                return "find", _object_slots(q), [{"action": "find", "object": q.name, "color": q.color}], \
+                    f"Looking for {q.describe(rooms=w.rooms)}."
             else:
                 res = resolve_objects(w, q)
                 if res.known:
@@ -1065,6 +1100,23 @@ class TaskParser:
             return "tell", slots, look + approach, "I'll go and look."
         return "tell", slots, approach + [{"action": "say", "text": text}], "" if listener is None else \
             f"Going to {self._say_person(listener, who)}."
+
+
+_TOLD = {"time": "the time", "day": "what day it is", "tomorrow": "what day tomorrow is", "date": "the date",
+         "joke": "a joke", "yourself": "about myself", "count": "how many there are", "which": "which one it is",
+         "holding": "what I'm holding", "name": "who it is", "pose": "how they are", "gender": "who it is",
+         "gesture": "what they are doing", "where": "where it is"}
+
+
+def _phrase(intent: str, slots: dict, reply: str) -> str:
+    """What a deed would do, said back in a question ("tell you the time", "answer Robin's question")."""
+    who = slots.get("recipient", "user")
+    whom = "you" if who in ("user", "") else who.title()
+    if intent == "tell":
+        return f"tell {whom} {_TOLD.get(slots.get('about', ''), 'that')}"
+    if intent == "answer":
+        return "answer your question" if whom == "you" else f"answer {whom}'s question"
+    return (reply or intent.replace("_", " ")).rstrip(".")
 
 
 def _key(phrase: str) -> tuple[str, ...]:
@@ -1134,6 +1186,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
     return best
 
 
+_ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 _LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
                       "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",
                       "lastly", "next", "ok", "okay", "so"})

@@ -133,9 +133,9 @@ tasks:
   person_pronouns: [her, him, them, they, their, his, hers, theirs]
   object_pronouns: [it, that, this, these, those, them, it's]
   generic_objects: [object, objects, item, items, thing, things, stuff, article, articles, something, anything,
-                    whatever, product, products, one, ones]
+                    whatever, product, products]
   gestures:
-    waving: [waving, waves, wave, waving their hand, waving their hands, waving their arm, waving his hand,
+    waving: [waving, waving their hand, waving their hands, waving their arm, waving his hand,
              waving her hand, waving at you, who is waving, waving hands, waving hello]
     raising left arm: [raising their left arm, raising their left hand, raising his left arm, raising her left arm,
                        with their left arm up, with their left hand up, with the left arm up, with left arm raised,
@@ -237,6 +237,7 @@ slot_types:
     values: {red: [], blue: [], green: [], yellow: [], black: [], white: [], orange: [], purple: [], pink: [], brown: [], gray: [grey]}
   thing: {world: [object_names, furniture, places, user, people], pronouns: [it, other, there]}
   person: {world: [user, people]}
+  someone: {world: [people]}  # a person other than the user (whom to guide)
   linear_direction:
     values: {forward: [forwards, ahead, straight, straight ahead, front, onward], backward: [backwards, back, backward, in reverse, reverse], left: [to left, leftwards, sideways left], right: [to right, rightwards, sideways right]}
   turn_direction:
@@ -472,18 +473,19 @@ intents:
       - "[say, repeat, announce, tell everyone, repeat after me] $text:text"
       - "say [something, anything]"
     replies:
-      act: "{text}"
+      act: ""  # the words are spoken by the plan's say step, when the robot gets to it
+      confirm: "Should I say: {text}? Say yes or no."
       ask: {text: "What should I say?"}
 
   guide:
     risk: low
     expand: task
     slots:
-      target: {type: person, required: true}
+      target: {type: someone, required: true}
       source: {type: location}  # where to meet them
       destination: {type: location, required: true}
     expressions:
-      - "[guide, lead, escort, take, bring, accompany] $person:target (from $location:source) [to, into, towards] $location:destination"
+      - "[guide, lead, escort, take, bring, accompany] $someone:target (from $location:source) [to, into, towards] $location:destination"
     replies:
       act: "Taking {target} to {the_destination}."
       ask: {destination: "Where should I take them?", target: "Whom should I guide?"}
