@@ -188,6 +188,7 @@ class Arena:
         words = normalize_name(text.replace(",", " ").replace(".", " ")).split()
         out: dict[str, list[str]] = {"place": [], "object": [], "category": [], "name": [], "gesture": []}
         self.cues = []  # for each place named: the word before it ("to", "from", "on" ...)
+        last_place_end = -1
         i = 0
         while i < len(words):
             for n in (3, 2, 1):
@@ -204,12 +205,17 @@ class Arena:
                 elif ph in self.categories:
                     cls, val = "category", self.categories[ph]
                 if cls:
+                    joined = cls == "place" and last_place_end == i and out["place"]
+                    if joined:
+                        out["place"].pop()  # "the kitchen counter": the second names it, after the first's word
                     out[cls].append(val)
                     if cls == "place":
+                        last_place_end = i + n
                         k = i - 1
                         while k >= 0 and words[k] in ("the", "a", "this", "that", "my"):
                             k -= 1
-                        self.cues.append(words[k] if k >= 0 else "")
+                        if not joined:
+                            self.cues.append(words[k] if k >= 0 else "")
                     i += n
                     break
             else:
@@ -250,7 +256,9 @@ def fill(roles: list[tuple[str, str]], mentions: dict[str, list[str]], cues: lis
     left = {k: list(v) for k, v in mentions.items()}
     out: dict[str, str] = {}
     places = [(r, ph) for r, ph in roles if _CLASS.get(ph) == "place"]
-    if cues is not None and 0 < len(left["place"]) < len(places):
+    informative = cues is not None and any(c in _TO_CUES for c in cues) and any(c not in _TO_CUES for c in cues) \
+        and any(r == "destination" for r, _ in places)
+    if cues is not None and 0 < len(left["place"]) and (len(left["place"]) < len(places) or informative):
         pairs = list(zip(left["place"], cues))
         chosen: dict[int, str] = {}
         for name, cue in pairs:
@@ -284,6 +292,17 @@ def predicted_frame(r) -> tuple[str, dict[str, str]]:
     parts = r.parts or [r]
     intents = [p.intent for p in parts]
     roles: dict[str, str] = {}
+    # a pick and then a hand-over or a put of it ("get the fork and give it to me") is the one deed bring / put
+    for k in range(len(parts) - 1):
+        a, b = parts[k], parts[k + 1]
+        if a.intent == "pick" and b.intent in ("give", "bring", "place") and a.slots.get("object"):
+            merged = dict(b.slots)
+            for key in ("object", "color", "source", "superlative", "category", "relation", "reference"):
+                if a.slots.get(key) and not merged.get(key):
+                    merged[key] = a.slots[key]
+            intent = "place" if b.intent == "place" else "bring"
+            parts = parts[:k] + [type(b)(text=b.text, outcome=b.outcome, intent=intent, slots=merged)] + parts[k + 2:]
+            break
     main = None
     for p in parts:
         if p.intent == "navigate" and len(parts) > 1:

@@ -190,9 +190,12 @@ class Parser:
             elif not world.people:
                 # a WorldState names no people (no field for them yet): the household the domain lists stays known
                 world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
-        if getattr(self, "vocab", None) is not None and world == self.world:
+        if getattr(self, "vocab", None) is not None and world.names() == self.world.names():
             # the body republishes the world twice a second; rebuilding the vocabulary costs tens of ms on the
-            # caller's loop, and the same names give the same vocabulary
+            # caller's loop, and the same names give the same vocabulary: only where things are is new
+            self.world = world
+            self.vocab.world = world
+            self.tasks.world = world
             return
         self.world = world
         self.vocab = Vocabulary(self.domain, self.world)
@@ -1147,7 +1150,7 @@ class Parser:
                     return out
                 out.outcome = "confirm"
         out.plan = self._plan(it, slots, target_obj, held)
-        act_reply = self._render(it.replies.get("act") or "Okay.", slots, resolved=out.resolved)
+        act_reply = self._render(it.replies.get("act", "Okay."), slots, resolved=out.resolved)
         out.act_reply = act_reply
         if self.risks.get(it.risk, {}).get("always_confirm"):
             out.outcome = "confirm"

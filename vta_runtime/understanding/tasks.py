@@ -91,6 +91,7 @@ class Step:
     text: str = ""
     fetch: bool = False  # "get the soap from the sink": take it and bring it (to the user unless said)
     lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
+    back: bool = False  # "back", "here": to where the command was given
 
 
 @dataclass
@@ -163,8 +164,12 @@ class TaskParser:
         """Take the parser's current world: its names become words."""
         self.world = world
         lex = {k: list(v) for k, v in self._static.items()}
-        syn = {normalize_name(k): [normalize_name(x) for x in (v or [])] for k, v in
-               (self.domain.get("synonyms") or {}).items()}
+        syn: dict[str, list[str]] = {}
+        for k, v in (self.domain.get("synonyms") or {}).items():
+            # a synonym group works both ways: an arena with a "corridor" but no "hallway" hears "hallway" too
+            group = [normalize_name(k), *(normalize_name(x) for x in (v or []))]
+            for name in group:
+                syn.setdefault(name, []).extend(x for x in group if x != name and x not in syn[name])
 
         rank: dict[tuple[str, ...], list[int]] = {k: [2] * len(v) for k, v in lex.items()}
 
@@ -380,15 +385,19 @@ class TaskParser:
             if cut is None and toks[k].text == "to" and k + 1 < len(toks) and toks[k + 1].kind == "verb" and \
                     any(t.kind == "verb" for t in out[-1]):
                 cut = 1
-            if cut is None and toks[k].kind == "verb" and out[-1] and any(t.kind == "verb" for t in out[-1]) and \
-                    out[-1][-1].kind in ("place", "name", "object", "category", "thing", "person", "pron", "user"):
+            said = out[-1]
+            if cut is None and toks[k].kind == "verb" and said and \
+                    (any(t.kind == "verb" for t in said) or (any(t.kind in ("name", "person", "object") for t in said)
+                                                             and said[-1].kind == "place")) and \
+                    said[-1].kind in ("place", "name", "object", "category", "thing", "person", "pron", "user"):
                 out.append([])  # "go to the bedroom find a girl": a new verb after a whole phrase
                 out[-1].append(toks[k])
                 k += 1
                 continue
             # ", who's at the cabinet": a relative clause stays with its person
             rel = texts[k] == "," and k + 1 < len(toks) and texts[k + 1] in ("who", "who's", "whos", "which", "that",
-                                                                             "that's", "where")
+                                                                             "that's", "where") and \
+                bool(out[-1]) and out[-1][-1].kind in ("name", "person", "object", "thing", "category")
             bare = bool(out[-1]) and all(t.kind == "verb" or (t.kind == "word" and t.text in _LEADING)
                                          for t in out[-1])
             if cut is not None and out[-1] and not rel and not (bare and texts[k] == "and") and \
@@ -517,7 +526,10 @@ class TaskParser:
             elif t.kind == "user":
                 out.append(Phrase("user"))
             elif t.kind == "place":
-                ph = Phrase("place", place=t.value, prep=_prep_before(toks, i), owner=last)
+                if i + 1 < len(toks) and toks[i + 1].kind == "place":
+                    continue  # "the kitchen counter", "the bathroom sink": the second names it, the first says where
+                ph = Phrase("place", place=t.value, prep=_prep_before(toks, i - 1 if prev is not None and
+                                                                       prev.kind == "place" else i), owner=last)
                 ph.room = bool(t.extra.get("room"))  # type: ignore[attr-defined]
                 out.append(ph)
         if pend and (any(ph.kind == "person" for ph in out) or not any(ph.kind == "obj" for ph in out)):
@@ -612,8 +624,9 @@ class TaskParser:
                 step.kind = "meet"
             elif places and not objs and not people:
                 step.kind = "go"  # "find the bedroom"
-        if step.kind in ("take", "bring") and people and not objs and not users:
-            step.kind = "guide"  # "take Robin to the kitchen"
+        if step.kind in ("take", "bring") and people and not objs and not users and verbs and \
+                _direct_object(clause, verbs[0], people[0]):
+            step.kind = "guide"  # "take Robin to the kitchen" (but "deliver to Jordan" is a delivery)
         if step.kind == "count":
             step.kind, step.topic = "tell", "count"
         # roles
@@ -638,8 +651,11 @@ class TaskParser:
         if step.kind == "tell" and step.topic in ("which",) and numbers and step.obj is not None and \
                 step.obj.rank == 1 and step.obj.superlative:
             step.obj.rank = numbers[0]
-        if step.kind in ("guide",) and not places and any(t.text in ("back", "here") for t in clause):
-            step.place = "user"  # "escort her back": to where the command was given
+        if step.kind in ("guide", "bring", "take", "follow", "go") and not places and \
+                any(t.text in ("back", "here", "return") for t in clause):
+            step.back = True  # "escort her back", "bring him here": to where the command was given
+            if step.kind == "guide":
+                step.place = "user"
         # places: where to, and where things and people are
         for pl in places:
             owner = pl.owner
@@ -656,7 +672,10 @@ class TaskParser:
                          and (owner.obj.place or step.via or pl is places[-1] and len(places) == 1)):
                 owner.obj.place = pl.place
                 continue
-            if step.kind in ("put", "go", "guide", "follow", "bring") and not step.place and \
+            before_all = not any(phrases.index(x) < phrases.index(pl) for x in phrases if x.kind in ("obj", "person",
+                                                                                                     "user"))
+            if step.kind in ("put", "go", "guide", "follow", "bring") and not step.place and not \
+                    (before_all and step.kind != "go") and \
                     (pl.prep in ("", "on", "onto", "in", "into", "on top of", "inside", "at") or step.kind == "go"):
                 if step.kind != "bring" or pl.prep in ("", "on", "onto", "into", "at"):
                     step.place = pl.place
@@ -726,6 +745,10 @@ class TaskParser:
                 a.kind in ("give", "tell", "answer", "bring"):
             a.person, a.person_ref = b.person, False
             return a
+        if b.kind == "mention" and b.person_ref and b.person is not None and a.person is not None and \
+                (b.person.room or b.person.location) and not (a.person.room or a.person.location):
+            a.person = _merge_person(a.person, b.person)  # "Give Taylor the pasta. She's at the stove"
+            return a
         if a.kind == "go" and a.place and b.kind != "go":
             # "go to the kitchen and find a person": the kitchen is where b happens
             b.via = b.via or a.place
@@ -742,23 +765,23 @@ class TaskParser:
                 return a
             b.kind, b.person = "follow", a.person  # "meet Morgan at the drawer and go to the bedroom"
             return b
-        if a.kind in ("meet", "follow") and b.kind == "meet" and b.person_ref and a.person is not None and \
+        if a.kind in ("meet", "follow", "guide") and b.kind == "meet" and b.person_ref and a.person is not None and \
                 b.person is not None:
             a.person = _merge_person(a.person, b.person)  # "follow Hayden after meeting them at the rack"
             return a
-        if a.kind == "meet" and a.person is not None and uses_person(b):
-            b.person, b.person_ref = _merge_person(a.person, b.person), False
-            return b
         if a.kind in ("meet", "follow", "guide") and a.person is not None and b.kind in ("bring", "take", "put") \
                 and b.obj_ref and a.obj is None:
             # "meet Jamie, go with them and bring them back": them is Jamie
             b.kind, b.person, b.obj, b.obj_ref, b.person_ref = "guide", a.person, None, False, False
-            if not b.place and "back" in b.text.split():
+            if not b.place and b.back:
                 b.place = "user"
             return self._merge_pair(a, b, after) or b if a.kind != "meet" else b
-        if a.kind in ("find", "take", "bring") and a.obj is not None and \
+        if a.kind == "meet" and a.person is not None and uses_person(b):
+            b.person, b.person_ref = _merge_person(a.person, b.person), False
+            return b
+        if a.kind in ("find", "take", "bring", "put") and a.obj is not None and \
                 b.kind in ("bring", "give", "put", "take") and (b.obj is None or b.obj_ref) and \
-                not (a.kind == "bring" and (a.person is not None or a.place)):
+                not (a.kind in ("bring", "put") and (a.person is not None or a.place)):
             b.obj, b.obj_ref = a.obj, False
             b.quantity = b.quantity or a.quantity
             if b.kind == "take" and (b.user or b.person or b.place):
@@ -770,7 +793,7 @@ class TaskParser:
             # "find the three lightest items in the freezer and tell me what they are"
             b.obj, b.obj_ref, b.topic = a.obj, False, "which" if a.obj.described or a.obj.rank > 1 else "where"
             return b
-        if a.kind == "tell" and a.topic and b.kind == "tell" and b.topic in ("", "which", "where") and \
+        if a.kind == "tell" and a.topic and b.kind == "tell" and b.topic in ("", "which", "where", "result") and \
                 (b.obj is None or b.obj_ref) and b.about is None:
             # "count the objects in the freezer and tell me the result": the telling is that answer
             if b.person is not None and not b.person_ref:
@@ -778,12 +801,16 @@ class TaskParser:
             return a
         if a.kind in ("answer", "tell") and b.kind == a.kind and b.person is None and not b.topic:
             return a  # "The person in the living room has a question, go answer it"
-        if a.kind == "follow" and b.kind == "go" and b.place and not a.place:
-            a.place = b.place
+        if a.kind in ("follow", "guide") and b.kind == "go" and b.place and not a.place:
+            a.place = b.place  # "help Jordan find the cupboard", "follow Robin and go to the office"
             return a
         if a.kind in ("follow", "guide") and b.kind in ("follow", "guide") and (b.person_ref or b.person is None):
-            a.kind = "guide" if "guide" in (a.kind, b.kind) and (b.place or a.place) else a.kind
-            a.place = a.place or b.place
+            # "follow them and escort them (back)": they are led in the end
+            a.kind = "guide" if "guide" in (a.kind, b.kind) else a.kind
+            a.place = a.place or b.place or ("user" if b.back else "")
+            return a
+        if a.kind == "follow" and a.person is not None and b.kind == "go" and b.back and not b.place:
+            a.kind, a.place = "guide", "user"  # "go with them and come back"
             return a
         return None
 
@@ -793,10 +820,17 @@ class TaskParser:
         plan: list[dict] = []
         replies: list[str] = []
         unknown = [w for s in steps for w in s.unknown]
-        if any(s.lost for s in steps):
-            return None  # an unknown word where a role goes ("to Jordan"): the templates say what is unknown
-        if unknown and any(s.kind in ("tell", "answer") for s in steps):
+        if len(unknown) > 1 and any(s.kind in ("tell", "answer") for s in steps):
             return None  # a question half understood ("what time does the bakery open") is not answered
+        lost = next((s for s in steps if s.lost), None)
+        if lost is not None and len(unknown) > 1:
+            return None  # several words nothing explains, one of them where a role goes: not understood
+        if lost is not None:
+            # an unknown word where a role goes ("to Jordan", "on the table"): ask, never guess
+            word = next((w for w in lost.unknown), "that")
+            kind = {"take": "pick", "put": "place", "go": "navigate", "meet": "find_person"}.get(lost.kind, lost.kind)
+            return TaskResult("clarify", kind if kind in _INTENTS else "", {}, reply=f"Sorry, I don't know what "
+                              f"'{word}' is. What do you mean?", missing=["object"], unknown=unknown)
         last_person: PersonQuery | None = None
         last_obj: ObjectQuery | None = None
         for s in steps:
@@ -1102,6 +1136,8 @@ class TaskParser:
             f"Going to {self._say_person(listener, who)}."
 
 
+_INTENTS = frozenset({"navigate", "pick", "place", "bring", "give", "find", "follow", "guide", "tell", "answer",
+                      "find_person"})
 _TOLD = {"time": "the time", "day": "what day it is", "tomorrow": "what day tomorrow is", "date": "the date",
          "joke": "a joke", "yourself": "about myself", "count": "how many there are", "which": "which one it is",
          "holding": "what I'm holding", "name": "who it is", "pose": "how they are", "gender": "who it is",
@@ -1123,6 +1159,14 @@ def _key(phrase: str) -> tuple[str, ...]:
     """A phrase as the words the parser's normalizer gives (articles kept: "to the left of")."""
     t = re.sub(r"[^a-z0-9' ]+", " ", str(phrase).lower().replace("_", " ").replace("-", " "))
     return tuple(t.split())
+
+
+def _direct_object(clause: list[Tok], verb: Tok, person: Phrase) -> bool:
+    """The person stands right after the verb ("take Robin", "bring the girl"), not after a preposition."""
+    k = clause.index(verb) + 1
+    while k < len(clause) and clause[k].kind == "word" and clause[k].text in _DETS:
+        k += 1
+    return k < len(clause) and clause[k].kind in ("name", "person", "pron")
 
 
 def _merge_person(a: PersonQuery, b: PersonQuery | None) -> PersonQuery:
@@ -1199,5 +1243,5 @@ please kindly robot hey ok okay now just quickly right away ahead let lets let's
 want need like would'd id i'd i'll ill gonna wanna something anything everything one ones currently
 is's what's whats where's wheres who's whos it's its there's theres they're theyre you're youre
 all both each every other another same such very really too much many more most less least located placed
-find found get got back here there again first finally then next lastly over front top side
+find found get got back here there again first finally then next lastly over front top side floor ground
 """.split())

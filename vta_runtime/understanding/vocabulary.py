@@ -72,6 +72,12 @@ class WorldView:
         self.people = {n: (p if isinstance(p, PersonView) else PersonView(n, normalize_name(p or "")))
                        for n, p in self.people.items()}
 
+    def names(self) -> tuple:
+        """Everything speakable about this world (what the vocabulary is built from): equal names, equal words."""
+        return (tuple(sorted(self.places.items())), tuple(sorted(self.furniture.items())),
+                tuple(sorted((o.name, o.kind, o.color, o.category) for o in self.objects.values())),
+                tuple(sorted(self.people)))
+
     @property
     def rooms(self) -> set[str]:
         """The names of the rooms (what places and furniture say they are in)."""

@@ -117,8 +117,7 @@ tasks:
     give: [give, hand, pass, offer, present, serve, provide, hand over, give over, have it over, hand it over]
     follow: [follow, go after, come with, walk with, stay with, tail, chase, trail, track, keep up with,
              go along with, walk behind, go with, stick with, trail behind, follow behind, walk alongside, shadow]
-    guide: [guide, lead, escort, direct, conduct, usher, show the way, show the way to, walk them, take them,
-            bring them, accompany, accompany them]
+    guide: [guide, lead, escort, direct, conduct, usher, show the way, show the way to, accompany, show, help]
     tell: [tell, say, speak, inform, let know, let me know, notify, report, mention, share, announce, disclose,
            reveal, describe, list, name, give me the name, explain, state, ask, relay, recite, tell me]
     answer: [answer, respond, reply, respond to, answer to, reply to, take a question, take the question]
@@ -127,10 +126,10 @@ tasks:
   person_nouns: {person: "", people: "", someone: "", somebody: "", anyone: "", anybody: "", human: "", humans: "",
                  individual: "", persons: "", guest: "", visitor: "", guy: male, man: male, men: male, boy: male,
                  boys: male, gentleman: male, male: male, males: male, woman: female, women: female, girl: female,
-                 girls: female, lady: female, ladies: female, female: female, females: female, he: male, she: female,
+                 girls: female, lady: female, ladies: female, female: female, females: female,
                  kid: "", child: "", operator: ""}
   plural_person_nouns: [people, persons, humans, men, boys, males, women, girls, ladies, females]
-  person_pronouns: [her, him, them, they, their, his, hers, theirs]
+  person_pronouns: [her, him, them, they, their, his, hers, theirs, he, she, they're, he's, she's]
   object_pronouns: [it, that, this, these, those, them, it's]
   generic_objects: [object, objects, item, items, thing, things, stuff, article, articles, something, anything,
                     whatever, product, products]
@@ -148,9 +147,10 @@ tasks:
     raising arm: [raising their arm, raising an arm, raising the arm, raising a hand, raising their hand, with a raised
                   arm, with their arm up, arm raised, hand raised, raise the arm, raising arm, raising hand]
     pointing left: [pointing to the left, pointing left, pointing at the left, pointing leftward, points to the left,
-                    pointing towards the left]
+                    pointing towards the left, points left, pointing to their left, pointing to his left, pointing to her left]
     pointing right: [pointing to the right, pointing right, pointing at the right, pointing rightward, points to the right,
-                     pointing towards the right]
+                     pointing towards the right, points right, pointing to their right, pointing to his right,
+                     pointing to her right]
     pointing: [pointing, who is pointing, i am pointing to, i am pointing at, i'm pointing to, i'm pointing at,
                pointing at, points]
   postures:
@@ -197,7 +197,8 @@ tasks:
                what tomorrow is]
     date: [the date, today's date, what the date is, what date it is, what's the date, what is the date]
     joke: [a joke, joke, jokes, something funny, a funny story, a funny thing, a pun, something humorous]
-    question: [a question, the question, their question, his question, her question, questions, an inquiry,
+    result: [the result, the total, what the total is, the answer, the number, the count, the results]
+    question: [question, a question, the question, their question, his question, her question, questions, an inquiry,
                the inquiry, a query, their inquiry, his inquiry, her inquiry, their query, a question for, the questions]
     yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
                something about you, about you, a fact about yourself, a fact about you, your story]
