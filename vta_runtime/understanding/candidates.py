@@ -120,8 +120,10 @@ class GrammarCandidates:
             self._dim_units.setdefault(u["dimension"], []).append(self._unit_display[canon])
         # slot phrases by type (what can fill a slot), with their sound keys
         self._phrases: dict[str, list[str]] = {}
+        self._value_of: dict[str, dict] = {}  # phrase -> the entity it means (several phrases may mean one)
         for tname, by in parser.vocab.by_type.items():
             self._phrases[tname] = sorted(p for p, e in by.items() if not e.value.startswith("<"))
+            self._value_of[tname] = dict(by)
         self._phrase_keys = {t: [_key(p) for p in ps] for t, ps in self._phrases.items()}
         # how a value is said, articles kept ("take bow" -> "take a bow"): Whisper writes them, and a
         # candidate without them explains the sound worse
@@ -346,7 +348,13 @@ class GrammarCandidates:
         for _k, sc, idx in by_sound:
             p = phrases[idx]
             best[p] = max(best.get(p, 0.0), 0.9 * sc)
-        ranked = sorted(best.items(), key=lambda x: -x[1])[:s.fills]
+        ranked, meant = [], set()
+        for p, sc in sorted(best.items(), key=lambda x: -x[1]):
+            v = self._value_of[tname].get(p, p)
+            if v not in meant:  # "a lot of milk" and "lot of milk" are one value: one candidate
+                meant.add(v)
+                ranked.append((p, sc))
+        ranked = ranked[:s.fills]
         return 1.0 - ranked[0][1] / 100.0, tuple(p for p, _ in ranked)
 
     def _render(self, toks: tuple, fills: tuple) -> list[str]:

@@ -1,9 +1,11 @@
-"""Spoken numbers with units: "two meters", "1.5 m", "half a meter", "ninety degrees", "move forward to meters"."""
+"""Spoken numbers with units: "two meters", "1.5 m", "half a meter", "ninety degrees", "move forward to meters";
+ordinals ("third", "3rd") and the unit words any domain's values may hold ("16 oz" = "sixteen ounce")."""
 from __future__ import annotations
 
 import re
 
-__all__ = ["normalize_numbers", "NUMBER_RE", "NUMBER_WORDS", "FRACTION_HOMOPHONES"]
+__all__ = ["normalize_numbers", "canonical_units", "units_in", "ordinals_as_words", "NUMBER_RE", "NUMBER_WORDS", "FRACTION_HOMOPHONES",
+           "GENERIC_UNITS"]
 
 _UNITS_WORDS = {
     "zero": 0, "oh": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
@@ -21,6 +23,29 @@ NUMBER_RE = r"-?\d+(?:\.\d+)?"
 # words that can end a spoken number ("two", "fifty", "half a"): a unit is expected after them
 NUMBER_WORDS = frozenset(_UNITS_WORDS) | frozenset(_TENS) | frozenset(_FRACTIONS) | {"hundred", "thousand"}
 _NUM = re.compile(rf"^{NUMBER_RE}$")
+# Ordinals as Whisper may write them ("3rd", "21st") become words ("third", "twenty first"): templates and values
+# hold ordinals as words, so the words are the one form both sides share
+_ORDINAL_WORDS = ["", "first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth",
+                  "eleventh", "twelfth", "thirteenth", "fourteenth", "fifteenth", "sixteenth", "seventeenth",
+                  "eighteenth", "nineteenth"]
+_ORDINAL_TENS = {20: "twentieth", 30: "thirtieth", 40: "fortieth", 50: "fiftieth", 60: "sixtieth", 70: "seventieth",
+                 80: "eightieth", 90: "ninetieth"}
+_TENS_BY_VALUE = {20: "twenty", 30: "thirty", 40: "forty", 50: "fifty", 60: "sixty", 70: "seventy", 80: "eighty",
+                  90: "ninety"}
+_ORDINAL_DIGITS = re.compile(r"(?<![\d.])(\d{1,2})(?:st|nd|rd|th)\b")
+# Unit words a domain's *values* may hold ("twelve ounce", "1 liter") when the domain declares no such unit: the
+# abbreviations and plurals a recognizer writes, after a number, become the singular word. Only after a number:
+# "in", "l" or "g" alone are other words.
+GENERIC_UNITS = {
+    "ounce": ("oz", "ozs", "ounces"), "pound": ("lb", "lbs", "pounds"), "gram": ("g", "gr", "grams"),
+    "kilogram": ("kg", "kgs", "kilo", "kilos", "kilograms"), "liter": ("l", "litre", "litres", "liters"),
+    "milliliter": ("ml", "millilitre", "millilitres", "milliliters"), "inch": ("inches",),
+    "minute": ("min", "mins", "minutes"), "second": ("sec", "secs", "seconds"), "hour": ("hr", "hrs", "hours"),
+    "percent": ("pct",), "degree": ("degrees",), "meter": ("meters", "metre", "metres"),
+    "centimeter": ("cm", "centimeters", "centimetres"), "foot": ("ft", "feet"), "shot": ("shots",),
+    "cup": ("cups",), "spoon": ("spoons",), "piece": ("pieces",), "slice": ("slices",),
+}
+_GENERIC = {w: canon for canon, words in GENERIC_UNITS.items() for w in (canon, *words) if " " not in w}
 
 
 def _fmt(v: float) -> str:
@@ -115,4 +140,35 @@ def normalize_numbers(tokens: list[str], unit_words: dict[str, str]) -> list[str
                 out[-2] = _fmt(float(out[-2]) + _FRACTIONS[tokens[j + 2]])
                 j += 3
         i = j
+    return out
+
+
+def ordinals_as_words(text: str) -> str:
+    """ "the 3rd floor", "21st" -> "the third floor", "twenty first" (on text, before digits and letters are split)."""
+    return _ORDINAL_DIGITS.sub(lambda m: " ".join(_ordinal_words(int(m.group(1)))) if int(m.group(1)) else m.group(0),
+                               text)
+
+
+def _ordinal_words(v: int) -> list[str]:
+    """21 -> ["twenty", "first"], 3 -> ["third"], 40 -> ["fortieth"]."""
+    if v < 20:
+        return [_ORDINAL_WORDS[v]]
+    if v % 10 == 0:
+        return [_ORDINAL_TENS[v]]
+    return [_TENS_BY_VALUE[v - v % 10], _ORDINAL_WORDS[v % 10]]
+
+
+def units_in(phrases) -> frozenset[str]:
+    """The generic units (GENERIC_UNITS keys) that the given phrases use, in any of their forms."""
+    return frozenset(_GENERIC[w] for p in phrases for w in str(p).lower().replace("-", " ").split() if w in _GENERIC)
+
+
+def canonical_units(tokens: list[str], units: frozenset[str] | set[str]) -> list[str]:
+    """After a number, the forms of the given generic units become the singular word ("16 oz" -> "16 ounce",
+    "2 shots" -> "2 shot"), so the grammar's values and what was heard meet in one form. units: the generic units
+    a domain's values use (`units_in`); other words stay as heard ("5 minutes" in a domain without minutes)."""
+    out: list[str] = []
+    for t in tokens:
+        canon = _GENERIC.get(t)
+        out.append(canon if canon in units and out and _NUM.match(out[-1]) else t)
     return out

@@ -13,15 +13,16 @@ from rapidfuzz import fuzz, process
 
 from .context import DialogContext
 from .domain import Domain, Intent, load_domain
-from .numbers import FRACTION_HOMOPHONES, NUMBER_RE, NUMBER_WORDS, normalize_numbers
+from .numbers import FRACTION_HOMOPHONES, NUMBER_RE, NUMBER_WORDS, canonical_units, normalize_numbers, ordinals_as_words, units_in
 from .template import SlotRef, Template
+from .values import ARTICLES as _ARTICLES
+from .values import drop_articles
 from .vocabulary import Entity, Vocabulary, WorldView, normalize_name
 
 __all__ = ["Parser", "ParserSettings", "ParseOutcome", "OUTCOMES"]
 
 OUTCOMES = ("act", "confirm", "clarify", "reject")
 _RANK = {"act": 0, "confirm": 1, "clarify": 2, "reject": 3}
-_ARTICLES = frozenset({"the", "a", "an", "my", "our", "some"})  # determiners dropped from slot values
 _ENT, _NUMPH = "\u00a7", "#"  # placeholders for slot values in fuzzy skeletons
 _TYPE_WORDS = {"location": "place", "surface": "place", "object": "object", "thing": "thing", "person": "person",
                "color": "color", "gesture": "gesture", "linear_direction": "direction", "turn_direction": "direction"}
@@ -123,6 +124,9 @@ class Parser:
             for w in u["words"]:
                 self.units[w.lower()] = canon
         self._unit_words_long = sorted(w for w in self.units if len(w) >= 4)
+        # unit words the grammar's values hold without declaring a unit ("twelve ounce"): "12 oz" must meet them
+        self._value_units = units_in([p for t in d.slot_types.values() for v, syn in t.values.items()
+                                      for p in (v, *syn)]) - set(self.units)
         self.edge_fillers = sorted((normalize_name(f).split() for f in d.get("edge_fillers") or []), key=len, reverse=True)
         self.fillers = sorted((normalize_name(f).split() for f in d.get("fillers") or []), key=len, reverse=True)
         self.negations = sorted((normalize_name(f).split() for f in d.get("negations") or []), key=len, reverse=True)
@@ -179,8 +183,13 @@ class Parser:
             elif not self.world.people:
                 # a WorldState names no people (no field for them yet): the household the domain lists stays known
                 self.world.people = WorldView.from_defaults(self.domain.get("world_defaults") or {}).people
-        self.vocab = Vocabulary(self.domain, self.world)
+        self.vocab = Vocabulary(self.domain, self.world, key=self._phrase_words)
+        self._longest = max((len(p.split()) for p in self.vocab.phrases), default=1)
         self._compile()
+
+    def _phrase_words(self, phrase: str) -> list[str]:
+        """A value or name in the words the parser reads speech as: it is found by these."""
+        return [w for w in self.normalize(phrase) if w != ","]
 
     def _compile(self) -> None:
         pats_strict, pats_wild = {}, {}
@@ -228,6 +237,7 @@ class Parser:
     def normalize(self, text: str) -> list[str]:
         """Tokens: lower-case words, digits for spoken numbers, canonical unit words, ',' kept."""
         t = unicodedata.normalize("NFKC", text).lower().replace("\u2019", "'").replace("\u00b0", " deg ")
+        t = ordinals_as_words(t.replace("%", " percent "))
         t = re.sub(r"(\d),(\d)", r"\1\2", t)
         t = re.sub(r"(\d)([a-z])", r"\1 \2", t)
         t = re.sub(r"[,;:!?]+", " , ", t)
@@ -235,7 +245,7 @@ class Parser:
         t = re.sub(r"[^a-z0-9'., ]+", " ", t)
         toks = [w.strip("'") for w in t.split()]
         toks = [w for w in toks if w]
-        return normalize_numbers(self._misheard_units(toks), self.units)
+        return canonical_units(normalize_numbers(self._misheard_units(toks), self.units), self._value_units)
 
     def _misheard_units(self, toks: list[str]) -> list[str]:
         """A word right after a number that sounds like a unit is that unit ("half a meager", "50 centenigers")."""
@@ -508,7 +518,7 @@ class Parser:
             m = self._match_wild(core)
             if m is None or m.unknown:
                 # a near miss ("go too the kitchen") beats an unknown value
-                f = self._match_fuzzy([w for w in core if w not in _ARTICLES])
+                f = self._match_fuzzy(drop_articles(core, self.vocab.phrases, self._longest))
                 if f is not None and (m is None or f.quality >= self.confirm_threshold):
                     m = f
         if m is None:
@@ -613,13 +623,25 @@ class Parser:
                 g = mm.group(ref.name)
                 if g is None:
                     continue
-                v = self._value(ref.type, g.strip())
+                v = self._value(ref.type, self._with_articles(s, mm, ref))
                 if v is not None:
                     slots[ref.name] = v
             n = sum(1 for v in slots.values() if not (isinstance(v, Entity) and v.value.startswith("<"))) + len(t.fixed)
             if best is None or n > best[0]:
                 best = (n, _Match(it, slots, 1.0, template=t))
         return best[1] if best else None
+
+    def _with_articles(self, s: str, mm, ref: SlotRef) -> str:
+        """A matched slot's words, with the articles just before them when the value itself begins with those
+        ("with some milk": "some milk", a value apart from "milk"; the template's articles took them)."""
+        g = mm.group(ref.name).strip()
+        before = s[:mm.start(ref.name)].split()
+        table = self.vocab.by_type.get(ref.type) or {}
+        for n in range(min(3, len(before)), 0, -1):
+            lead = before[-n:]
+            if all(w in _ARTICLES for w in lead) and " ".join(lead + [g]) in table:
+                return " ".join(lead + [g])
+        return g
 
     def _value(self, tname: str, text: str):
         t = self.domain.slot_types[tname]
@@ -631,12 +653,15 @@ class Parser:
             return round(v, 4)
         if t.free:
             return text
-        text = " ".join(w for w in text.split() if w not in _ARTICLES)
-        return self.vocab.by_type[tname].get(text)
+        table = self.vocab.by_type[tname]
+        # the value's own words first: "some milk" is a value apart from "milk"
+        return table.get(text) or table.get(" ".join(w for w in text.split() if w not in _ARTICLES))
 
     def _resolve_fuzzy(self, tname: str, text: str) -> tuple[Entity | None, float]:
-        text = " ".join(w for w in text.split() if w not in _ARTICLES)
         table = self.vocab.by_type[tname]
+        if text in table:
+            return table[text], 1.0
+        text = " ".join(w for w in text.split() if w not in _ARTICLES)
         if text in table:
             return table[text], 1.0
         if not text or not table or text in self.vocab.phrases:
@@ -721,7 +746,7 @@ class Parser:
                 if st.number or st.free:
                     slots[ref.name] = self._value(ref.type, g.strip())
                     continue
-                ent, sc = self._resolve_fuzzy(ref.type, g.strip())
+                ent, sc = self._resolve_fuzzy(ref.type, self._with_articles(s, mm, ref))
                 if ent is None:
                     col = slots.get("color")
                     col = col.value if isinstance(col, Entity) and ref.type in _COLORED_TYPES else ""
@@ -756,7 +781,7 @@ class Parser:
                 found.append(([], " ".join(words[i:j]), 1.0))
                 i = j
                 continue
-            hit = self._exact_at(words, i, (4, 3, 2))
+            hit = self._exact_at(words, i, range(max(4, self._longest), 1, -1))
             if hit is None and w not in self.literals and len(w) >= 2:
                 hit = self._fuzzy_at(words, i, (3, 2))
             if hit is None:

@@ -5,6 +5,8 @@ import re
 import unicodedata
 from dataclasses import dataclass, field
 
+from .values import canonical_value, value_keys
+
 __all__ = ["WorldView", "Entity", "Vocabulary", "normalize_name"]
 
 _ARTICLES = frozenset({"the", "a", "an"})
@@ -115,10 +117,17 @@ class Entity:
 
 
 class Vocabulary:
-    """Phrase -> entities, per slot type, built from the domain and the world."""
+    """Phrase -> entities, per slot type, built from the domain and the world.
 
-    def __init__(self, domain, world: WorldView):
+    key: how a phrase becomes the words it is found by; the parser passes its own normalization, so a value and
+    what was heard meet in one form ("twelve ounce" and "12-oz" are both "12 ounce"). A listed value is also found
+    without its articles ("lot of milk" for "a lot of milk") where no other value is known by those words, and
+    always reports the grammar's own value (values.canonical_value).
+    """
+
+    def __init__(self, domain, world: WorldView, key=None):
         self.domain, self.world = domain, world
+        keyed = key or (lambda ph: normalize_name(ph).split())
         syn = {normalize_name(k): [normalize_name(x) for x in (v or [])] for k, v in (domain.get("synonyms") or {}).items()}
         user_words = [normalize_name(x) for x in domain.get("user_words") or ["me"]]
         pron = {k: [normalize_name(x) for x in v] for k, v in (domain.get("pronouns") or {}).items()}
@@ -127,14 +136,17 @@ class Vocabulary:
         for tname, t in domain.slot_types.items():
             table: dict[str, Entity] = {}
             canon: list[str] = []
+            aliases: list[tuple[str, Entity]] = []  # article-free keys, taken only where no value has them
 
             def add(value: str, phrases, color: str = "") -> None:
                 if value not in canon:
                     canon.append(value)
                 for ph in [value, *phrases]:
-                    ph = normalize_name(ph)
-                    if ph and ph not in table:
-                        table[ph] = Entity(tname, value, color)
+                    exact, bare = value_keys(keyed(ph))
+                    if exact and exact not in table:
+                        table[exact] = Entity(tname, value, color)
+                    if bare and bare != exact:
+                        aliases.append((bare, Entity(tname, value, color)))
 
             for src in t.world:
                 if src == "places":
@@ -164,7 +176,9 @@ class Vocabulary:
                         phrases = [f"{o.color} {s}" for s in [o.kind, *syn.get(o.kind, [])]] if o.color else syn.get(o.kind, [])
                         add(o.name, phrases + ([o.kind] if len(world.find(o.kind)) == 1 else []), o.color)
             for value, phrases in t.values.items():
-                add(normalize_name(value), phrases)
+                add(canonical_value(value), phrases)
+            for bare, ent in aliases:
+                table.setdefault(bare, ent)
             for p in t.pronouns:
                 for ph in pron.get(p, []):
                     table.setdefault(ph, Entity(tname, f"<{p}>"))

@@ -1,0 +1,67 @@
+"""Slot values on an imported grammar: numbers and units meet in one form both ways, and a slot reports the
+grammar's own value, articles and all."""
+from pathlib import Path
+
+import pytest
+
+from vta_runtime.understanding import Parser, import_rhino, load_domain
+
+COFFEE = Path(__file__).resolve().parents[1] / "data" / "picovoice" / "coffee_maker.yaml"
+
+
+@pytest.fixture(scope="module")
+def coffee(tmp_path_factory):
+    dst = tmp_path_factory.mktemp("coffee") / "coffee.yaml"
+    import_rhino(COFFEE, dst)
+    return Parser(load_domain(str(dst)))
+
+
+@pytest.mark.parametrize("said", [
+    "Can I have a 12-ounce coffee?", "can I have a twelve ounce coffee", "Can I have a 12 oz. coffee",
+    "can I have a 12oz coffee", "Can I have a twelve-ounce coffee", "can I have a 12 ounces coffee",
+])
+def test_numbers_and_units_as_whisper_writes_them_are_the_grammars_value(coffee, said):
+    r = coffee.parse(said)
+    assert (r.outcome, r.intent, r.slots) == ("act", "orderDrink", {"size": "twelve ounce", "coffeeDrink": "coffee"})
+
+
+@pytest.mark.parametrize("said,slots", [
+    ("make me a drip coffee with a lot of milk", {"coffeeDrink": "drip coffee", "milkAmount": "a lot of milk"}),
+    ("brew a latte with some milk", {"coffeeDrink": "latte", "milkAmount": "some milk"}),
+    ("brew a latte with milk", {"coffeeDrink": "latte", "milkAmount": "milk"}),
+    ("brew a latte with the milk", {"coffeeDrink": "latte", "milkAmount": "milk"}),
+    ("I'd like a mocha with a little bit of skim milk and some brown sugar",
+     {"coffeeDrink": "mocha", "milkAmount": "a little bit of skim milk", "sugarAmount": "some brown sugar"}),
+])
+def test_a_slot_holds_the_grammars_value_exactly(coffee, said, slots):
+    r = coffee.parse(said)
+    assert (r.outcome, r.intent, r.slots) == ("act", "orderDrink", slots)
+
+
+DIGITS = """name: shop
+version: 1
+slot_types:
+  size: {values: {"12 oz": [], "1 liter": []}}
+  floor: {values: {"3rd floor": [], "ground floor": []}}
+intents:
+  order:
+    expressions: ["[get, bring] me a $size:size bottle", "deliver it to the $floor:floor"]
+    slots: {size: {type: size}, floor: {type: floor}}
+"""
+
+
+@pytest.mark.parametrize("said,slots", [
+    ("get me a twelve ounce bottle", {"size": "12 oz"}), ("bring me a 12-ounce bottle", {"size": "12 oz"}),
+    ("get me a one liter bottle", {"size": "1 liter"}), ("get me a 1 l bottle", {"size": "1 liter"}),
+    ("deliver it to the third floor", {"floor": "3rd floor"}), ("deliver it to the 3rd floor", {"floor": "3rd floor"}),
+])
+def test_a_grammar_written_with_digits_meets_number_words(tmp_path, said, slots):
+    (tmp_path / "shop.yaml").write_text(DIGITS)
+    r = Parser(load_domain(str(tmp_path / "shop.yaml"))).parse(said)
+    assert (r.outcome, r.slots) == ("act", slots)
+
+
+def test_other_words_after_a_number_stay_as_heard(parser):
+    # the home domain's values use no minutes: "5 minutes" is no unit to it
+    assert parser.normalize("wait 5 minutes") == ["wait", "5", "minutes"]
+    assert parser.normalize("the 2nd cup") == ["the", "second", "cup"]
