@@ -32,12 +32,32 @@ class SettingsError(ValueError):
     """A settings table that does not fit an actor's settings record."""
 
 
+def check_fields(settings_type: type, table: dict[str, Any], origin: str) -> None:
+    """A key the settings record does not have is an error naming it and the nearest valid key."""
+    from vta_runtime.errors import did_you_mean
+
+    known = [f.name for f in msgspec.structs.fields(settings_type)]
+    for key in table:
+        if key not in known:
+            raise SettingsError(f"{origin}: unknown setting {key!r}{did_you_mean(key, known)}; "
+                                f"valid: {', '.join(known) or '(none)'}")
+
+
+def settings_message(exc: msgspec.ValidationError, origin: str) -> str:
+    """msgspec's "Expected `int`, got `str` - at `$.beam_size`" as "ORIGIN beam_size: Expected `int`, got `str`"."""
+    text, sep, at = str(exc).rpartition(" - at `$")
+    if not sep:
+        return f"{origin}: {exc}"
+    return f"{origin} {at.rstrip('`').lstrip('.')}: {text}"
+
+
 def load_settings(settings_type: type, table: dict[str, Any] | None, *, origin: str = "settings") -> Any:
     """Build a settings record from a TOML table, with a clear error naming the bad field."""
+    check_fields(settings_type, table or {}, origin)
     try:
         return msgspec.convert(table or {}, type=settings_type, strict=False)
     except msgspec.ValidationError as exc:
-        raise SettingsError(f"{origin}: {exc}") from None
+        raise SettingsError(settings_message(exc, origin)) from None
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:

@@ -57,9 +57,15 @@ def _settings_error(text: str) -> Exception:
 
 
 def _config(path: str | None) -> dict[str, Any]:
+    """The --config TOML, checked strictly (a misspelled key is an error naming the nearest valid one)."""
     from vta_runtime.actor import read_toml
+    from vta_runtime.config import check_settings
 
-    return read_toml(path) if path else {}
+    if not path:
+        return {}
+    config = read_toml(path)
+    check_settings(config, path)
+    return config
 
 
 # ---- vta run ---------------------------------------------------------------------------------------
@@ -268,9 +274,16 @@ async def _actor(args: argparse.Namespace) -> int:
     try:
         await actor.start()
     except Exception as exc:
-        print(f"error: actor {args.name} failed to start: {exc}", file=sys.stderr)
+        from vta_runtime.errors import is_user_error
+
         bus.close()
-        return 2
+        if is_user_error(exc):  # exit code 2: a supervisor does not restart what only the user can fix
+            print(f"error: actor {args.name} could not start: {exc}", file=sys.stderr)
+            return 2
+        logging.getLogger("vta").error("actor %s failed to start", args.name, exc_info=exc)
+        print(f"error: actor {args.name} failed to start: {exc!r}; exiting so that a supervisor restarts it",
+              file=sys.stderr)
+        return 1
     print(f"actor {args.name} running on robot {bus.robot}", flush=True)
     main = asyncio.get_running_loop().create_task(actor.main())
     stopper = asyncio.get_running_loop().create_task(stop.wait())
@@ -290,9 +303,11 @@ async def _actor(args: argparse.Namespace) -> int:
 def _router(args: argparse.Namespace) -> int:
     import zenoh
 
-    from vta_runtime.router import run_router
+    from vta_runtime.router import log_denials_only, run_router
 
     zenoh.try_init_log_from_env()  # RUST_LOG shows zenoh's own log (e.g. access-control denials)
+    if not args.log_permits:
+        log_denials_only()
     return run_router(args.config, args.listen)
 
 
@@ -462,12 +477,33 @@ def _import_rhino(args: argparse.Namespace) -> int:
     return 0
 
 
-def _deploy_init(args: argparse.Namespace) -> int:
-    from vta_runtime.security import init_deployment
+def _deploy_file(args: argparse.Namespace) -> str:
+    """--profile NAME or a deployment TOML: the file `vta up` (or a systemd unit) reads."""
+    from vta_runtime.profiles import profile_path
 
-    actors = args.actors.split(",") if args.actors else None
-    for p in init_deployment(Path(args.dir), actors=actors, host=args.host):
-        print(f"wrote {p}")
+    if args.file and args.profile:
+        raise _settings_error("give a deployment file or --profile, not both")
+    return args.file or str(profile_path(args.profile or "local"))
+
+
+def _deploy_init(args: argparse.Namespace) -> int:
+    if not args.dir and not args.systemd:
+        raise _settings_error("give the folder for the secure profile's credentials (e.g. out/secure), "
+                              "--systemd DIR for systemd units, or both")
+    if args.dir:
+        from vta_runtime.security import init_deployment
+
+        actors = args.actors.split(",") if args.actors else None
+        for p in init_deployment(Path(args.dir), actors=actors, host=args.host):
+            print(f"wrote {p}")
+    if args.systemd:
+        from vta_runtime.systemd import write_units
+
+        paths = write_units(args.systemd, _deploy_file(args), python=args.python, workdir=args.workdir)
+        for p in paths:
+            print(f"wrote {p}")
+        print(f"install: cp {args.systemd}/vta* /etc/systemd/system/ && systemctl daemon-reload && "
+              "systemctl enable --now vta.target   (see deploy/README.md)")
     return 0
 
 
@@ -573,6 +609,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zenoh JSON5 config (default: the packaged deploy/zenoh-router.json5)")
     p.add_argument("--listen", action="append", metavar="ENDPOINT",
                    help="endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; overrides the config)")
+    p.add_argument("--log-permits", action="store_true",
+                   help="with access control traced in RUST_LOG: log every allowed operation too, not only the "
+                        "denials (hundreds of lines a second)")
     p.set_defaults(func=_router)
 
     p = command("up", "start the router and one process per actor from a deployment file or profile")
@@ -656,9 +695,19 @@ def build_parser() -> argparse.ArgumentParser:
     dsub = p.add_subparsers(dest="deploy_cmd", required=True, metavar="TOOL")
     q = dsub.add_parser("init", help="generate a local CA, certificates, credentials and ACL for a secure deployment",
                         parents=[common])
-    q.add_argument("dir", help="where to write them (e.g. out/secure; nothing of it is meant to be committed)")
+    q.add_argument("dir", nargs="?", help="where to write the secure profile's credentials (e.g. out/secure; "
+                                          "nothing of it is meant to be committed)")
     q.add_argument("--actors", help="comma-separated actor names (default: all)")
     q.add_argument("--host", default="127.0.0.1", help="the router's host name or address for its certificate")
+    q.add_argument("--systemd", metavar="DIR", help="write systemd units here: the router and one per actor, "
+                                                   "restarted on failure, never on exit code 2, plus vta.target")
+    q.add_argument("--profile", help="with --systemd: the packaged deployment the units run (local or secure; "
+                                     "default local)")
+    q.add_argument("--file", metavar="TOML", help="with --systemd: a deployment TOML instead of a profile")
+    q.add_argument("--python", metavar="PATH", help="with --systemd: the Python with vta_runtime installed "
+                                                    "(default: this one)")
+    q.add_argument("--workdir", metavar="DIR", help="with --systemd: the units' working directory, where relative "
+                                                    "paths (out/...) resolve (default: the current one)")
     q.set_defaults(func=_deploy_init)
 
     p = command("history", "print the latest utterances from the history log")

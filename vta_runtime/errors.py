@@ -1,6 +1,9 @@
 """Which exceptions are the user's to fix (a clear message, no traceback), and the exit code of each."""
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 
 class UserError(Exception):
     """A mistake the user can fix from the message alone; `vta` prints it without a traceback."""
@@ -21,6 +24,12 @@ def is_user_error(exc: BaseException) -> bool:
     names = {"DomainError", "AudioError", "ModelNotFound", "MicrophoneUnavailable", "RecordingError", "TtsError",
              "CasesError", "ServeError"}
     return isinstance(exc, (UserError, SettingsError, FileNotFoundError, KeyError)) or type(exc).__name__ in names
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """' (did you mean X?)' for the closest choice, or '' when nothing is close."""
+    close = difflib.get_close_matches(word, sorted(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def exit_code(exc: BaseException) -> int:

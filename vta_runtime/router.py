@@ -1,7 +1,9 @@
 """`vta router`: eclipse-zenoh's own router, opened from Python in router mode (no home-made broker)."""
 from __future__ import annotations
 
+import atexit
 import json
+import os
 import signal
 import sys
 import threading
@@ -28,6 +30,49 @@ def router_config(config: str | None, listen: list[str] | None) -> zenoh.Config:
     if listen:
         conf.insert_json5("listen/endpoints", json.dumps(listen))
     return conf
+
+
+#: how zenoh's access control words a permitted operation; it logs permits and denials at the same level
+#: (TRACE) and target, so with denials in the log (the secure profile) every allowed put would be too
+PERMIT = " is authorized to "
+
+
+def log_denials_only() -> None:
+    """Drop zenoh's "... is authorized to ..." lines from this process's output, keep everything else.
+
+    zenoh writes its log from Rust straight to a file descriptor (stdout), so the filter sits on the
+    descriptors: a pipe each, read by a thread that passes on every line but the permits (one per
+    message: issue 13 measured 69 KB/s on an idle secure robot). Denials ("is unauthorized to"), warnings and our
+    own lines pass unchanged.
+    """
+    threads = []
+    for fd, stream in ((1, sys.stdout), (2, sys.stderr)):
+        stream.flush()
+        read_fd, write_fd = os.pipe()
+        real = os.dup(fd)
+        os.dup2(write_fd, fd)
+        os.close(write_fd)
+
+        def relay(read_fd: int = read_fd, real: int = real) -> None:
+            with os.fdopen(read_fd, "rb") as lines, os.fdopen(real, "wb", buffering=0) as out:
+                for line in lines:
+                    if PERMIT.encode() not in line:
+                        out.write(line)
+
+        t = threading.Thread(target=relay, name=f"log-filter-{fd}", daemon=True)
+        t.start()
+        threads.append((fd, stream, t))
+
+    def drain() -> None:  # at exit: close each pipe's only writer, let its thread pass on what is left
+        for fd, stream, t in threads:
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+            os.close(fd)
+            t.join(1.0)
+
+    atexit.register(drain)
 
 
 def run_router(config: str | None = None, listen: list[str] | None = None) -> int:

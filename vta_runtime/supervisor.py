@@ -2,10 +2,16 @@
 
 Status lines go to stdout (`[up] asr: running (pid 123)`, `[up] asr exited (rc -9); restart in 0.5 s`).
 Ctrl-C (or SIGTERM) stops the actors in reverse order, then the router.
+
+Like systemd's ``Restart=on-failure`` with ``RestartPreventExitStatus=2`` and ``StartLimitBurst``: a process
+that exits with 2 (bad settings, a missing model: restarting cannot help) is not restarted, and one that
+needs more than ``[up] restart_limit_burst`` restarts within ``restart_limit_interval_s`` is given up; either
+way `vta up` says why (the process's last error line) and stops everything, exit code 2 or 1.
 """
 from __future__ import annotations
 
 import asyncio
+import collections
 import json
 import os
 import signal
@@ -16,6 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from vta_runtime.actor import read_toml
+from vta_runtime.config import SettingsFile, UpTable, check_settings
+
+#: the exit code of a process whose input is wrong (settings, model, files): never restarted
+EXIT_BAD_INPUT = 2
 
 
 @dataclass
@@ -30,6 +40,9 @@ class Child:
     stopping: bool = False
     task: asyncio.Task[Any] | None = None
     env: dict[str, str] = field(default_factory=dict)
+    last_error: str = ""  # its latest "error: ..." line on stderr: why it exited
+    stderr_task: asyncio.Task[Any] | None = None
+    restart_times: collections.deque[float] = field(default_factory=collections.deque)
 
 
 @dataclass
@@ -41,10 +54,17 @@ class Supervisor:
     fast: bool = False
     children: dict[str, Child] = field(default_factory=dict)
     log: Any = None
+    out: Any = None  # where status lines go (stdout; stderr when stdout carries a JSON report)
+    settings: SettingsFile = field(default_factory=SettingsFile)
+    #: set when the deployment cannot go on (an actor exited with 2, or restarted too often); rc says how
+    failed: asyncio.Event | None = None
+    failure_rc: int = 0
 
     @classmethod
     def from_file(cls, path: str, fast: bool = False) -> "Supervisor":
-        return cls(path, read_toml(path), fast=fast)
+        """A supervisor for a deployment TOML, checked strictly before anything starts."""
+        config = read_toml(path)
+        return cls(path, config, fast=fast, settings=check_settings(config, path))
 
     @property
     def endpoint(self) -> str:
@@ -65,7 +85,7 @@ class Supervisor:
         return self.config.get("robot", "robot1")
 
     def _say(self, text: str) -> None:
-        print(f"[up] {text}", flush=True)
+        print(f"[up] {text}", file=self.out or sys.stdout, flush=True)
 
     def _argv(self, *args: str) -> list[str]:
         return [sys.executable, "-m", "vta_runtime.cli", *args]
@@ -98,19 +118,56 @@ class Supervisor:
 
     async def _spawn(self, child: Child) -> None:
         env = dict(os.environ, PYTHONUNBUFFERED="1", **child.env)
-        child.proc = await asyncio.create_subprocess_exec(*child.argv, env=env, start_new_session=True)
+        child.proc = await asyncio.create_subprocess_exec(
+            *child.argv, env=env, start_new_session=True, stderr=asyncio.subprocess.PIPE,
+            stdout=None if self.out in (None, sys.stdout) else self.out)
         child.started_at = time.monotonic()
+        child.last_error = ""
+        loop = asyncio.get_running_loop()
+        child.stderr_task = loop.create_task(self._relay(child, child.proc.stderr), name=f"stderr:{child.name}")
         self._say(f"{child.name}: started (pid {child.proc.pid})")
 
+    async def _relay(self, child: Child, stream: asyncio.StreamReader) -> None:
+        """Pass the child's stderr on unchanged, remembering its last error line (the reason it may exit)."""
+        while line := await stream.readline():
+            text = line.decode(errors="replace")
+            sys.stderr.write(text)
+            sys.stderr.flush()
+            if text.startswith("error: "):
+                child.last_error = text[len("error: "):].strip()
+
+    def _give_up(self, child: Child, rc: int, why: str) -> None:
+        reason = f": {child.last_error}" if child.last_error else ""
+        self._say(f"{child.name}: exited (rc {rc}){reason}; {why}")
+        self.failure_rc = self.failure_rc or (EXIT_BAD_INPUT if rc == EXIT_BAD_INPUT else 1)
+        if self.failed is not None:
+            self.failed.set()
+
     async def _watch(self, child: Child) -> None:
-        backoff = list(self.config.get("up", {}).get("restart_backoff_s", [0.5, 1.0, 2.0, 5.0]))
+        up = self.settings.up or UpTable()
+        backoff = up.restart_backoff_s
         while not child.stopping:
             assert child.proc is not None
             rc = await child.proc.wait()
+            if child.stderr_task is not None:
+                await child.stderr_task  # the last error line is in before we report it
             if child.stopping:
                 return
+            if rc == EXIT_BAD_INPUT:
+                self._give_up(child, rc, "not restarting (exit code 2: fix the settings or input it names); "
+                                         "stopping the deployment")
+                return
+            now = time.monotonic()
+            child.restart_times.append(now)
+            while child.restart_times and now - child.restart_times[0] > up.restart_limit_interval_s:
+                child.restart_times.popleft()
+            if len(child.restart_times) > up.restart_limit_burst:
+                self._give_up(child, rc, f"restarted {up.restart_limit_burst} times within "
+                                         f"{up.restart_limit_interval_s:g} s; giving up ([up] restart_limit_burst); "
+                                         "stopping the deployment")
+                return
             # a process that ran a while before dying starts its backoff afresh
-            if time.monotonic() - child.started_at > 30:
+            if now - child.started_at > 30:
                 child.restarts = 0
             delay = backoff[min(child.restarts, len(backoff) - 1)]
             child.restarts += 1
@@ -121,11 +178,13 @@ class Supervisor:
 
     async def start(self) -> None:
         for child in self.plan():
+            if self.failed is not None and self.failed.is_set():
+                return  # something before it cannot run: start nothing more
             self.children[child.name] = child
             await self._spawn(child)
-            if child.name == "router":
-                await wait_port(self.endpoint, 10.0)
             child.task = asyncio.get_running_loop().create_task(self._watch(child), name=f"watch:{child.name}")
+            if child.name == "router":
+                await wait_port(self.endpoint, 10.0, give_up=self.failed)
 
     async def stop(self) -> None:
         for child in reversed(list(self.children.values())):
@@ -147,11 +206,11 @@ class Supervisor:
             self._say(f"{child.name}: stopped")
 
     async def wait_alive(self, bus: Any, timeout: float) -> set[str]:
-        """Wait until every actor's liveliness token is seen."""
+        """Wait until every actor's liveliness token is seen (or the deployment failed)."""
         want = {n for n in self.children if n != "router"}
         deadline = time.monotonic() + timeout
         alive: set[str] = set()
-        while time.monotonic() < deadline:
+        while time.monotonic() < deadline and not (self.failed and self.failed.is_set()):
             alive = await asyncio.to_thread(bus.alive_actors, 1.0)
             if want <= alive:
                 return alive
@@ -159,30 +218,43 @@ class Supervisor:
         return alive
 
     async def main(self, texts: list[str] | None, report: str | None, timeout: float, once: bool) -> int:
-        from vta_runtime.bus import Bus, BusConfig
+        from vta_runtime.bus import BusConfig
+        from vta_runtime.connection import open_bus
+        from vta_runtime.interrupts import until_stopped
         from vta_runtime.runtime import DriveOptions, drive, install_signal_handlers
         from vta_runtime.security import OPERATOR
         from vta_runtime.session import SessionObserver
 
         stop = asyncio.Event()
         install_signal_handlers(stop)
+        self.failed = stop  # a deployment that cannot go on stops like Ctrl-C, with failure_rc
+        self.out = sys.stderr if report == "-" else sys.stdout
         sec = self.security
-        await self.start()
-        bus = Bus.open(BusConfig(robot=self.robot, mode="client", connect=[self.endpoint],
-                                 config_file=str(sec.client_config(OPERATOR)) if sec is not None else None))
+        bus = None
         rc = 0
         try:
+            await self.start()
+            if stop.is_set():
+                return self.failure_rc or rc
+            bus = await open_bus(BusConfig(robot=self.robot, mode="client", connect=[self.endpoint],
+                                           config_file=str(sec.client_config(OPERATOR)) if sec is not None else None),
+                                 30.0, say=self._say)
             alive = await self.wait_alive(bus, 120.0)
+            if stop.is_set():
+                return self.failure_rc or rc
             missing = {n for n in self.children if n != "router"} - alive
             self._say("all actors alive: " + ", ".join(sorted(alive)) if not missing
                       else f"actors not alive after 120 s: {', '.join(sorted(missing))}")
             if once:
                 obs = SessionObserver(bus)
                 obs.start()
-                ok = await drive(bus, obs, DriveOptions(texts=list(texts or []), settle_timeout_s=timeout), stop)
+                ok = await until_stopped(drive(bus, obs, DriveOptions(texts=list(texts or []),
+                                                                      settle_timeout_s=timeout), stop), stop)
                 obs.close()
-                obs.print_summary(sys.stdout)
-                if report:
+                obs.print_summary(self.out)
+                if report == "-":
+                    print(json.dumps(obs.report(), indent=2), flush=True)
+                elif report:
                     Path(report).write_text(json.dumps(obs.report(), indent=2))
                 rc = 0 if ok else 1
             else:
@@ -197,22 +269,23 @@ class Supervisor:
                             self._say(line)
                             last = line
         finally:
-            bus.close()
+            if bus is not None:
+                bus.close()
             await self.stop()
-        return rc
+        return self.failure_rc or rc
 
     def run(self, texts: list[str] | None = None, report: str | None = None, timeout: float = 240.0,
             once: bool = False) -> int:
         return asyncio.run(self.main(texts, report, timeout, once))
 
 
-async def wait_port(endpoint: str, timeout: float) -> bool:
-    """Wait until a tcp/HOST:PORT endpoint accepts connections."""
+async def wait_port(endpoint: str, timeout: float, give_up: asyncio.Event | None = None) -> bool:
+    """Wait until a tcp/HOST:PORT endpoint accepts connections (False after the timeout or `give_up`)."""
     hostport = endpoint.split("/", 1)[-1]
     host, _, port = hostport.rpartition(":")
     host = host.strip("[]")
     deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
+    while time.monotonic() < deadline and not (give_up is not None and give_up.is_set()):
         try:
             _, w = await asyncio.open_connection(host, int(port))
             w.close()

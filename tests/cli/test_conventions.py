@@ -105,3 +105,28 @@ def test_run_json_and_report_dash_put_only_the_report_on_stdout(tmp_path):
         assert [u["intent"] for u in report["utterances"]] == ["turn"]
         assert report["utterances"][0]["results"][0]["status"] == "succeeded"
         assert "heard: 'turn left'" in p.stderr  # the human summary is still there, on stderr
+
+
+def test_send_json_to_a_running_deployment(tmp_path):
+    import math
+
+    from tests.conftest import free_port, stop_up, write_deployment
+
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    dep = write_deployment(tmp_path, endpoint, ["humanoid", "controller", "recovery", "intent"])
+    up = subprocess.Popen(vta_argv("up", dep, "--fast"), cwd=tmp_path, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        for line in up.stdout:
+            if "all actors alive" in line:
+                break
+        p = run_vta("send", "--connect", endpoint, "--text", "go to the kitchen", "--json", "--timeout", "180",
+                    cwd=tmp_path, timeout=300)
+    finally:
+        out = stop_up(up)
+    assert up.returncode == 0, out
+    assert p.returncode == 0, p.stderr[-3000:]
+    r = json.loads(p.stdout)
+    assert r["utterances"][0]["results"][0]["status"] == "succeeded"
+    robot, kitchen = r["world"]["robot"], r["world"]["places"]["kitchen"]
+    assert math.hypot(robot["x"] - kitchen["x"], robot["y"] - kitchen["y"]) < 0.3

@@ -25,14 +25,13 @@ def deployment(tmp_path, port: int, actors: list[str] = ACTORS) -> str:
 
 def test_up_runs_a_command_through_separate_processes(tmp_path):
     port = free_port()
-    report = tmp_path / "r.json"
     proc = subprocess.run(vta_argv("up", deployment(tmp_path, port), "--fast", "--text", "go to the kitchen",
-                                   "--report", str(report)), cwd=ROOT, capture_output=True, text=True, timeout=400)
+                                   "--report", "-"), cwd=ROOT, capture_output=True, text=True, timeout=400)
     assert proc.returncode == 0, proc.stdout + proc.stderr[-3000:]
-    r = json.loads(report.read_text())
+    r = json.loads(proc.stdout)  # --report -: stdout is the report alone, the actors' lines go to stderr
     robot, kitchen = r["world"]["robot"], r["world"]["places"]["kitchen"]
     assert math.hypot(robot["x"] - kitchen["x"], robot["y"] - kitchen["y"]) < 0.3
-    assert "all actors alive" in proc.stdout
+    assert "all actors alive" in proc.stderr
 
 
 async def _pids(bus: Bus, timeout: float = 30.0, names: list[str] = ACTORS) -> dict[str, int]:
