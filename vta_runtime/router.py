@@ -32,13 +32,15 @@ def router_config(config: str | None, listen: list[str] | None) -> zenoh.Config:
     return conf
 
 
-#: how zenoh's access control words a permitted operation; it logs permits and denials at the same level
-#: (TRACE) and target, so with denials in the log (the secure profile) every allowed put would be too
+#: how zenoh's access control words a permitted operation, and its cache bookkeeping; it logs those at the
+#: same level (TRACE) and target as the denials, so with denials in the log (the secure profile) every
+#: allowed put would be there too
 PERMIT = " is authorized to "
+NOT_DENIALS = (PERMIT.encode(), b": caching permissions for ")
 
 
 def log_denials_only() -> None:
-    """Drop zenoh's "... is authorized to ..." lines from this process's output, keep everything else.
+    """Drop zenoh's "... is authorized to ..." (and "caching permissions") lines from this process's output.
 
     zenoh writes its log from Rust straight to a file descriptor (stdout), so the filter sits on the
     descriptors: a pipe each, read by a thread that passes on every line but the permits (one per
@@ -56,7 +58,7 @@ def log_denials_only() -> None:
         def relay(read_fd: int = read_fd, real: int = real) -> None:
             with os.fdopen(read_fd, "rb") as lines, os.fdopen(real, "wb", buffering=0) as out:
                 for line in lines:
-                    if PERMIT.encode() not in line:
+                    if not any(marker in line for marker in NOT_DENIALS):
                         out.write(line)
 
         t = threading.Thread(target=relay, name=f"log-filter-{fd}", daemon=True)

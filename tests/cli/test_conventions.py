@@ -107,7 +107,7 @@ def test_run_json_and_report_dash_put_only_the_report_on_stdout(tmp_path):
         assert "heard: 'turn left'" in p.stderr  # the human summary is still there, on stderr
 
 
-def test_send_json_to_a_running_deployment(tmp_path):
+def test_send_json_and_the_robot_api_on_a_running_deployment(tmp_path):
     import math
 
     from tests.conftest import free_port, stop_up, write_deployment
@@ -122,6 +122,12 @@ def test_send_json_to_a_running_deployment(tmp_path):
                 break
         p = run_vta("send", "--connect", endpoint, "--text", "go to the kitchen", "--json", "--timeout", "180",
                     cwd=tmp_path, timeout=300)
+        from vta_runtime import SyncRobot
+
+        with SyncRobot(connect=[endpoint]) as robot:  # the embedding API joins the same deployment: one robot
+            assert robot.distance_to("kitchen") < 0.3
+            done = robot.say("go to the bedroom")
+            assert done.plan_status == "succeeded" and robot.state.room == "bedroom", done.to_json()
     finally:
         out = stop_up(up)
     assert up.returncode == 0, out

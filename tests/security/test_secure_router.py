@@ -90,7 +90,7 @@ async def test_only_the_owner_publishes_goals_and_plans_and_denials_are_logged(s
     text = log.read_text(errors="replace")
     assert "Username(mic)" in text and "unauthorized to Put (ingress) on vta/robot1/controller/goal" in text
     assert "unauthorized to Put (ingress) on vta/robot1/recovery/plan" in text
-    assert " is authorized to " not in text  # denials only: not one line per allowed operation
+    assert " is authorized to " not in text and "caching permissions" not in text  # denials only
 
 
 async def test_any_authenticated_actor_may_publish_a_stop(secure_router):
