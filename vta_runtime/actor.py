@@ -20,6 +20,7 @@ import msgspec
 
 from vta_runtime import keys
 from vta_runtime.bus import Bus, DecodeFailure
+from vta_runtime.errors import SettingsError, did_you_mean
 from vta_runtime.keys import QoS, Stream
 from vta_runtime import messages as m
 
@@ -28,14 +29,8 @@ class NoSettings(msgspec.Struct, kw_only=True):
     """An actor without settings."""
 
 
-class SettingsError(ValueError):
-    """A settings table that does not fit an actor's settings record."""
-
-
 def check_fields(settings_type: type, table: dict[str, Any], origin: str) -> None:
     """A key the settings record does not have is an error naming it and the nearest valid key."""
-    from vta_runtime.errors import did_you_mean
-
     known = [f.name for f in msgspec.structs.fields(settings_type)]
     for key in table:
         if key not in known:

@@ -51,7 +51,7 @@ def _json_object(text: str, flag: str) -> dict[str, Any]:
 
 
 def _settings_error(text: str) -> Exception:
-    from vta_runtime.actor import SettingsError
+    from vta_runtime.errors import SettingsError
 
     return SettingsError(text)
 
@@ -353,7 +353,7 @@ def _up(args: argparse.Namespace) -> int:
     from vta_runtime.supervisor import Supervisor
 
     if bool(args.file) == bool(args.profile):
-        from vta_runtime.actor import SettingsError
+        from vta_runtime.errors import SettingsError
 
         raise SettingsError("give a deployment file or --profile local|secure (one of them)")
     if args.profile:

@@ -23,8 +23,8 @@ from typing import Annotated, Any
 
 import msgspec
 
-from vta_runtime.actor import SettingsError, check_fields
-from vta_runtime.errors import did_you_mean
+from vta_runtime.actor import check_fields
+from vta_runtime.errors import SettingsError, did_you_mean
 
 Seconds = Annotated[float, msgspec.Meta(gt=0, le=86400)]
 

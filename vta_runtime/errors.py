@@ -11,6 +11,10 @@ class UserError(Exception):
     exit_code = 2
 
 
+class SettingsError(UserError, ValueError):
+    """A settings file, table or value that does not fit (unknown key, wrong type, unknown actor)."""
+
+
 class Unreachable(UserError):
     """Nothing answered in time (no router at the endpoint, no robot on it): exit code 1, like a timeout."""
 
@@ -19,11 +23,9 @@ class Unreachable(UserError):
 
 def is_user_error(exc: BaseException) -> bool:
     """True for bad input: missing files, bad settings, malformed domains, missing models."""
-    from vta_runtime.actor import SettingsError
-
     names = {"DomainError", "AudioError", "ModelNotFound", "MicrophoneUnavailable", "RecordingError", "TtsError",
              "CasesError", "ServeError"}
-    return isinstance(exc, (UserError, SettingsError, FileNotFoundError, KeyError)) or type(exc).__name__ in names
+    return isinstance(exc, (UserError, FileNotFoundError, KeyError)) or type(exc).__name__ in names
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:

@@ -3,8 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vta_runtime.actor import SettingsError
-from vta_runtime.errors import did_you_mean
+from vta_runtime.errors import SettingsError, did_you_mean
 
 #: where the profiles and the router config live inside the package
 DEPLOY_DIR = Path(__file__).resolve().parent / "deploy"
