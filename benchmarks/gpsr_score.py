@@ -262,7 +262,7 @@ def fill(roles: list[tuple[str, str]], mentions: dict[str, list[str]], cues: lis
         pairs = list(zip(left["place"], cues))
         chosen: dict[int, str] = {}
         for name, cue in pairs:
-            to = cue in _TO_CUES or (head == "put" and cue in ("on", "in", "inside", "onto", "into"))
+            to = cue in _TO_CUES or (head == "put" and len(pairs) == 1 and cue in ("on", "in", "inside", "onto", "into"))
             idx = next((k for k, (r, _) in enumerate(places) if k not in chosen and (r == "destination") == to), None)
             if idx is None:
                 idx = next((k for k in range(len(places)) if k not in chosen), None)
@@ -333,7 +333,7 @@ def predicted_frame(r) -> tuple[str, dict[str, str]]:
     # person roles
     for role in ("recipient", "target", "person"):
         v = s.get(role)
-        if v and v != "user":
+        if v and v != "user" and not (role == "target" and it in ("place", "look_at")):
             roles.setdefault("person", v)
     for k in ("recipient_location", "person_location"):
         if s.get(k):

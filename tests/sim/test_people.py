@@ -109,3 +109,26 @@ def test_the_robot_keeps_clear_of_people_on_the_way(sim: HomeSim):
             break
     assert done and done[0].status == "succeeded", done
     assert closest >= sim.settings.robot_radius + sim.settings.person_radius
+
+
+def test_pour_tips_the_held_object_over_the_container(sim: HomeSim, run):
+    for action, args in [("pick", {"object": "water bottle"})]:
+        ok, reason, res, _ = run(sim, action, action, args)
+        assert ok and res.status == "succeeded", (reason, res.reason)
+    ok, reason = sim.submit("p", "pour", {"target": "glass"})
+    assert ok, reason
+    tipped_over = False
+    t0 = sim.time
+    while sim.time - t0 < 120:
+        done = [e for e in sim.step_control() if e.kind == "result"]
+        b, g = sim.object_pos("water bottle"), sim.object_pos("glass")
+        up = sim.data.xmat[sim.obj_body["water bottle"]].reshape(3, 3)[2, 2]  # the bottle's axis, vertical part
+        if up < math.cos(math.radians(60)) and _d(b, g) < 0.2 and b[2] > g[2] + 0.1:
+            tipped_over = True
+        if done:
+            break
+    assert done and done[0].status == "succeeded", done
+    assert tipped_over, "the bottle was never tipped over the glass"
+    assert sim.held == "water bottle" and sim.world_state().objects["glass"].on == "kitchen counter"
+    ok, reason = HomeSim().submit("q", "pour", {"target": "glass"})
+    assert not ok and "holding" in reason  # nothing to pour

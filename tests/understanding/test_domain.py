@@ -20,7 +20,7 @@ def test_shipped_domain_is_valid_against_the_schema():
 def test_home_robot_has_exactly_the_canonical_intents(domain):
     assert set(domain.intents) == {"navigate", "move", "turn", "pick", "place", "give", "bring", "find", "look_at",
                                    "follow", "gesture", "say", "stop", "pause", "resume", "return_home", "status",
-                                   "guide", "find_person", "tell", "answer", "cancel"}
+                                   "guide", "find_person", "tell", "answer", "cancel", "pour"}
     assert domain.intents["move"].slots["distance_m"].default == 1.0
     assert domain.intents["turn"].slots["angle_deg"].default == 90
 

@@ -18,7 +18,7 @@ from vta_runtime.actor import Actor, PeerWatch
 
 KNOWN_ACTIONS = {
     "navigate", "move", "turn", "pick", "place", "give", "find", "look_at", "follow", "gesture",
-    "say", "return_home", "status", "guide", "find_person",
+    "say", "return_home", "status", "guide", "find_person", "pour",
 }
 
 

@@ -414,6 +414,21 @@ def make(sim: HomeSim, action: str, args: dict):
         x, y, _ = sim.pose()
         names.sort(key=lambda n: float(np.hypot(*(sim.object_pos(n)[:2] - (x, y)))))
         return find(sim, names[0])
+    if action == "pour":
+        if not sim.held:
+            return "I'm not holding anything to pour"
+        tgt = args.get("target", "")
+        if not isinstance(tgt, str) or not tgt.strip():
+            return "what should I pour it into?"
+        names = [n for n in match_objects(sim, tgt) if n != sim.held]
+        if not names:
+            return f"I can't see a {norm(tgt)}"
+        x, y, _ = sim.pose()
+        names.sort(key=lambda n: float(np.hypot(*(sim.object_pos(n)[:2] - (x, y)))))
+        plan = _pour_plan(sim, names[0])
+        if isinstance(plan, str):
+            return plan
+        return pour(sim, names[0], *plan)
     if action == "status":
         return _nothing()
     return f"I don't know how to {action or 'do that'}"
@@ -929,6 +944,51 @@ def pick(sim: HomeSim, name: str, stand, path, side: str = "r"):
     q_carry = carry_pose(sim, side, max(0.95, top + 0.25))
     yield from arm_to(sim, side, q_carry, 0.8)
     return "succeeded", "", f"I have the {name}"
+
+
+POUR_ABOVE = 0.2  # m above the container's centre where the held object is tipped
+
+
+def _pour_plan(sim: HomeSim, target: str):
+    """(stand pose, path) from which the held object reaches above `target`, or a reason."""
+    p = sim.object_pos(target)
+    on = sim.support_of(target)
+    furn = on if on in sim.furniture else None
+    side = sim.held_side
+    field = _user_field(sim)
+    for cx, cy, yaw, _ in _stand_candidates(sim, p[0], p[1], furn, side, field):
+        q, _ = _ik(sim, side, _base_qpos(sim, cx, cy, yaw), (p[0], p[1], p[2] + POUR_ABOVE), tol=0.03)
+        if q is None:
+            continue
+        path = _plan_to(sim, cx, cy)
+        if path is not None:
+            return (cx, cy, yaw), path
+    return f"I can't reach above the {target}"
+
+
+def pour(sim: HomeSim, target: str, stand, path):
+    """Go to the container, hold the object above it and tip it (an arm motion: the home has no liquids)."""
+    name, side = sim.held, sim.held_side
+    cx, cy, yaw = stand
+    ok, reason = yield from go(sim, cx, cy, yaw, path, f"taking the {name} to the {target}")
+    if not ok:
+        return "failed", reason, ""
+    p = sim.object_pos(target)
+    # the hand goes where the held object's centre ends up above the container
+    site = sim.data.site_xpos[sim.grasp_site[side]].copy()
+    off = site - sim.object_pos(name)
+    q, _ = _ik(sim, side, sim.data.qpos, (p[0] + off[0], p[1] + off[1], p[2] + POUR_ABOVE + off[2]), tol=0.03)
+    if q is None:
+        return "failed", f"I can't reach above the {target}", ""
+    yield from head_to(sim, *_head_angles(sim, p))
+    yield from arm_to(sim, side, q, 1.0)
+    tipped = q.copy()
+    tipped[4] -= 1.3  # wrist pitch: the held object tips over the container (about 70 degrees)
+    yield from arm_to(sim, side, tipped, 0.8)
+    yield from wait(sim, 1.0)
+    yield from arm_to(sim, side, q, 0.8)
+    yield from stow(sim)
+    return "succeeded", "", f"I poured the {name} into the {target}"
 
 
 def place(sim: HomeSim, furn: str, spot, stand, path):

@@ -24,7 +24,7 @@ __all__ = ["TaskParser", "TaskResult", "Step"]
 
 _DETS = frozenset({"the", "a", "an", "some", "any", "this", "that", "these", "those", "my", "your", "our", "their"})
 _TO = frozenset({"to", "into", "onto", "towards", "toward", "over to", "up to", "down to", "back to", "on to", "in to",
-                 "for"})
+                 "for", "to the top of", "onto the top of", "on to the top of"})
 _FROM = frozenset({"from", "off", "out of", "off of", "away from", "out from"})
 _AT = frozenset({"in", "on", "at", "inside", "near", "by", "beside", "next to", "close to", "within", "of", "around",
                  "on top of", "in front of", "inside of", "located in", "located at", "located on", "over at",
@@ -92,6 +92,7 @@ class Step:
     fetch: bool = False  # "get the soap from the sink": take it and bring it (to the user unless said)
     lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
     back: bool = False  # "back", "here": to where the command was given
+    container: ObjectQuery | None = None  # pour: into what
 
 
 @dataclass
@@ -122,6 +123,8 @@ class TaskParser:
         self.cfg = domain.get("tasks") or {}
         self.answers = answers or Answers(self.cfg)
         self._static = self._static_lexicon()
+        self.pourable = {normalize_name(x) for x in self.cfg.get("pourable") or []}
+        self.containers = {normalize_name(x) for x in self.cfg.get("containers") or []}
         self.update_world(WorldView())
 
     # ---- the words ---------------------------------------------------------------------------------
@@ -226,6 +229,8 @@ class TaskParser:
 
     def _repair(self, w: str) -> tuple[str, ...]:
         """A typo of a known word (5+ letters: "cabiinet", "prson"), or two words run together ("tellme")."""
+        if w.endswith("'s") and w[:-2] in self._known:
+            return (w[:-2],)  # "the living room's name", "Tracy's question"
         if w in self._known or len(w) < 4 or not w.isalpha():
             return (w,)
         if w not in self._repair_cache:
@@ -262,6 +267,9 @@ class TaskParser:
                 else:
                     out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
                 i += 1
+        for k in range(1, len(out)):
+            if out[k].kind == "verb" and out[k - 1].text in _POSSESSIVES:
+                out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
         return out
 
     def _base(self, w: str) -> str | None:
@@ -501,6 +509,10 @@ class TaskParser:
                 if t.text in ("that", "which", "who", "this") and last is not None:
                     continue  # "the object that is ...", "the person who is ..."
                 is_person = t.value == "person"
+                same = next((ph for ph in reversed(out) if ph.kind == "person" and not ph.pronoun), None)
+                if is_person and same is not None and t.text in ("she", "he", "they", "she's", "he's", "they're"):
+                    last = same  # the same person, said again
+                    continue
                 last = Phrase("person" if is_person else "obj", pronoun=True,
                               person=PersonQuery() if is_person else None, obj=None if is_person else ObjectQuery())
                 last.text = t.text  # type: ignore[attr-defined]
@@ -569,6 +581,8 @@ class TaskParser:
                     (k > 1 and clause[k - 1].text in _DETS and clause[k - 2].text in _ROLE_PREPS))
                    for k, t in enumerate(clause))
         vclass = verbs[0].value if verbs else ""
+        if any(t.text in ("go with", "come with", "walk with") for t in verbs):
+            unknown.append("with")  # going with someone: following them or leading them? ask
         fetch = vclass == "fetch"
         vclass = "take" if fetch else vclass
         # "go find", "go get", "go tell", "find and follow": the second verb says what
@@ -578,12 +592,19 @@ class TaskParser:
             vclass = verbs[1].value
             fetch = vclass == "fetch"
             vclass = "take" if fetch else vclass
-        # a pronoun after an object verb is the object ("bring them to me"), after a person verb the person
+        # a pronoun after an object verb is the object ("bring them to me", "give them to Alex"), after a person
+        # verb the person
         for p in list(people):
-            if p.pronoun and vclass in ("take", "bring", "put") and not objs:
+            if p.pronoun and not objs and (vclass in ("take", "bring", "put") or
+                                           (vclass == "give" and (len(people) > 1 or users))):
                 people.remove(p)
                 objs.append(Phrase("obj", obj=ObjectQuery(), pronoun=True))
         step = Step("none", unknown=unknown, text=" ".join(t.text for t in clause), fetch=fetch, lost=lost)
+        if vclass == "answer" or (vclass == "tell" and verbs[0].text == "ask" and not topic and not objs):
+            topic = "question"  # "answer what they ask", "ask him something"
+        if vclass == "take" and people and not objs and not users and not any(p.kind == "place" and p.prep in _TO
+                                                                             for p in places):
+            vclass = "meet"  # "get a girl": go and find her
         if topic in ("count",) or (qw is not None and qw.value in ("how many", "number of", "how much")):
             step.kind, step.topic = "tell", "count"
         elif topic == "holding":
@@ -594,7 +615,7 @@ class TaskParser:
             step.topic = topic or ("where" if qw.value in ("where", "where is", "where are") else
                                    "name" if qw.value in ("who", "whos", "who's") else "which")
         elif vclass and topic in ("time", "day", "tomorrow", "date", "joke", "yourself") and \
-                vclass in ("go", "meet", "find", "take"):
+                vclass in ("go", "meet", "find", "take", "give", "bring"):
             step.kind, step.topic = "tell", topic  # "come up with a joke", "find the time"
         elif vclass:
             step.kind = vclass
@@ -605,20 +626,31 @@ class TaskParser:
                 step.kind = "mention"  # a phrase alone ("The person in the bathroom raising their arm, ...")
             else:
                 return None
-        if topic == "question" and step.kind in ("tell", "answer", "meet", "find", "none", "mention", "go"):
+        if topic == "result" and any(t.kind == "topic" and t.value == "question" for t in clause):
+            topic = "question"  # "give the answer to a question"
+        if vclass in ("find", "meet") and topic in ("name", "pose", "gender", "gesture"):
+            step.kind, step.topic = "tell", topic  # "identify the pose of the person in the living room"
+        if topic == "question" and step.kind in ("tell", "answer", "meet", "find", "none", "mention", "go", "give",
+                                                "bring"):
             step.kind, step.topic = "answer", ""
             if step.person is None and people:
                 step.person, step.person_ref = people[0].person, people[0].pronoun
         if step.kind == "tell" and not step.topic:
             step.topic = topic or ("which" if objs and objs[0].obj.described else
                                    "where" if objs else "")
+        if step.kind in ("find", "take", "put", "bring", "give", "meet", "guide", "follow", "count") and \
+                not (objs or people or places or users or topic or numbers):
+            return Step("none")  # a verb alone ("take a look", "find"): the templates ask what
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
         if step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
             return Step("none")  # "who are you": not about anyone in the home
         # verbs that take a person or an object, by what they got
         if step.kind == "go" and people and not objs:
-            step.kind = "meet"
+            with_them = any(t.text == "with" for t in clause) and people[0].pronoun
+            step.kind = "follow" if with_them else "meet"  # "go to the sink with them"
+        elif step.kind == "go" and objs and not people and any(t.text == "with" for t in clause):
+            step.kind = "put"  # "go to the dishwasher with the pringles": take them there
         if step.kind == "find":
             if people and not objs:
                 step.kind = "meet"
@@ -629,6 +661,11 @@ class TaskParser:
             step.kind = "guide"  # "take Robin to the kitchen" (but "deliver to Jordan" is a delivery)
         if step.kind == "count":
             step.kind, step.topic = "tell", "count"
+        if step.kind == "tell" and step.topic == "count" and objs and objs[0].obj is not None and \
+                objs[0].obj.superlative:
+            step.topic = "which"  # "count the three biggest objects": which they are
+        if step.kind == "guide" and users and objs and not people:
+            step.kind, step.topic = "tell", "which" if objs[0].obj and objs[0].obj.described else "where"  # "show me"
         # roles
         if objs:
             o = objs[0]
@@ -639,9 +676,21 @@ class TaskParser:
             if q and step.kind in ("find", "take", "bring"):
                 step.quantity = q
         if people:
-            p = people[0]
+            p = next((x for x in people if not x.pronoun), people[0])
             step.person, step.person_ref = p.person, p.pronoun
         step.user = bool(users)
+        pour = self._pouring(clause, objs, vclass)
+        if pour is not None:
+            step.kind, step.obj, step.obj_ref, step.container = "pour", pour[0], False, pour[1]
+            objs = [o for o in objs if o.obj is pour[0]]
+        used = [o for o in objs if not o.pronoun]
+        if len(used) > 1 and step.kind not in ("pour",):
+            step.unknown.append(used[1].obj.name or used[1].obj.category or "object")  # a second object: unsure
+        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and places:
+            about = PersonQuery()
+            self._locate(about, places[0].place)  # "who is in the kitchen"
+            step.about = about
+            places = places[1:]
         if step.topic in ("count", "name", "pose", "gender", "gesture") and people:
             step.about, step.person, step.person_ref = people[0].person, None, False
             if people[0].pronoun:
@@ -659,6 +708,10 @@ class TaskParser:
         # places: where to, and where things and people are
         for pl in places:
             owner = pl.owner
+            if pl.prep in _TO and step.kind == "meet" and step.person is not None and \
+                    not (step.person.room or step.person.location):
+                self._locate(step.person, pl.place)  # "go to the baby chair where Hayden is"
+                continue
             if pl.prep in _TO and not (step.kind in ("meet", "find") and owner is not None):
                 if not step.place and not (pl.prep == "for" and step.kind not in ("go",)):
                     step.place = pl.place
@@ -684,6 +737,21 @@ class TaskParser:
             if not step.via:
                 step.via = pl.place
         return step
+
+    def _pouring(self, clause: list[Tok], objs: list[Phrase], vclass: str):
+        """(what, into what) when the clause pours: "pour the cereal into the bowl", "put some cereal in the
+        bowl", "fill a bowl with milk"; None otherwise."""
+        if vclass not in ("pour", "put", "give", "bring", "take") or not objs:
+            return None
+        stuff = [o for o in objs if o.obj is not None and o.obj.name in self.pourable]
+        holders = [o for o in objs if o.obj is not None and (o.obj.name in self.containers or o.pronoun)]
+        if not stuff or (vclass != "pour" and not holders):
+            return None
+        what = stuff[0]
+        into = next((h for h in holders if h is not what), None)
+        if into is None:
+            return (what.obj, None) if vclass == "pour" else None
+        return what.obj, (into.obj if not into.pronoun else None)
 
     def _locate(self, p: PersonQuery, place: str) -> None:
         if place in self.world.rooms and place not in self.world.furniture:
@@ -779,6 +847,10 @@ class TaskParser:
         if a.kind == "meet" and a.person is not None and uses_person(b):
             b.person, b.person_ref = _merge_person(a.person, b.person), False
             return b
+        if a.kind in ("find", "take", "bring") and a.obj is not None and b.kind == "pour" and b.container is None and \
+                a.obj.name in self.containers:
+            b.container = a.obj  # "get a bowl and put some cereal in it"
+            return b
         if a.kind in ("find", "take", "bring", "put") and a.obj is not None and \
                 b.kind in ("bring", "give", "put", "take") and (b.obj is None or b.obj_ref) and \
                 not (a.kind in ("bring", "put") and (a.person is not None or a.place)):
@@ -826,11 +898,19 @@ class TaskParser:
         if lost is not None and len(unknown) > 1:
             return None  # several words nothing explains, one of them where a role goes: not understood
         if lost is not None:
-            # an unknown word where a role goes ("to Jordan", "on the table"): ask, never guess
+            # an unknown word where a role goes ("to Jordan", "on the table"): ask, never guess; the rest of the
+            # reading stays (what the answer will complete)
             word = next((w for w in lost.unknown), "that")
-            kind = {"take": "pick", "put": "place", "go": "navigate", "meet": "find_person"}.get(lost.kind, lost.kind)
-            return TaskResult("clarify", kind if kind in _INTENTS else "", {}, reply=f"Sorry, I don't know what "
-                              f"'{word}' is. What do you mean?", missing=["object"], unknown=unknown)
+            for s in steps:
+                s.lost = False
+            r = self._decide(steps, context)
+            if r is None:
+                return None
+            if r.outcome in ("act", "confirm"):
+                r.outcome, r.plan = "clarify", []
+                r.reply = f"Sorry, I don't know what '{word}' is. What do you mean?"
+                r.missing = ["object"]
+            return r
         last_person: PersonQuery | None = None
         last_obj: ObjectQuery | None = None
         for s in steps:
@@ -862,7 +942,7 @@ class TaskParser:
     def _deed(self, s: Step):
         w = self.world
         if s.kind == "pour":
-            return TaskResult("reject", "pour", {}, reply="Sorry, I can't pour things.")
+            return self._pour(s)
         if s.kind in ("none", "mention"):
             return TaskResult("reject", "", {}, reply="Sorry, I don't know what to do with that.")
         if s.kind == "go":
@@ -911,6 +991,27 @@ class TaskParser:
         if s.kind in ("take", "find", "bring", "put", "give"):
             return self._object_deed(s)
         return TaskResult("reject", "", {}, reply="Sorry, I can't do that.")
+
+    def _pour(self, s: Step):
+        """Fetch what is poured, go to the container and pour it in."""
+        w = self.world
+        q = s.obj or ObjectQuery()
+        slots = {"object": q.name, **({"target": s.container.name} if s.container is not None else {})}
+        if s.container is None:
+            return TaskResult("clarify", "pour", slots, reply=f"What should I pour the {q.name or 'it'} into?",
+                              missing=["target"])
+        res, into = resolve_objects(w, q), resolve_objects(w, s.container)
+        for r, qq in ((res, q), (into, s.container)):
+            if r.known and not r.items:
+                return TaskResult("reject", "pour", slots, reply=(r.reason or f"I don't see {qq.describe()}") + ".")
+        obj = (res.ties or res.items or [None])[0] if res.known else None
+        box = (into.ties or into.items or [None])[0] if into.known else None
+        plan = self._fetch(q, obj)
+        where = w.where(box) if box is not None else s.container.place
+        if where:
+            plan.append({"action": "navigate", "location": where})
+        plan.append({"action": "pour", "target": box.name if box is not None else s.container.name})
+        return "pour", slots, plan, f"Pouring the {q.name} into the {s.container.name}."
 
     def _object_deed(self, s: Step):
         w = self.world
@@ -1221,7 +1322,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
         j -= 1
     words: list[str] = []
     best = ""
-    while j >= 0 and toks[j].kind in ("word", "relation", "verb", "pron") and len(words) < 3:
+    while j >= 0 and toks[j].kind in ("word", "relation", "verb", "pron") and len(words) < 4:
         words.insert(0, toks[j].text)
         cand = " ".join(words)
         if cand in _TO or cand in _FROM or cand in _AT:
@@ -1230,6 +1331,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
     return best
 
 
+_POSSESSIVES = frozenset({"their", "his", "her", "my", "your", "its", "our"})
 _ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 _LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
                       "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",

@@ -103,9 +103,11 @@ world_defaults:
 tasks:
   verbs:
     go: [go, head, walk, drive, navigate, proceed, travel, get to, come, enter, visit, reach, cruise, run, roll,
+         bring me to, take me to,
          move to, move into, make your way, find your way, go over, head over, return, step, go back, head back]
     find: [find, locate, look for, search for, search, seek, seek for, spot, identify, detect, scan, see, check,
-           discover, look around for, try to find, look, look in, search in, find out, pinpoint, point out]
+           discover, look around for, try to find, look, look in, search in, find out, pinpoint, point out,
+           take a look, take a look at, have a look, have a look at, look around]
     meet: [meet, meet up with, greet, contact, approach, talk to, speak to, speak with, talk with, go see, see,
            say hello to, say hi to, introduce yourself to]
     take: [take, grab, pick up, pick, lift, remove, pick out, select, choose, carry, grasp, hold]
@@ -122,7 +124,10 @@ tasks:
            reveal, describe, list, name, give me the name, explain, state, ask, relay, recite, tell me]
     answer: [answer, respond, reply, respond to, answer to, reply to, take a question, take the question]
     count: [count, tally, find out how many]
-    pour: [pour]
+    pour: [pour, pour out, fill, make, serve]
+  # what can be poured, and into what: "put some cereal in the bowl" is pouring, "put the cup on the table" is not
+  pourable: [cereal, choco flakes, milk, water, water bottle, tea, coke, juice, coffee, spaghetti]
+  containers: [bowl, bowls, glass, mug, cup]
   person_nouns: {person: "", people: "", someone: "", somebody: "", anyone: "", anybody: "", human: "", humans: "",
                  individual: "", persons: "", guest: "", visitor: "", guy: male, man: male, men: male, boy: male,
                  boys: male, gentleman: male, male: male, males: male, woman: female, women: female, girl: female,
@@ -135,23 +140,26 @@ tasks:
                     whatever, product, products]
   gestures:
     waving: [waving, waving their hand, waving their hands, waving their arm, waving his hand,
-             waving her hand, waving at you, who is waving, waving hands, waving hello]
+             waving her hand, waving at you, waving hands, waving hello]
     raising left arm: [raising their left arm, raising their left hand, raising his left arm, raising her left arm,
                        with their left arm up, with their left hand up, with the left arm up, with left arm raised,
                        left arm raised, raising the left arm, raised their left arm, holding up their left arm,
-                       raising left hand, their left arm up, left hand up, left arm up]
+                       raising left hand, their left arm up, left hand up, left arm up, raised left arm, raised left hand,
+                       their left arm raised, their left hand raised]
     raising right arm: [raising their right arm, raising their right hand, raising his right arm, raising her right arm,
                         with their right arm up, with their right hand up, with the right arm up, with right arm raised,
                         right arm raised, raising the right arm, raised their right arm, holding up their right arm,
-                        raising right hand, their right arm up, right hand up, right arm up]
+                        raising right hand, their right arm up, right hand up, right arm up, raised right arm,
+                        raised right hand, their right arm raised, their right hand raised]
     raising arm: [raising their arm, raising an arm, raising the arm, raising a hand, raising their hand, with a raised
-                  arm, with their arm up, arm raised, hand raised, raise the arm, raising arm, raising hand]
+                  arm, with their arm up, arm raised, hand raised, raise the arm, raising arm, raising hand, raised arm,
+                  raised hand, their arm raised, their hand raised, their arm up, their hand up]
     pointing left: [pointing to the left, pointing left, pointing at the left, pointing leftward, points to the left,
                     pointing towards the left, points left, pointing to their left, pointing to his left, pointing to her left]
     pointing right: [pointing to the right, pointing right, pointing at the right, pointing rightward, points to the right,
                      pointing towards the right, points right, pointing to their right, pointing to his right,
                      pointing to her right]
-    pointing: [pointing, who is pointing, i am pointing to, i am pointing at, i'm pointing to, i'm pointing at,
+    pointing: [pointing, i am pointing to, i am pointing at, i'm pointing to, i'm pointing at,
                pointing at, points]
   postures:
     sitting: [sitting, seated, sitting down, sits, sat, sitting person]
@@ -197,13 +205,13 @@ tasks:
                what tomorrow is]
     date: [the date, today's date, what the date is, what date it is, what's the date, what is the date]
     joke: [a joke, joke, jokes, something funny, a funny story, a funny thing, a pun, something humorous]
-    result: [the result, the total, what the total is, the answer, the number, the count, the results]
+    result: [the result, the total, what the total is, the answer, the count, the results]
     question: [question, a question, the question, their question, his question, her question, questions, an inquiry,
                the inquiry, a query, their inquiry, his inquiry, her inquiry, their query, a question for, the questions]
     yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
                something about you, about you, a fact about yourself, a fact about you, your story]
   person_questions:
-    name: [the name of, the name, whose name, name of, their name, his name, her name, by name, who is there]
+    name: [the name of, the name, whose name, name of, their name, his name, her name, by name, who is there, name]
     pose: [the pose of, the pose, pose, what pose, posture, the posture of, position of the person]
     gender: [the gender of, gender, male or female, female or male, man or woman, woman or man, boy or girl,
              girl or boy, what gender, the sex of]
@@ -522,6 +530,16 @@ intents:
       - "[answer, respond to] $person:recipient"
     replies:
       act: ""
+  pour:
+    risk: low
+    expand: task
+    slots:
+      object: {type: object, required: true}
+      target: {type: thing, required: true}  # the container
+    expressions:
+      - "pour (some) (the) $object:object [into, in] $thing:target"
+    replies:
+      act: "Pouring {the_object} into {the_target}."
   cancel:
     risk: low
     expressions: [cancel, cancel that, cancel it, never mind, nevermind, forget it, forget about it, forget that,
