@@ -31,6 +31,9 @@ class MicSettings(msgspec.Struct, kw_only=True):
     lead_silence_s / tail_silence_s: silence played around each file (default 0.3 / 1.0 s), so the
         endpointer can close an utterance that ends at the end of a file.
     device: PortAudio device name or index for the live microphone (default: the system default).
+    quiet_batch: after 0.5 s of quiet, chunks go out this many at a time (default 4: 128 ms), a quarter of
+        the messages while nobody speaks; the first chunk with sound goes out at once with what was held
+        (hearing.gate.QuietBatcher). 1 = always one chunk at a time.
     """
 
     source: str = "none"
@@ -40,6 +43,7 @@ class MicSettings(msgspec.Struct, kw_only=True):
     lead_silence_s: float = 0.3
     tail_silence_s: float = 1.0
     device: str | int | None = None
+    quiet_batch: int = 4
 
 
 class MicActor(Actor):
@@ -54,6 +58,9 @@ class MicActor(Actor):
         self.t_stream = 0.0
         self.errors: list[str] = []
         self._mic: Any = None
+        from vta_runtime.hearing.gate import QuietBatcher
+
+        self._batcher = QuietBatcher(batch=self.settings.quiet_batch)
         if self.settings.source == "mic":
             from vta_runtime.hearing import open_microphone
 
@@ -84,10 +91,16 @@ class MicActor(Actor):
         for i in range(0, len(audio), CHUNK):
             if self.stopping.is_set():
                 return True
+            out = self._batcher.push(audio[i:i + CHUNK])
+            if not out:
+                continue
             # a chunk goes out when its last sample would have been captured, as from a real microphone
             due = t0 + (i + CHUNK) / 16000.0 / rate
             await asyncio.sleep(max(0.0, due - time.monotonic()))
-            self._chunk(audio[i:i + CHUNK], source=path)
+            for pcm in out:
+                self._chunk(pcm, source=path)
+        for pcm in self._batcher.flush():  # the file's end is not held back
+            self._chunk(pcm, source=path)
         return True
 
     def end_of_stream(self) -> None:
@@ -105,7 +118,8 @@ class MicActor(Actor):
                 # PortAudio's callback fills a queue; a worker thread waits on it, never the event loop
                 block = await asyncio.to_thread(self._mic.read, 0.5)
                 if block is not None:
-                    self._chunk(block, source="mic")
+                    for pcm in self._batcher.push(block):
+                        self._chunk(pcm, source="mic")
         else:
             await self.stopping.wait()
 

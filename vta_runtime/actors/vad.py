@@ -25,9 +25,11 @@ class VadSettings(EndpointerSettings, kw_only=True, frozen=True):
     """Endpointing settings: every field of hearing.EndpointerSettings (documented there), plus
 
     preprocess: DC removal, level normalization and clipping detection before the VAD (default True).
+    energy_gate: Silero sleeps while the room is quiet (hearing.gate.GatedVAD; default True).
     """
 
     preprocess: bool = True
+    energy_gate: bool = True
 
 
 class VadActor(Actor):
@@ -40,8 +42,10 @@ class VadActor(Actor):
 
     async def setup(self) -> None:
         from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD
+        from vta_runtime.hearing.gate import GatedVAD
 
-        self.endpointer = Endpointer(self.settings, vad=await asyncio.to_thread(SileroVAD))
+        vad = await asyncio.to_thread(SileroVAD)
+        self.endpointer = Endpointer(self.settings, vad=GatedVAD(vad) if self.settings.energy_gate else vad)
         self.pre = Preprocessor() if self.settings.preprocess else None
         self.inbox.lossy_limit = 8192  # 260 s of audio: fast file playback must never drop
         self.utterance_id = ""
