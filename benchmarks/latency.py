@@ -235,26 +235,48 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
     return out
 
 
-def false_stop_rate() -> tuple[int, int]:
-    """The spotter on ordinary speech: every non-stop clip and synthesized command, streamed like the actors."""
-    from vta_runtime.hearing import Endpointer, Speaker, StopSpotter, load_audio
+def spot_stream(spot, x: np.ndarray) -> tuple[bool, int]:
+    """The stop path offline, as the ASR actor runs it: the VAD's starts and ends open and close a
+    StopStream, and the spotter checks the newest audio every time 64 ms of new audio is due (every
+    due check is run: as many looks as a fast machine gets). (stop heard, checks run)."""
+    from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD, StopStream
+    from vta_runtime.hearing.gate import GatedVAD
+
+    ep, pre, st = Endpointer(vad=GatedVAD(SileroVAD())), Preprocessor(), StopStream()
+    n = 0
+    for i in range(0, x.size, 512):
+        chunk = x[i:i + 512]
+        st.feed(chunk)
+        for e in ep.feed(pre.process(chunk)[0]):
+            if e.kind == "start":
+                st.begin("u")
+            elif e.kind in ("end", "discard"):
+                st.end()
+        if st.due():
+            n += 1
+            if spot.check_audio(st.take()):
+                return True, n
+    return False, n
+
+
+def false_stop_rate() -> tuple[int, int, int, int]:
+    """The stop path on ordinary speech (every non-stop clip and synthesized command) and on the real
+    "stop" clips (tests/data, and /work/shared's when present): (false, ordinary, caught, stops)."""
+    from vta_runtime.hearing import Speaker, StopSpotter, load_audio
     from vta_runtime.hearing.commands import synthesize_command
 
     spot = StopSpotter().load()
+    pad = lambda x: np.concatenate([np.zeros(int(LEAD_S * SR), np.float32), x, np.zeros(SR, np.float32)])  # noqa: E731
     xs = [load_audio(p) for w in ["go", "left", "right", "yes", "no", "bird", "tree"]
           for p in sorted((DATA / w).glob("*.wav"))]
     for v, r in VOICES:
         xs += [synthesize_command(t, Speaker(v, r))[0] for t in COMMANDS + [LONG]]
-    false = 0
-    for x in xs:
-        ep = Endpointer()
-        hit = False
-        for i in range(0, x.size, 512):
-            for e in ep.feed(x[i:i + 512]):
-                if e.kind in ("partial", "pause", "end") and spot.check_audio(e.audio[-24000:]):
-                    hit = True
-        false += hit
-    return false, len(xs)
+    false = sum(spot_stream(spot, pad(x))[0] for x in xs)
+    stops = {p.name: p for p in sorted((DATA / "stop").glob("*.wav"))}
+    shared = Path("/work/shared/data/speech_commands/stop")
+    stops.update({p.name: p for p in sorted(shared.glob("*.wav"))} if shared.is_dir() else {})
+    caught = sum(spot_stream(spot, pad(load_audio(p)))[0] for p in stops.values())
+    return false, len(xs), caught, len(stops)
 
 
 def baseline(items: list[Item]) -> dict:
@@ -467,9 +489,9 @@ def main() -> None:
         summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "
                        f"({len(sms)}/{len(stops)} stopped)")
     if "false_stops" in only:
-        fs, ft = false_stop_rate()
-        print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%})")
-        summary.append(f"false stops {fs}/{ft}")
+        fs, ft, sc, st = false_stop_rate()
+        print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%}); real 'stop' clips caught: {sc}/{st}")
+        summary.append(f"false stops {fs}/{ft}; real stops caught {sc}/{st}")
     if "baseline" in only:
         base = baseline(items)
         bt = base["transcript_ms"]

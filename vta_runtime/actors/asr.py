@@ -10,10 +10,12 @@ speculatively, while the end-of-speech hangover runs. If the utterance then ends
 speech end, that result is the final transcript (no second decode); if speech came back, it is
 discarded and the final audio is transcribed as usual.
 
-Stop: the spotter (a second, 1-thread tiny model on its own thread) checks the tail of every
-growing utterance, every pause candidate and every final utterance, and the text of partial and
-final transcripts. A stop publishes on the e-stop key directly. An utterance in which a stop was
-heard yields the transcript "stop" only: nothing said around a stop may start a motion.
+Stop: the spotter listens to the microphone itself (hearing.StopStream): from the VAD's speech start
+to its end it checks the newest 1.5 s of audio every 64 ms of new audio, on its own worker (its own
+Transcriber, its own CTranslate2 worker of the shared weights), never waiting for the hangover, a
+final utterance or the main decoder. The text of partial, speculative and final transcripts is
+checked too. A stop publishes on the e-stop key directly. An utterance in which a stop was heard
+yields the transcript "stop" only: nothing said around a stop may start a motion.
 
 Non-speech (silence, noise, music) yields no transcript at all, only an `UtteranceDropped` notice.
 """
@@ -47,7 +49,9 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
         the spotter are both idle, i.e. when a core is free (default True).
     speculative: transcribe at the VAD's pause events so the final is ready at the end (default True).
     stop_spotter: run the dedicated stop check on the growing utterance (default True).
-    stop_tail_s: seconds of the end of the growing utterance the spotter looks at (default 1.5).
+    stop_tail_s: seconds of the newest audio the spotter looks at (default 1.5).
+    stop_every_ms: a spotter check is due after this much new audio (default 64; checks never queue up:
+        one at a time, each on the newest audio).
     bias: build the prompt from the domain's phrases and the world's names (default True).
     domain: the domain whose phrases bias the ASR (default "home_robot").
     rescore: when a final is no exact command, score the grammar sentences that sound like it against the same
@@ -64,6 +68,7 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     speculative: bool = True
     stop_spotter: bool = True
     stop_tail_s: float = 1.5
+    stop_every_ms: float = 64.0
     bias: bool = True
     domain: str = "home_robot"
     rescore: bool = True
@@ -74,7 +79,7 @@ class AsrActor(Actor):
 
     name = "asr"
     settings_type = AsrActorSettings
-    subscribes = (keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.WORLD)
+    subscribes = (keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.WORLD, keys.AUDIO, keys.SPEECH)
     publishes = (keys.TRANSCRIPT, keys.DROPPED, keys.ESTOP)
 
     async def setup(self) -> None:
@@ -94,9 +99,12 @@ class AsrActor(Actor):
         self._stop_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="stop-spotter")
         self._busy = 0
         self._stopped_utts: dict[str, str] = {}  # utterance_id -> the stop phrase heard
-        self._spotting = False
-        self._spot_waiting: tuple[m.UtteranceAudio, np.ndarray, bool] | None = None
+        from vta_runtime.hearing import StopStream
+
+        self.inbox.lossy_limit = 8192  # the microphone's audio (the spotter's) must not push out pause candidates
+        self._stop_stream = StopStream(tail_s=s.stop_tail_s, every_s=s.stop_every_ms / 1000.0)
         self._spot_task: asyncio.Task[Any] | None = None
+        self.stop_checks = 0
         self._partial_n = 0
         # utterance_id -> (t_start, t_end, future of the speculative result)
         self._spec: dict[str, tuple[float, float, asyncio.Future[Any]]] = {}
@@ -146,6 +154,13 @@ class AsrActor(Actor):
                         self.tr.set_bias(phrases=self._phrases, names=names)
                     if self.settings.rescore:
                         await asyncio.to_thread(self._build_grammar, msg)
+            case m.AudioChunk() if self.spotter is not None:
+                self._on_audio(msg)
+            case m.SpeechStarted() if self.spotter is not None:
+                self._stop_stream.begin(msg.utterance_id)
+                self._spot_if_due()
+            case m.SpeechEnded():
+                self._stop_stream.end()
             case m.UtteranceAudio(partial=True):
                 self._on_partial(msg)
             case m.UtteranceAudio():
@@ -156,20 +171,13 @@ class AsrActor(Actor):
         pcm = np.frombuffer(msg.pcm, np.float32)
         stopped = msg.utterance_id in self._stopped_utts
         if is_pause_candidate(msg):
-            # the main ASR's text is checked for a stop as soon as it is ready; the spotter covers
-            # the case where the main ASR is still busy with something else
-            if self.spotter is not None and not stopped and self._busy:
-                self._request_spot(msg, pcm, urgent=True)
+            # the main ASR's text is checked for a stop as soon as it is ready (the spotter has been
+            # listening to the audio all along)
             if self.settings.speculative:
                 self._speculate(msg, pcm)
             return
         self._partial_n += 1
-        # Two cores: growing partials alternate between the light stop check (tail, one core) and a
-        # partial transcript (which is checked for a stop too), each only when its worker is idle.
-        if self.spotter is not None and not stopped and (self._partial_n % 2 or not self.settings.partials):
-            if not self._spotting:
-                self._request_spot(msg, pcm, urgent=False)
-        elif self.settings.partials and self._busy == 0 and not self._spotting:
+        if self.settings.partials and self._busy == 0 and not stopped:
             self.spawn(self._partial(msg, pcm), "partial")
 
     def _speculate(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
@@ -188,29 +196,35 @@ class AsrActor(Actor):
             old[2].cancel()
         self._spec[msg.utterance_id] = (msg.t_start, msg.t_end, fut)
 
-    def _request_spot(self, msg: m.UtteranceAudio, pcm: np.ndarray, urgent: bool) -> None:
-        """Queue one stop check; the newest request replaces a waiting one (never a backlog)."""
-        if self._spot_waiting is not None and not urgent and self._spot_waiting[2]:
-            return  # an urgent (pause/final) check is waiting: keep it
-        self._spot_waiting = (msg, pcm, urgent)
-        self._spotting = True
-        if self._spot_task is None or self._spot_task.done():
+    # ---- the stop path: the spotter on the microphone's audio ------------------------------------
+    def _on_audio(self, msg: m.AudioChunk) -> None:
+        from vta_runtime.hearing import AudioError, pcm_from_bytes
+
+        if msg.sample_rate != 16000 or msg.end_of_stream:
+            return
+        try:
+            pcm = pcm_from_bytes(msg.pcm, msg.dtype)
+        except AudioError:
+            return  # the VAD refuses and counts bad chunks
+        self._stop_stream.feed(np.nan_to_num(pcm, nan=0.0, posinf=0.0, neginf=0.0), msg.t_mono)
+        self._spot_if_due()
+
+    def _spot_if_due(self) -> None:
+        if self._stop_stream.due() and self._stop_stream.utterance_id not in self._stopped_utts \
+                and (self._spot_task is None or self._spot_task.done()):
             self._spot_task = self.spawn(self._spot_worker(), "spot")
 
     async def _spot_worker(self) -> None:
+        """One check at a time, each on the newest audio, until none is due."""
         loop = asyncio.get_running_loop()
-        try:
-            while self._spot_waiting is not None:
-                msg, pcm, _ = self._spot_waiting
-                self._spot_waiting = None
-                if msg.utterance_id in self._stopped_utts:
-                    continue
-                tail = pcm[-int(self.settings.stop_tail_s * 16000):]
-                hit = await loop.run_in_executor(self._stop_pool, self.spotter.check_audio, tail)
-                if hit:
-                    self._stop(msg, "stop heard (spotter)", "stop")
-        finally:
-            self._spotting = False
+        st = self._stop_stream
+        while st.due() and st.utterance_id not in self._stopped_utts:
+            uid, t_mono = st.utterance_id, st.t_mono
+            tail = st.take()
+            hit = await loop.run_in_executor(self._stop_pool, self.spotter.check_audio, tail)
+            self.stop_checks += 1
+            if hit:
+                self._stop_utterance(uid, "stop heard (spotter)", "stop", t_mono)
 
     async def _partial(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
         self._busy += 1
@@ -224,12 +238,15 @@ class AsrActor(Actor):
             self._check_text_stop(msg, res.text)
 
     def _stop(self, msg: m.UtteranceAudio, reason: str, phrase: str) -> None:
-        if msg.utterance_id in self._stopped_utts:
+        self._stop_utterance(msg.utterance_id, reason, phrase, msg.t_speech_end_mono)
+
+    def _stop_utterance(self, utterance_id: str, reason: str, phrase: str, t_mono: float) -> None:
+        if utterance_id in self._stopped_utts:
             return
-        self._stopped_utts[msg.utterance_id] = phrase
+        self._stopped_utts[utterance_id] = phrase
         while len(self._stopped_utts) > 256:  # bounded: old utterances are long finished
             self._stopped_utts.pop(next(iter(self._stopped_utts)))
-        self.estop(reason, msg.utterance_id, msg.t_speech_end_mono)
+        self.estop(reason, utterance_id, t_mono)
 
     def _check_text_stop(self, msg: m.UtteranceAudio, text: str) -> None:
         if self.spotter is not None:
@@ -240,11 +257,6 @@ class AsrActor(Actor):
     # ---- finals -----------------------------------------------------------------------------------
     def _on_final(self, msg: m.UtteranceAudio) -> None:
         pcm = np.frombuffer(msg.pcm, np.float32)
-        spec = self._spec.get(msg.utterance_id)
-        reuse = spec is not None and abs(spec[0] - msg.t_start) < 1e-6 and abs(spec[1] - msg.t_end) < 1e-6
-        if self.spotter is not None and msg.utterance_id not in self._stopped_utts and self._busy and not reuse:
-            # the spotter answers even while the main ASR is busy with an earlier, long utterance
-            self._request_spot(msg, pcm, urgent=True)
         prev = self._final_chain
         task = self.spawn(self._final(msg, pcm, prev), "final")
         self._final_chain = task

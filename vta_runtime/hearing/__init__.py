@@ -8,7 +8,7 @@ from .endpointer import Endpointer, EndpointerSettings, VadEvent
 from .microphone import Microphone, MicrophoneUnavailable, open_microphone
 from .models import ModelNotFound, resolve_model
 from .preprocess import ChunkInfo, Preprocessor, PreprocessSettings
-from .stop import STOP_WORDS, StopSettings, StopSpotter
+from .stop import STOP_WORDS, StopSettings, StopSpotter, StopStream
 from .tts import Speaker, TtsError
 from .vad import SileroVAD
 
@@ -18,7 +18,7 @@ __all__ = [
     "SileroVAD", "Endpointer", "EndpointerSettings", "VadEvent",
     "Transcriber", "AsrSettings", "AsrResult", "build_prompt", "repair_loops",
     "resolve_model", "ModelNotFound",
-    "StopSpotter", "StopSettings", "STOP_WORDS",
+    "StopSpotter", "StopSettings", "StopStream", "STOP_WORDS",
     "Speaker", "TtsError",
     "open_microphone", "Microphone", "MicrophoneUnavailable",
 ]

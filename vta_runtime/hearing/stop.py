@@ -1,6 +1,7 @@
 """Stop fast path: spot "stop", "halt", "freeze", "emergency stop" in text and in the last second of audio."""
 from __future__ import annotations
 
+import collections
 import re
 import threading
 
@@ -10,7 +11,7 @@ import numpy as np
 from .asr import AsrResult, AsrSettings, Transcriber
 from .audio import SAMPLE_RATE, as_float32_pcm
 
-__all__ = ["StopSettings", "StopSpotter", "STOP_WORDS"]
+__all__ = ["StopSettings", "StopSpotter", "StopStream", "STOP_WORDS"]
 
 STOP_WORDS = ("stop", "halt", "freeze", "emergency stop")
 # Policy: a stop word right after a negation ("don't stop", "do not stop", "never stop") is not a
@@ -25,7 +26,16 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
 
     words: the stop vocabulary (single words, or two-word phrases such as "emergency stop").
     tail_s: check_audio looks at this much of the end of the audio.
-    min_confidence: an audio check needs at least this ASR confidence to count.
+    min_confidence: an audio check needs at least this ASR confidence to count. 0.45: checked every
+        64 ms on the growing utterance (StopStream), the first 100 ms of a word are often heard as
+        "Stop." at 0.35-0.41 ("dog", "down", "five", "on", "up"); real stops scored 0.47-0.84.
+    last_words: an audio check counts only when the stop word is among the last this many words it
+        heard (a stop older than that was checked when it was the newest; "Stop the lots of all men"
+        was a misheard "lots of almond"). Transcripts keep the any-occurrence rule (`find`).
+        Measured with both rules on the growing utterance (offline, a check per 64 ms of new audio):
+        13/14 stops caught (9/10 real Speech Commands "stop" clips, 4/4 synthesized, two of them at the
+        end of a sentence), 0/352 false stops (290 other real words, 22 synthesized commands, 40 real
+        picovoice orders); with 0.2 and any word: 14/352 false stops.
     prompt: bias prompt of the light audio check. A short command list measured best on the real
         Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
         demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
@@ -33,7 +43,8 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
 
     words: tuple[str, ...] = STOP_WORDS
     tail_s: float = 1.5
-    min_confidence: float = 0.2
+    min_confidence: float = 0.45
+    last_words: int = 2
     prompt: str = "Stop. Go. Turn left. Turn right. Yes. No. Go to the kitchen."
     max_new_tokens: int = 8
 
@@ -87,6 +98,12 @@ class StopSpotter:
         """True if text (a partial or final transcript) contains a stop command."""
         return self.find(text) is not None
 
+    def _heard_last(self, text: str) -> bool:
+        words = _WORD.findall(text.lower().replace("\u2019", "'"))
+        n = max(1, self.settings.last_words)
+        return self.find(" ".join(words[-n - 1:])) is not None and any(
+            w in self._singles or any(w in ph for ph in self._phrases) for w in words[-n:])
+
     def check_audio(self, pcm_tail: np.ndarray) -> bool:
         """Light ASR on the last tail_s of audio (a few tens of ms on one core); True if it says stop."""
         x = as_float32_pcm(np.asarray(pcm_tail))
@@ -99,4 +116,73 @@ class StopSpotter:
             res = self.transcriber.transcribe(x, partial=True, use_prompt=not self._own or bool(self.settings.prompt),
                                               max_new_tokens=self.settings.max_new_tokens)
             self.last = res
-        return res.is_speech and res.confidence >= self.settings.min_confidence and self.check_text(res.text)
+        return res.is_speech and res.confidence >= self.settings.min_confidence and self._heard_last(res.text)
+
+
+class StopStream:
+    """The stop path's own view of the microphone: the latest audio, and when the spotter looks at it.
+
+    It does not wait for the endpointer's hangover or for a final utterance: from the VAD's speech
+    start (`begin`) until its end (`end`), a check of the newest `tail_s` of audio is due whenever
+    `every_s` of new audio has come since the previous check began, so a "stop" is scored on the
+    growing utterance from its first 100-200 ms on and every few tens of ms after. The checks are
+    run by the caller on one worker of their own, one at a time (a slow check is never queued
+    behind: the next one takes the newest audio). A start whose end never comes (the VAD dropped
+    it as too short) ends by itself after `quiet_end_s` of quiet.
+    """
+
+    def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
+                 max_s: float = 20.0):
+        from .gate import QuietDetector
+
+        self.tail_n = int(tail_s * SAMPLE_RATE)
+        self.every_n = max(1, int(every_s * SAMPLE_RATE))
+        self.quiet_end_n = int(quiet_end_s * SAMPLE_RATE)
+        self.max_n = int(max_s * SAMPLE_RATE)
+        self._quiet = QuietDetector()
+        self._ring: collections.deque[np.ndarray] = collections.deque()
+        self._ring_n = 0
+        self.t_mono = 0.0  # when the newest audio was captured (the mic's stamp)
+        self.utterance_id = ""
+        self._total = 0  # samples fed since begin()
+        self._checked_at = 0  # _total when the last check took its audio
+        self._quiet_n = 0
+
+    @property
+    def active(self) -> bool:
+        """True while speech is open."""
+        return bool(self.utterance_id)
+
+    def begin(self, utterance_id: str) -> None:
+        """The VAD heard speech start: check from now on (the ring still holds the audio before it)."""
+        self.utterance_id = utterance_id or "speech"
+        self._total = self._checked_at = self._quiet_n = 0
+
+    def end(self) -> None:
+        """The VAD's end of speech."""
+        self.utterance_id = ""
+
+    def feed(self, pcm: np.ndarray, t_mono: float = 0.0) -> None:
+        """Append a chunk of 16 kHz mono float32 audio (any length)."""
+        if pcm.size == 0:
+            return
+        self._ring.append(pcm)
+        self._ring_n += pcm.size
+        while self._ring_n - self._ring[0].size >= self.tail_n:
+            self._ring_n -= self._ring.popleft().size
+        self.t_mono = t_mono
+        if self.active:
+            self._total += pcm.size
+            self._quiet_n = self._quiet_n + pcm.size if self._quiet(pcm) else 0
+            if self._quiet_n >= self.quiet_end_n or self._total >= self.max_n:
+                self.end()
+
+    def due(self) -> bool:
+        """A check should start now."""
+        return self.active and self._total - self._checked_at >= min(self.every_n, self._total) and self._total > 0
+
+    def take(self) -> np.ndarray:
+        """The newest tail_s of audio for a check (marks the check as started)."""
+        self._checked_at = self._total
+        x = np.concatenate(self._ring) if self._ring else np.zeros(0, np.float32)
+        return x[-self.tail_n:]
