@@ -470,10 +470,10 @@ class Parser:
         if task is None:
             return base
         if not task.task_like:
-            # a plain command: the templates know it best, unless they could not act on it (or were unsure) and
-            # the task reading explains every word and acts
-            if task.unknown or task.outcome not in ("act", "confirm") or \
-                    (base.outcome in ("act", "confirm") and not (base.quality < 1.0 and task.outcome == "act")):
+            # a plain command: the templates know it best, unless they could not act on it (or were unsure and the
+            # task reading explains every word and acts)
+            if task.outcome not in ("act", "confirm") or (base.outcome in ("act", "confirm") and (
+                    task.unknown or not (base.quality < 1.0 and task.outcome == "act"))):
                 return base
         elif task.outcome == "reject":
             if base.outcome in ("act", "confirm") or not task.grounded:

@@ -209,6 +209,15 @@ class TaskParser:
             if o.category:
                 add(o.category, "category", o.category)
                 add(_plural(o.category), "category", o.category)
+        heads: dict[str, set[str]] = {}
+        for o in world.objects.values():
+            words = o.kind.split()
+            if len(words) > 1:
+                for wd in words:
+                    heads.setdefault(wd, set()).add(o.kind)
+        for wd, kinds in heads.items():
+            if len(kinds) == 1 and len(wd) >= 4 and (wd,) not in lex:
+                add(wd, "object", next(iter(kinds)), 1)  # "the tuna": the tuna fish
         for n in sorted(rooms | set(world.places)):
             for ph in syn.get(n, []):
                 add(ph, "place", n, 1, room=n in rooms)
@@ -305,7 +314,9 @@ class TaskParser:
         if not steps or all(s.kind == "none" for s in steps):
             return None
         found = any(s.kind == "find" for s in steps[:-1])
+        before = len(steps)
         steps = self._merge(steps)
+        merged = len(steps) < before
         if any(s.kind == "none" for s in steps):
             return None
         r = self._decide(steps, context)
@@ -313,7 +324,8 @@ class TaskParser:
             return None
         # "find the coke in the bedroom and bring it to the shelf": one deed, the coke from there; the templates
         # would search and then fetch it from wherever the world has it
-        r.task_like = self._is_task(steps) or (found and not any(s.kind == "find" for s in steps))
+        r.task_like = self._is_task(steps) or (found and not any(s.kind == "find" for s in steps)) or \
+            (merged and len(steps) == 1 and steps[0].kind in ("bring", "put", "give"))
         return r
 
     def complete(self, intent: str, slots: dict) -> TaskResult:
@@ -403,9 +415,12 @@ class TaskParser:
                 k += 1
                 continue
             # ", who's at the cabinet": a relative clause stays with its person
-            rel = texts[k] == "," and k + 1 < len(toks) and texts[k + 1] in ("who", "who's", "whos", "which", "that",
-                                                                             "that's", "where") and \
-                bool(out[-1]) and out[-1][-1].kind in ("name", "person", "object", "thing", "category")
+            nxt = texts[k + 1] if k + 1 < len(toks) else ""
+            said_someone = any(t.kind in ("name", "person") for t in out[-1])
+            rel = texts[k] == "," and bool(out[-1]) and (
+                (nxt in ("who", "who's", "whos", "which", "that", "that's", "where") and
+                 (out[-1][-1].kind in ("name", "person", "object", "thing", "category") or said_someone)) or
+                (nxt in ("over", "at", "in", "by", "near") and said_someone and out[-1][-1].kind in ("name", "person")))
             bare = bool(out[-1]) and all(t.kind == "verb" or (t.kind == "word" and t.text in _LEADING)
                                          for t in out[-1])
             if cut is not None and out[-1] and not rel and not (bare and texts[k] == "and") and \
@@ -510,7 +525,8 @@ class TaskParser:
                     continue  # "the object that is ...", "the person who is ..."
                 is_person = t.value == "person"
                 same = next((ph for ph in reversed(out) if ph.kind == "person" and not ph.pronoun), None)
-                if is_person and same is not None and t.text in ("she", "he", "they", "she's", "he's", "they're"):
+                if is_person and same is not None and t.text in ("she", "he", "they", "she's", "he's", "they're", "him",
+                                                                 "her", "them", "hes", "shes", "theyre"):
                     last = same  # the same person, said again
                     continue
                 last = Phrase("person" if is_person else "obj", pronoun=True,
@@ -561,7 +577,8 @@ class TaskParser:
         """A clause -> a step: its verb (or question) and what the phrases are to it."""
         verbs = [t for t in clause if t.kind == "verb"]
         lead = [t for t in clause if not (t.kind == "word" and t.text in _LEADING)]
-        qw = next((t for t in clause if t.kind == "qword" and (t.value in ("how many", "number of", "how much") or
+        qw = next((t for t in clause if t.kind == "qword" and t.value in ("how many", "number of")), None) or \
+            next((t for t in clause if t.kind == "qword" and (t.value in ("how many", "number of", "how much") or
                                                               (lead and t is lead[0]) or
                                                               (len(lead) > 1 and t is lead[1] and lead[0].kind == "verb"))),
                   None)
@@ -598,7 +615,8 @@ class TaskParser:
             if p.pronoun and not objs and (vclass in ("take", "bring", "put") or
                                            (vclass == "give" and (len(people) > 1 or users))):
                 people.remove(p)
-                objs.append(Phrase("obj", obj=ObjectQuery(), pronoun=True))
+                p.kind, p.obj, p.person = "obj", ObjectQuery(), None  # the places it owns now belong to the object
+                objs.append(p)
         step = Step("none", unknown=unknown, text=" ".join(t.text for t in clause), fetch=fetch, lost=lost)
         if vclass == "answer" or (vclass == "tell" and verbs[0].text == "ask" and not topic and not objs):
             topic = "question"  # "answer what they ask", "ask him something"
@@ -795,7 +813,7 @@ class TaskParser:
         s.via = ""
 
     def _merge_pair(self, a: Step, b: Step, after: Step | None) -> Step | None:
-        uses_person = lambda x: x is not None and (x.person is None or x.person_ref) and \
+        uses_person = lambda x: x is not None and (x.person is None or x.person_ref or x.person.empty) and \
             x.kind in ("give", "tell", "answer", "follow", "guide", "bring", "meet")  # noqa: E731
         if a.kind == "mention":
             # "The person in the bathroom raising their arm, please give them the apple"
@@ -814,8 +832,11 @@ class TaskParser:
             a.person, a.person_ref = b.person, False
             return a
         if b.kind == "mention" and b.person_ref and b.person is not None and a.person is not None and \
-                (b.person.room or b.person.location) and not (a.person.room or a.person.location):
-            a.person = _merge_person(a.person, b.person)  # "Give Taylor the pasta. She's at the stove"
+                (b.person.room or b.person.location):
+            # "Give Taylor the pasta. She's at the stove": said about them afterwards, so where they are
+            where = b.person.location or b.person.room
+            a.person.room = a.person.location = ""
+            self._locate(a.person, where)
             return a
         if a.kind == "go" and a.place and b.kind != "go":
             # "go to the kitchen and find a person": the kitchen is where b happens
@@ -832,6 +853,23 @@ class TaskParser:
                     self._locate(a.person, b.place)
                 return a
             b.kind, b.person = "follow", a.person  # "meet Morgan at the drawer and go to the bedroom"
+            return b
+        if a.kind == "meet" and a.person is not None and b.kind == "tell" and \
+                b.topic in ("name", "pose", "gender", "gesture") and b.about is None:
+            b.about = a.person  # "find the person at the chair and tell me their name"
+            return b
+        if a.kind == "tell" and not a.topic and a.person is not None and b.kind == "answer" and b.person is None:
+            b.person = a.person  # "tell the person lying in the living room to answer the question"
+            return b
+        if a.kind in ("tell", "answer") and a.person is None and not a.user and b.kind == "meet" and \
+                b.person is not None and not b.person_ref:
+            a.person = b.person  # "say the time then locate a boy in the dining room": to him
+            return a
+        if a.kind in ("mention", "find", "take") and a.obj is not None and b.kind == "tell" and \
+                b.topic in ("which", "count") and b.obj is not None and not b.obj.place and a.obj.place:
+            # "Of the objects on the fireplace, which are the three largest?"
+            b.obj.place = a.obj.place
+            b.obj.category = b.obj.category or a.obj.category
             return b
         if a.kind in ("meet", "follow", "guide") and b.kind == "meet" and b.person_ref and a.person is not None and \
                 b.person is not None:
@@ -850,6 +888,13 @@ class TaskParser:
         if a.kind in ("find", "take", "bring") and a.obj is not None and b.kind == "pour" and b.container is None and \
                 a.obj.name in self.containers:
             b.container = a.obj  # "get a bowl and put some cereal in it"
+            return b
+        if a.kind in ("take", "bring", "put") and a.obj is not None and a.place and a.person is None and \
+                b.kind in ("give", "bring") and (b.obj is None or b.obj_ref) and b.person is not None and \
+                not (b.person.room or b.person.location):
+            # "take this glass to the kitchen and hand it to the person raising their right arm": they are there
+            self._locate(b.person, a.place)
+            b.obj, b.obj_ref, b.kind = a.obj, False, "bring"
             return b
         if a.kind in ("find", "take", "bring", "put") and a.obj is not None and \
                 b.kind in ("bring", "give", "put", "take") and (b.obj is None or b.obj_ref) and \
@@ -1346,4 +1391,5 @@ want need like would'd id i'd i'll ill gonna wanna something anything everything
 is's what's whats where's wheres who's whos it's its there's theres they're theyre you're youre
 all both each every other another same such very really too much many more most less least located placed
 find found get got back here there again first finally then next lastly over front top side floor ground
+today currently presently
 """.split())

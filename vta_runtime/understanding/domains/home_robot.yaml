@@ -121,7 +121,8 @@ tasks:
              go along with, walk behind, go with, stick with, trail behind, follow behind, walk alongside, shadow]
     guide: [guide, lead, escort, direct, conduct, usher, show the way, show the way to, accompany, show, help]
     tell: [tell, say, speak, inform, let know, let me know, notify, report, mention, share, announce, disclose,
-           reveal, describe, list, name, give me the name, explain, state, ask, relay, recite, tell me]
+           reveal, describe, list, name, give me the name, explain, state, ask, relay, recite, tell me, detail,
+           remind me, i need to know, i want to know, i would like to know, i'd like to know, provide]
     answer: [answer, respond, reply, respond to, answer to, reply to, take a question, take the question]
     count: [count, tally, find out how many]
     pour: [pour, pour out, fill, make, serve]
@@ -134,7 +135,7 @@ tasks:
                  girls: female, lady: female, ladies: female, female: female, females: female,
                  kid: "", child: "", operator: ""}
   plural_person_nouns: [people, persons, humans, men, boys, males, women, girls, ladies, females]
-  person_pronouns: [her, him, them, they, their, his, hers, theirs, he, she, they're, he's, she's]
+  person_pronouns: [her, him, them, they, their, his, hers, theirs, he, she, they're, he's, she's, hes, shes, theyre]
   object_pronouns: [it, that, this, these, those, them, it's]
   generic_objects: [object, objects, item, items, thing, things, stuff, article, articles, something, anything,
                     whatever, product, products]
@@ -200,9 +201,10 @@ tasks:
            time of day, what time]
     day: [what day it is, what day is it, the day, the day of the week, what day of the week it is, which day it is,
           what day of the week, today's day, what day today is, what day is today, what day its is, what today is,
-          what day]
+          what day, what weekday it is, the weekday, a day of the week, what day of the week it is today,
+          what day it is today]
     tomorrow: [what day tomorrow is, what day it is tomorrow, what day is tomorrow, tomorrow's day, the day tomorrow,
-               what tomorrow is]
+               what tomorrow is, what day is it tomorrow, what day will it be tomorrow, what day it will be tomorrow]
     date: [the date, today's date, what the date is, what date it is, what's the date, what is the date]
     joke: [a joke, joke, jokes, something funny, a funny story, a funny thing, a pun, something humorous]
     result: [the result, the total, what the total is, the answer, the count, the results]

@@ -1,0 +1,117 @@
+"""Whole tasks in the shipped home's world (people, described objects, questions, compositions, corrections),
+read from the world the body publishes: what the parser decides and the plan it makes."""
+from __future__ import annotations
+
+import datetime as dt
+
+import pytest
+
+from vta_runtime.sim import HomeSim
+from vta_runtime.understanding import Parser, ParserSettings
+
+
+@pytest.fixture(scope="module")
+def home_state():
+    return HomeSim().world_state()
+
+
+@pytest.fixture
+def home(domain, home_state):
+    clock = lambda: dt.datetime(2026, 3, 4, 15, 7)  # noqa: E731  a Wednesday afternoon
+    p = Parser(domain, ParserSettings(clock=clock, debug=True))
+    p.update_world(home_state)
+    return p
+
+
+def test_superlatives_resolve_against_the_physics(home):
+    r = home.parse("bring me the heaviest object on the kitchen counter")
+    assert (r.outcome, r.slots["object"]) == ("act", "water bottle")  # 0.3 kg against the glass's 0.1 kg
+    assert r.plan[:2] == [{"action": "navigate", "location": "kitchen counter"},
+                          {"action": "pick", "object": "water bottle", "color": ""}]
+    r = home.parse("what is the smallest thing on the coffee table")
+    assert r.plan == [{"action": "say", "text": "The smallest object on the coffee table is the phone."}]
+
+
+def test_a_tie_is_asked_about(home):
+    r = home.parse("bring me the heaviest object on the kitchen table")  # two cups of 0.12 kg
+    assert r.outcome == "clarify" and not r.plan and "red cup" in r.reply and "blue cup" in r.reply
+    r = home.parse("what is the heaviest object on the kitchen table")
+    assert r.plan[-1]["text"] == "The red cup and the blue cup are equally heavy."
+
+
+def test_left_and_right_as_the_robot_sees_them(home):
+    # from the charging station the robot looks west-north-west at the kitchen table: the blue cup (further east)
+    # stands to the right of the red one
+    assert home.parse("pick up the object to the left of the blue cup").plan[-1] == \
+        {"action": "pick", "object": "cup", "color": "red"}
+    assert home.parse("pick up the object to the right of the red cup").plan[-1] == \
+        {"action": "pick", "object": "cup", "color": "blue"}
+    r = home.parse("pick up the object to the left of the red cup")
+    assert r.outcome == "reject" and "left of the red cup" in r.reply
+
+
+def test_counts_are_the_worlds(home):
+    assert home.parse("how many cups are on the kitchen table").plan[-1]["text"] == "There are two cups on the kitchen table."
+    assert home.parse("how many people are in the living room").plan[-1]["text"] == "There are two people in the living room."
+    assert home.parse("how many women are in the bedroom").plan[-1]["text"] == "There is one woman in the bedroom."
+
+
+def test_people_by_description(home):
+    r = home.parse("give the apple to the person in the kitchen who is waving")
+    assert r.outcome == "act" and r.slots["recipient"] == "alex"
+    assert r.plan[-2:] == [{"action": "navigate", "location": "alex"}, {"action": "give", "recipient": "alex"}]
+    r = home.parse("tell the girl in the bedroom what day it is")
+    assert r.plan == [{"action": "navigate", "location": "tracy"}, {"action": "say", "text": "Today is Wednesday."}]
+    r = home.parse("find the person in the living room")  # Robin and Jamie
+    assert r.outcome == "clarify" and "Robin" in r.reply and "Jamie" in r.reply
+    r = home.parse("give the apple to the man in the bedroom")
+    assert r.outcome == "reject" and r.reply.startswith("I don't see the man")
+
+
+def test_telling_and_questions(home):
+    assert home.parse("what time is it").plan == [{"action": "say", "text": "It is 3:07 PM."}]
+    assert home.parse("what day is it tomorrow").plan[-1]["text"] == "Tomorrow is Thursday."
+    assert home.parse("what are you holding").plan[-1]["text"] == "I'm not holding anything."
+    r = home.parse("who invented the C programming language")
+    assert (r.intent, r.plan) == ("answer", [{"action": "say", "text": "Ken Thompson and Dennis Ritchie."}])
+    r = home.parse("go to the living room, find a sitting person and answer their question")
+    assert r.intent == "answer" and r.plan == [{"action": "navigate", "location": "robin"},
+                                               {"action": "say", "text": "Hello Robin, what is your question?"}]
+    for text in ("what time does the bakery open", "who are you", "tell me about the kitchen"):
+        assert home.parse(text).outcome != "act", text
+
+
+def test_compositions(home):
+    r = home.parse("meet Alex in the kitchen and follow them to the office")
+    assert (r.intent, r.plan[-1]) == ("follow", {"action": "follow", "target": "alex", "destination": "office"})
+    r = home.parse("take Robin from the living room to the kitchen")
+    assert (r.intent, r.plan[-1]) == ("guide", {"action": "guide", "target": "robin", "destination": "kitchen"})
+    r = home.parse("find the phone and give it to Jamie")
+    assert r.intent == "bring" and r.plan[-1] == {"action": "give", "recipient": "jamie"}
+    r = home.parse("bring the red cup to the bedroom")  # Tracy is there
+    assert (r.intent, r.slots["recipient"]) == ("bring", "tracy")
+    r = home.parse("bring the red cup to the office")  # Morgan is there
+    assert r.slots["recipient"] == "morgan"
+    r = home.parse("pour the water into the glass")
+    assert r.intent == "pour" and r.plan[-1] == {"action": "pour", "target": "glass"}
+
+
+def test_corrections_cancel_and_stop(home):
+    assert home.parse("go to the kitchen, no wait, the bedroom").plan == [{"action": "navigate", "location": "bedroom"}]
+    assert home.parse("go to the kitchen, I mean the office").slots == {"location": "office"}
+    r = home.parse("bring me the red cup, actually the blue one")
+    assert (r.slots["object"], r.slots["color"]) == ("cup", "blue")
+    assert home.parse("actually, go to the office").slots == {"location": "office"}
+    assert home.parse("cancel that").plan == [{"action": "cancel"}]
+    for text in ("stop walking immediately", "ok, halt right there", "go to the kitchen and then freeze",
+                 "freeze, robot", "stop going to the kitchen"):
+        r = home.parse(text)
+        assert (r.outcome, r.intent) == ("act", "stop"), text
+    assert home.parse("no don't go to the bedroom").outcome == "reject"  # a negation, not a correction
+
+
+def test_the_world_decides_only_what_it_knows(domain):
+    # names only (the domain's defaults): described objects and people are left to be looked for
+    p = Parser(domain, ParserSettings(debug=True))
+    r = p.parse("bring me the heaviest object on the kitchen counter")
+    assert r.outcome == "act" and {"action": "pick", "superlative": "heaviest", "source": "kitchen counter"} in r.plan
