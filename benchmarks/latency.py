@@ -94,6 +94,7 @@ async def open_pipeline(tmp: Path, humanoid_fast: bool):
     obs = SessionObserver(bus)
     obs.start()
     over = {"humanoid": {"fast": humanoid_fast}, "recovery": {"history_dir": str(tmp / "history")},
+            "asr": dict(ASR_OVERRIDES),
             "mic": {"source": "none", "realtime": True}}
     actors = [build_actor(n, bus, {}, over.get(n)) for n in EMBEDDED_ORDER if n != "recorder"]
     await start_all(actors)
@@ -438,6 +439,8 @@ def idle_cpu(seconds: float = 10.0) -> float:
         return float("nan")
 
 
+#: [actors.asr] settings for the run (--asr key=value)
+ASR_OVERRIDES: dict[str, object] = {}
 SECTIONS = ("latency", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
 
 
@@ -445,6 +448,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer recordings and stop trials")
     ap.add_argument("--only", metavar="LIST", help=f"comma-separated sections to run (default all): {','.join(SECTIONS)}")
+    ap.add_argument("--asr", action="append", default=[], metavar="KEY=VALUE",
+                    help="an ASR actor setting for the runs through the actors (e.g. cpu_threads=1); repeatable")
     ap.add_argument("--idle-child", type=float, help=argparse.SUPPRESS)
     ap.add_argument("--memory-child", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -454,6 +459,9 @@ def main() -> None:
     if args.memory_child:
         asyncio.run(_memory_child(Path(args.memory_child)))
         return
+    for kv in args.asr:
+        k, _, v = kv.partition("=")
+        ASR_OVERRIDES[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
     only = set(args.only.split(",")) if args.only else set(SECTIONS)
     unknown = only - set(SECTIONS)
     if unknown:

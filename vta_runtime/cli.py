@@ -323,6 +323,11 @@ async def _send(args: argparse.Namespace) -> int:
     if not cfg.connect:
         raise _settings_error("vta send talks to a running robot: give --connect tcp/HOST:PORT "
                               "(or `connect` in --config)")
+    if not args.text and not args.audio:
+        raise _settings_error("give what to send: --text COMMAND or --audio FILE (repeatable)")
+    for f in args.audio or []:
+        if not Path(f).is_file():
+            raise _settings_error(f"audio file not found: {f}")
     bus = await open_bus(cfg, args.timeout)
     sig = Interrupts()
     obs = SessionObserver(bus)
@@ -334,8 +339,10 @@ async def _send(args: argparse.Namespace) -> int:
             raise Unreachable(f"no robot {bus.robot!r} answered on {', '.join(cfg.connect)} within "
                               f"{args.timeout:g} s (no world state: is its humanoid actor running?)")
         ok = await until_stopped(drive(bus, obs, DriveOptions(
-            texts=list(args.text), interrupt_after_s=args.interrupt_after, settle_timeout_s=args.timeout),
+            texts=list(args.text or []), interrupt_after_s=args.interrupt_after, settle_timeout_s=args.timeout),
             sig.stop), sig.stop)
+        if args.audio and not sig.interrupted:
+            ok = await until_stopped(_send_audio(bus, obs, args.audio, args.timeout), sig.stop) and ok
         if sig.interrupted:
             await _stop_robot(bus, obs)
     finally:
@@ -347,6 +354,43 @@ async def _send(args: argparse.Namespace) -> int:
     if sig.interrupted:
         return sig.exit_code
     return 0 if ok else 1
+
+
+async def _send_audio(bus: Any, obs: Any, files: list[str], timeout: float) -> bool:
+    """Stream each file in real time on the robot's audio key, as its microphone would, and wait for what
+    was heard in it to settle. The same pacing and chunks as the mic actor: it plays them."""
+    from vta_runtime import keys
+    from vta_runtime.actors.mic import MicActor, MicSettings
+    from vta_runtime.errors import Unreachable
+
+    # what is said before the robot's VAD and ASR have loaded their models would be lost: wait for their heartbeats
+    alive: set[str] = set()
+    ready = asyncio.Event()
+    need = {"vad", "asr"}
+
+    def on_health(key: str, msg: Any) -> None:
+        if getattr(msg, "state", "") == "running" and getattr(msg, "actor", "") in need:
+            alive.add(msg.actor)
+            if alive >= need:
+                ready.set()
+
+    sub = bus.subscribe(keys.HEALTH, loop=asyncio.get_running_loop(), on_message=on_health)
+    try:
+        await asyncio.wait_for(ready.wait(), timeout)
+    except asyncio.TimeoutError:
+        raise Unreachable(f"the robot's {' and '.join(sorted(need - alive))} actor did not answer within "
+                          f"{timeout:g} s: is it deployed with the actors that hear (vad, asr)?") from None
+    finally:
+        sub.close()
+    mic = MicActor(bus, MicSettings(source="none", realtime=True))
+    await mic.setup()
+    ok = True
+    for f in files:
+        if not await mic.play(f):
+            print(f"error: {mic.errors[-1]}", file=sys.stderr)
+            ok = False
+        ok = await obs.wait_all_settled(timeout) and ok
+    return ok
 
 
 def _up(args: argparse.Namespace) -> int:
@@ -644,8 +688,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --text: seconds to wait for one utterance to settle (default 240)")
     p.set_defaults(func=_up)
 
-    p = command("send", "send typed commands to a running robot and report what happened")
-    p.add_argument("--text", action="append", required=True, help="a command to send (repeatable, in order)")
+    p = command("send", "send typed or spoken commands to a running robot and report what happened")
+    p.add_argument("--text", action="append", help="a command to send (repeatable, in order)")
+    p.add_argument("--audio", action="append", metavar="FILE",
+                   help="an audio file to stream in real time as the robot's microphone (repeatable, after the texts)")
     p.add_argument("--report", metavar="PATH", help=report_help)
     p.add_argument("--json", action="store_true", help=json_help)
     p.add_argument("--interrupt-after", type=float, metavar="SIM_S",
