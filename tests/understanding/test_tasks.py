@@ -115,3 +115,17 @@ def test_the_world_decides_only_what_it_knows(domain):
     p = Parser(domain, ParserSettings(debug=True))
     r = p.parse("bring me the heaviest object on the kitchen counter")
     assert r.outcome == "act" and {"action": "pick", "superlative": "heaviest", "source": "kitchen counter"} in r.plan
+
+
+def test_which_person_is_asked_and_the_answer_taken(home):
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("go to the person in the living room", 0.0)  # Robin and Jamie are there
+    assert t.action == "ask" and "Robin" in t.reply and "Jamie" in t.reply
+    t = d.on_utterance("Robin", 1.0)
+    assert t.action == "execute" and t.plan == [{"action": "navigate", "location": "robin"}]
+    t = d.on_utterance("give the phone to the person in the living room", 2.0)
+    assert t.action == "ask"
+    t = d.on_utterance("jamie", 3.0)
+    assert t.action == "execute" and t.plan[-1] == {"action": "give", "recipient": "jamie"}

@@ -996,7 +996,7 @@ class TaskParser:
             return "navigate", {"location": s.place}, [{"action": "navigate", "location": s.place}], \
                 f"Going to the {s.place}."
         if s.kind == "meet":
-            who = self._person(s.person)
+            who = self._person(s.person, "find_person", "target")
             if isinstance(who, TaskResult):
                 return who
             slots = self._person_slots("target", s.person, who)
@@ -1007,7 +1007,7 @@ class TaskParser:
             if s.person is None:
                 return TaskResult("clarify", s.kind, {}, reply="Whom should I follow?" if s.kind == "follow" else
                                   "Whom should I guide?", missing=["target"])
-            who = self._person(s.person)
+            who = self._person(s.person, s.kind, "target", {"destination": s.place} if s.place else {})
             if isinstance(who, TaskResult):
                 return who
             slots = self._person_slots("target", s.person, who)
@@ -1026,7 +1026,7 @@ class TaskParser:
         if s.kind == "answer":
             if s.person is None and not s.user:
                 s.person = PersonQuery()
-            who = self._person(s.person) if s.person is not None else "user"
+            who = self._person(s.person, "answer", "recipient") if s.person is not None else "user"
             if isinstance(who, TaskResult):
                 return who
             slots = self._person_slots("recipient", s.person, who) if s.person is not None else {"recipient": "user"}
@@ -1063,7 +1063,7 @@ class TaskParser:
         kind = s.kind
         if kind == "give" and s.obj is None and not s.obj_ref and (s.person is not None or s.user):
             # "give it to Robin" with nothing before: hand over what is held
-            who = self._person(s.person) if s.person is not None else "user"
+            who = self._person(s.person, "give", "recipient") if s.person is not None else "user"
             if isinstance(who, TaskResult):
                 return who
             slots = self._person_slots("recipient", s.person, who) if s.person is not None else {"recipient": "user"}
@@ -1138,7 +1138,7 @@ class TaskParser:
 
     def _deliver(self, s: Step, slots: dict, fetch: list[dict], label: str, obj) -> tuple | TaskResult:
         if s.person is not None:
-            who = self._person(s.person)
+            who = self._person(s.person, "bring", "recipient", slots)
             if isinstance(who, TaskResult):
                 return who
             slots.update(self._person_slots("recipient", s.person, who))
@@ -1164,9 +1164,10 @@ class TaskParser:
         return ([{"action": "navigate", "location": src}] if src else []) + \
             [{"action": "pick", "object": obj.kind, "color": obj.color}]
 
-    def _person(self, q: PersonQuery | None):
+    def _person(self, q: PersonQuery | None, intent: str = "", role: str = "", slots: dict | None = None):
         """The name of the person a description means in this world; "" when the world cannot tell (look for
-        them there); a TaskResult to ask (several fit) or refuse (nobody fits)."""
+        them there); a TaskResult to ask (several fit: the answer fills `role` of `intent`) or refuse (nobody
+        fits)."""
         if q is None:
             return ""
         res = resolve_people(self.world, q)
@@ -1174,8 +1175,8 @@ class TaskParser:
             return ""
         if res.ties:
             names = [p.name.title() for p in res.ties]
-            return TaskResult("clarify", "", {}, reply=f"Which one: {_or(names)}?", missing=["person"],
-                              choices=[p.name for p in res.ties])
+            return TaskResult("clarify", intent, dict(slots or {}), reply=f"Which one: {_or(names)}?",
+                              missing=[role] if role else ["person"], choices=[p.name for p in res.ties])
         if not res.items:
             return TaskResult("reject", "", {}, reply=(res.reason or f"I don't see {q.describe()}") + ".")
         return res.items[0].name
@@ -1269,7 +1270,7 @@ class TaskParser:
         listener = s.person
         who = "user"
         if listener is not None:
-            who = self._person(listener)
+            who = self._person(listener, "tell", "recipient", slots)
             if isinstance(who, TaskResult):
                 return who
             slots.update(self._person_slots("recipient", listener, who))
