@@ -129,3 +129,17 @@ def test_which_person_is_asked_and_the_answer_taken(home):
     assert t.action == "ask"
     t = d.on_utterance("jamie", 3.0)
     assert t.action == "execute" and t.plan[-1] == {"action": "give", "recipient": "jamie"}
+
+
+def test_it_is_what_was_said_before(home):
+    from vta_runtime.understanding import DialogContext
+
+    ctx = DialogContext()
+    home.parse("pick up the red cup", context=ctx)
+    r = home.parse("give it to the person in the kitchen who is waving", context=ctx)
+    assert r.outcome == "act" and r.slots["object"] == "cup" and r.slots["color"] == "red"
+    assert r.plan[-1] == {"action": "give", "recipient": "alex"}
+
+    home.parse("go to Robin", context=ctx)
+    r = home.parse("give her the blue cup", context=ctx)
+    assert r.plan[-1] == {"action": "give", "recipient": "robin"}

@@ -26,6 +26,7 @@ class DialogContext:
     last_place: str | None = None
     history: list[str] = field(default_factory=list)  # recent understood utterances, newest last
     max_history: int = 20
+    last_person: str | None = None  # the person named or resolved last ("her", "them" in the next command)
 
     def remember(self, outcome) -> None:
         """Take the mentions of a parse (any ParseOutcome that understood an intent)."""
@@ -41,9 +42,15 @@ class DialogContext:
                 v = p.slots.get(key)
                 if isinstance(v, str) and v and v != "user":
                     self.last_place = v
+            who = p.slots.get("recipient") or (p.slots.get("target") if p.intent in _PERSON_TARGETS else None)
+            if isinstance(who, str) and who and who != "user":
+                self.last_person = who
         if outcome.text:
             self.history.append(outcome.text)
             del self.history[:-self.max_history]
 
     def copy(self) -> "DialogContext":
-        return DialogContext(self.last_object, self.last_place, list(self.history), self.max_history)
+        return DialogContext(self.last_object, self.last_place, list(self.history), self.max_history, self.last_person)
+
+
+_PERSON_TARGETS = frozenset({"follow", "guide", "find_person"})  # intents whose `target` is a person

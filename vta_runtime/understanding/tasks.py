@@ -956,10 +956,11 @@ class TaskParser:
                 r.reply = f"Sorry, I don't know what '{word}' is. What do you mean?"
                 r.missing = ["object"]
             return r
-        last_person: PersonQuery | None = None
-        last_obj: ObjectQuery | None = None
+        named = getattr(context, "last_person", None)
+        last_person = PersonQuery(name=named) if named and named in self.world.people else None
+        last_obj = self._it(context)
         for s in steps:
-            if s.person_ref and s.person is None:
+            if s.person_ref and (s.person is None or s.person.empty) and last_person is not None:
                 s.person = last_person
             if s.obj_ref and last_obj is not None:
                 s.obj = last_obj
@@ -1163,6 +1164,15 @@ class TaskParser:
         src = q.place if q.place and (q.place in w.furniture or not obj.on) else (w.where(obj) if obj else q.place)
         return ([{"action": "navigate", "location": src}] if src else []) + \
             [{"action": "pick", "object": obj.kind, "color": obj.color}]
+
+    def _it(self, context) -> ObjectQuery | None:
+        """What "it" is before anything in this utterance: the object the dialog mentioned last, else the one in
+        the hand."""
+        mention = getattr(context, "last_object", None)
+        if mention is not None and getattr(mention, "kind", ""):
+            return ObjectQuery(name=mention.kind, color=mention.color or "")
+        held = self.world.objects.get(self.world.held_object) if self.world.held_object else None
+        return ObjectQuery(name=held.kind, color=held.color) if held is not None else None
 
     def _person(self, q: PersonQuery | None, intent: str = "", role: str = "", slots: dict | None = None):
         """The name of the person a description means in this world; "" when the world cannot tell (look for
