@@ -91,20 +91,49 @@ class Inbox:
 
 
 class PeerWatch:
-    """Dead-man bookkeeping: which watched actors' heartbeats stopped arriving, and which came back."""
+    """Dead-man bookkeeping for the actors one actor depends on.
+
+    A watched actor is lost when its heartbeat is silent for `timeout_s`, and at once when its liveliness
+    token vanishes (a crashed process, a lost router). A heartbeat with a new incarnation means it
+    restarted: whatever it was doing is gone. It is back with its first heartbeat after a loss. An actor
+    that said goodbye (a clean shutdown) is forgotten, not lost; an actor never seen has not started.
+    """
 
     def __init__(self, names: tuple[str, ...] | list[str], timeout_s: float) -> None:
         self.names = set(names)
         self.timeout_s = timeout_s
         self.last_seen: dict[str, float] = {}
+        self.incarnation: dict[str, str] = {}
         self.lost: set[str] = set()
 
-    def seen(self, actor: str, now: float) -> None:
-        if actor in self.names:
-            self.last_seen[actor] = now
+    def seen(self, actor: str, now: float, incarnation: str = "") -> bool:
+        """One heartbeat; True when it shows that the actor restarted since its last one."""
+        if actor not in self.names:
+            return False
+        old = self.incarnation.get(actor, "")
+        self.incarnation[actor] = incarnation
+        self.last_seen[actor] = now
+        return bool(old and incarnation and old != incarnation and actor not in self.lost)
+
+    def left(self, actor: str) -> bool:
+        """The actor said goodbye; True when it was watched and known."""
+        if actor not in self.names or actor not in self.last_seen:
+            return False
+        self.last_seen.pop(actor, None)
+        self.incarnation.pop(actor, None)
+        self.lost.discard(actor)
+        return True
+
+    def vanished(self, actor: str) -> bool:
+        """Its liveliness token went: lost now. True when that is news."""
+        if actor not in self.names or actor in self.lost or actor not in self.last_seen:
+            return False
+        del self.last_seen[actor]  # back only with a fresh heartbeat
+        self.lost.add(actor)
+        return True
 
     def check(self, now: float) -> tuple[list[str], list[str]]:
-        """(newly lost, newly back). An actor never seen is not lost: it has not started yet."""
+        """(newly lost, newly back)."""
         gone = sorted(a for a, t in self.last_seen.items() if now - t > self.timeout_s and a not in self.lost)
         back = sorted(a for a in self.lost if now - self.last_seen.get(a, -1e9) <= self.timeout_s)
         self.lost.update(gone)
@@ -120,7 +149,7 @@ class Actor:
     settings_type: ClassVar[type] = NoSettings
     subscribes: ClassVar[tuple[Stream, ...]] = ()
     publishes: ClassVar[tuple[Stream, ...]] = ()
-    heartbeat_s: ClassVar[float] = 0.5
+    heartbeat_s: ClassVar[float] = 0.25
 
     def __init__(self, bus: Bus, settings: Any = None) -> None:
         self.bus = bus
@@ -135,6 +164,9 @@ class Actor:
         self._token: Any = None
         self.stopping = asyncio.Event()
         self.state = "created"
+        self.incarnation = m.new_id()  # this start of the actor; a restart gets a new one
+        self.watch: PeerWatch | None = None
+        self._watch_token: Any = None
 
     # ---- to override ----------------------------------------------------
     async def setup(self) -> None:
@@ -154,6 +186,15 @@ class Actor:
     async def cleanup(self) -> None:
         """Flush and close."""
 
+    async def peers_lost(self, names: list[str], reason: str) -> None:
+        """Watched actors were lost (silent, vanished, restarted): `reason` says how. Make the robot safe."""
+
+    async def peers_back(self, names: list[str]) -> None:
+        """Watched actors are back after a loss."""
+
+    async def peer_left(self, name: str) -> None:
+        """A watched actor shut down cleanly."""
+
     # ---- helpers ----------------------------------------------------------
     def publish(self, stream: Stream, msg: m.Message) -> None:
         """Publish one message, stamped with this robot's id."""
@@ -161,10 +202,19 @@ class Actor:
         self.bus.publish(stream, msg, actor=self.name)
         self.counters["published"] += 1
 
-    def estop(self, reason: str, utterance_id: str = "", t_speech_end_mono: float = 0.0) -> None:
-        """Publish a stop on this actor's own e-stop key."""
+    def estop(self, reason: str, utterance_id: str = "", t_speech_end_mono: float = 0.0,
+              lost: list[str] | None = None) -> None:
+        """Publish a stop on this actor's own e-stop key (`lost`: the actors a watchdog lost)."""
         self.publish(keys.ESTOP, m.EStop(reason=reason, source=self.name, utterance_id=utterance_id,
-                                         t_speech_end_mono=t_speech_end_mono))
+                                         t_speech_end_mono=t_speech_end_mono, lost=list(lost or [])))
+
+    def watch_peers(self, names: list[str] | tuple[str, ...], timeout_s: float) -> PeerWatch:
+        """The dead-man watch on `names`: heartbeats on their own keys, their liveliness tokens and their
+        incarnations, checked every 50 ms; calls peers_lost / peers_back / peer_left. Call in setup()."""
+        self.watch = PeerWatch(names, timeout_s)
+        self._watch_token = self.bus.watch_liveliness(self._on_liveliness)
+        self.spawn(self._watchdog_loop(), "watchdog")
+        return self.watch
 
     def drop_queued(self) -> list[tuple[str, Any]]:
         """Discard queued data messages (after a stop, nothing queued before it may act); returns them."""
@@ -192,7 +242,38 @@ class Actor:
         c = self.counters
         return m.Health(actor=self.name, state=self.state, received=c["received"], published=c["published"],
                         decode_errors=c["decode_errors"], handler_errors=c["handler_errors"],
-                        dropped=self.inbox.dropped, pid=os.getpid(), urgent_received=c["urgent_received"])
+                        dropped=self.inbox.dropped, pid=os.getpid(), urgent_received=c["urgent_received"],
+                        incarnation=self.incarnation)
+
+    # ---- the peer watch ---------------------------------------------------------
+    def _on_heartbeat(self, key: str, msg: m.Health) -> None:
+        # straight from the subscription callback, never queued behind data: a busy handler must not make
+        # a live peer look dead. The publisher is the key's actor chunk, never the message's own claim.
+        assert self.watch is not None
+        actor = key.split("/")[2]
+        if msg.state in ("stopping", "stopped"):
+            if self.watch.left(actor):
+                self.spawn(self.peer_left(actor), f"left:{actor}")
+        elif self.watch.seen(actor, time.monotonic(), msg.incarnation):
+            self.log.warning("watchdog: %s restarted (a new incarnation)", actor)
+            self.spawn(self.peers_lost([actor], f"the {actor} restarted"), f"lost:{actor}")
+
+    def _on_liveliness(self, actor: str, alive: bool) -> None:
+        if self.watch is not None and not alive and self.watch.vanished(actor):
+            self.log.warning("watchdog: %s vanished (its liveliness token is gone)", actor)
+            self.spawn(self.peers_lost([actor], f"lost contact with the {actor}"), f"lost:{actor}")
+
+    async def _watchdog_loop(self) -> None:
+        assert self.watch is not None
+        while True:
+            await asyncio.sleep(0.05)
+            gone, back = self.watch.check(time.monotonic())
+            if gone:
+                self.log.warning("watchdog: %s silent for %g s", ", ".join(gone), self.watch.timeout_s)
+                await self.peers_lost(gone, "lost contact with the " + ", ".join(gone))
+            if back:
+                self.log.warning("watchdog: %s back", ", ".join(back))
+                await self.peers_back(back)
 
     # ---- lifecycle ----------------------------------------------------------
     def _on_message(self, stream: Stream, key: str, msg: Any) -> None:
@@ -203,6 +284,8 @@ class Actor:
             self.counters["decode_errors"] += 1
             self.log.warning("undecodable payload on %s (%d bytes): %s", key, msg.size, msg.error)
             return
+        if isinstance(msg, m.Health) and self.watch is not None:
+            self._on_heartbeat(key, msg)
         if stream.urgent:
             self._urgent.put_nowait((key, msg))
         else:
@@ -286,6 +369,9 @@ class Actor:
         self.stopping.set()
         for sub in self._subs:
             sub.close()
+        if self._watch_token is not None:
+            self._watch_token.undeclare()
+            self._watch_token = None
         await self.drain(drain_timeout)
         for t in self._tasks:
             t.cancel()
@@ -298,6 +384,13 @@ class Actor:
             await self.cleanup()
         except Exception as exc:
             self.log.error("cleanup failed: %r", exc, exc_info=True)
+        # goodbye: whoever watches this actor sees a clean exit, not a crash (the short pause lets the
+        # heartbeat reach them before the liveliness token's end does)
+        try:
+            self.bus.publish(keys.HEALTH, self.health(), actor=self.name)
+            await asyncio.sleep(0.05)
+        except Exception:  # zenoh may already be closed
+            pass
         if self._token is not None:
             try:
                 self._token.undeclare()

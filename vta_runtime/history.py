@@ -68,8 +68,10 @@ class History:
             self.rejected.write(rec)
 
     def append_result(self, utterance_id: str, turn: Any, result: Any) -> None:
+        """A plan's end; `turn` is the DialogTurn that started it, None when another process did."""
         self.main.write({"time": time.time(), "kind": "result", "utterance_id": utterance_id,
-                         "text": turn.text, "intent": turn.intent, "plan_id": result.plan_id,
+                         "text": turn.text if turn is not None else "",
+                         "intent": turn.intent if turn is not None else "", "plan_id": result.plan_id,
                          "status": result.status, "results": list(result.results)})
 
     def close(self) -> None:

@@ -128,14 +128,21 @@ class Supervisor:
             child.task = asyncio.get_running_loop().create_task(self._watch(child), name=f"watch:{child.name}")
 
     async def stop(self) -> None:
-        for child in reversed(list(self.children.values())):
+        # the actors first, all at once, and the router only after they are gone: an actor that shuts
+        # down cleanly says goodbye through the router, so its watchers see an exit, not a lost robot
+        actors = [c for c in reversed(list(self.children.values())) if c.name != "router"]
+        await self._stop_children(actors)
+        await self._stop_children([c for c in self.children.values() if c.name == "router"])
+
+    async def _stop_children(self, children: list[Child]) -> None:
+        for child in children:
             child.stopping = True
             if child.proc and child.proc.returncode is None:
                 try:
                     child.proc.send_signal(signal.SIGTERM)
                 except ProcessLookupError:
                     pass
-        for child in reversed(list(self.children.values())):
+        for child in children:
             if child.proc and child.proc.returncode is None:
                 try:
                     await asyncio.wait_for(child.proc.wait(), 8.0)

@@ -7,14 +7,21 @@ The e-stop cancels everything at once and discards whatever was queued before it
 from __future__ import annotations
 
 import asyncio
+import collections
+import json
+import logging
+import os
 import time
+from pathlib import Path
 from typing import Any
 
 import msgspec
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.actor import Actor, PeerWatch
+from vta_runtime.actor import Actor
+
+log = logging.getLogger("vta.controller")
 
 KNOWN_ACTIONS = {
     "navigate", "move", "turn", "pick", "place", "give", "find", "look_at", "follow", "gesture",
@@ -30,8 +37,12 @@ class ControllerSettings(msgspec.Struct, kw_only=True):
     goal_timeout_s: wall seconds to wait for one goal's result before failing the plan (default 180).
     accept_timeout_s: wall seconds for the body to accept or refuse a goal (default 5).
     watch: actors whose heartbeats the controller depends on (default humanoid, intent, recovery).
-    watchdog_s: a watched actor silent this long (wall s) stops the robot (default 3); commands are
-        refused until it is back, and no old motion ever resumes on its own.
+    watchdog_s: a watched actor silent this long (wall s) stops the robot (default 2.5); one that vanishes
+        (its process died, the router went) or restarts stops it at once. The running plan ends
+        "aborted"; commands are refused until the actor is back; no old motion ever resumes on its own.
+    journal: where the plan in progress is kept, so that a restarted controller reports how it ended
+        ("aborted") instead of leaving it open (default "auto": out/state/controller-<robot>.json when the
+        controller runs as its own process, none in the embedded single process; "" = none).
     """
 
     max_move_m: float = 10.0
@@ -39,7 +50,49 @@ class ControllerSettings(msgspec.Struct, kw_only=True):
     goal_timeout_s: float = 180.0
     accept_timeout_s: float = 5.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["humanoid", "intent", "recovery"])
-    watchdog_s: float = 3.0
+    watchdog_s: float = 2.5
+    journal: str = "auto"
+
+
+class PlanJournal:
+    """The plan in progress, on disk (one small JSON file, replaced atomically), so that the next start
+    of the controller can report how a plan of a crashed one ended."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+
+    def write(self, plan: m.Plan, results: list[dict[str, str]], step: int) -> None:
+        rec = {"plan_id": plan.plan_id, "utterance_id": plan.utterance_id, "robot": plan.robot,
+               "actions": [s.action for s in plan.steps], "results": results, "step": step, "t_wall": time.time()}
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        tmp.write_text(json.dumps(rec))
+        os.replace(tmp, self.path)
+
+    def clear(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+    def take(self) -> dict[str, Any] | None:
+        """The plan a previous run left open (and forget it), or None."""
+        try:
+            rec = json.loads(self.path.read_text())
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError) as exc:
+            log.warning("unreadable plan journal %s (%s): ignored", self.path, exc)
+            rec = None
+        self.clear()
+        return rec if isinstance(rec, dict) and rec.get("plan_id") else None
+
+
+def abandoned_result(rec: dict[str, Any], reason: str) -> m.PlanResult:
+    """The PlanResult of a journalled plan that nobody finished: its done steps, then the running one aborted."""
+    actions = [str(a) for a in rec.get("actions") or []]
+    results = [dict(r) for r in rec.get("results") or [] if isinstance(r, dict)]
+    step = min(len(results), max(len(actions) - 1, 0))
+    results.append({"action": actions[step] if actions else "", "status": "aborted", "reason": reason})
+    return m.PlanResult(plan_id=str(rec["plan_id"]), status="aborted", results=results,
+                        utterance_id=str(rec.get("utterance_id") or ""), robot=str(rec.get("robot") or "robot1"))
 
 
 def check_step(step: m.PlanStep, s: ControllerSettings) -> str:
@@ -78,30 +131,78 @@ class ControllerActor(Actor):
         self._stop_epoch = 0
         self._reported: set[str] = set()  # plans whose PlanResult went out (exactly one each)
         self.last_estop_mono = 0.0
-        self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
-        self.spawn(self._watchdog(), "watchdog")
+        self._cancel = ("cancelled", "preempted")  # how the plan being cancelled ends: (status, reason)
+        # results the dialog may not have heard (published during a loss, or left by a crashed controller):
+        # published again when it is heard from again; the dialog and observers take a plan's end once
+        self._recent: collections.deque[tuple[float, m.PlanResult]] = collections.deque(maxlen=64)
+        self._unheard: dict[str, m.PlanResult] = {}
+        path = self.settings.journal
+        if path == "auto":
+            path = "" if self.bus.config.mode == "embedded" else f"out/state/controller-{self.robot}.json"
+        self.journal = PlanJournal(path) if path else None
+        left = self.journal.take() if self.journal is not None else None
+        if left is not None:
+            res = abandoned_result(left, "the controller restarted while it ran")
+            self.log.warning("plan %s of an earlier controller never ended: reporting it aborted", res.plan_id)
+            self._unheard[res.plan_id] = res
+        # start from "stopped": whatever an earlier controller left running on the body is cancelled
+        self.publish(keys.GOAL, m.ActionCancel(mode="cancel"))
+        self.watch_peers(self.settings.watch, self.settings.watchdog_s)
+        if self._unheard:
+            self.spawn(self._deliver_when_heard(), "deliver")
 
-    async def _watchdog(self) -> None:
-        while True:
-            await asyncio.sleep(0.2)
-            gone, back = self.watch.check(time.monotonic())
-            if gone:
-                names = ", ".join(gone)
-                self.log.warning("watchdog: lost contact with %s; stopping", names)
-                self.estop(f"watchdog: lost contact with {names}")
-            if back:
-                self.log.warning("watchdog: %s back; taking commands again", ", ".join(back))
+    # ---- faults --------------------------------------------------------------------------------
+    async def peers_lost(self, names: list[str], reason: str) -> None:
+        self.log.warning("watchdog: %s; stopping", reason)
+        now = time.monotonic()
+        # what went out just before the loss was noticed may have been lost with it
+        for t, res in self._recent:
+            if now - t <= self.settings.watchdog_s + 1.0:
+                self._unheard[res.plan_id] = res
+        self.estop(f"watchdog: {reason}", lost=names)
+        await self._halt(reason)
 
+    async def peers_back(self, names: list[str]) -> None:
+        self.log.warning("watchdog: %s back; taking commands again", ", ".join(names))
+        self._resend()
+
+    async def peer_left(self, name: str) -> None:
+        await self._halt(f"the {name} shut down")
+
+    async def _deliver_when_heard(self) -> None:
+        """Results left by an earlier controller go out once the dialog is listening (bounded wait)."""
+        deadline = time.monotonic() + 30.0
+        while "recovery" in self.watch.names and "recovery" not in self.watch.last_seen \
+                and time.monotonic() < deadline:
+            await asyncio.sleep(0.05)
+        self._resend()
+
+    def _resend(self) -> None:
+        pending, self._unheard = list(self._unheard.values()), {}
+        for res in pending:
+            self.log.info("publishing the end of plan %s again (%s)", res.plan_id, res.status)
+            self.publish(keys.PLAN_RESULT, res)
+
+    async def _halt(self, reason: str) -> None:
+        """A fault: cancel what runs and what is queued; the plan ends aborted with the reason."""
+        self._stop_epoch += 1
+        for _key, queued in self.drop_queued():
+            if isinstance(queued, m.Plan):
+                self._finish(queued, "aborted", [{"action": s.action, "status": "aborted",
+                                                 "reason": f"stopped before it started: {reason}"}
+                                                for s in queued.steps[:1]])
+        self.publish(keys.GOAL, m.ActionCancel(mode="cancel"))
+        await self._preempt(reason, status="aborted")
+
+    # ---- messages ------------------------------------------------------------------------------
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
             case m.Health():
-                self.watch.seen(msg.actor, time.monotonic())
+                pass  # the peer watch took it on arrival
             case m.Plan() if self.watch.lost:
                 reason = f"I can't act while I can't hear the {', '.join(sorted(self.watch.lost))} actor"
                 first = msg.steps[0].action if msg.steps else ""
-                self.publish(keys.PLAN_RESULT, m.PlanResult(
-                    plan_id=msg.plan_id, status="rejected", utterance_id=msg.utterance_id,
-                    results=[{"action": first, "status": "rejected", "reason": reason}]))
+                self._finish(msg, "rejected", [{"action": first, "status": "rejected", "reason": reason}])
             case m.Plan():
                 await self._preempt("preempted by a new command")
                 self._current = msg
@@ -127,20 +228,27 @@ class ControllerActor(Actor):
         if isinstance(msg, m.EStop):
             self.last_estop_mono = time.monotonic()
             self._stop_epoch += 1
+            # a dead-man stop from a watchdog (the body's or this one's) is a fault, anything else a person's stop
+            fault = bool(msg.lost) and key.split("/")[2] in ("controller", "humanoid")
+            status = "aborted" if fault else "cancelled"
             for _key, queued in self.drop_queued():
                 if isinstance(queued, m.Plan):  # it never started: say so, so nobody waits for it
-                    self.publish(keys.PLAN_RESULT, m.PlanResult(
-                        plan_id=queued.plan_id, status="cancelled", utterance_id=queued.utterance_id,
-                        results=[{"action": s.action, "status": "cancelled", "reason": "stopped before it started"}
-                                 for s in queued.steps[:1]]))
+                    self._finish(queued, status, [{"action": s.action, "status": status,
+                                                   "reason": "stopped before it started"} for s in queued.steps[:1]])
             # the body got the same e-stop directly; this cancels what the controller would send next
             self.publish(keys.GOAL, m.ActionCancel(mode="cancel", utterance_id=msg.utterance_id))
-            await self._preempt(f"stopped ({msg.reason or 'stop'})", status="cancelled")
+            await self._preempt(f"stopped ({msg.reason[:200] or 'stop'})", status=status)
+
+    async def shutdown(self, drain_timeout: float = 2.0) -> None:
+        if self.state == "running":  # a plan that runs now ends here, and says why
+            await self._halt("the controller shut down")
+        await super().shutdown(drain_timeout)
 
     async def _preempt(self, reason: str, status: str = "cancelled") -> None:
         task, plan = self._plan_task, self._current
         if task is None or task.done() or plan is None:
             return
+        self._cancel = (status, reason)
         task.cancel()
         try:
             await task
@@ -160,7 +268,7 @@ class ControllerActor(Actor):
         results: list[dict[str, str]] = []
         status = "succeeded"
         try:
-            for step in plan.steps:
+            for i, step in enumerate(plan.steps):
                 if epoch != self._stop_epoch:
                     status = "cancelled"
                     break
@@ -169,17 +277,20 @@ class ControllerActor(Actor):
                     results.append({"action": step.action, "status": "rejected", "reason": reason})
                     status = "rejected"
                     break
+                if self.journal is not None:
+                    self.journal.write(plan, results, i)
                 res = await self._run_goal(plan, step)
                 results.append({"action": step.action, "status": res.status, "reason": res.reason})
                 if res.status != "succeeded":
                     status = res.status
                     break
         except asyncio.CancelledError:
-            status = "cancelled"
+            status, why = self._cancel
             done = len(results)
             if done < len(plan.steps):
-                results.append({"action": plan.steps[done].action, "status": "cancelled",
-                                "reason": "stopped" if epoch != self._stop_epoch else "preempted"})
+                results.append({"action": plan.steps[done].action, "status": status,
+                                "reason": why if status == "aborted" else
+                                ("stopped" if epoch != self._stop_epoch else "preempted")})
             self._finish(plan, status, results)
             raise
         self._finish(plan, status, results)
@@ -190,8 +301,13 @@ class ControllerActor(Actor):
         self._reported.add(plan.plan_id)
         if self._current is plan:
             self._current = None
-        self.publish(keys.PLAN_RESULT, m.PlanResult(plan_id=plan.plan_id, status=status, results=results,
-                                                    utterance_id=plan.utterance_id))
+            if self.journal is not None:
+                self.journal.clear()
+        res = m.PlanResult(plan_id=plan.plan_id, status=status, results=results, utterance_id=plan.utterance_id)
+        self.publish(keys.PLAN_RESULT, res)
+        self._recent.append((time.monotonic(), res))
+        if self.watch is not None and "recovery" in self.watch.lost:
+            self._unheard[res.plan_id] = res
 
     async def _run_goal(self, plan: m.Plan, step: m.PlanStep) -> m.ActionResult:
         loop = asyncio.get_running_loop()

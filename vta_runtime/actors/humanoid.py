@@ -15,7 +15,7 @@ import msgspec
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.actor import Actor, PeerWatch
+from vta_runtime.actor import Actor
 
 
 class HumanoidSettings(msgspec.Struct, kw_only=True):
@@ -27,8 +27,10 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     poses_period_s: sim seconds between geom-pose publications for 3D views (default 0.1; 0 = never).
     scene_period_s: wall seconds between re-publications of the static scene geometry, so late
         subscribers (a recorder started later) get it too (default 5).
-    watch / watchdog_s: the dead-man: when the controller's heartbeat is silent this long (wall s;
-        a dead controller, a lost router), the body stops by itself (default controller, 3 s).
+    watch / watchdog_s: the dead-man: when the controller's heartbeat is silent this long (wall s; a
+        frozen controller, a silent router) the body stops by itself (default controller, 2.5 s); when its
+        liveliness token vanishes (a dead controller, a lost router) or it restarts (a new incarnation in
+        its heartbeat), at once. Its goal is dropped, never resumed.
     """
 
     fast: bool = False
@@ -37,7 +39,7 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     poses_period_s: float = 0.1
     scene_period_s: float = 5.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
-    watchdog_s: float = 3.0
+    watchdog_s: float = 2.5
 
 
 class HumanoidActor(Actor):
@@ -57,23 +59,30 @@ class HumanoidActor(Actor):
         self._last_world = -1e9
         self.estops = 0
         self._sim_lock = asyncio.Lock()
-        self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
-        self.spawn(self._watchdog(), "watchdog")
+        self.watch_peers(self.settings.watch, self.settings.watchdog_s)
 
-    async def _watchdog(self) -> None:
-        while True:
-            await asyncio.sleep(0.1)
-            gone, _back = self.watch.check(time.monotonic())
-            if gone:
-                reason = f"watchdog: lost contact with {', '.join(gone)}"
-                self.log.warning("%s; stopping the body", reason)
-                self.sim.estop(reason)
-                self.estop(reason)
+    async def peers_lost(self, names: list[str], reason: str) -> None:
+        self.log.warning("watchdog: %s; stopping the body", reason)
+        self._stop(f"watchdog: {reason}")
+        self.estop(f"watchdog: {reason}", lost=names)
+
+    async def peer_left(self, name: str) -> None:
+        self.log.info("the %s shut down; the body holds still", name)
+        self._stop(f"the {name} shut down")
+
+    def _stop(self, reason: str) -> None:
+        """Zero velocity now; the running goal and everything queued are dropped, never resumed."""
+        self.estops += 1
+        self.sim.estop(reason)
+        for gid in list(self._say_until):
+            del self._say_until[gid]
+            self._result(gid, "say", "cancelled", "stopped")
+        self.drop_queued()
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
             case m.Health():
-                self.watch.seen(msg.actor, time.monotonic())
+                pass  # the peer watch took it on arrival
             case m.ActionGoal(action="say"):
                 self._accept(msg, True, "")
                 text = str(msg.args.get("text", ""))
@@ -98,12 +107,7 @@ class HumanoidActor(Actor):
 
     async def handle_urgent(self, key: str, msg: Any) -> None:
         if isinstance(msg, m.EStop):
-            self.estops += 1
-            self.sim.estop(msg.reason or "stop")
-            for gid in list(self._say_until):
-                del self._say_until[gid]
-                self._result(gid, "say", "cancelled", "stopped")
-            self.drop_queued()
+            self._stop(msg.reason[:200] or "stop")
 
     def _accept(self, goal: m.ActionGoal, ok: bool, reason: str) -> None:
         self.publish(keys.ACTION, m.ActionAccepted(goal_id=goal.goal_id, action=goal.action, accepted=ok,

@@ -62,6 +62,7 @@ class RecoveryActor(Actor):
 
             self.history = History(self.settings.history_dir)
         self._plans: dict[str, m.DialogTurn] = {}
+        self._ended: dict[str, None] = {}  # plans whose end was handled (insertion-ordered, bounded)
         self._pending_uid = ""
         self.spawn(self._ticker(), "ticker")
 
@@ -85,19 +86,24 @@ class RecoveryActor(Actor):
             case m.ParseResult():
                 turn = self.dm.on_utterance(msg.text, time.monotonic(), asr_confidence=msg.confidence)
                 self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
+            case m.PlanResult() if msg.plan_id in self._ended:
+                pass  # the same end again: the controller re-sends what a fault may have swallowed
             case m.PlanResult():
+                self._ended[msg.plan_id] = None
+                while len(self._ended) > 1024:
+                    self._ended.pop(next(iter(self._ended)))
                 done = self._plans.pop(msg.plan_id, None)
                 for r in msg.results:
                     # what the body found out is the answer: "I'm in the kitchen, holding the red cup"
                     if r.get("action") in ("status", "find") and r.get("status") == "succeeded" and r.get("reason"):
                         self._say(r["reason"], msg.utterance_id)
                 failed = next((r for r in msg.results if r.get("status") not in ("succeeded",)), None)
-                if failed and msg.status in ("failed", "rejected"):
+                if failed and msg.status in ("failed", "rejected", "aborted"):
                     reply = self.dm.on_action_result(failed.get("action", ""), failed.get("status", ""),
                                                      failed.get("reason", ""))
                     if reply:
                         self._say(reply, msg.utterance_id)
-                if self.history is not None and done is not None:
+                if self.history is not None:  # also the end of a plan an earlier dialog process started
                     self.history.append_result(msg.utterance_id, done, msg)
 
     async def handle_urgent(self, key: str, msg: Any) -> None:

@@ -189,7 +189,9 @@ class PlanResult(Message, tag="plan_result"):
     """The end of a plan: every step's result."""
 
     plan_id: str = ""
-    status: str = "succeeded"  # succeeded | failed | cancelled | rejected
+    # succeeded | failed | cancelled (a person's stop or a new command) | rejected | aborted (a fault ended it:
+    # a watchdog, a controller restart; the step's reason says which)
+    status: str = "succeeded"
     results: list[dict[str, str]] = []
 
 
@@ -246,11 +248,16 @@ class ControlCommand(Message, tag="control_command"):
 
 
 class EStop(Message, tag="estop"):
-    """Stop everything now. Handled before anything else, by every actor that moves."""
+    """Stop everything now. Handled before anything else, by every actor that moves.
+
+    `source` is a claim: receivers take the publisher from the key (vta/<robot>/<actor>/estop).
+    `lost` names the actors a watchdog lost (a dead-man stop), empty for any other stop.
+    """
 
     reason: str = ""
     source: str = ""
     t_speech_end_mono: float = 0.0
+    lost: list[str] = []
 
 
 # ---- world ---------------------------------------------------------------
@@ -378,6 +385,8 @@ class Health(Message, tag="health"):
     dropped: int = 0
     pid: int = 0
     urgent_received: int = 0
+    # a fresh id per start of the actor: a new one means the actor restarted (whatever its pid)
+    incarnation: str = ""
 
 
 ALL_MESSAGES = (
