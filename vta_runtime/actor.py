@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 import msgspec
 
 from vta_runtime import keys
-from vta_runtime.bus import Bus, DecodeFailure
+from vta_runtime.bus import Bus, DecodeFailure, PayloadTooLarge
 from vta_runtime.keys import QoS, Stream
 from vta_runtime import messages as m
 
@@ -132,6 +132,13 @@ class PeerWatch:
         self.lost.add(actor)
         return True
 
+    def credit(self, blind_s: float) -> None:
+        """The watcher was blind for `blind_s` (its own loop stalled): that long does not count as silence."""
+        if blind_s > 0:
+            now = time.monotonic()
+            for a in self.last_seen:
+                self.last_seen[a] = min(self.last_seen[a] + blind_s, now)
+
     def check(self, now: float) -> tuple[list[str], list[str]]:
         """(newly lost, newly back)."""
         gone = sorted(a for a, t in self.last_seen.items() if now - t > self.timeout_s and a not in self.lost)
@@ -196,11 +203,18 @@ class Actor:
         """A watched actor shut down cleanly."""
 
     # ---- helpers ----------------------------------------------------------
-    def publish(self, stream: Stream, msg: m.Message) -> None:
-        """Publish one message, stamped with this robot's id."""
+    def publish(self, stream: Stream, msg: m.Message) -> bool:
+        """Publish one message, stamped with this robot's id. One larger than its stream carries is not
+        sent (counted, logged once per burst): False."""
         msg.robot = self.robot
-        self.bus.publish(stream, msg, actor=self.name)
+        try:
+            self.bus.publish(stream, msg, actor=self.name)
+        except PayloadTooLarge as exc:
+            self.counters["oversized"] += 1
+            self.bus.burst.warning(f"publish:{stream.name}", f"{self.name}: not published: {exc}")
+            return False
         self.counters["published"] += 1
+        return True
 
     def estop(self, reason: str, utterance_id: str = "", t_speech_end_mono: float = 0.0,
               lost: list[str] | None = None) -> None:
@@ -243,7 +257,7 @@ class Actor:
         return m.Health(actor=self.name, state=self.state, received=c["received"], published=c["published"],
                         decode_errors=c["decode_errors"], handler_errors=c["handler_errors"],
                         dropped=self.inbox.dropped, pid=os.getpid(), urgent_received=c["urgent_received"],
-                        incarnation=self.incarnation)
+                        incarnation=self.incarnation, oversized=c["oversized"])
 
     # ---- the peer watch ---------------------------------------------------------
     def _on_heartbeat(self, key: str, msg: m.Health) -> None:
@@ -265,9 +279,15 @@ class Actor:
 
     async def _watchdog_loop(self) -> None:
         assert self.watch is not None
+        last = time.monotonic()
         while True:
             await asyncio.sleep(0.05)
-            gone, back = self.watch.check(time.monotonic())
+            now = time.monotonic()
+            # this loop itself stalled (a blocking call, an overloaded machine): heartbeats that arrived
+            # meanwhile are still queued behind it, so that time is no evidence of a silent peer
+            self.watch.credit(now - last - 0.05 if now - last > 0.3 else 0.0)
+            last = now
+            gone, back = self.watch.check(now)
             if gone:
                 self.log.warning("watchdog: %s silent for %g s", ", ".join(gone), self.watch.timeout_s)
                 await self.peers_lost(gone, "lost contact with the " + ", ".join(gone))
@@ -281,8 +301,12 @@ class Actor:
         if stream.urgent:
             self.counters["urgent_received"] += 1
         if isinstance(msg, DecodeFailure):
+            if msg.oversized:  # the bus logged it (once per burst)
+                self.counters["oversized"] += 1
+                return
             self.counters["decode_errors"] += 1
-            self.log.warning("undecodable payload on %s (%d bytes): %s", key, msg.size, msg.error)
+            self.bus.burst.warning(f"decode:{key}", f"{self.name}: undecodable payload on {key} "
+                                   f"({msg.size} bytes): {msg.error[:200]}")
             return
         if isinstance(msg, m.Health) and self.watch is not None:
             self._on_heartbeat(key, msg)

@@ -7,8 +7,10 @@ msgpack on the wire, encoders and decoders built once.
 from __future__ import annotations
 
 import asyncio
+import collections
 import json
 import logging
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -17,9 +19,31 @@ import msgspec
 import zenoh
 
 from vta_runtime import keys
+from vta_runtime import messages as m
 from vta_runtime.keys import QoS, Stream
 
 log = logging.getLogger(__name__)
+
+
+class BurstLog:
+    """Logs the first of a burst of like events at once, then at most one line per `every_s` with the
+    count of those it held back (a flood of bad messages must not become a flood of log lines)."""
+
+    def __init__(self, logger: logging.Logger, every_s: float = 10.0) -> None:
+        self.log = logger
+        self.every_s = every_s
+        self._last: dict[str, float] = {}
+        self._held: collections.Counter[str] = collections.Counter()
+
+    def warning(self, what: str, text: str) -> None:
+        now = time.monotonic()
+        last = self._last.get(what)
+        if last is not None and now - last < self.every_s:
+            self._held[what] += 1
+            return
+        held = self._held.pop(what, 0)
+        self._last[what] = now
+        self.log.warning("%s%s", text, f" (and {held} more like it in the last {self.every_s:g} s)" if held else "")
 
 def _enc_hook(obj: Any) -> Any:
     # numpy scalars and arrays from the simulation and the audio stack travel as plain numbers/lists
@@ -133,11 +157,16 @@ class Subscription:
 
 @dataclass
 class DecodeFailure:
-    """A payload on a key that did not decode as that stream's types."""
+    """A payload on a key that did not decode as that stream's types, or was too large to try."""
 
     key: str
     error: str
     size: int
+    oversized: bool = False
+
+
+class PayloadTooLarge(ValueError):
+    """A message whose encoding exceeds its stream's max_bytes (keys.py): not published."""
 
 
 class Bus:
@@ -149,6 +178,9 @@ class Bus:
         self.robot = config.robot
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._closed = False
+        #: what this session refused or corrected: forged publisher claims, oversized payloads
+        self.counters: collections.Counter[str] = collections.Counter()
+        self.burst = BurstLog(log)
 
     @classmethod
     def open(cls, config: BusConfig | None = None) -> "Bus":
@@ -165,10 +197,15 @@ class Bus:
             key = stream.key_for(self.robot, actor or "operator")
         else:
             key = stream.key(self.robot)
+        data = encode(msg)
+        if len(data) > stream.max_bytes:
+            self.counters["oversized_out"] += 1
+            raise PayloadTooLarge(f"{type(msg).__name__} of {len(data)} bytes on {key}: "
+                                  f"the stream carries at most {stream.max_bytes}")
         pub = self._publishers.get(key)
         if pub is None:
             pub = self._publishers[key] = self.session.declare_publisher(key, **_QOS[stream.qos])
-        pub.put(encode(msg))
+        pub.put(data)
 
     def put_raw(self, key: str, payload: bytes) -> None:
         """Publish raw bytes on a key (replay, tests of bad input)."""
@@ -185,11 +222,20 @@ class Bus:
         loop = loop or asyncio.get_running_loop()
         sub = Subscription(maxsize)
 
-        def deliver(key: str, payload: bytes) -> None:
-            try:
-                msg: Any = decode(stream, payload)
-            except (msgspec.DecodeError, msgspec.ValidationError) as exc:
-                msg = DecodeFailure(key, str(exc), len(payload))
+        claims = getattr(stream, "claims", "")
+        limit = stream.max_bytes
+
+        def deliver(key: str, payload: bytes | int) -> None:
+            if isinstance(payload, int):  # too large: never copied, never decoded
+                msg: Any = self._oversized(stream, key, payload)
+            else:
+                try:
+                    msg = decode(stream, payload)
+                except (msgspec.DecodeError, msgspec.ValidationError) as exc:
+                    msg = DecodeFailure(key, str(exc), len(payload))
+                else:
+                    if claims:
+                        self._check_claim(key, msg, claims)
             if on_message is not None:
                 on_message(key, msg)
                 return
@@ -203,25 +249,57 @@ class Bus:
 
         def on_sample(sample: zenoh.Sample) -> None:
             # zenoh thread: copy the bytes and hand over, nothing else
+            n = len(sample.payload)
             try:
-                loop.call_soon_threadsafe(deliver, str(sample.key_expr), sample.payload.to_bytes())
+                loop.call_soon_threadsafe(deliver, str(sample.key_expr), sample.payload.to_bytes() if n <= limit else n)
             except RuntimeError:
                 pass  # loop closed during shutdown
 
         sub.handle = self.session.declare_subscriber(stream.key_expr(self.robot), on_sample)
         return sub
 
+    def _oversized(self, stream: Stream, key: str, size: int) -> Any:
+        """What an oversized payload becomes: a DecodeFailure, except on an urgent stream, where any payload
+        on a stop key is still a stop (a stop is always safe; its content is not needed to obey it)."""
+        self.counters["oversized_in"] += 1
+        self.burst.warning(f"oversized:{key}", f"dropped a payload of {size} bytes on {key}: "
+                           f"the stream carries at most {stream.max_bytes}")
+        if stream.urgent and stream.types == (m.EStop,):
+            return m.EStop(reason="an oversized stop message", source=keys.publisher_of_key(key), robot=self.robot)
+        return DecodeFailure(key, f"{size} bytes, more than the stream's {stream.max_bytes}", size, oversized=True)
+
+    def _oversized_raw(self, key: str, size: int) -> None:
+        self.counters["oversized_in"] += 1
+        self.burst.warning(f"oversized:{key}", f"dropped a payload of {size} bytes on {key}: "
+                           f"more than the stream carries ({keys.max_bytes_of_key(key)})")
+
+    def _check_claim(self, key: str, msg: Any, field_name: str) -> None:
+        """The publisher is the key's actor chunk (reserved to it by access control), not what the message says."""
+        publisher = keys.publisher_of_key(key)
+        claimed = getattr(msg, field_name, "")
+        if claimed != publisher:
+            if claimed:
+                self.counters["forged_claims"] += 1
+                self.burst.warning(f"claim:{key}", f"{type(msg).__name__} on {key} claims {field_name}={claimed!r}: "
+                                   f"taken as {publisher!r}, the key's publisher")
+            setattr(msg, field_name, publisher)
+
     def subscribe_raw(self, key_expr: str, on_sample: Callable[[str, bytes, float], None],
                       loop: asyncio.AbstractEventLoop | None = None) -> Any:
-        """Every sample on a key expression as raw bytes, on the loop (recorder)."""
-        import time
-
+        """Every sample on a key expression as raw bytes, on the loop (recorder); payloads larger than
+        their stream carries are dropped (counted, logged once per burst)."""
         loop = loop or asyncio.get_running_loop()
 
         def cb(sample: zenoh.Sample) -> None:
+            key = str(sample.key_expr)
+            if len(sample.payload) > keys.max_bytes_of_key(key):
+                try:
+                    loop.call_soon_threadsafe(self._oversized_raw, key, len(sample.payload))
+                except RuntimeError:
+                    pass
+                return
             try:
-                loop.call_soon_threadsafe(on_sample, str(sample.key_expr), sample.payload.to_bytes(),
-                                          time.time())
+                loop.call_soon_threadsafe(on_sample, key, sample.payload.to_bytes(), time.time())
             except RuntimeError:
                 pass
 

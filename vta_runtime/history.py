@@ -7,6 +7,7 @@ the grammar. `vta history [-n N]` prints the latest.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import sys
 import time
@@ -18,19 +19,27 @@ import msgspec
 MAIN = "history.jsonl"
 REJECTED = "rejected.jsonl"
 
+log = logging.getLogger("vta.history")
+
 
 class JsonlLog:
     """An append-only JSONL file, flushed and fsync-free per line, rotated at `max_bytes`."""
 
-    def __init__(self, path: Path, max_bytes: int = 5_000_000, keep: int = 5) -> None:
+    def __init__(self, path: Path, max_bytes: int = 5_000_000, keep: int = 5, max_line: int = 64_000) -> None:
         self.path = path
         self.max_bytes = max_bytes
+        self.max_line = max_line
         self.keep = keep
         path.parent.mkdir(parents=True, exist_ok=True)
+        close_torn_line(path)
         self._f = open(path, "a", encoding="utf-8")
 
     def write(self, record: dict[str, Any]) -> None:
-        self._f.write(json.dumps(record, ensure_ascii=False, default=str) + "\n")
+        line = json.dumps(record, ensure_ascii=False, default=str)
+        if len(line) > self.max_line:  # one absurd record must not push the real history out of rotation
+            line = json.dumps({k: record.get(k) for k in ("time", "kind", "utterance_id", "plan_id", "status")
+                               if k in record} | {"truncated": True, "bytes": len(line)})
+        self._f.write(line + "\n")
         self._f.flush()
         if self._f.tell() >= self.max_bytes:
             self._rotate()
@@ -46,6 +55,23 @@ class JsonlLog:
 
     def close(self) -> None:
         self._f.close()
+
+
+def close_torn_line(path: Path) -> bool:
+    """End a last line that a crash cut off mid-write, so that the next record starts a line of its own
+    (glued onto the torn one it would be unreadable too). True when there was one."""
+    try:
+        with open(path, "rb+") as f:
+            if f.seek(0, os.SEEK_END) == 0:
+                return False
+            f.seek(-1, os.SEEK_END)
+            if f.read(1) == b"\n":
+                return False
+            f.write(b"\n")
+    except FileNotFoundError:
+        return False
+    log.warning("%s: the last line was cut off (a crash mid-write); closed it, it will read as skipped", path)
+    return True
 
 
 class History:
@@ -79,31 +105,49 @@ class History:
         self.rejected.close()
 
 
-def read_latest(path: Path, n: int) -> list[dict[str, Any]]:
-    """The last n readable lines (a torn last line after a crash is skipped, not fatal)."""
+def read_records(path: Path) -> tuple[list[dict[str, Any]], int]:
+    """(every readable record, the number of unreadable lines skipped: torn by a crash, or damaged)."""
     if not path.is_file():
-        return []
+        return [], 0
     out: list[dict[str, Any]] = []
+    skipped = 0
     with open(path, encoding="utf-8", errors="replace") as f:
         for line in f:
-            try:
-                out.append(json.loads(line))
-            except json.JSONDecodeError:
+            if not line.strip():
                 continue
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                skipped += 1
+                continue
+            if isinstance(rec, dict):
+                out.append(rec)
+            else:
+                skipped += 1
+    return out, skipped
+
+
+def read_latest(path: Path, n: int) -> list[dict[str, Any]]:
+    """The last n readable records (unreadable lines are skipped, not fatal; read_records counts them)."""
+    out, _skipped = read_records(path)
     return out[-n:] if n > 0 else out
 
 
-def latest_utterances(path: Path, n: int) -> list[list[dict[str, Any]]]:
+def latest_utterances(path: Path, n: int, skipped: dict[str, int] | None = None) -> list[list[dict[str, Any]]]:
     """The records of the last n utterances (0: all), grouped by utterance in order of first appearance.
 
     Rotated files (``history.jsonl.1`` ... older) are read too when the current one holds fewer than n.
+    ``skipped`` (when given) gets the number of unreadable lines per file read.
     """
     files = [path] + [path.with_name(f"{path.name}.{i}") for i in range(1, 100)]
     rows: list[dict[str, Any]] = []
     for f in files:
         if not f.is_file():
             break
-        rows = read_latest(f, 0) + rows
+        recs, bad = read_records(f)
+        if bad and skipped is not None:
+            skipped[str(f)] = bad
+        rows = recs + rows
         if n > 0 and len({r.get("utterance_id") for r in rows}) > n:
             break
     groups: dict[Any, list[dict[str, Any]]] = {}
@@ -127,7 +171,11 @@ def _line(r: dict[str, Any]) -> str:
 def print_history(directory: str, n: int, rejected: bool = False, as_json: bool = False) -> int:
     """`vta history`: the last n utterances (every record of each), as lines or one JSON object per utterance."""
     path = Path(directory) / (REJECTED if rejected else MAIN)
-    utterances = latest_utterances(path, n)
+    skipped: dict[str, int] = {}
+    utterances = latest_utterances(path, n, skipped)
+    for f, bad in skipped.items():  # on stderr: --json output stays one object per line
+        print(f"{f}: skipped {bad} unreadable line{'s' if bad != 1 else ''} (cut off by a crash, or damaged)",
+              file=sys.stderr)
     if not utterances:
         print(f"no history in {path}", file=sys.stderr if as_json else sys.stdout)
         return 0

@@ -8,14 +8,17 @@ leaves it working again, and each waits for the actor it hurt to be back before 
 from __future__ import annotations
 
 import asyncio
+import json
 import math
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
+import zenoh
 
 from tests.conftest import free_port, stop_up, vta_argv, write_deployment
 from vta_runtime import keys
@@ -25,7 +28,7 @@ from vta_runtime.history import read_latest
 from vta_runtime.session import SessionObserver
 from vta_runtime.testing import until
 
-ACTORS = ["humanoid", "controller", "recovery", "intent"]
+ACTORS = ["humanoid", "controller", "recovery", "intent", "recorder"]
 
 
 class Deployment:
@@ -34,6 +37,7 @@ class Deployment:
     def __init__(self, tmp: Path, endpoint: str, proc: subprocess.Popen) -> None:
         self.tmp, self.endpoint, self.proc = tmp, endpoint, proc
         self.history = tmp / "history" / "history.jsonl"
+        self.recording = tmp / "recordings" / "vta-up.rrd"
 
     async def connect(self) -> tuple[Bus, SessionObserver, "Heartbeats"]:
         bus = Bus.open(BusConfig(mode="client", connect=[self.endpoint]))
@@ -72,6 +76,8 @@ def deployment(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("up-faults")
     port = free_port()
     toml = write_deployment(tmp, f"tcp/127.0.0.1:{port}", ACTORS)
+    with open(toml, "a") as f:  # one fixed path, as in deploy/local.toml: what a restart must not truncate
+        f.write(f'[actors.recorder]\npath = "{tmp / "recordings" / "vta-up.rrd"}"\n')
     log = open(tmp / "up.log", "w")
     # real time (no --fast): a navigation lasts long enough to be interrupted; cwd: its own out/ folder
     proc = subprocess.Popen(vta_argv("up", toml), cwd=tmp, stdout=log, stderr=subprocess.STDOUT,
@@ -104,9 +110,7 @@ async def start_navigation(bus: Bus, obs: SessionObserver, place: str) -> str:
 async def test_killed_controller_stops_the_body_at_once_and_its_plan_ends_aborted(deployment):
     bus, obs, beats = await deployment.connect()
     try:
-        here = obs.world.places
-        far = max(("bedroom", "kitchen", "hallway"), key=lambda p: math.hypot(obs.robot.x - here[p].x,
-                                                                               obs.robot.y - here[p].y))
+        far = farthest_place(obs)
         uid = await start_navigation(bus, obs, far)
         old = beats.pid("controller")
         at_kill = obs.robot
@@ -131,6 +135,146 @@ async def test_killed_controller_stops_the_body_at_once_and_its_plan_ends_aborte
         uid2 = send(bus, obs, "go to the hallway" if far != "hallway" else "go to the kitchen")
         assert await obs.wait_settled(uid2, 120)
         assert obs.utterances[uid2].plan_status == "succeeded", obs.utterances[uid2].to_json()
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
+def farthest_place(obs: SessionObserver) -> str:
+    here = obs.world.places
+    return max(("bedroom", "kitchen", "hallway"), key=lambda p: math.hypot(obs.robot.x - here[p].x,
+                                                                          obs.robot.y - here[p].y))
+
+
+async def test_forged_heartbeats_do_not_keep_a_frozen_controller_alive(deployment):
+    bus, obs, beats = await deployment.connect()
+    try:
+        place = farthest_place(obs)
+        uid = await start_navigation(bus, obs, place)
+        ctl = beats.latest["controller"]
+        os.kill(ctl.pid, signal.SIGSTOP)  # frozen: its token stays, its heartbeats stop
+        at_freeze = obs.robot
+        forging = True
+
+        async def forge() -> None:  # another actor (the mic's key) claims to be the controller, every 100 ms
+            while forging:
+                bus.publish(keys.HEALTH, m.Health(actor="controller", pid=ctl.pid, incarnation=ctl.incarnation),
+                            actor="mic")
+                await asyncio.sleep(0.1)
+
+        forger = asyncio.ensure_future(forge())
+        try:
+            # the dead-man is 2.5 s of silence (zenoh itself gives up on a frozen session after 10 s)
+            assert await until(lambda: obs.robot.t_mono > at_freeze.t_mono + 0.5 and obs.robot.speed < 0.05, 6), \
+                "the body drove on: the forged heartbeats kept the frozen controller looking alive"
+            rest = obs.robot
+            goal = obs.world.places[place]
+            assert math.hypot(rest.x - goal.x, rest.y - goal.y) > 0.5, "it drove all the way"
+            stop = next(s for s in obs.stops if s.t_mono > at_freeze.t_mono)
+            assert stop.source == "humanoid" and "controller" in stop.reason, stop
+            # a stop that claims another source counts as its real publisher's (and is honoured)
+            bus.publish(keys.ESTOP, m.EStop(reason="forged", source="controller"), actor="mic")
+            assert await until(lambda: any(s.reason == "forged" for s in obs.stops), 10)
+            assert next(s for s in obs.stops if s.reason == "forged").source == "mic"
+        finally:
+            forging = False
+            await forger
+            os.kill(ctl.pid, signal.SIGCONT)
+        await asyncio.sleep(2.0)  # the controller wakes up to a backlog: nothing of it may move the robot
+        assert moved(obs.robot, rest) < 0.02 and obs.robot.speed < 0.05, "the old goal resumed by itself"
+        assert await obs.wait_settled(uid, 30), "the interrupted command never got a result"
+        assert obs.utterances[uid].plan_status in ("aborted", "cancelled"), obs.utterances[uid].to_json()
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
+async def test_oversized_text_is_refused_where_it_enters_and_the_robot_stays_responsive(deployment):
+    from vta_runtime.bus import PayloadTooLarge, encode
+
+    bus, obs, beats = await deployment.connect()
+    try:
+        history_before = deployment.history.stat().st_size if deployment.history.exists() else 0
+        with pytest.raises(PayloadTooLarge):  # our own door refuses it outright
+            bus.publish(keys.TEXT, m.TextCommand(text="go to the kitchen " * 3_000_000), actor="operator")
+        # a raw 50 MB TextCommand from someone else's code is dropped on receive, counted, logged once
+        huge = m.TextCommand(text="go to the kitchen " * 3_000_000, utterance_id="huge")
+        bus.session.put(keys.TEXT.key("robot1"), encode(huge), congestion_control=zenoh.CongestionControl.BLOCK)
+        # one that fits the stream but not a command is refused by the intent actor before it re-publishes it
+        long_uid = send(bus, obs, "please " * 1500)
+        assert await obs.wait_settled(long_uid, 60), "the long text got no answer"
+        rec = obs.utterances[long_uid]
+        assert rec.dialog == "reject" and "too long" in rec.reply, rec.to_json()
+        def turns() -> list[dict]:
+            return [r for r in read_latest(deployment.history, 0) if r.get("utterance_id") == long_uid]
+
+        assert await until(turns, 10), "the long text left no trace in the history"
+        assert all(len(r.get("text", "")) < 500 for r in turns()), "the long text was re-published whole"
+        # the dialog did not stall and nothing of the huge text reached the history
+        uid = send(bus, obs, "what are you doing")
+        assert await obs.wait_settled(uid, 60), "the robot stopped answering"
+        assert obs.utterances[uid].plan_status == "succeeded"
+        assert "huge" not in obs.utterances
+        assert await until(lambda: beats.latest["intent"].oversized >= 1, 10), "the intent actor did not count it"
+        assert deployment.history.stat().st_size - history_before < 50_000
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
+async def test_a_restarted_recorder_never_truncates_the_recording(deployment):
+    import rerun as rr
+
+    bus, obs, beats = await deployment.connect()
+    try:
+        first = deployment.recording
+        assert await until(lambda: first.exists() and first.stat().st_size > 20_000, 60), "nothing recorded"
+        old = beats.pid("recorder")
+        os.kill(old, signal.SIGKILL)  # mid-write: the file's end is torn
+        size = first.stat().st_size
+        assert await beats.restarted("recorder", old), "the recorder was not restarted"
+        second = first.with_name("vta-up-1.rrd")
+        assert await until(lambda: second.exists() and second.stat().st_size > 1000, 30), \
+            f"the restarted recorder writes no new file: {sorted(p.name for p in first.parent.iterdir())}"
+        await asyncio.sleep(1.0)
+        assert first.stat().st_size >= size, "the restart truncated the recording"
+        # the torn file stays readable; the documented recovery rewrites it whole (docs/recording.md)
+        rerun = Path(sys.executable).parent / "rerun"
+        fixed = deployment.tmp / "recovered.rrd"
+        proc = subprocess.run([str(rerun), "rrd", "merge", "--continue-on-error", str(first), "-o", str(fixed)],
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        store = rr.chunk.RrdReader(str(fixed)).stream().collect()
+        entities = {c.entity_path.lstrip("/") for c in store.stream()}
+        assert "robot/speed" in entities and any(e.startswith("world/geoms/") for e in entities), sorted(entities)
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
+async def test_a_crash_mid_write_loses_no_later_history_record(deployment):
+    bus, obs, beats = await deployment.connect()
+    try:
+        old = beats.pid("recovery")
+        os.kill(old, signal.SIGKILL)
+        # what a kill in the middle of a write leaves: the last line cut off (made here, so it is certain)
+        with open(deployment.history, "a") as f:
+            f.write('{"time": 1, "kind": "turn", "utterance_id": "torn", "text": "go to the ki')
+        assert await beats.restarted("recovery", old), "the dialog was not restarted"
+        uid = send(bus, obs, "what are you doing")
+        assert await obs.wait_settled(uid, 60)
+        assert await until(lambda: any(r.get("kind") == "result" and r.get("utterance_id") == uid
+                                       for r in read_latest(deployment.history, 0)), 10)
+        proc = subprocess.run(vta_argv("history", "--dir", str(deployment.history.parent), "-n", "3", "--json"),
+                              capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 0, proc.stderr
+        mine = [u for u in map(json.loads, proc.stdout.splitlines()) if u["utterance_id"] == uid]
+        assert mine and mine[0]["turns"] and mine[0]["results"], proc.stdout  # the first record after the crash too
+        assert "skipped 1 unreadable line" in proc.stderr, proc.stderr
     finally:
         beats.close()
         obs.close()

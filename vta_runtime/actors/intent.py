@@ -84,6 +84,9 @@ class IntentActor(Actor):
 
     def _parse(self, text: str, uid: str, conf: float, alts: list[str], t_ref: float,
                rescored: list[tuple[str, float]] | None = None) -> None:
+        limit = self.parser.settings.max_chars
+        if len(text) > limit:  # refused here, and only its start travels on: nothing re-publishes it whole
+            text = text[:limit + 1] + "…"
         t0 = time.perf_counter()
         p = self.parser.parse(text, asr_confidence=conf, alternatives=alts, rescored=rescored)
         ms = (time.perf_counter() - t0) * 1000.0

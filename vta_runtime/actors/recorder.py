@@ -64,7 +64,8 @@ from vta_runtime.actor import Actor
 class RecorderSettings(msgspec.Struct, kw_only=True):
     """Recording settings.
 
-    path: the .rrd file to write (default "" = "out/recordings/vta-<time>.rrd").
+    path: the .rrd file to write (default "" = "out/recordings/vta-<time>.rrd"). An existing file is never
+        overwritten: the recording goes to "<stem>-1.rrd" (the first free number) instead.
     viewer: also spawn the Rerun viewer (default False); a missing viewer is reported, the file still written.
     serve_web: also serve the web viewer (default False).
     robot_hz: robot speed / trail samples per sim second (default 10).
@@ -91,6 +92,22 @@ class RecorderSettings(msgspec.Struct, kw_only=True):
 def default_recording_path() -> str:
     """out/recordings/vta-<local time>.rrd"""
     return f"out/recordings/vta-{time.strftime('%Y%m%d-%H%M%S')}.rrd"
+
+
+def claim_recording_path(path: str | Path) -> str:
+    """A file no earlier start wrote: ``path`` itself when it is new, else ``<stem>-<n><suffix>`` for the
+    first free n. Created exclusively (O_EXCL), so a restart never truncates a recording, not even one
+    that a crash left torn, and two recorders never share a file."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    for n in range(0, 100_000):
+        candidate = p if n == 0 else p.with_name(f"{p.stem}-{n}{p.suffix}")
+        try:
+            os.close(os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+        except FileExistsError:
+            continue
+        return str(candidate)
+    raise OSError(f"no free recording file name next to {p}")
 
 
 def wav_bytes(pcm: np.ndarray, rate: int) -> bytes:
@@ -197,8 +214,10 @@ class RecorderActor(Actor):
 
         self.rr = rr
         s = self.settings
-        self.path = s.path or default_recording_path()
-        Path(self.path).parent.mkdir(parents=True, exist_ok=True)
+        wanted = s.path or default_recording_path()
+        self.path = claim_recording_path(wanted)
+        if self.path != wanted:
+            self.log.warning("%s exists (an earlier run, maybe cut off by a crash): recording to %s", wanted, self.path)
         self.rec = rr.RecordingStream("vta_runtime", recording_id=m.new_id())
         sinks: list[Any] = [rr.FileSink(self.path)]
         self.viewer_error = ""

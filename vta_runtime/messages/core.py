@@ -388,6 +388,7 @@ class Health(Message, tag="health"):
     urgent_received: int = 0
     # a fresh id per start of the actor: a new one means the actor restarted (whatever its pid)
     incarnation: str = ""
+    oversized: int = 0  # payloads refused for their size, sent or received (keys.py max_bytes)
 
 
 ALL_MESSAGES = (
