@@ -25,7 +25,7 @@ log = logging.getLogger("vta.controller")
 
 KNOWN_ACTIONS = {
     "navigate", "move", "turn", "pick", "place", "give", "find", "look_at", "follow", "gesture",
-    "say", "return_home", "status",
+    "say", "return_home", "status", "guide", "find_person",
 }
 
 

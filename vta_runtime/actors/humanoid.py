@@ -31,6 +31,9 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
         frozen controller, a silent router) the body stops by itself (default controller, 2.5 s); when its
         liveliness token vanishes (a dead controller, a lost router) or it restarts (a new incarnation in
         its heartbeat), at once. Its goal is dropped, never resumed.
+    people: who else is in the home, each {name, x, y, yaw (deg), posture (standing | sitting | lying),
+        gesture ("" | waving | raising left arm | raising right arm | pointing left | pointing right),
+        gender (female | male | "")} (default []: the shipped household, sim/layout.py PEOPLE).
     """
 
     fast: bool = False
@@ -40,6 +43,7 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     scene_period_s: float = 5.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
     watchdog_s: float = 2.5
+    people: list[dict[str, str | float]] = []
 
 
 class HumanoidActor(Actor):
@@ -52,8 +56,10 @@ class HumanoidActor(Actor):
 
     async def setup(self) -> None:
         from vta_runtime.sim import HomeSim, SimSettings
+        from vta_runtime.sim.layout import PersonSpec
 
-        self.sim = await asyncio.to_thread(HomeSim, SimSettings())
+        people = tuple(PersonSpec(**p) for p in self.settings.people) if self.settings.people else None
+        self.sim = await asyncio.to_thread(HomeSim, SimSettings(people=people))
         self._goal_utt: dict[str, tuple[str, str]] = {}  # goal_id -> (utterance_id, plan_id)
         self._say_until: dict[str, float] = {}
         self._last_world = -1e9
