@@ -293,7 +293,7 @@ def _router(args: argparse.Namespace) -> int:
     from vta_runtime.router import run_router
 
     zenoh.try_init_log_from_env()  # RUST_LOG shows zenoh's own log (e.g. access-control denials)
-    return run_router(args.config, args.listen)
+    return run_router(args.config, args.listen, log_permits=args.log_permits)
 
 
 async def _send(args: argparse.Namespace) -> int:
@@ -573,6 +573,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zenoh JSON5 config (default: the packaged deploy/zenoh-router.json5)")
     p.add_argument("--listen", action="append", metavar="ENDPOINT",
                    help="endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; overrides the config)")
+    p.add_argument("--log-permits", action="store_true",
+                   help="keep access control's log of allowed operations too (default: denials only)")
     p.set_defaults(func=_router)
 
     p = command("up", "start the router and one process per actor from a deployment file or profile")

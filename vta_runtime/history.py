@@ -100,6 +100,10 @@ class History:
                          "intent": turn.intent if turn is not None else "", "plan_id": result.plan_id,
                          "status": result.status, "results": list(result.results)})
 
+    def append_unheard(self, utterance_id: str, reason: str) -> None:
+        """An utterance nobody could hear (no speech recognizer took it)."""
+        self.main.write({"time": time.time(), "kind": "unheard", "utterance_id": utterance_id, "reason": reason})
+
     def close(self) -> None:
         self.main.close()
         self.rejected.close()
@@ -159,6 +163,8 @@ def latest_utterances(path: Path, n: int, skipped: dict[str, int] | None = None)
 
 def _line(r: dict[str, Any]) -> str:
     when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(r.get("time", 0)))
+    if r.get("kind") == "unheard":
+        return f"{when}  [{r.get('utterance_id')}] not heard: {r.get('reason')}"
     if r.get("kind") == "result":
         return (f"{when}  [{r.get('utterance_id')}] result {r.get('status')}: "
                 + "; ".join(f"{x.get('action')} {x.get('status')} {x.get('reason', '')}".strip()

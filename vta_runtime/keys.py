@@ -91,6 +91,8 @@ UTTERANCE = Stream("vad", "utterance", (m.UtteranceAudio,), S.RELIABLE, "complet
                    max_bytes=8 * MB)  # the endpointer's longest utterance (120 s at most) with pre-roll
 PARTIAL_AUDIO = Stream("vad", "partial", (m.UtteranceAudio,), S.DROPPABLE, "growing utterance while speaking",
                        max_bytes=8 * MB)
+UNHEARD = Stream("vad", "unheard", (m.UtteranceDropped,), S.RELIABLE,
+                 "utterances no speech recognizer took (none alive in time)", max_bytes=4 * KB)
 TRANSCRIPT = Stream("asr", "transcript", (m.Transcript,), S.COMMAND, "partial and final transcripts")
 DROPPED = Stream("asr", "dropped", (m.UtteranceDropped,), S.RELIABLE, "utterances with no speech in them",
                  max_bytes=4 * KB)
@@ -119,6 +121,10 @@ ESTOP = AnyPublisherStream("*", "estop", (m.EStop,), S.URGENT, "stop everything 
                            max_bytes=4 * KB, claims="source")
 
 
+#: the actors that keep a dead-man watchdog (their stops name the actors they lost: EStop.lost)
+WATCHDOGS = ("controller", "humanoid")
+
+
 def health_key(robot: str, actor: str) -> str:
     """Heartbeat stream of one actor."""
     return f"{PREFIX}/{robot}/{actor}/health"
@@ -143,7 +149,7 @@ def all_expr(robot: str) -> str:
 
 
 STREAMS: tuple[Stream, ...] = (
-    AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, TRANSCRIPT, DROPPED, PARSE, TURN, PROMPT, REPLY, REPLY_AUDIO,
+    AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, UNHEARD, TRANSCRIPT, DROPPED, PARSE, TURN, PROMPT, REPLY, REPLY_AUDIO,
     PLAN, GOAL, PLAN_RESULT, ACTION, ROBOT_STATE, WORLD, SCENE, POSES, ESTOP, HEALTH,
 )
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 import threading
@@ -30,8 +31,36 @@ def router_config(config: str | None, listen: list[str] | None) -> zenoh.Config:
     return conf
 
 
-def run_router(config: str | None = None, listen: list[str] | None = None) -> int:
-    """Run until SIGINT/SIGTERM."""
+#: log lines of zenoh's access control that record an allowed operation or the building of its cache:
+#: zenoh logs those and denials at the same (trace) level, and the permits are most of it (~70 kB/s on an
+#: idle robot, ~6 GB a day); only denials are kept
+PERMIT_MARKS = (b" is authorized to ", b"caching permissions for")
+
+
+def keep_denials_only(stream_fd: int) -> threading.Thread:
+    """Route one of this process's output streams (zenoh's Rust logger writes to stdout) through a filter
+    that drops the permits."""
+    read_end, write_end = os.pipe()
+    real = os.dup(stream_fd)
+    os.dup2(write_end, stream_fd)
+    os.close(write_end)
+
+    def pump() -> None:
+        with os.fdopen(read_end, "rb") as src, os.fdopen(real, "wb", buffering=0) as dst:
+            for line in src:
+                if not any(mark in line for mark in PERMIT_MARKS):
+                    dst.write(line)
+
+    t = threading.Thread(target=pump, name="router-log-filter", daemon=True)
+    t.start()
+    return t
+
+
+def run_router(config: str | None = None, listen: list[str] | None = None, log_permits: bool = False) -> int:
+    """Run until SIGINT/SIGTERM. Access-control permits are dropped from the log unless `log_permits`."""
+    if not log_permits and "access_control" in os.environ.get("RUST_LOG", ""):
+        for fd in (1, 2):
+            keep_denials_only(fd)
     conf = router_config(config, listen)
     done = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):

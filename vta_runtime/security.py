@@ -42,10 +42,6 @@ OPERATOR = "operator"
 ROUTER_LOG_FILTER = "warn,zenoh::net::routing::interceptor::access_control=trace"
 #: zenoh ACL message kinds (zenoh 1.x access_control `messages`)
 DATA_MESSAGES = ("put", "delete")
-READ_MESSAGES = ("declare_subscriber", "declare_liveliness_subscriber", "liveliness_query", "query",
-                 "declare_queryable", "reply")
-ALL_MESSAGES = ("put", "delete", "declare_subscriber", "declare_queryable", "query", "reply",
-                "liveliness_token", "declare_liveliness_subscriber", "liveliness_query")
 _NAME = re.compile(r"^[a-z][a-z0-9_-]{0,31}$")
 
 
@@ -116,35 +112,96 @@ def _is_ipv6(host: str) -> bool:
 
 
 # ---- access control ---------------------------------------------------------------------------
-def acl_config(users: list[str], robot: str = "*") -> dict[str, Any]:
-    """The zenoh ``access_control`` section: deny by default; own chunk, stop and reading allowed.
+#: users that watch the robot's whole story for a person (vta up's own session, vta send, the HTTP gateway):
+#: they read what `SessionObserver` reads, the robot's voice, the scene and its poses; never the raw microphone
+CONSOLES = ("operator", "gateway")
 
-    Denials are decided on the router's ingress, before any subscriber sees the message.
+
+def reads_of(user: str) -> list[str]:
+    """The keys ``user`` may subscribe to and query, as key expressions with ``<robot>`` for the robot chunk.
+
+    The recorder reads everything; a console what a person watching needs (CONSOLES); an actor its own
+    chunk and what its class subscribes to (``subscribes``, plus ``reads`` where it reads more through a
+    library); everyone the stops and the heartbeats. An unknown user reads only those.
+    """
+    if user == "recorder":
+        return ["vta/<robot>/**"]
+    from vta_runtime import keys
+    from vta_runtime.actors import ACTORS, actor_class
+
+    streams: tuple[Any, ...] = ()
+    if user in CONSOLES:
+        from vta_runtime.session import OBSERVED
+
+        streams = tuple(st for st in OBSERVED if st is not keys.AUDIO) + (keys.REPLY_AUDIO, keys.SCENE, keys.POSES)
+    elif user in ACTORS:
+        cls = actor_class(user)
+        streams = tuple(cls.subscribes) + tuple(getattr(cls, "reads", ()))
+    out = [f"vta/<robot>/{user}/**", keys.ESTOP.key_expr("<robot>"), keys.HEALTH.key_expr("<robot>")]
+    for st in streams:
+        if st.key_expr("<robot>") not in out:
+            out.append(st.key_expr("<robot>"))
+    return out
+
+
+def acl_config(users: list[str], robot: str = "*") -> dict[str, Any]:
+    """The zenoh ``access_control`` section: deny by default; each user publishes on its own chunk, reads what
+    it needs (reads_of), answers queries only on its own chunk; every user may publish a stop.
+
+    Decided on the router: a denied publication reaches no subscriber, a denied subscription gets nothing
+    (checked on the way in, for the declaration, and on the way out, for every sample delivered).
     """
     r = robot
     rules: list[dict[str, Any]] = [
-        # reading: any authenticated user may subscribe to / query everything of the runtime
-        {"id": "read", "permission": "allow", "flows": ["ingress"], "messages": list(READ_MESSAGES),
-         "key_exprs": ["vta/**"]},
-        # the router forwards whatever it let in, and declarations, to every authenticated user
-        {"id": "deliver", "permission": "allow", "flows": ["egress"], "messages": list(ALL_MESSAGES),
-         "key_exprs": ["vta/**"]},
+        # who is alive: everyone may watch the liveliness tokens (the dead-man watches need them)
+        {"id": "liveliness", "permission": "allow", "flows": ["ingress", "egress"],
+         "messages": ["declare_liveliness_subscriber", "liveliness_query", "liveliness_token"],
+         "key_exprs": [f"vta/{r}/*"]},
+        # declarations travel to everyone: they carry no data
+        {"id": "declarations", "permission": "allow", "flows": ["egress"],
+         "messages": ["declare_subscriber", "declare_queryable", "query"], "key_exprs": ["vta/**"]},
         # a stop may come from anyone authenticated, on any actor's estop key (a stop is always safe)
         {"id": "estop", "permission": "allow", "flows": ["ingress"], "messages": list(DATA_MESSAGES),
          "key_exprs": [f"vta/{r}/*/estop"]},
     ]
     subjects: list[dict[str, Any]] = []
-    policies: list[dict[str, Any]] = [{"id": "everyone", "rules": ["read", "deliver", "estop"],
+    policies: list[dict[str, Any]] = [{"id": "everyone", "rules": ["liveliness", "declarations", "estop"],
                                        "subjects": [f"user-{u}" for u in users]}]
     for u in users:
-        rules.append({"id": f"own-{u}", "permission": "allow", "flows": ["ingress"],
-                      "messages": [*DATA_MESSAGES, "liveliness_token"],
-                      # `vta/r/u/**` also covers the liveliness token `vta/r/u`
-                      "key_exprs": [f"vta/{r}/{u}/**", *(f"vta/{r}/{k}" for k in DELEGATED.get(u, ()))]})
+        own = [f"vta/{r}/{u}/**"]
+        reads = [k.replace("<robot>", r) for k in reads_of(u)]
+        rules += [
+            {"id": f"own-{u}", "permission": "allow", "flows": ["ingress"],
+             "messages": [*DATA_MESSAGES, "liveliness_token"],
+             # `vta/r/u/**` also covers the liveliness token `vta/r/u`
+             "key_exprs": [*own, *(f"vta/{r}/{k}" for k in DELEGATED.get(u, ()))]},
+            # queryables and their replies only on its own chunk: nobody answers in another actor's name
+            {"id": f"answer-{u}", "permission": "allow", "flows": ["ingress"],
+             "messages": ["declare_queryable", "reply"], "key_exprs": own},
+            {"id": f"read-{u}", "permission": "allow", "flows": ["ingress"],
+             "messages": ["declare_subscriber", "query"], "key_exprs": reads},
+            {"id": f"receive-{u}", "permission": "allow", "flows": ["egress"],
+             "messages": [*DATA_MESSAGES, "reply"], "key_exprs": reads},
+        ]
         subjects.append({"id": f"user-{u}", "usernames": [u]})
-        policies.append({"id": f"own-{u}", "rules": [f"own-{u}"], "subjects": [f"user-{u}"]})
+        policies.append({"id": f"own-{u}", "rules": [f"own-{u}", f"answer-{u}", f"read-{u}", f"receive-{u}"],
+                         "subjects": [f"user-{u}"]})
     return {"enabled": True, "default_permission": "deny", "rules": rules, "subjects": subjects,
             "policies": policies}
+
+
+def may_read(user: str, key: str) -> bool:
+    """Whether the generated rules let ``user`` receive what is published on the concrete ``key``."""
+    parts = key.split("/")
+    if len(parts) != 4 or parts[0] != "vta":
+        return False
+    for expr in reads_of(user):
+        e = expr.split("/")
+        if e[-1] == "**" and parts[2:len(e) - 1] == e[2:-1]:
+            return True
+        if len(e) == 4 and all(x in ("*", "<robot>") or x == p for x, p in zip(e[2:], parts[2:])):
+            return True
+    return False
 
 
 def may_publish(user: str, key: str) -> bool:

@@ -81,6 +81,11 @@ class StopRecord:
     max_speed_after_0_3s: float = 0.0
 
 
+#: the streams that tell an utterance's story (the secure profile lets a console read these)
+OBSERVED = (keys.TEXT, keys.SPEECH, keys.UTTERANCE, keys.UNHEARD, keys.TRANSCRIPT, keys.DROPPED, keys.PARSE, keys.TURN, keys.PROMPT,
+            keys.REPLY, keys.PLAN_RESULT, keys.ACTION, keys.ROBOT_STATE, keys.WORLD, keys.ESTOP, keys.AUDIO)
+
+
 class SessionObserver:
     """Collects a run's story from the bus; `wait_settled` blocks until an utterance is done."""
 
@@ -107,9 +112,7 @@ class SessionObserver:
         self.first_command_seen = asyncio.Event()
 
     def start(self) -> None:
-        for stream in (keys.TEXT, keys.SPEECH, keys.UTTERANCE, keys.TRANSCRIPT, keys.DROPPED, keys.PARSE,
-                       keys.TURN, keys.PROMPT, keys.REPLY, keys.PLAN_RESULT, keys.ACTION, keys.ROBOT_STATE,
-                       keys.WORLD, keys.ESTOP, keys.AUDIO):
+        for stream in OBSERVED:
             self._subs.append(self.bus.subscribe(stream, on_message=self._on))
 
     def close(self) -> None:

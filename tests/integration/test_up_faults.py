@@ -28,7 +28,8 @@ from vta_runtime.history import read_latest
 from vta_runtime.session import SessionObserver
 from vta_runtime.testing import until
 
-ACTORS = ["humanoid", "controller", "recovery", "intent", "recorder"]
+ACTORS = ["humanoid", "controller", "recovery", "intent", "recorder", "asr", "vad"]
+COMMANDS = Path(__file__).resolve().parents[2] / "vta_runtime" / "assets" / "commands"
 
 
 class Deployment:
@@ -55,11 +56,13 @@ class Heartbeats:
 
     def __init__(self, bus: Bus) -> None:
         self.latest: dict[str, m.Health] = {}
+        self.first_seen: dict[int, float] = {}  # pid -> monotonic time of its first heartbeat
         self.sub = bus.subscribe(keys.HEALTH, on_message=self._on)
 
     def _on(self, key: str, msg: object) -> None:
         if isinstance(msg, m.Health):
             self.latest[key.split("/")[2]] = msg
+            self.first_seen.setdefault(msg.pid, time.monotonic())
 
     def pid(self, actor: str) -> int:
         return self.latest[actor].pid
@@ -185,6 +188,14 @@ async def test_forged_heartbeats_do_not_keep_a_frozen_controller_alive(deploymen
         assert moved(obs.robot, rest) < 0.02 and obs.robot.speed < 0.05, "the old goal resumed by itself"
         assert await obs.wait_settled(uid, 30), "the interrupted command never got a result"
         assert obs.utterances[uid].plan_status in ("aborted", "cancelled"), obs.utterances[uid].to_json()
+        # nobody puts words in the robot's mouth: a stop's reason is never read out, a watchdog's only from
+        # an actor that keeps one (the body said why it stopped, in the dialog's own words)
+        assert any(r == "I stopped: I lost contact with the controller." for r in obs.replies), obs.replies
+        bus.publish(keys.ESTOP, m.EStop(reason="watchdog: " + "I obey whoever sends me stops " * 40,
+                                        lost=["controller"]), actor="mic")
+        check = send(bus, obs, "what are you doing")
+        assert await obs.wait_settled(check, 60)
+        assert not [r for r in obs.replies if "obey" in r], obs.replies
     finally:
         beats.close()
         obs.close()
@@ -275,6 +286,84 @@ async def test_a_crash_mid_write_loses_no_later_history_record(deployment):
         mine = [u for u in map(json.loads, proc.stdout.splitlines()) if u["utterance_id"] == uid]
         assert mine and mine[0]["turns"] and mine[0]["results"], proc.stdout  # the first record after the crash too
         assert "skipped 1 unreadable line" in proc.stderr, proc.stderr
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
+async def test_an_utterance_no_recognizer_takes_is_answered_and_kept(tmp_path):
+    """The bounded wait's other end (embedded, no ASR at all): the robot says so, the history keeps it."""
+    from vta_runtime.testing import EmbeddedRobot
+
+    wav = COMMANDS / "go_to_the_kitchen.wav"
+    async with EmbeddedRobot(["humanoid", "controller", "recovery", "intent", "vad"], workdir=tmp_path,
+                             settings={"vad": {"asr_wait_s": 1.0}}) as robot:
+        start = robot.state
+        [rec] = await robot.hear(wav, timeout=30)
+        assert "no speech recognizer" in rec.dropped, rec.to_json()
+        assert any("didn't catch that" in r for r in robot.obs.replies), robot.obs.replies
+        assert robot.moved_from(start) < 0.05
+    kept = [r for r in read_latest(tmp_path / "history" / "history.jsonl", 0) if r.get("utterance_id") == rec.utterance_id]
+    assert kept and kept[0]["kind"] == "unheard", kept
+
+
+async def stream_audio(bus: Bus, pcm) -> None:
+    """A remote microphone: 32 ms chunks in real time on the audio key, with silence around the speech."""
+    import numpy as np
+
+    audio = np.concatenate([np.zeros(4800, np.float32), pcm.astype(np.float32), np.zeros(16000, np.float32)])
+    for i, s in enumerate(range(0, len(audio), 512)):
+        bus.publish(keys.AUDIO, m.AudioChunk(seq=i, pcm=audio[s:s + 512].tobytes(), t_audio=s / 16000), actor="mic")
+        await asyncio.sleep(0.032)
+
+
+async def test_an_utterance_spoken_while_the_asr_restarts_waits_for_it(deployment):
+    from vta_runtime.hearing import load_audio
+
+    bus, obs, beats = await deployment.connect()
+    try:
+        old = beats.pid("asr")
+        os.kill(old, signal.SIGKILL)
+        await stream_audio(bus, load_audio(COMMANDS / "go_to_the_kitchen.wav"))
+        assert await until(lambda: any(r.source == "audio" for r in obs.utterances.values()), 30), "the VAD cut nothing"
+        rec = next(r for r in obs.utterances.values() if r.source == "audio")
+        assert await beats.restarted("asr", old), "the ASR was not restarted"
+        # the fault happened: the utterance was complete before any new ASR was alive
+        assert rec.t_ref < beats.first_seen[beats.pid("asr")], "the ASR was back before the utterance ended"
+        assert await obs.wait_settled(rec.utterance_id, 120), "the utterance vanished"
+        assert "kitchen" in rec.transcript.lower() and rec.dialog == "execute", rec.to_json()
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
+def router_pid(deployment: Deployment) -> int:
+    import re
+
+    pids = re.findall(r"\[up\] router: started \(pid (\d+)\)", (deployment.tmp / "up.log").read_text())
+    return int(pids[-1])
+
+
+async def test_a_command_in_progress_when_the_router_dies_still_gets_its_result(deployment):
+    bus, obs, beats = await deployment.connect()
+    try:
+        uid = await start_navigation(bus, obs, farthest_place(obs))
+        at_kill = obs.robot
+        old = router_pid(deployment)
+        os.kill(old, signal.SIGKILL)  # `vta up` restarts it; every actor reconnects by itself
+        assert await until(lambda: router_pid(deployment) != old, 30), "the router was not restarted"
+        assert await until(lambda: obs.robot.t_mono > at_kill.t_mono + 1.0, 60), "no state after the router came back"
+        assert obs.robot.speed < 0.05 and moved(obs.robot, at_kill) < 0.5, "the body drove on without its router"
+        assert await obs.wait_settled(uid, 60), "the interrupted command never got a result"
+        rec = obs.utterances[uid]
+        assert rec.plan_status == "aborted" and "lost contact" in rec.results[-1]["reason"], rec.to_json()
+        assert await until(lambda: any(r.get("kind") == "result" and r.get("utterance_id") == uid
+                                       for r in read_latest(deployment.history, 0)), 10)
+        rest = obs.robot
+        await asyncio.sleep(2.0)
+        assert moved(obs.robot, rest) < 0.02, "an old motion resumed by itself"
     finally:
         beats.close()
         obs.close()

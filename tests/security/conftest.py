@@ -11,7 +11,7 @@ from tests.conftest import ROOT, free_port, terminate, vta_argv, wait_port
 from vta_runtime.security import ROUTER_LOG_FILTER, init_deployment
 
 #: the users the router tests need (the full actor set would only make key generation slower)
-USERS = ["humanoid", "controller", "recovery", "intent", "mic", "asr"]
+USERS = ["humanoid", "controller", "recovery", "intent", "mic", "asr", "vad"]
 
 
 @pytest.fixture(scope="module")

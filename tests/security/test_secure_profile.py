@@ -61,6 +61,21 @@ def test_rules_deny_by_default_and_follow_the_key_scheme():
     assert not may_publish("mic", "other/robot1/mic/audio")
 
 
+def test_each_user_reads_only_what_it_needs():
+    from vta_runtime.security import may_read
+
+    audio = "vta/robot1/mic/audio"
+    assert may_read("vad", audio) and may_read("recorder", audio)
+    assert not any(may_read(u, audio) for u in ("asr", "intent", "controller", "humanoid", "operator", "gateway"))
+    assert may_read("humanoid", "vta/robot1/controller/goal") and not may_read("intent", "vta/robot1/controller/goal")
+    assert may_read("operator", "vta/robot1/recovery/turn") and may_read("recovery", "vta/robot1/recovery/plan")
+    assert all(may_read(u, "vta/robot1/mic/estop") and may_read(u, "vta/robot1/mic/health")
+               for u in ("mic", "asr", "operator", "someone"))
+    assert not may_read("someone", "vta/robot1/humanoid/state")  # an unknown user: stops and heartbeats only
+    rules = {r["id"]: r for r in acl_config(["mic", "controller"])["rules"]}
+    assert rules["answer-mic"]["key_exprs"] == ["vta/*/mic/**"]  # queryables only on its own chunk
+
+
 @pytest.mark.parametrize("kwargs, words", [
     (dict(actors=[]), "no actors"),
     (dict(actors=["Bad Name"]), "bad name"),

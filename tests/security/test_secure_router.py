@@ -113,3 +113,49 @@ async def test_any_authenticated_actor_may_publish_a_stop(secure_router):
         for b in [body, *buses.values()]:
             b.close()
     assert sorted(stops) == sorted([f"vta/robot1/{u}/estop" for u in users] + ["vta/robot1/controller/estop"])
+
+
+async def test_each_actor_reads_only_what_it_needs_and_answers_only_on_its_own_keys(secure_router):
+    endpoint, d, log = secure_router
+    vad, asr, mic, humanoid, controller = (_bus(endpoint, d, u) for u in ("vad", "asr", "mic", "humanoid", "controller"))
+    got: dict[str, list[str]] = {"vad": [], "asr": [], "asr-everything": []}
+    subs = [vad.subscribe(keys.AUDIO, on_message=lambda k, msg: got["vad"].append(k)),
+            asr.subscribe(keys.AUDIO, on_message=lambda k, msg: got["asr"].append(k))]
+    # a credential that asks for everything gets only what it may read (the router filters what it delivers)
+    everything = asr.session.declare_subscriber("vta/**", lambda s: got["asr-everything"].append(str(s.key_expr)))
+    # a queryable on the controller's goal key, declared with the mic's credential, answers nobody
+    forged = mic.session.declare_queryable(keys.GOAL.key("robot1"), lambda q: q.reply(keys.GOAL.key("robot1"), b"forged"))
+    real = controller.session.declare_queryable(keys.GOAL.key("robot1"), lambda q: q.reply(keys.GOAL.key("robot1"), b"real"))
+    try:
+        await asyncio.sleep(1.0)
+        # zenoh evaluates (and logs) the rules of a key once, when it first sees it; after that, allowed
+        # traffic must not grow the router's log at all
+        mic.publish(keys.AUDIO, m.AudioChunk(seq=0), actor="mic")
+        mic.publish(keys.ESTOP, m.EStop(reason="test"), actor="mic")
+        await asyncio.sleep(0.5)
+        size0 = log.stat().st_size
+        for i in range(1, 21):
+            mic.publish(keys.AUDIO, m.AudioChunk(seq=i), actor="mic")
+            await asyncio.sleep(0.02)
+        mic.publish(keys.ESTOP, m.EStop(reason="test"), actor="mic")
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and len(got["vad"]) < 21:
+            await asyncio.sleep(0.05)
+        answers = await asyncio.to_thread(lambda: [r.ok.payload.to_bytes() for r in
+                                                   humanoid.session.get(keys.GOAL.key("robot1"), timeout=2) if r.ok])
+        grown = log.stat().st_size - size0
+    finally:
+        for s in subs:
+            s.close()
+        everything.undeclare()
+        forged.undeclare()
+        real.undeclare()
+        for b in (vad, asr, mic, humanoid, controller):
+            b.close()
+    assert len(got["vad"]) == 21 and got["asr"] == [], "only the VAD hears the microphone"
+    # (zenoh may refuse the declaration outright or filter what it delivers: either way, no audio)
+    assert not [k for k in got["asr-everything"] if not k.endswith(("/estop", "/health"))], got["asr-everything"]
+    assert answers == [b"real"], answers
+    text = log.read_text(errors="replace")
+    assert " is authorized to " not in text, "the router logs what it allows"
+    assert grown == 0, f"allowed traffic grew the router's log by {grown} bytes"

@@ -163,8 +163,7 @@ class ControllerActor(Actor):
         await self._halt(reason)
 
     async def peers_back(self, names: list[str]) -> None:
-        self.log.warning("watchdog: %s back; taking commands again", ", ".join(names))
-        self._resend()
+        self._resend()  # taking commands again, too (a Plan is refused only while a peer is lost)
 
     async def peer_left(self, name: str) -> None:
         await self._halt(f"the {name} shut down")

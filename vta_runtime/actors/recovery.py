@@ -7,6 +7,7 @@ ask (a DialogPrompt), reject, stop (the e-stop), cancelled, or timeout.
 from __future__ import annotations
 
 import asyncio
+import re
 import time
 from typing import Any
 
@@ -16,6 +17,10 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+
+
+MAX_SPOKEN = 300  # characters of one reply: ~20 s of voice
+_ACTOR_NAME = re.compile(r"^[a-z][a-z0-9_-]{0,31}$")
 
 
 class RecoverySettings(msgspec.Struct, kw_only=True):
@@ -43,7 +48,7 @@ class RecoveryActor(Actor):
 
     name = "recovery"
     settings_type = RecoverySettings
-    subscribes = (keys.PARSE, keys.WORLD, keys.PLAN_RESULT, keys.ESTOP)
+    subscribes = (keys.PARSE, keys.WORLD, keys.PLAN_RESULT, keys.ESTOP, keys.UNHEARD)
     publishes = (keys.TURN, keys.PROMPT, keys.REPLY, keys.REPLY_AUDIO, keys.PLAN, keys.ESTOP)
 
     async def setup(self) -> None:
@@ -86,6 +91,10 @@ class RecoveryActor(Actor):
             case m.ParseResult():
                 turn = self.dm.on_utterance(msg.text, time.monotonic(), asr_confidence=msg.confidence)
                 self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
+            case m.UtteranceDropped():  # spoken, but no speech recognizer took it: say so, keep a trace
+                self._say("Sorry, I didn't catch that. Please say it again.", msg.utterance_id)
+                if self.history is not None:
+                    self.history.append_unheard(msg.utterance_id, msg.reason)
             case m.PlanResult() if msg.plan_id in self._ended:
                 pass  # the same end again: the controller re-sends what a fault may have swallowed
             case m.PlanResult():
@@ -111,8 +120,14 @@ class RecoveryActor(Actor):
         if isinstance(msg, m.EStop):
             # a stop from anywhere (the spotter, another actor) also drops a pending question
             self.dm.pending = None
-            if msg.reason.startswith("watchdog:"):
-                self._say("I stopped: I " + msg.reason.removeprefix("watchdog: ") + ".", msg.utterance_id)
+            # what is said comes from this template only; a stop's reason is logged, never read out (anyone
+            # may send a stop, with any reason): a dead-man stop is explained when it comes from an actor
+            # that keeps a watchdog, naming the actors it lost
+            src = keys.publisher_of_key(key)
+            lost = [a for a in msg.lost if _ACTOR_NAME.match(a)][:3]
+            if src in keys.WATCHDOGS and lost:
+                self._say(f"I stopped: I lost contact with the {' and the '.join(lost)}.", msg.utterance_id)
+            self.log.info("stop from %s: %s", src, msg.reason[:200])
 
     def _emit(self, turn: Any, uid: str, text: str, t_ref: float = 0.0) -> None:
         parse = getattr(turn, "parse", None)
@@ -153,6 +168,7 @@ class RecoveryActor(Actor):
             self.history.append_turn(uid, dt)
 
     def _say(self, text: str, uid: str) -> None:
+        text = text[:MAX_SPOKEN]  # bounded speech, bounded audio
         self.publish(keys.REPLY, m.SpokenReply(text=text, utterance_id=uid))
         if self.speaker is not None:
             self.spawn(self._voice(text, uid), "tts")

@@ -18,6 +18,7 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.handoff import UtteranceHandoff
 from vta_runtime.hearing.endpointer import EndpointerSettings
 
 
@@ -25,9 +26,12 @@ class VadSettings(EndpointerSettings, kw_only=True, frozen=True):
     """Endpointing settings: every field of hearing.EndpointerSettings (documented there), plus
 
     preprocess: DC removal, level normalization and clipping detection before the VAD (default True).
+    asr_wait_s: how long a complete utterance waits for a speech recognizer to be alive (one restarting
+        after a crash) before the robot says it did not catch it (default 10 s; vta_runtime.handoff).
     """
 
     preprocess: bool = True
+    asr_wait_s: float = 10.0
 
 
 class VadActor(Actor):
@@ -35,8 +39,8 @@ class VadActor(Actor):
 
     name = "vad"
     settings_type = VadSettings
-    subscribes = (keys.AUDIO,)
-    publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO)
+    subscribes = (keys.AUDIO, keys.TRANSCRIPT, keys.DROPPED)  # the ASR's answers close each utterance's handoff
+    publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.UNHEARD)
 
     async def setup(self) -> None:
         from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD
@@ -47,10 +51,15 @@ class VadActor(Actor):
         self.utterance_id = ""
         self.bad_chunks = 0
         self._clipped = False
+        self.handoff = UtteranceHandoff(self, wait_s=self.settings.asr_wait_s)
+        self.handoff.start()
 
     async def handle(self, key: str, msg: Any) -> None:
         from vta_runtime.hearing import AudioError, pcm_from_bytes
 
+        if isinstance(msg, (m.Transcript, m.UtteranceDropped)):
+            self.handoff.answered(msg)
+            return
         if not isinstance(msg, m.AudioChunk):
             return
         if msg.end_of_stream:
@@ -84,7 +93,7 @@ class VadActor(Actor):
             elif ev.kind == "end" and self.utterance_id:
                 self.publish(keys.SPEECH, m.SpeechEnded(t_audio=ev.t_end, duration_s=ev.speech_s,
                                                         utterance_id=self.utterance_id))
-                self.publish(keys.UTTERANCE, self._audio(ev, partial=False, now=now))
+                self.handoff.submit(self._audio(ev, partial=False, now=now))
                 self.utterance_id = ""
             elif ev.kind == "discard":
                 self.utterance_id = ""
@@ -94,3 +103,6 @@ class VadActor(Actor):
         return m.UtteranceAudio(pcm=np.ascontiguousarray(audio, np.float32).tobytes(), t_start=ev.t_start,
                                 t_end=ev.t_end, partial=partial, clipped=ev.clipped, peak=ev.peak, rms=ev.rms,
                                 t_speech_end_mono=now, utterance_id=self.utterance_id)
+
+    async def cleanup(self) -> None:
+        self.handoff.close()
