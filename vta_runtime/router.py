@@ -1,6 +1,7 @@
 """`vta router`: eclipse-zenoh's own router, opened from Python in router mode (no home-made broker)."""
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import signal
@@ -31,36 +32,53 @@ def router_config(config: str | None, listen: list[str] | None) -> zenoh.Config:
     return conf
 
 
-#: log lines of zenoh's access control that record an allowed operation or the building of its cache:
-#: zenoh logs those and denials at the same (trace) level, and the permits are most of it (~70 kB/s on an
-#: idle robot, ~6 GB a day); only denials are kept
-PERMIT_MARKS = (b" is authorized to ", b"caching permissions for")
+#: how zenoh's access control words a permitted operation, and its cache bookkeeping; it logs those at the
+#: same level (TRACE) and target as the denials, so with denials in the log (the secure profile) every
+#: allowed put would be there too
+PERMIT = " is authorized to "
+NOT_DENIALS = (PERMIT.encode(), b": caching permissions for ")
 
 
-def keep_denials_only(stream_fd: int) -> threading.Thread:
-    """Route one of this process's output streams (zenoh's Rust logger writes to stdout) through a filter
-    that drops the permits."""
-    read_end, write_end = os.pipe()
-    real = os.dup(stream_fd)
-    os.dup2(write_end, stream_fd)
-    os.close(write_end)
+def log_denials_only() -> None:
+    """Drop zenoh's "... is authorized to ..." (and "caching permissions") lines from this process's output.
 
-    def pump() -> None:
-        with os.fdopen(read_end, "rb") as src, os.fdopen(real, "wb", buffering=0) as dst:
-            for line in src:
-                if not any(mark in line for mark in PERMIT_MARKS):
-                    dst.write(line)
+    zenoh writes its log from Rust straight to a file descriptor (stdout), so the filter sits on the
+    descriptors: a pipe each, read by a thread that passes on every line but the permits (one per
+    message: issue 13 measured 69 KB/s on an idle secure robot). Denials ("is unauthorized to"), warnings and our
+    own lines pass unchanged.
+    """
+    threads = []
+    for fd, stream in ((1, sys.stdout), (2, sys.stderr)):
+        stream.flush()
+        read_fd, write_fd = os.pipe()
+        real = os.dup(fd)
+        os.dup2(write_fd, fd)
+        os.close(write_fd)
 
-    t = threading.Thread(target=pump, name="router-log-filter", daemon=True)
-    t.start()
-    return t
+        def relay(read_fd: int = read_fd, real: int = real) -> None:
+            with os.fdopen(read_fd, "rb") as lines, os.fdopen(real, "wb", buffering=0) as out:
+                for line in lines:
+                    if not any(marker in line for marker in NOT_DENIALS):
+                        out.write(line)
+
+        t = threading.Thread(target=relay, name=f"log-filter-{fd}", daemon=True)
+        t.start()
+        threads.append((fd, stream, t))
+
+    def drain() -> None:  # at exit: close each pipe's only writer, let its thread pass on what is left
+        for fd, stream, t in threads:
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+            os.close(fd)
+            t.join(1.0)
+
+    atexit.register(drain)
 
 
-def run_router(config: str | None = None, listen: list[str] | None = None, log_permits: bool = False) -> int:
-    """Run until SIGINT/SIGTERM. Access-control permits are dropped from the log unless `log_permits`."""
-    if not log_permits and "access_control" in os.environ.get("RUST_LOG", ""):
-        for fd in (1, 2):
-            keep_denials_only(fd)
+def run_router(config: str | None = None, listen: list[str] | None = None) -> int:
+    """Run until SIGINT/SIGTERM."""
     conf = router_config(config, listen)
     done = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
