@@ -50,7 +50,7 @@ from vta_runtime.session import SessionObserver  # noqa: E402
 from vta_runtime.testing import until  # noqa: E402
 
 ACTORS = ["humanoid", "controller", "recovery", "intent", "recorder", "asr", "vad"]
-COMMAND_WAV = ROOT / "vta_runtime" / "assets" / "commands" / "go_to_the_kitchen.wav"
+COMMAND_WAV = ROOT / "vta_runtime" / "assets" / "commands" / "turn_left.wav"
 FAULTS = ("controller_kill", "controller_freeze", "forged_heartbeat", "intent_kill", "recovery_kill",
           "humanoid_kill", "router_kill", "router_freeze", "recorder_kill", "asr_restart", "oversized_text")
 REST = 0.05

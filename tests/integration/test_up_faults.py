@@ -302,7 +302,7 @@ async def test_an_utterance_no_recognizer_takes_is_answered_and_kept(tmp_path):
         start = robot.state
         [rec] = await robot.hear(wav, timeout=30)
         assert "no speech recognizer" in rec.dropped, rec.to_json()
-        assert any("didn't catch that" in r for r in robot.obs.replies), robot.obs.replies
+        assert await until(lambda: any("didn't catch that" in r for r in robot.obs.replies), 10), robot.obs.replies
         assert robot.moved_from(start) < 0.05
     kept = [r for r in read_latest(tmp_path / "history" / "history.jsonl", 0) if r.get("utterance_id") == rec.utterance_id]
     assert kept and kept[0]["kind"] == "unheard", kept
@@ -325,14 +325,15 @@ async def test_an_utterance_spoken_while_the_asr_restarts_waits_for_it(deploymen
     try:
         old = beats.pid("asr")
         os.kill(old, signal.SIGKILL)
-        await stream_audio(bus, load_audio(COMMANDS / "go_to_the_kitchen.wav"))
+        # ("turn left": nothing like what the robot said in earlier tests, which its own-voice guard would ignore)
+        await stream_audio(bus, load_audio(COMMANDS / "turn_left.wav"))
         assert await until(lambda: any(r.source == "audio" for r in obs.utterances.values()), 30), "the VAD cut nothing"
         rec = next(r for r in obs.utterances.values() if r.source == "audio")
         assert await beats.restarted("asr", old), "the ASR was not restarted"
         # the fault happened: the utterance was complete before any new ASR was alive
         assert rec.t_ref < beats.first_seen[beats.pid("asr")], "the ASR was back before the utterance ended"
         assert await obs.wait_settled(rec.utterance_id, 120), "the utterance vanished"
-        assert "kitchen" in rec.transcript.lower() and rec.dialog == "execute", rec.to_json()
+        assert "left" in rec.transcript.lower() and rec.dialog == "execute", rec.to_json()
     finally:
         beats.close()
         obs.close()
