@@ -326,7 +326,10 @@ async def fault(name: str, dep: Deployment, w: Watch) -> Outcome:
         await _settle(w, out)
         out.note = (f"next command answered after {time.monotonic() - t0:.2f} s; history grew "
                     f"{(dep.history.stat().st_size - size0) / 1000:.1f} kB")
-    out.lost_recs += _history_lost(dep, [u for u in out.uids if u in w.obs.utterances])
+    # the dialog writes a record after it published what the observer saw: give it a moment
+    mine = [u for u in out.uids if u in w.obs.utterances]
+    await until(lambda: _history_lost(dep, mine) == 0, 5.0, poll=0.1)
+    out.lost_recs += _history_lost(dep, mine)
     return out
 
 
