@@ -18,6 +18,7 @@ import argparse
 import asyncio
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -54,6 +55,7 @@ class Item:
     t_true_mono: float = 0.0
     uid: str = ""
     lat: dict[str, float] = field(default_factory=dict)
+    dlat: dict[str, float] = field(default_factory=dict)  # the same through `vta up`
 
 
 def true_end(x: np.ndarray, rel_db: float = -35.0) -> float:
@@ -133,13 +135,72 @@ class ChunkClock:
         return float("nan")
 
 
-async def run_latency(items: list[Item], tmp: Path) -> dict:
-    bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=True)
-    by = {a.name: a for a in actors}
-    mic, asr = by["mic"], by["asr"]
+async def open_deployment(tmp: Path):
+    """`vta up` (the zenoh router and one process per actor, recorder off) on a free port, and a client
+    bus that plays the recordings as a remote microphone: (bus, obs, the `vta up` process, a mic)."""
+    import socket
+
+    from vta_runtime.actors.mic import MicActor, MicSettings
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import wait_alive
+    from vta_runtime.session import SessionObserver
+
+    with socket.socket() as so:
+        so.bind(("127.0.0.1", 0))
+        port = so.getsockname()[1]
+    asr = "".join(f"{k} = {json.dumps(v)}\n" for k, v in ASR_OVERRIDES.items())
+    dep = tmp / "deploy.toml"
+    dep.write_text(f"""robot = "robot1"
+[router]
+endpoint = "tcp/127.0.0.1:{port}"
+[up]
+actors = ["humanoid", "controller", "recovery", "intent", "asr", "vad", "mic"]
+[actors.humanoid]
+fast = true
+[actors.recovery]
+history_dir = "{tmp / 'history-up'}"
+[actors.asr]
+{asr}""")
+    up = subprocess.Popen([str(Path(sys.executable).parent / "vta"), "up", str(dep)], cwd=tmp,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    await asyncio.sleep(1.0)
+    bus = Bus.open(BusConfig(mode="client", connect=[f"tcp/127.0.0.1:{port}"]))
+    obs = SessionObserver(bus)
+    obs.start()
+    await asyncio.wait_for(obs.world_ready.wait(), 180)
+    missing = await wait_alive(bus, {"vad", "asr", "intent", "recovery", "controller"}, 180)
+    if missing:
+        raise RuntimeError(f"vta up: {', '.join(sorted(missing))} never came up")
+    mic = MicActor(bus, MicSettings(source="none", realtime=True))
+    await mic.setup()
+    return bus, obs, up, mic
+
+
+def close_deployment(bus, obs, up) -> None:
+    obs.close()
+    bus.close()
+    up.send_signal(signal.SIGINT)
+    try:
+        up.wait(60)
+    except subprocess.TimeoutExpired:
+        os.killpg(up.pid, signal.SIGKILL)
+        up.wait()
+
+
+async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -> dict:
+    """Each recording in real time through the actors; latencies into item.lat (embedded, `vta run`'s
+    single process) or item.dlat (distributed: `vta up`, the recordings from a remote microphone)."""
+    if distributed:
+        bus, obs, up, mic = await open_deployment(tmp)
+        asr = None
+    else:
+        bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=True)
+        by = {a.name: a for a in actors}
+        mic, asr = by["mic"], by["asr"]
     clock = ChunkClock(bus)
     try:
         for it in items:
+            lat = it.dlat if distributed else it.lat
             known = set(obs.utterances)
             t0_stream = mic.t_stream
             await mic.play(str(it.path))
@@ -154,16 +215,19 @@ async def run_latency(items: list[Item], tmp: Path) -> dict:
             for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
                             ("first_command", rec.t_first_command)):
                 if t:
-                    it.lat[name] = (t - it.t_true_mono) * 1000.0
-            it.lat["heard"] = rec.transcript  # type: ignore[assignment]
-        # ASR RTF from the finals' own timings
-        asr_ms = [(t.asr_ms, t.audio_s) for t in getattr(obs, "_finals", [])]
+                    lat[name] = (t - it.t_true_mono) * 1000.0
+            lat["heard"] = rec.transcript  # type: ignore[assignment]
+        if asr is None:
+            return {"speculative_hits": float("nan")}
         for st in asr.final_stats:
             print(f"  asr final {st[0]}: speculative {st[1]}, waited {st[2]:.0f} ms after the end, asr {st[3]:.0f} ms")
-        return {"speculative_hits": asr.speculative_hits, "asr": asr_ms}
+        return {"speculative_hits": asr.speculative_hits}
     finally:
         clock.sub.close()
-        await close_pipeline(bus, obs, actors, mains)
+        if distributed:
+            close_deployment(bus, obs, up)
+        else:
+            await close_pipeline(bus, obs, actors, mains)
 
 
 async def run_stops(tmp: Path, trials: int) -> list[dict]:
@@ -439,9 +503,53 @@ def idle_cpu(seconds: float = 10.0) -> float:
         return float("nan")
 
 
+STAGES = (("vad_end", (90, 140, 210)), ("transcript", (230, 150, 40)), ("parse", (120, 180, 90)),
+          ("first_command", (200, 70, 70)))
+
+
+def write_chart(items: list[Item], path: Path) -> Path:
+    """A PNG: per utterance, one bar per stage (VAD end, transcript, parse, first command), in ms from
+    the true end of speech, so a person sees where the time goes (bars left of 0: before the true end)."""
+    from PIL import Image, ImageDraw
+
+    rows = [it for it in items if any(isinstance(it.lat.get(k), float) for k, _ in STAGES)]
+    vals = [it.lat[k] for it in rows for k, _ in STAGES if isinstance(it.lat.get(k), float)]
+    lo, hi = min([0.0] + vals), max([200.0] + vals)
+    lo, hi = 100 * ((lo // 100) - (lo % 100 > 0 and lo < 0)), 100 * (hi // 100 + 1)
+    left, right, top, row_h, bar_h = 300, 40, 60, 34, 7
+    width = 1200
+    height = top + row_h * len(rows) + 70
+    img = Image.new("RGB", (width, height), "white")
+    d = ImageDraw.Draw(img)
+    x = lambda ms: left + (ms - lo) / (hi - lo) * (width - left - right)  # noqa: E731
+    d.text((10, 10), "From the true end of speech to each stage, per utterance (ms)", fill="black")
+    for i, (name, color) in enumerate(STAGES):
+        d.rectangle([10 + 170 * i, 32, 24 + 170 * i, 44], fill=color)
+        d.text((30 + 170 * i, 32), name.replace("_", " "), fill="black")
+    step = 100 if hi - lo <= 1500 else 250
+    for ms in range(int(lo), int(hi) + 1, step):
+        d.line([x(ms), top - 4, x(ms), top + row_h * len(rows)], fill=(220, 220, 220) if ms else "black")
+        d.text((x(ms) - 12, top + row_h * len(rows) + 6), f"{ms}", fill="black")
+    for r, it in enumerate(rows):
+        y0 = top + r * row_h + 4
+        d.text((10, y0 + 8), f"{it.kind} {it.text[:34]}", fill="black")
+        for j, (name, color) in enumerate(STAGES):
+            v = it.lat.get(name)
+            if isinstance(v, float):
+                y = y0 + j * bar_h
+                d.rectangle([min(x(0), x(v)), y, max(x(0), x(v)), y + bar_h - 2], fill=color)
+    for ms, label in ((200, "target p50"), (350, "p95")):
+        if lo <= ms <= hi:
+            d.line([x(ms), top - 4, x(ms), top + row_h * len(rows)], fill=(200, 70, 70), width=1)
+            d.text((x(ms) + 3, top - 16), label, fill=(200, 70, 70))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    img.save(path)
+    return path
+
+
 #: [actors.asr] settings for the run (--asr key=value)
 ASR_OVERRIDES: dict[str, object] = {}
-SECTIONS = ("latency", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
+SECTIONS = ("latency", "distributed", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
 
 
 def main() -> None:
@@ -450,6 +558,8 @@ def main() -> None:
     ap.add_argument("--only", metavar="LIST", help=f"comma-separated sections to run (default all): {','.join(SECTIONS)}")
     ap.add_argument("--asr", action="append", default=[], metavar="KEY=VALUE",
                     help="an ASR actor setting for the runs through the actors (e.g. cpu_threads=1); repeatable")
+    ap.add_argument("--png", default=str(ROOT / "out" / "latency-stages.png"),
+                    help="where the per-utterance stage chart goes (default out/latency-stages.png)")
     ap.add_argument("--idle-child", type=float, help=argparse.SUPPRESS)
     ap.add_argument("--memory-child", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -469,7 +579,7 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix="vta-latency-"))
     ok = lambda c: "ok" if c else "MISS"  # noqa: E731
     summary: list[str] = []
-    items = make_items(tmp, args.quick) if only & {"latency", "baseline", "rtf"} else []
+    items = make_items(tmp, args.quick) if only & {"latency", "distributed", "baseline", "rtf"} else []
     series: dict[str, list[float]] = {}
     if "latency" in only:
         print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
@@ -483,9 +593,26 @@ def main() -> None:
         for k, v in series.items():
             print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
         print(f"speculative finals used: {info['speculative_hits']}")
+        print(f"chart: {write_chart(items, Path(args.png))}")
         f = series["first_command"]
         summary.append(f"first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
                        f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]")
+    if "distributed" in only:
+        asyncio.run(run_latency(items, tmp, distributed=True))
+        print("the same recordings through `vta up` (router + one process per actor), a remote microphone:")
+        for it in items:
+            lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.dlat.items()}
+            print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+        print(f"{'from the true speech end':27s}  {'embedded p50/p95':>18s}  {'distributed p50/p95':>20s}")
+        for k in ("vad_end", "transcript", "parse", "first_command"):
+            e = [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
+            d = [i.dlat[k] for i in items if isinstance(i.dlat.get(k), float)]
+            print(f"  {k:25s}  {pct(e, 50):7.0f} / {pct(e, 95):5.0f} ms  {pct(d, 50):8.0f} / {pct(d, 95):5.0f} ms")
+        d = [i.dlat["first_command"] for i in items if isinstance(i.dlat.get("first_command"), float)]
+        e = series.get("first_command", [])
+        gap = pct(d, 50) - pct(e, 50)
+        summary.append(f"distributed first command p50 {pct(d, 50):.0f} ms p95 {pct(d, 95):.0f} ms"
+                       + (f" ({gap:+.0f} ms vs embedded) [{ok(gap <= 30)}]" if e else ""))
     if "stop" in only:
         stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
         sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]

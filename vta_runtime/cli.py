@@ -359,29 +359,15 @@ async def _send(args: argparse.Namespace) -> int:
 async def _send_audio(bus: Any, obs: Any, files: list[str], timeout: float) -> bool:
     """Stream each file in real time on the robot's audio key, as its microphone would, and wait for what
     was heard in it to settle. The same pacing and chunks as the mic actor: it plays them."""
-    from vta_runtime import keys
     from vta_runtime.actors.mic import MicActor, MicSettings
     from vta_runtime.errors import Unreachable
+    from vta_runtime.runtime import wait_alive
 
     # what is said before the robot's VAD and ASR have loaded their models would be lost: wait for their heartbeats
-    alive: set[str] = set()
-    ready = asyncio.Event()
-    need = {"vad", "asr"}
-
-    def on_health(key: str, msg: Any) -> None:
-        if getattr(msg, "state", "") == "running" and getattr(msg, "actor", "") in need:
-            alive.add(msg.actor)
-            if alive >= need:
-                ready.set()
-
-    sub = bus.subscribe(keys.HEALTH, loop=asyncio.get_running_loop(), on_message=on_health)
-    try:
-        await asyncio.wait_for(ready.wait(), timeout)
-    except asyncio.TimeoutError:
-        raise Unreachable(f"the robot's {' and '.join(sorted(need - alive))} actor did not answer within "
-                          f"{timeout:g} s: is it deployed with the actors that hear (vad, asr)?") from None
-    finally:
-        sub.close()
+    missing = await wait_alive(bus, {"vad", "asr"}, timeout)
+    if missing:
+        raise Unreachable(f"the robot's {' and '.join(sorted(missing))} actor did not answer within "
+                          f"{timeout:g} s: is it deployed with the actors that hear (vad, asr)?")
     mic = MicActor(bus, MicSettings(source="none", realtime=True))
     await mic.setup()
     ok = True

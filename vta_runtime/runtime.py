@@ -50,6 +50,28 @@ def install_signal_handlers(stop: asyncio.Event) -> None:
             pass
 
 
+async def wait_alive(bus: Bus, names: set[str] | list[str], timeout: float) -> set[str]:
+    """Wait until each named actor has sent a heartbeat while running (its models are loaded); the ones
+    still missing at the deadline (empty: all there)."""
+    need, alive = set(names), set()
+    ready = asyncio.Event()
+
+    def on_health(key: str, msg: Any) -> None:
+        if getattr(msg, "state", "") == "running" and getattr(msg, "actor", "") in need:
+            alive.add(msg.actor)
+            if alive >= need:
+                ready.set()
+
+    sub = bus.subscribe(keys.HEALTH, loop=asyncio.get_running_loop(), on_message=on_health)
+    try:
+        await asyncio.wait_for(ready.wait(), timeout)
+    except asyncio.TimeoutError:
+        pass
+    finally:
+        sub.close()
+    return need - alive
+
+
 @dataclass
 class DriveOptions:
     """What to say to the robot and how to wait for it."""
