@@ -71,8 +71,8 @@ def test_a_self_correction_replaces_what_it_corrects(tmp_path):
 
 
 def test_cancel_that_stops_what_runs(tmp_path):
-    r = run_report(tmp_path, "--text", "go to the bedroom", "--text", "cancel that", "--interrupt-after", "1.5",
-                   "--fast")
+    # real time: "cancel that" is an ordinary command (not the e-stop), so in --fast mode the sim could outrun it
+    r = run_report(tmp_path, "--text", "go to the bedroom", "--text", "cancel that", "--interrupt-after", "1.5")
     nav = r["utterances"][0]
     assert nav["plan_status"] == "cancelled"
     assert dist(r["world"]["robot"], r["world"]["places"]["bedroom"]) > 1.0
