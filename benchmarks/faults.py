@@ -44,9 +44,10 @@ if str(ROOT) not in sys.path:
 
 from vta_runtime import keys  # noqa: E402
 from vta_runtime import messages as m  # noqa: E402
+from vta_runtime import operator  # noqa: E402
 from vta_runtime.bus import Bus, BusConfig, encode  # noqa: E402
 from vta_runtime.history import read_latest  # noqa: E402
-from vta_runtime.session import SessionObserver  # noqa: E402
+from vta_runtime.observer import RunObserver  # noqa: E402
 from vta_runtime.testing import until  # noqa: E402
 
 ACTORS = ["humanoid", "controller", "recovery", "intent", "recorder", "asr", "vad"]
@@ -133,7 +134,7 @@ class Watch:
 
     def __init__(self, bus: Bus) -> None:
         self.bus = bus
-        self.obs = SessionObserver(bus)
+        self.obs = RunObserver(bus)
         self.obs.start()
         self.beats: dict[str, m.Health] = {}
         self.first_seen: dict[int, float] = {}
@@ -152,10 +153,7 @@ class Watch:
             del self.states[:-3000]
 
     def send(self, text: str) -> str:
-        uid = m.new_id()
-        self.obs.record(uid, "text", time.monotonic())
-        self.bus.publish(keys.TEXT, m.TextCommand(text=text, utterance_id=uid), actor="operator")
-        return uid
+        return operator.send_text(self.bus, text, observer=self.obs)
 
     def rest_after(self, t: float) -> m.RobotState | None:
         return next((s for s in self.states if s.t_mono >= t and s.speed < REST), None)

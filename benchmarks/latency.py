@@ -88,31 +88,17 @@ def make_items(tmp: Path, quick: bool) -> list[Item]:
 
 
 async def open_pipeline(tmp: Path, humanoid_fast: bool):
-    from vta_runtime.bus import Bus, BusConfig
-    from vta_runtime.runtime import EMBEDDED_ORDER, build_actor, start_all
-    from vta_runtime.session import SessionObserver
+    """Every actor but the recorder in this process (`vta run`'s single process), started, the world seen."""
+    from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
-    bus = Bus.open(BusConfig(mode="embedded"))
-    obs = SessionObserver(bus)
-    obs.start()
     over = {"humanoid": {"fast": humanoid_fast}, "recovery": {"history_dir": str(tmp / "history")},
             "asr": dict(ASR_OVERRIDES),
             "mic": {"source": "none", "realtime": True}}
-    actors = [build_actor(n, bus, {}, over.get(n)) for n in EMBEDDED_ORDER if n != "recorder"]
-    await start_all(actors)
-    mains = [asyncio.ensure_future(a.main()) for a in actors]
-    await asyncio.wait_for(obs.world_ready.wait(), 60)
-    return bus, obs, actors, mains
-
-
-async def close_pipeline(bus, obs, actors, mains) -> None:
-    from vta_runtime.runtime import stop_all
-
-    obs.close()
-    await stop_all(actors)
-    for t in mains:
-        t.cancel()
-    bus.close()
+    rt = await EmbeddedRuntime([n for n in EMBEDDED_ORDER if n != "recorder"], overrides=over).start()
+    if not await rt.wait_world(60):
+        await rt.close()
+        raise TimeoutError("no world state from the humanoid after 60 s")
+    return rt
 
 
 class ChunkClock:
@@ -143,7 +129,7 @@ async def open_deployment(tmp: Path):
     from vta_runtime.actors.mic import MicActor, MicSettings
     from vta_runtime.bus import Bus, BusConfig
     from vta_runtime.runtime import wait_alive
-    from vta_runtime.session import SessionObserver
+    from vta_runtime.observer import RunObserver
 
     with socket.socket() as so:
         so.bind(("127.0.0.1", 0))
@@ -165,7 +151,7 @@ history_dir = "{tmp / 'history-up'}"
                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     await asyncio.sleep(1.0)
     bus = Bus.open(BusConfig(mode="client", connect=[f"tcp/127.0.0.1:{port}"]))
-    obs = SessionObserver(bus)
+    obs = RunObserver(bus)
     obs.start()
     await asyncio.wait_for(obs.world_ready.wait(), 180)
     missing = await wait_alive(bus, {"vad", "asr", "intent", "recovery", "controller"}, 180)
@@ -194,9 +180,9 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         bus, obs, up, mic = await open_deployment(tmp)
         asr = None
     else:
-        bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=True)
-        by = {a.name: a for a in actors}
-        mic, asr = by["mic"], by["asr"]
+        rt = await open_pipeline(tmp, humanoid_fast=True)
+        bus, obs = rt.bus, rt.obs
+        mic, asr = rt["mic"], rt["asr"]
     clock = ChunkClock(bus)
     try:
         for it in items:
@@ -227,14 +213,13 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         if distributed:
             close_deployment(bus, obs, up)
         else:
-            await close_pipeline(bus, obs, actors, mains)
+            await rt.close()
 
 
 async def run_stops(tmp: Path, trials: int) -> list[dict]:
     """A navigating robot; a long utterance, then 'stop' while that utterance is being transcribed,
     and 'stop' at the end of a long sentence with no pause (mid-utterance)."""
-    from vta_runtime import keys
-    from vta_runtime import messages as m
+    from vta_runtime import operator
     from vta_runtime.hearing import Speaker
     from vta_runtime.hearing.commands import synthesize_command
 
@@ -249,9 +234,9 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
         p = tmp / f"stop_{k}.wav"
         sf.write(p, x, SR, subtype="PCM_16")
         paths[k] = (p, end)
-    bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=False)
-    by = {a.name: a for a in actors}
-    mic, asr, hum = by["mic"], by["asr"], by["humanoid"]
+    rt = await open_pipeline(tmp, humanoid_fast=False)
+    bus, obs = rt.bus, rt.obs
+    mic, asr, hum = rt["mic"], rt["asr"], rt["humanoid"]
     clock = ChunkClock(bus)
     zero_at: list[float] = []
     busy_at: list[int] = []
@@ -269,15 +254,12 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
         for i in range(trials):
             kind = "after_long" if i % 2 == 0 else "mid_sentence"
             obs.first_command_seen.clear()
-            uid = m.new_id()
-            obs.record(uid, "text", time.monotonic())
             target = places[i % len(places)]
             if obs.world and obs.robot:
                 p = obs.world.places[target]
                 if np.hypot(p.x - obs.robot.x, p.y - obs.robot.y) < 2.0:
                     target = places[(i + 1) % len(places)]
-            bus.publish(keys.TEXT, m.TextCommand(text=f"go to the {target}", utterance_id=uid, robot=bus.robot),
-                        actor="operator")
+            operator.send_text(bus, f"go to the {target}", observer=obs)
             await asyncio.wait_for(obs.first_command_seen.wait(), 30)
             await asyncio.sleep(0.5)
             n0 = len(zero_at)
@@ -296,7 +278,7 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
     finally:
         hum.sim.estop = real_estop
         clock.sub.close()
-        await close_pipeline(bus, obs, actors, mains)
+        await rt.close()
     return out
 
 
@@ -420,9 +402,7 @@ async def _memory_child(tmp: Path) -> None:
         rows.append((name, now - last))
         last = now
 
-    from vta_runtime.bus import Bus, BusConfig
-    from vta_runtime.runtime import EMBEDDED_ORDER, build_actor
-    from vta_runtime.session import SessionObserver
+    from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
     rows.append(("python, numpy, msgspec, zenoh, the runtime", last))
     import ctranslate2  # noqa: F401
@@ -435,27 +415,18 @@ async def _memory_child(tmp: Path) -> None:
     mark("Silero VAD (one session per process)")
     Transcriber(AsrSettings()).load()
     mark("Whisper tiny.en weights (one copy: main ASR + stop spotter)")
-    bus = Bus.open(BusConfig(mode="embedded"))
-    obs = SessionObserver(bus)
-    obs.start()
     over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
             "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
-    actors = []
-    for n in EMBEDDED_ORDER:
-        a = build_actor(n, bus, {}, over.get(n))
-        await a.start()
-        actors.append(a)
-        mark(f"actor {n}")
-    mains = [asyncio.ensure_future(a.main()) for a in actors]
-    await asyncio.wait_for(obs.world_ready.wait(), 60)
-    mic = {a.name: a for a in actors}["mic"]
+    rt = await EmbeddedRuntime(EMBEDDED_ORDER, overrides=over).start(on_started=lambda a: mark(f"actor {a.name}"))
+    await rt.wait_world(60)
+    obs, mic = rt.obs, rt["mic"]
     demo = ROOT / "vta_runtime" / "assets" / "commands"
     for f in ("go_to_the_kitchen.wav", "pick_up_the_red_cup.wav"):
         await mic.play(str(demo / f))
         await obs.wait_all_settled(120)
     mark("growth while running the demo (decoder buffers, recording, caches)")
     peak = _proc_mb("VmHWM")
-    await close_pipeline(bus, obs, actors, mains)
+    await rt.close()
     print(json.dumps({"rows": rows, "peak_mb": peak}))
 
 
@@ -472,24 +443,20 @@ def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float]:
 
 async def _idle_child(seconds: float) -> None:
     """Only mic + VAD, listening to real-time silence with a little hiss; prints % of one core."""
-    from vta_runtime.bus import Bus, BusConfig
-    from vta_runtime.runtime import build_actor, start_all, stop_all
+    from vta_runtime.runtime import EmbeddedRuntime
 
     tmp = Path(tempfile.mkdtemp())
     x = (0.002 * np.random.default_rng(0).standard_normal(int((seconds + 2) * SR))).astype(np.float32)
     sf.write(tmp / "hiss.wav", x, SR)
-    bus = Bus.open(BusConfig(mode="embedded"))
-    actors = [build_actor("vad", bus, {}), build_actor("mic", bus, {}, {"source": "none", "lead_silence_s": 0.0,
-                                                                       "tail_silence_s": 0.0})]
-    await start_all(actors)
-    play = asyncio.ensure_future(actors[1].play(str(tmp / "hiss.wav")))
+    rt = await EmbeddedRuntime(["vad", "mic"], overrides={"mic": {"source": "none", "lead_silence_s": 0.0,
+                                                                  "tail_silence_s": 0.0}}).start()
+    play = asyncio.ensure_future(rt["mic"].play(str(tmp / "hiss.wav")))
     await asyncio.sleep(1.0)  # settle
     c0, w0 = time.process_time(), time.monotonic()
     await asyncio.sleep(seconds)
     c1, w1 = time.process_time(), time.monotonic()
     play.cancel()
-    await stop_all(actors)
-    bus.close()
+    await rt.close()
     print(json.dumps({"cpu_pct": 100.0 * (c1 - c0) / (w1 - w0)}))
 
 

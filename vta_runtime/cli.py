@@ -69,15 +69,6 @@ def _config(path: str | None) -> dict[str, Any]:
 
 
 # ---- vta run ---------------------------------------------------------------------------------------
-async def _stop_robot(bus: Any, obs: Any) -> None:
-    from vta_runtime.interrupts import estop
-
-    print("interrupted: stopping the robot (Ctrl-C again to quit at once)", file=sys.stderr, flush=True)
-    if not await estop(bus, obs, "operator interrupt (Ctrl-C)"):
-        print("warning: the robot did not report that it is at rest", file=sys.stderr)
-    await obs.wait_all_settled(2.0, quiet_s=0.2)  # the stopped plan's result belongs in the report
-
-
 def _check_audio_files(files: list[str]) -> None:
     for f in files:
         p = Path(f)
@@ -87,38 +78,9 @@ def _check_audio_files(files: list[str]) -> None:
             raise FileNotFoundError(f"audio file not found: {f}")
 
 
-async def _progress(obs: Any, out: Any) -> None:
-    """Real time: say when the robot starts acting on an utterance (a long wait otherwise looks like a hang)."""
-    told: set[str] = set()
-    while True:
-        for uid in list(obs.order):
-            r = obs.utterances[uid]
-            if r.t_first_command and uid not in told:
-                told.add(uid)
-                print(f"[{uid}] acting on {r.transcript!r} (Ctrl-C stops the robot)", file=out, flush=True)
-        await asyncio.sleep(0.05)
-
-
-async def _play(mic: Any, obs: Any, files: list[str], timeout: float) -> bool:
-    """Play each file into the mic; say so for a file in which nothing was heard. False: unreadable audio."""
-    readable = True
-    for f in files:
-        before = set(obs.order)
-        if not await mic.play(f):
-            readable = False
-            continue
-        await obs.wait_all_settled(timeout)
-        new = [obs.utterances[u] for u in obs.order if u not in before]
-        if not any(r.transcript and not r.dropped for r in new):
-            print(f"no speech heard in {f}", file=sys.stderr, flush=True)
-    return readable
-
-
 async def _run(args: argparse.Namespace) -> int:
-    from vta_runtime.bus import Bus, BusConfig
-    from vta_runtime.interrupts import Interrupts, until_stopped
-    from vta_runtime.runtime import EMBEDDED_ORDER, DriveOptions, build_actor, drive, stop_all
-    from vta_runtime.session import SessionObserver
+    from vta_runtime.run import Script, run_embedded
+    from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
     config = _config(args.config)
     out = _human(args)
@@ -152,93 +114,12 @@ async def _run(args: argparse.Namespace) -> int:
                      "web_port": args.web_port},
         **ros2,
     }
-    robot = args.robot or config.get("robot", "robot1")
-    bus = Bus.open(BusConfig(robot=robot, mode="embedded"))
-    actors: list[Any] = []
-    try:  # settings first (a bad one is an error before anything starts), then the ASR model, then start
-        actors = [build_actor(n, bus, config, overrides.get(n)) for n in names]
-        asr = next((a for a in actors if a.name == "asr"), None)
-        if asr is not None:
-            from vta_runtime.hearing import resolve_model
-
-            await asyncio.to_thread(resolve_model, asr.settings.model)
-        for a in actors:
-            try:
-                await a.start()
-            except Exception as exc:
-                from vta_runtime.errors import is_user_error
-
-                if not is_user_error(exc) or args.verbose:
-                    raise
-                raise _settings_error(f"actor {a.name!r} could not start: {exc}") from None
-    except BaseException:
-        await stop_all(actors)
-        bus.close()
-        raise
-    sig = Interrupts()
-    obs = SessionObserver(bus)
-    obs.start()
-    capture = None
-    if args.capture:
-        from vta_runtime.replay import Capture
-
-        capture = Capture(bus, args.capture)  # every message, for `vta replay`
-    loop = asyncio.get_running_loop()
-    mains = [loop.create_task(a.main(), name=f"main:{a.name}") for a in actors]
-    by_name = {a.name: a for a in actors}
-    rec = by_name.get("recorder")
-    progress = None if args.fast else loop.create_task(_progress(obs, out), name="run:progress")
-
-    async def session() -> tuple[bool, bool]:
-        """(every utterance settled, every audio file was readable)"""
-        ok = await drive(bus, obs, DriveOptions(texts=list(args.text or []), interrupt_after_s=args.interrupt_after,
-                                                settle_timeout_s=args.timeout), sig.stop)
-        readable = True
-        mic = by_name.get("mic")
-        if mic is not None and audio_files:
-            readable = await _play(mic, obs, audio_files, args.timeout)
-            mic.end_of_stream()
-            ok = await drive(bus, obs, DriveOptions(audio=True, settle_timeout_s=args.timeout), sig.stop) and ok
-        elif args.mic:
-            print("listening on the microphone; Ctrl-C to stop", file=out)
-            await sig.stop.wait()
-        return ok, readable
-
-    try:
-        ok, readable = await until_stopped(session(), sig.stop) or (False, True)
-        if sig.interrupted and not args.mic:
-            await _stop_robot(bus, obs)
-    finally:
-        if progress is not None:
-            progress.cancel()
-        report = obs.report()
-        if rec is not None:
-            report["recording"] = rec.path
-        obs.close()
-        serving = rec if args.serve_web and getattr(rec, "web_url", "") and not sig.interrupted else None
-        await stop_all([a for a in actors if a is not serving])
-        if capture is not None:
-            capture.close()
-    obs.print_summary(out)
-    if rec is not None:
-        print(f"recording: {rec.path}  (open it with: rerun {rec.path})", file=out)
-    if capture is not None:
-        print(f"messages: {capture.path} ({capture.count}; replay with: vta replay {capture.path})", file=out)
-    _write_report(args, report)
-    if serving is not None:
-        # the printed URL stays good: the viewer serves the finished recording until Ctrl-C
-        print(f"the web viewer keeps serving this run at {serving.web_url}; Ctrl-C to stop", file=out, flush=True)
-        await sig.stop.wait()
-        await stop_all([serving])
-    for t in mains:
-        t.cancel()
-    bus.close()
-    if not readable:
-        print("error: some audio could not be read (see above); nothing was done with it", file=sys.stderr)
-        return 2
-    if sig.interrupted and serving is None and not args.mic:
-        return sig.exit_code
-    return 0 if ok else 1
+    rt = EmbeddedRuntime(names, config=config, overrides=overrides,
+                         robot=args.robot or config.get("robot", "robot1"))
+    script = Script(texts=list(args.text or []), audio=audio_files, mic=args.mic,
+                    interrupt_after_s=args.interrupt_after, timeout_s=args.timeout, progress=not args.fast, out=out)
+    return await run_embedded(rt, script, lambda report: _write_report(args, report), capture=args.capture,
+                              serve_web=args.serve_web, verbose=bool(args.verbose))
 
 
 # ---- vta actor / router / up / send --------------------------------------------------------------
@@ -257,47 +138,11 @@ def _bus_config(args: argparse.Namespace, config: dict[str, Any]):
 
 
 async def _actor(args: argparse.Namespace) -> int:
-    from vta_runtime.connection import open_bus
-    from vta_runtime.runtime import build_actor, install_signal_handlers
+    from vta_runtime.runtime import run_actor
 
     config = _config(args.config)
     overrides = _json_object(args.set, "--set") if args.set else {}
-    cfg = _bus_config(args, config)
-    bus = await open_bus(cfg, cfg.connect_timeout_s)
-    stop = asyncio.Event()
-    install_signal_handlers(stop)
-    try:
-        actor = build_actor(args.name, bus, config, overrides)
-    except BaseException:
-        bus.close()
-        raise
-    try:
-        await actor.start()
-    except Exception as exc:
-        from vta_runtime.errors import is_user_error
-
-        bus.close()
-        if is_user_error(exc):  # exit code 2: a supervisor does not restart what only the user can fix
-            print(f"error: actor {args.name} could not start: {exc}", file=sys.stderr)
-            return 2
-        logging.getLogger("vta").error("actor %s failed to start", args.name, exc_info=exc)
-        print(f"error: actor {args.name} failed to start: {exc!r}; exiting so that a supervisor restarts it",
-              file=sys.stderr)
-        return 1
-    print(f"actor {args.name} running on robot {bus.robot}", flush=True)
-    main = asyncio.get_running_loop().create_task(actor.main())
-    stopper = asyncio.get_running_loop().create_task(stop.wait())
-    await asyncio.wait({main, stopper}, return_when=asyncio.FIRST_COMPLETED)
-    failed = main.done() and not main.cancelled() and main.result() is False
-    if failed:
-        print(f"error: actor {args.name} failed; exiting so that a supervisor restarts it", file=sys.stderr)
-    elif not stop.is_set():
-        await stop.wait()
-    await actor.shutdown()
-    main.cancel()
-    stopper.cancel()
-    bus.close()
-    return 1 if failed else 0
+    return await run_actor(args.name, _bus_config(args, config), config, overrides)
 
 
 def _router(args: argparse.Namespace) -> int:
@@ -312,11 +157,7 @@ def _router(args: argparse.Namespace) -> int:
 
 
 async def _send(args: argparse.Namespace) -> int:
-    from vta_runtime.connection import open_bus
-    from vta_runtime.errors import Unreachable
-    from vta_runtime.interrupts import Interrupts, until_stopped
-    from vta_runtime.runtime import DriveOptions, drive
-    from vta_runtime.session import SessionObserver
+    from vta_runtime.run import Script, send
 
     config = _config(args.config)
     cfg = _bus_config(args, config)
@@ -328,55 +169,9 @@ async def _send(args: argparse.Namespace) -> int:
     for f in args.audio or []:
         if not Path(f).is_file():
             raise _settings_error(f"audio file not found: {f}")
-    bus = await open_bus(cfg, args.timeout)
-    sig = Interrupts()
-    obs = SessionObserver(bus)
-    obs.start()
-    try:
-        if not await until_stopped(obs.world_ready.wait(), sig.stop, args.timeout):
-            if sig.interrupted:
-                return sig.exit_code
-            raise Unreachable(f"no robot {bus.robot!r} answered on {', '.join(cfg.connect)} within "
-                              f"{args.timeout:g} s (no world state: is its humanoid actor running?)")
-        ok = await until_stopped(drive(bus, obs, DriveOptions(
-            texts=list(args.text or []), interrupt_after_s=args.interrupt_after, settle_timeout_s=args.timeout),
-            sig.stop), sig.stop)
-        if args.audio and not sig.interrupted:
-            ok = await until_stopped(_send_audio(bus, obs, args.audio, args.timeout), sig.stop) and ok
-        if sig.interrupted:
-            await _stop_robot(bus, obs)
-    finally:
-        obs.close()
-        report = obs.report()
-        bus.close()
-    obs.print_summary(_human(args))
-    _write_report(args, report)
-    if sig.interrupted:
-        return sig.exit_code
-    return 0 if ok else 1
-
-
-async def _send_audio(bus: Any, obs: Any, files: list[str], timeout: float) -> bool:
-    """Stream each file in real time on the robot's audio key, as its microphone would, and wait for what
-    was heard in it to settle. The same pacing and chunks as the mic actor: it plays them."""
-    from vta_runtime.actors.mic import MicActor, MicSettings
-    from vta_runtime.errors import Unreachable
-    from vta_runtime.runtime import wait_alive
-
-    # what is said before the robot's VAD and ASR have loaded their models would be lost: wait for their heartbeats
-    missing = await wait_alive(bus, {"vad", "asr"}, timeout)
-    if missing:
-        raise Unreachable(f"the robot's {' and '.join(sorted(missing))} actor did not answer within "
-                          f"{timeout:g} s: is it deployed with the actors that hear (vad, asr)?")
-    mic = MicActor(bus, MicSettings(source="none", realtime=True))
-    await mic.setup()
-    ok = True
-    for f in files:
-        if not await mic.play(f):
-            print(f"error: {mic.errors[-1]}", file=sys.stderr)
-            ok = False
-        ok = await obs.wait_all_settled(timeout) and ok
-    return ok
+    script = Script(texts=list(args.text or []), audio=list(args.audio or []),
+                    interrupt_after_s=args.interrupt_after, timeout_s=args.timeout, out=_human(args))
+    return await send(cfg, script, lambda report: _write_report(args, report))
 
 
 def _up(args: argparse.Namespace) -> int:

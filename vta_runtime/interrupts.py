@@ -5,11 +5,7 @@ from __future__ import annotations
 import asyncio
 import os
 import signal
-import time
 from typing import Any
-
-from vta_runtime import keys
-from vta_runtime import messages as m
 
 
 class Interrupts:
@@ -53,14 +49,3 @@ async def until_stopped(aw: Any, stop: asyncio.Event, timeout: float | None = No
     await asyncio.gather(work, return_exceptions=True)
     return None
 
-
-async def estop(bus: Any, obs: Any, reason: str, settle_s: float = 3.0) -> bool:
-    """Publish a stop as the operator and wait (bounded) until the robot reports that it is at rest."""
-    bus.publish(keys.ESTOP, m.EStop(reason=reason, source="operator", robot=bus.robot), actor="operator")
-    deadline = time.monotonic() + settle_s
-    while time.monotonic() < deadline:
-        st = obs.stops[-1] if obs.stops else None
-        if st is not None and st.time_to_still_s is not None:
-            return True
-        await asyncio.sleep(0.02)
-    return False

@@ -346,43 +346,28 @@ async def replay_embedded(rec: Recording, from_stage: str = "intent", speed: flo
     Returns {"report": the session report, "recorded": ..., "replayed": parse summaries, "diffs": [...],
     "published": n, "skipped": n}.
     """
-    from vta_runtime.runtime import build_actor, start_all, stop_all
-    from vta_runtime.session import SessionObserver
+    from vta_runtime.runtime import EmbeddedRuntime
 
     selected = list(frames_from_stage(rec.frames, from_stage))
     names = actors_from_stage(from_stage)
     over = {"humanoid": {"fast": fast}, "recovery": {"speak": False}}
     for k, v in (overrides or {}).items():
         over.setdefault(k, {}).update(v)
-    bus = Bus.open(BusConfig(robot=robot, mode="embedded"))
-    obs = SessionObserver(bus)
-    obs.start()
     parses: list[m.ParseResult] = []
-    sub = bus.subscribe(keys.PARSE, on_message=lambda _k, msg: parses.append(msg)
-                        if isinstance(msg, m.ParseResult) else None)
-    actors = [build_actor(n, bus, config or {}, over.get(n)) for n in names]
-    mains: list[asyncio.Task[Any]] = []
-    try:
-        await start_all(actors)
-        mains = [asyncio.ensure_future(a.main()) for a in actors]
-        if "humanoid" in names:
-            try:
-                await asyncio.wait_for(obs.world_ready.wait(), 60)
-            except asyncio.TimeoutError:
-                pass
-        sent, skipped = await replay_frames(bus, selected, speed, stop)
-        await obs.wait_all_settled(settle_timeout_s, quiet_s=1.0)
-        await asyncio.sleep(0.2)
-        for a in actors:
-            await a.drain(2.0)
-    finally:
-        sub.close()
-        report = obs.report()
-        obs.close()
-        await stop_all(actors)
-        for t in mains:
-            t.cancel()
-        bus.close()
+    async with EmbeddedRuntime(names, config=config, overrides=over, robot=robot) as rt:
+        assert rt.bus is not None and rt.obs is not None
+        sub = rt.bus.subscribe(keys.PARSE, on_message=lambda _k, msg: parses.append(msg)
+                               if isinstance(msg, m.ParseResult) else None)
+        try:
+            if "humanoid" in names:
+                await rt.wait_world(60)
+            sent, skipped = await replay_frames(rt.bus, selected, speed, stop)
+            await rt.obs.wait_all_settled(settle_timeout_s, quiet_s=1.0)
+            await asyncio.sleep(0.2)
+            await rt.drain(2.0)
+        finally:
+            sub.close()
+            report = rt.obs.report()
     recorded = parse_summary(rec.messages(keys.PARSE))
     replayed = parse_summary(parses)
     return {"report": report, "recorded": recorded, "replayed": replayed,

@@ -13,7 +13,7 @@
     async with Robot(connect=["tcp/127.0.0.1:7447"]) as robot:   # a `vta up` deployment: starts no actor
         ...
 
-What a command became is an :class:`~vta_runtime.session.UtteranceRecord` (transcript, outcome, intent,
+What a command became is an :class:`~vta_runtime.observer.UtteranceRecord` (transcript, outcome, intent,
 slots, plan, the robot's reply, each step's result). Two doors never act: :meth:`Robot.transcribe` (what the
 robot hears in some audio) and :meth:`Robot.parse` (what it would understand, against the world it sees);
 both use the same model, bias, domain and world as the running actors, so they agree with `vta run`.
@@ -29,17 +29,17 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vta_runtime import keys
 from vta_runtime import messages as m
+from vta_runtime import operator
 from vta_runtime.actor import Actor
 from vta_runtime.bus import Bus, BusConfig
-from vta_runtime.runtime import EMBEDDED_ORDER, build_actor, start_all, stop_all
-from vta_runtime.session import SessionObserver, UtteranceRecord
+from vta_runtime.observer import RunObserver, UtteranceRecord
+from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
 CHUNK = 512  # 32 ms at 16 kHz, as the mic actor publishes
 HEARING = ("asr", "vad")
@@ -150,14 +150,12 @@ class Robot:
 
     def __init__(self, options: RobotOptions | None = None, **kw: Any) -> None:
         self.options = options or RobotOptions(**kw)
-        self.actors: dict[str, Actor] = {}
+        self.runtime: EmbeddedRuntime | None = None
         self.bus: Bus | None = None
-        self.obs: SessionObserver | None = None
-        self._mains: list[asyncio.Task[Any]] = []
+        self.obs: RunObserver | None = None
         self._listeners: list[Callable[[str, Any], None]] = []
         self._mic_lock: asyncio.Lock | None = None
-        self._mic_seq = 0
-        self._mic_t = 0.0
+        self._mic: operator.RemoteMicrophone | None = None
         self._capture: list[str] | None = None
         self._open_speech = ""
         self._last_speech = 0.0
@@ -172,6 +170,11 @@ class Robot:
 
     # ---- lifecycle --------------------------------------------------------------------------------
     @property
+    def actors(self) -> dict[str, Actor]:
+        """The embedded actors by name (none when joined to a deployment)."""
+        return self.runtime.actors if self.runtime is not None else {}
+
+    @property
     def embedded(self) -> bool:
         """True when this process runs the actors (no `connect`, no bus of someone else's)."""
         return not self.options.connect and self._own_bus
@@ -180,32 +183,25 @@ class Robot:
         """Open the bus (or use `bus`, an actor's: then no actor is started and the bus stays open at close),
         start the embedded actors and wait for the world."""
         o = self.options
-        if bus is not None:
-            self.bus, self._own_bus = bus, False
-        elif o.connect:
-            self.bus = Bus.open(BusConfig(robot=o.robot, mode="client", connect=list(o.connect),
-                                          config_file=o.zenoh_config))
+        if bus is not None or o.connect:
+            if bus is not None:
+                self.bus, self._own_bus = bus, False
+            else:
+                self.bus = Bus.open(BusConfig(robot=o.robot, mode="client", connect=list(o.connect),
+                                              config_file=o.zenoh_config))
+            self.obs = RunObserver(self.bus, trace_limit=o.trace_limit)
+            self.obs.start()
         else:
-            self.bus = Bus.open(BusConfig(robot=o.robot, mode="embedded", config_file=o.zenoh_config))
+            self.runtime = EmbeddedRuntime(o.actor_names(), config=o.config, overrides=o.overrides(), robot=o.robot,
+                                           zenoh_config=o.zenoh_config, trace_limit=o.trace_limit)
+            await self.runtime.start()
+            self.bus, self.obs = self.runtime.bus, self.runtime.obs
+        assert self.bus is not None and self.obs is not None
         self._mic_lock = asyncio.Lock()
-        self.obs = SessionObserver(self.bus, trace_limit=o.trace_limit)
+        self._mic = operator.RemoteMicrophone(self.bus)
         self.obs.listeners.append(self._on)
-        self.obs.start()
         for stream in (keys.REPLY_AUDIO, keys.SCENE, keys.POSES):
             self._subs.append(self.bus.subscribe(stream, on_message=self._on_extra))
-        built: list[Actor] = []
-        try:
-            over = o.overrides()
-            for n in (o.actor_names() if self.embedded else []):
-                built.append(build_actor(n, self.bus, o.config, over.get(n)))
-            await start_all(built)
-        except BaseException:
-            await stop_all(built)
-            self._close_bus()
-            raise
-        self.actors = {a.name: a for a in built}
-        loop = asyncio.get_running_loop()
-        self._mains = [loop.create_task(a.main(), name=f"main:{a.name}") for a in built]
         self._parser = self._new_parser()
         try:
             await asyncio.wait_for(self.obs.world_ready.wait(), o.world_timeout_s)
@@ -218,23 +214,18 @@ class Robot:
 
     async def close(self) -> None:
         """Stop the embedded actors and close the bus."""
-        if self.obs is not None:
-            self.obs.close()
-        await stop_all(list(self.actors.values()))
-        for t in self._mains:
-            t.cancel()
-        self._mains = []
-        self.actors = {}
-        if self._asr_pool is not None:
-            self._asr_pool.shutdown(wait=False, cancel_futures=True)
-        self._close_bus()
-
-    def _close_bus(self) -> None:
         for s in self._subs:
             s.close()
         self._subs = []
-        if self.bus is not None and self._own_bus:
+        if self.obs is not None:
+            self.obs.close()
+        if self.runtime is not None:
+            await self.runtime.close()
+            self.runtime = None
+        elif self.bus is not None and self._own_bus:
             self.bus.close()
+        if self._asr_pool is not None:
+            self._asr_pool.shutdown(wait=False, cancel_futures=True)
 
     async def __aenter__(self) -> "Robot":
         return await self.start()
@@ -281,11 +272,7 @@ class Robot:
     def send(self, text: str) -> str:
         """Send one typed command without waiting; its utterance id (the execution id)."""
         assert self.bus is not None and self.obs is not None, "start() the robot first"
-        uid = m.new_id()
-        self.obs.record(uid, "text", time.monotonic())
-        self.bus.publish(keys.TEXT, m.TextCommand(text=text, utterance_id=uid, robot=self.bus.robot),
-                         actor=self.options.name)
-        return uid
+        return operator.send_text(self.bus, text, observer=self.obs, actor=self.options.name)
 
     async def wait(self, utterance_id: str, timeout: float = 180.0) -> UtteranceRecord:
         """Wait until an utterance settled (dropped, answered, refused, or its plan ended); TimeoutError."""
@@ -352,19 +339,13 @@ class Robot:
 
     def publish_chunk(self, pcm: np.ndarray, source: str = "remote") -> None:
         """One chunk of microphone audio (a remote microphone: the console's push-to-talk)."""
-        assert self.bus is not None
-        chunk = np.ascontiguousarray(pcm, np.float32)
-        self.bus.publish(keys.AUDIO, m.AudioChunk(seq=self._mic_seq, pcm=chunk.tobytes(), source=source,
-                                                  t_audio=self._mic_t, robot=self.bus.robot), actor="mic")
-        self._mic_seq += 1
-        self._mic_t += len(chunk) / 16000.0
+        assert self._mic is not None, "start() the robot first"
+        self._mic.chunk(pcm, source)
 
     def end_audio(self) -> None:
         """End of the microphone stream: the VAD closes an utterance still open."""
-        assert self.bus is not None
-        self.bus.publish(keys.AUDIO, m.AudioChunk(seq=self._mic_seq, end_of_stream=True, t_audio=self._mic_t,
-                                                  robot=self.bus.robot), actor="mic")
-        self._mic_seq += 1
+        assert self._mic is not None, "start() the robot first"
+        self._mic.end()
 
     async def _vad_quiet(self, quiet_s: float = 0.6, timeout: float = 30.0) -> None:
         """After the end of stream: wait until no utterance is open and the VAD was quiet for quiet_s."""
@@ -379,14 +360,7 @@ class Robot:
     async def execute(self, steps: list[m.PlanStep], text: str = "") -> str:
         """Send a plan straight to the controller (which checks every step's limits); its execution id."""
         assert self.bus is not None and self.obs is not None
-        uid, plan_id = m.new_id(), m.new_id()
-        rec = self.obs.record(uid, "plan", time.monotonic())
-        rec.transcript, rec.plan_id, rec.dialog = text, plan_id, "execute"
-        rec.parse_confidence = 1.0  # the caller's own plan: nothing was guessed
-        rec.plan = [{"action": s.action, **s.args} for s in steps]
-        self.bus.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=list(steps), text=text, utterance_id=uid,
-                                           robot=self.bus.robot, t_speech_end_mono=time.monotonic()))
-        return uid
+        return operator.send_plan(self.bus, steps, text=text, observer=self.obs)
 
     async def stop(self, reason: str = "stop", timeout: float = 2.0) -> m.RobotState:
         """The e-stop. Returns the first robot state showing that the body handled it (zero velocity
@@ -394,8 +368,7 @@ class Robot:
         assert self.bus is not None and self.obs is not None
         before = self.obs.robot.estops if self.obs.robot is not None else None
         t0 = time.monotonic()
-        self.bus.publish(keys.ESTOP, m.EStop(reason=reason, source=self.options.name, robot=self.bus.robot),
-                         actor=self.options.name)
+        operator.send_stop(self.bus, reason, actor=self.options.name)
         while time.monotonic() - t0 < timeout:
             st = self.obs.robot
             if st is not None and st.stopped and (st.estops > before if before is not None else st.t_mono >= t0):

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from vta_runtime.actor import SettingsError
+from vta_runtime.operator import OPERATOR  # the user of `vta up`'s own session and `vta send`: typed commands
 
 #: every actor of the runtime (vta_runtime.runtime.EMBEDDED_ORDER, in start order, then the HTTP gateway)
 ALL_ACTORS: tuple[str, ...] = ("recorder", "humanoid", "controller", "recovery", "intent", "asr", "vad", "mic",
@@ -36,8 +37,6 @@ ALL_ACTORS: tuple[str, ...] = ("recorder", "humanoid", "controller", "recovery",
 DELEGATED: dict[str, tuple[str, ...]] = {"gateway": ("operator/text", "mic/audio")}
 #: the HTTP gateway's bearer token (`vta serve --secure DIR`, the gateway actor's token_file)
 HTTP_TOKEN = "http.token"
-#: the user of `vta up`'s own session and `vta send`: publishes typed commands (vta/<r>/operator/text)
-OPERATOR = "operator"
 #: the router's log filter that shows access-control denials ("... is unauthorized to Put (ingress) on KEY")
 ROUTER_LOG_FILTER = "warn,zenoh::net::routing::interceptor::access_control=trace"
 #: zenoh ACL message kinds (zenoh 1.x access_control `messages`)
@@ -113,8 +112,8 @@ def _is_ipv6(host: str) -> bool:
 
 # ---- access control ---------------------------------------------------------------------------
 #: users that watch the robot's whole story for a person (vta up's own session, vta send, the HTTP gateway):
-#: they read what `SessionObserver` reads, the robot's voice, the scene and its poses; never the raw microphone
-CONSOLES = ("operator", "gateway")
+#: they read what `RunObserver` reads, the robot's voice, the scene and its poses; never the raw microphone
+CONSOLES = (OPERATOR, "gateway")
 
 
 def reads_of(user: str) -> list[str]:
@@ -131,7 +130,7 @@ def reads_of(user: str) -> list[str]:
 
     streams: tuple[Any, ...] = ()
     if user in CONSOLES:
-        from vta_runtime.session import OBSERVED
+        from vta_runtime.observer import OBSERVED
 
         streams = tuple(st for st in OBSERVED if st is not keys.AUDIO) + (keys.REPLY_AUDIO, keys.SCENE, keys.POSES)
     elif user in ACTORS:

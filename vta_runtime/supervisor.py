@@ -228,9 +228,9 @@ class Supervisor:
         from vta_runtime.bus import BusConfig
         from vta_runtime.connection import open_bus
         from vta_runtime.interrupts import until_stopped
-        from vta_runtime.runtime import DriveOptions, drive, install_signal_handlers
-        from vta_runtime.security import OPERATOR
-        from vta_runtime.session import SessionObserver
+        from vta_runtime.observer import RunObserver
+        from vta_runtime.operator import OPERATOR, DriveOptions, drive
+        from vta_runtime.runtime import install_signal_handlers
 
         stop = asyncio.Event()
         install_signal_handlers(stop)
@@ -253,7 +253,7 @@ class Supervisor:
             self._say("all actors alive: " + ", ".join(sorted(alive)) if not missing
                       else f"actors not alive after 120 s: {', '.join(sorted(missing))}")
             if once:
-                obs = SessionObserver(bus)
+                obs = RunObserver(bus)
                 obs.start()
                 ok = await until_stopped(drive(bus, obs, DriveOptions(texts=list(texts or []),
                                                                       settle_timeout_s=timeout), stop), stop)

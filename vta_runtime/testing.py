@@ -17,8 +17,8 @@ from typing import Any
 
 from vta_runtime import messages as m
 from vta_runtime.robot import Robot, RobotOptions
-from vta_runtime.runtime import DriveOptions, drive
-from vta_runtime.session import UtteranceRecord
+from vta_runtime.operator import DriveOptions, drive
+from vta_runtime.observer import UtteranceRecord
 
 TEXT_ACTORS = ["humanoid", "controller", "recovery", "intent"]
 AUDIO_ACTORS = ["humanoid", "controller", "recovery", "intent", "asr", "vad", "mic"]
@@ -55,9 +55,7 @@ class EmbeddedRobot(Robot):
     async def say(self, *texts: str, timeout: float = 180.0) -> UtteranceRecord:  # type: ignore[override]
         """Send typed commands in order, each after the previous settled; the last one's record."""
         assert self.bus is not None and self.obs is not None
-        ok = await drive(self.bus, self.obs, DriveOptions(texts=list(texts), settle_timeout_s=timeout),
-                         asyncio.Event())
-        if not ok:
+        if not await drive(self.bus, self.obs, DriveOptions(texts=list(texts), settle_timeout_s=timeout)):
             raise TimeoutError(f"{texts!r} did not settle")
         return self.obs.utterances[self.obs.order[-1]]
 

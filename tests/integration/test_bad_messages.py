@@ -6,10 +6,9 @@ import math
 
 from vta_runtime import bus as busmod
 from vta_runtime import messages as m
-from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.keys import AnyPublisherStream
-from vta_runtime.runtime import DriveOptions, build_actor, drive, start_all, stop_all
-from vta_runtime.session import SessionObserver
+from vta_runtime.operator import DriveOptions, drive
+from vta_runtime.runtime import EmbeddedRuntime
 
 GARBAGE = [b"", b"\x00", b"\xff" * 64, b"\x81\xa4type\xa9not_a_msg", b"not msgpack at all \x00\x01",
            busmod.encode(m.Health(actor="intruder"))]
@@ -21,17 +20,12 @@ def bad_payloads_for(stream) -> list[bytes]:
 
 
 async def test_garbage_on_every_key_crashes_nothing(tmp_path):
-    bus = Bus.open(BusConfig(mode="embedded"))
-    obs = SessionObserver(bus)
-    obs.start()
     names = ["humanoid", "controller", "recovery", "intent", "asr", "vad", "recorder"]
     over = {"humanoid": {"fast": True}, "recovery": {"speak": False, "history_dir": str(tmp_path / "h")},
             "recorder": {"path": str(tmp_path / "r.rrd")}}
-    actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
-    await start_all(actors)
-    mains = [asyncio.ensure_future(a.main()) for a in actors]
-    try:
-        await asyncio.wait_for(obs.world_ready.wait(), 60)
+    async with EmbeddedRuntime(names, overrides=over) as rt:
+        bus, obs, actors = rt.bus, rt.obs, list(rt.actors.values())
+        assert await rt.wait_world(60)
         home = (obs.robot.x, obs.robot.y) if obs.robot else None
         sent: dict[str, int] = {a.name: 0 for a in actors}
         streams = {s for a in actors for s in a.subscribes}
@@ -51,13 +45,7 @@ async def test_garbage_on_every_key_crashes_nothing(tmp_path):
         assert obs.robot is not None and home is not None
         assert math.hypot(obs.robot.x - home[0], obs.robot.y - home[1]) < 0.02, "garbage moved the robot"
         # and the pipeline still works
-        ok = await drive(bus, obs, DriveOptions(texts=["go to the kitchen"], settle_timeout_s=180), asyncio.Event())
+        ok = await drive(bus, obs, DriveOptions(texts=["go to the kitchen"], settle_timeout_s=180))
         assert ok
         k = obs.world.places["kitchen"]
         assert math.hypot(obs.robot.x - k.x, obs.robot.y - k.y) < 0.3
-    finally:
-        obs.close()
-        await stop_all(actors)
-        for t in mains:
-            t.cancel()
-        bus.close()

@@ -15,7 +15,7 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.testing import until
-from vta_runtime.session import SessionObserver
+from vta_runtime.observer import RunObserver
 
 BODY = ["humanoid", "controller", "recovery", "intent"]
 
@@ -35,9 +35,9 @@ def start_actors(spawn, endpoint: str, names: list[str], fast: bool) -> None:
         spawn("actor", n, "--connect", endpoint, *extra)
 
 
-async def connect(endpoint: str, names: list[str]) -> tuple[Bus, SessionObserver]:
+async def connect(endpoint: str, names: list[str]) -> tuple[Bus, RunObserver]:
     bus = Bus.open(BusConfig(mode="client", connect=[endpoint]))
-    obs = SessionObserver(bus)
+    obs = RunObserver(bus)
     obs.start()
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:

@@ -16,37 +16,33 @@ import soundfile as sf
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.hearing import Speaker, load_audio
 from vta_runtime.hearing.commands import synthesize_command
-from vta_runtime.runtime import EMBEDDED_ORDER, build_actor, start_all, stop_all
-from vta_runtime.session import SessionObserver
+from vta_runtime import operator
+from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 from vta_runtime.testing import until
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "speech_commands"
 SR = 16000
 
 
-class Pipeline:
+class Pipeline(EmbeddedRuntime):
     """Every actor but the recorder, in this process, plus an observer and a log of what was published."""
 
     def __init__(self, tmp: Path, humanoid_fast: bool = True, mic: dict | None = None) -> None:
-        self.tmp, self.fast, self.mic_over = tmp, humanoid_fast, mic or {}
+        over = {"humanoid": {"fast": humanoid_fast},
+                "recovery": {"speak": False, "history_dir": str(tmp / "history")},
+                "mic": {"source": "none", **(mic or {})}}
+        super().__init__([n for n in EMBEDDED_ORDER if n != "recorder"], overrides=over)
+        self.tmp = tmp
+        self.seen: list[tuple[float, object]] = []
 
     async def __aenter__(self) -> "Pipeline":
-        self.bus = Bus.open(BusConfig(mode="embedded"))
-        self.obs = SessionObserver(self.bus)
-        self.obs.start()
-        self.seen: list[tuple[float, object]] = []
-        self.subs = [self.bus.subscribe(s, on_message=lambda k, msg: self.seen.append((time.monotonic(), msg)))
+        bus = self.open()
+        self.subs = [bus.subscribe(s, on_message=lambda k, msg: self.seen.append((time.monotonic(), msg)))
                      for s in (keys.UTTERANCE, keys.TRANSCRIPT, keys.TURN, keys.PLAN, keys.GOAL, keys.ESTOP)]
-        over = {"humanoid": {"fast": self.fast},
-                "recovery": {"speak": False, "history_dir": str(self.tmp / "history")},
-                "mic": {"source": "none", **self.mic_over}}
-        self.actors = [build_actor(n, self.bus, {}, over.get(n)) for n in EMBEDDED_ORDER if n != "recorder"]
-        await start_all(self.actors)
-        self.mains = [asyncio.ensure_future(a.main()) for a in self.actors]
-        self.by = {a.name: a for a in self.actors}
+        await self.start()
+        self.by = self.actors
         await asyncio.wait_for(self.obs.world_ready.wait(), 60)
         await asyncio.sleep(0.6)  # a world state reaches the ASR's bias prompt
         return self
@@ -54,11 +50,7 @@ class Pipeline:
     async def __aexit__(self, *exc) -> None:
         for s in self.subs:
             s.close()
-        self.obs.close()
-        await stop_all(self.actors)
-        for t in self.mains:
-            t.cancel()
-        self.bus.close()
+        await self.close()
 
     def of(self, cls) -> list:
         return [msg for _, msg in self.seen if isinstance(msg, cls)]
@@ -68,7 +60,7 @@ class Pipeline:
         return (r.x, r.y)
 
     def assert_healthy(self) -> None:
-        for a in self.actors:
+        for a in self.actors.values():
             assert a.state == "running", a.name
             assert a.counters["handler_errors"] == 0, (a.name, a.counters)
             assert a.counters["task_errors"] == 0, (a.name, a.counters)
@@ -88,10 +80,7 @@ async def test_stop_in_a_long_utterance_halts_a_navigating_robot(tmp_path):
                                    "room and wait there for me stop", sp, 0.2, 0.8)
     path = write(tmp_path, "long_stop.wav", x)
     async with Pipeline(tmp_path, humanoid_fast=False) as p:
-        uid = m.new_id()
-        p.obs.record(uid, "text", time.monotonic())
-        p.bus.publish(keys.TEXT, m.TextCommand(text="go to the bedroom", utterance_id=uid, robot=p.bus.robot),
-                      actor="operator")
+        uid = operator.send_text(p.bus, "go to the bedroom", observer=p.obs)
         await asyncio.wait_for(p.obs.first_command_seen.wait(), 30)
         await asyncio.sleep(1.0)
         assert p.obs.robot.speed > 0.1, "the robot is not navigating"
@@ -237,8 +226,6 @@ async def test_a_misheard_command_is_rescued_by_the_audio_and_done_after_a_yes(t
         assert asked_or_done, (finals[-1].text, finals[-1].rescored[:3], finals[-1].rescored_margins[:3],
                                p.of(m.DialogTurn))
         if not p.of(m.Plan):
-            uid = m.new_id()
-            p.obs.record(uid, "text", time.monotonic())
-            p.bus.publish(keys.TEXT, m.TextCommand(text="yes", utterance_id=uid, robot=p.bus.robot), actor="operator")
+            operator.send_text(p.bus, "yes", observer=p.obs)
         assert await until(lambda: "bottle" in (p.obs.robot.held_object or ""), 90), p.obs.robot.held_object
         p.assert_healthy()

@@ -13,12 +13,11 @@ import pytest
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.cli import DEMO_DIR
 from vta_runtime.replay import (FORMAT, Capture, RecordingError, RecordWriter, frames_from_stage, parse_summary,
                                 read_recording, replay_embedded)
-from vta_runtime.runtime import DriveOptions, build_actor, drive, start_all, stop_all
-from vta_runtime.session import SessionObserver
+from vta_runtime.operator import DriveOptions, drive
+from vta_runtime.runtime import EmbeddedRuntime
 
 from tests.conftest import run_vta
 
@@ -27,29 +26,21 @@ TEXTS = ["go to the kitchen", "pick up the cup", "the red one", "fly to the moon
 
 async def record_session(path, names, over, texts=(), audio=None):
     """Run real actors on an embedded bus with a Capture on it; returns the observer's report."""
-    bus = Bus.open(BusConfig(mode="embedded"))
-    cap = Capture(bus, path)
-    obs = SessionObserver(bus)
-    obs.start()
-    actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
-    await start_all(actors)
-    mains = [asyncio.ensure_future(a.main()) for a in actors]
-    try:
-        assert await drive(bus, obs, DriveOptions(texts=list(texts), settle_timeout_s=120), asyncio.Event())
-        if audio:
-            mic = next(a for a in actors if a.name == "mic")
-            await mic.play(str(audio))
-            mic.end_of_stream()
-            assert await drive(bus, obs, DriveOptions(audio=True, settle_timeout_s=120), asyncio.Event())
-        await asyncio.sleep(0.3)
-    finally:
-        report = obs.report()
-        obs.close()
-        await stop_all(actors)
-        for t in mains:
-            t.cancel()
-        cap.close()
-        bus.close()
+    rt = EmbeddedRuntime(names, overrides=over)
+    cap = Capture(rt.open(), path)  # from the first message on
+    async with rt:
+        try:
+            assert await drive(rt.bus, rt.obs, DriveOptions(texts=list(texts), settle_timeout_s=120))
+            if audio:
+                mic = rt["mic"]
+                await mic.play(str(audio))
+                mic.end_of_stream()
+                assert await drive(rt.bus, rt.obs, DriveOptions(audio=True, settle_timeout_s=120))
+            await asyncio.sleep(0.3)
+        finally:
+            report = rt.obs.report()
+            await rt.stop()
+            cap.close()
     return report
 
 

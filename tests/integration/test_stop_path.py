@@ -3,10 +3,9 @@ does not wait for the end of the utterance; ordinary speech never stops the robo
 from __future__ import annotations
 
 import asyncio
-import time
 
-from vta_runtime import keys
 from vta_runtime import messages as m
+from vta_runtime import operator
 from vta_runtime.hearing.commands import DEMO_COMMANDS, commands_dir
 
 from vta_runtime.testing import until
@@ -15,10 +14,7 @@ from test_hearing_pipeline import DATA, Pipeline
 
 
 async def navigate(p: Pipeline, place: str) -> str:
-    uid = m.new_id()
-    p.obs.record(uid, "text", time.monotonic())
-    p.bus.publish(keys.TEXT, m.TextCommand(text=f"go to the {place}", utterance_id=uid, robot=p.bus.robot),
-                  actor="operator")
+    uid = operator.send_text(p.bus, f"go to the {place}", observer=p.obs)
     await asyncio.wait_for(p.obs.first_command_seen.wait(), 30)
     return uid
 

@@ -13,8 +13,8 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.testing import until
-from vta_runtime.runtime import DriveOptions, drive
-from vta_runtime.session import SessionObserver
+from vta_runtime.operator import DriveOptions, drive
+from vta_runtime.observer import RunObserver
 
 ACTORS = ["humanoid", "controller", "recovery", "intent"]
 
@@ -69,7 +69,7 @@ async def test_killed_actor_is_restarted_and_pipeline_works(tmp_path):
             await asyncio.sleep(0.5)
         assert new["intent"] != pids["intent"], "intent was not restarted"
         assert all(new[a] == pids[a] for a in ACTORS if a != "intent"), "another actor died too"
-        obs = SessionObserver(bus)
+        obs = RunObserver(bus)
         obs.start()
         ok = await drive(bus, obs, DriveOptions(texts=["go to the kitchen"], settle_timeout_s=180), asyncio.Event())
         assert ok
@@ -116,7 +116,7 @@ async def test_asr_killed_mid_utterance_is_restarted_and_nothing_else_crashes(tm
         await asyncio.sleep(1.5)  # mid-utterance
         os.kill(pids["asr"], signal.SIGKILL)
         await speech
-        obs = SessionObserver(bus)
+        obs = RunObserver(bus)
         obs.start()
         for _ in range(120):
             hs = await _health_once(bus)

@@ -25,7 +25,7 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.history import read_latest
-from vta_runtime.session import SessionObserver
+from vta_runtime.observer import RunObserver
 from vta_runtime.testing import until
 
 ACTORS = ["humanoid", "controller", "recovery", "intent", "recorder", "asr", "vad"]
@@ -40,9 +40,9 @@ class Deployment:
         self.history = tmp / "history" / "history.jsonl"
         self.recording = tmp / "recordings" / "vta-up.rrd"
 
-    async def connect(self) -> tuple[Bus, SessionObserver, "Heartbeats"]:
+    async def connect(self) -> tuple[Bus, RunObserver, "Heartbeats"]:
         bus = Bus.open(BusConfig(mode="client", connect=[self.endpoint]))
-        obs = SessionObserver(bus)
+        obs = RunObserver(bus)
         obs.start()
         beats = Heartbeats(bus)
         ok = await until(lambda: obs.world is not None and obs.robot is not None
@@ -92,7 +92,7 @@ def deployment(tmp_path_factory):
         log.close()
 
 
-def send(bus: Bus, obs: SessionObserver, text: str) -> str:
+def send(bus: Bus, obs: RunObserver, text: str) -> str:
     uid = m.new_id()
     obs.record(uid, "text", time.monotonic())
     bus.publish(keys.TEXT, m.TextCommand(text=text, utterance_id=uid), actor="operator")
@@ -103,7 +103,7 @@ def moved(a: m.RobotState, b: m.RobotState) -> float:
     return math.hypot(a.x - b.x, a.y - b.y)
 
 
-async def start_navigation(bus: Bus, obs: SessionObserver, place: str) -> str:
+async def start_navigation(bus: Bus, obs: RunObserver, place: str) -> str:
     """Send the robot to the farther of `place` and the hallway, and wait until it drives."""
     uid = send(bus, obs, f"go to the {place}")
     assert await until(lambda: obs.robot.speed > 0.3, 60), f"never started moving to the {place}"
@@ -144,7 +144,7 @@ async def test_killed_controller_stops_the_body_at_once_and_its_plan_ends_aborte
         bus.close()
 
 
-def farthest_place(obs: SessionObserver) -> str:
+def farthest_place(obs: RunObserver) -> str:
     here = obs.world.places
     return max(("bedroom", "kitchen", "hallway"), key=lambda p: math.hypot(obs.robot.x - here[p].x,
                                                                           obs.robot.y - here[p].y))

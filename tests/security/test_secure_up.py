@@ -15,7 +15,7 @@ from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.testing import until
 from vta_runtime.security import init_deployment
-from vta_runtime.session import SessionObserver
+from vta_runtime.observer import RunObserver
 
 ACTORS = ["humanoid", "controller", "recovery", "intent"]
 
@@ -54,7 +54,7 @@ async def test_unpermitted_goal_does_not_move_the_robot_and_anyones_stop_works(t
     try:
         op = Bus.open(BusConfig(mode="client", connect=[ep], config_file=str(sec / "clients/operator.json5")))
         mic = Bus.open(BusConfig(mode="client", connect=[ep], config_file=str(sec / "clients/mic.json5")))
-        obs = SessionObserver(op)
+        obs = RunObserver(op)
         obs.start()
         assert await until(lambda: obs.robot is not None and obs.world is not None
                             and set(ACTORS) <= op.alive_actors(0.3), 120), "deployment did not come up"

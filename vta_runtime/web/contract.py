@@ -7,7 +7,7 @@ import time
 from typing import Any
 
 from vta_runtime import messages as m
-from vta_runtime.session import UtteranceRecord
+from vta_runtime.observer import UtteranceRecord
 from vta_runtime.web import schemas as s
 
 #: plan arguments renamed in the contract (the voice-to-action design's names); the rest keep their names

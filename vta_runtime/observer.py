@@ -1,4 +1,4 @@
-"""Watching one robot's session from the outside: what each utterance became, and the report.
+"""Observing one robot's run from the outside: what each utterance became, and the report.
 
 The observer subscribes to the streams that tell an utterance's story (transcript -> parse ->
 dialog turn -> plan -> action results) and knows when an utterance has settled: it was dropped as
@@ -86,7 +86,7 @@ OBSERVED = (keys.TEXT, keys.SPEECH, keys.UTTERANCE, keys.UNHEARD, keys.TRANSCRIP
             keys.REPLY, keys.PLAN_RESULT, keys.ACTION, keys.ROBOT_STATE, keys.WORLD, keys.ESTOP, keys.AUDIO)
 
 
-class SessionObserver:
+class RunObserver:
     """Collects a run's story from the bus; `wait_settled` blocks until an utterance is done."""
 
     def __init__(self, bus: Bus, trace_limit: int | None = None) -> None:
