@@ -18,6 +18,20 @@ Every robot's source roles (mic, controller) live in one process and every robot
 (VAD, body) in another, so that every message crosses the router; a full actor set per robot
 (MuJoCo humanoid, ASR, ...) x16 does not fit 2 cores and would measure the actors, not the bus.
 Router CPU (% of one core, over the run) and peak RSS come from psutil.
+
+The real actors of several robots on this machine (`--actors`):
+
+    python benchmarks/load.py --actors [--robots 16 --speech-robots 3] [--quick]
+
+First one full robot alone (mic -> vad -> asr -> intent -> recovery -> controller -> humanoid, in real
+time), then --speech-robots full robots in one process (one Bus per robot on one zenoh session,
+`Bus.for_robot`; the process's one Silero session and one copy of the Whisper weights serve them all)
+and the rest of the --robots on the text path (intent -> recovery -> controller -> humanoid) in another,
+a typed command each every --text-period s. Every full robot plays the latency benchmark's recordings
+(synthesized commands, real Speech Commands clips) as its microphone in real time, in its own order,
+starting 0.9 s after the previous one, so that their speech overlaps. Reported: speech end -> first
+actuator command per full robot against the robot alone (target: within 1.5x), text commands lost
+(target 0), memory and CPU of both processes.
 """
 from __future__ import annotations
 
@@ -35,8 +49,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+for _p in (str(ROOT), str(ROOT / "benchmarks")):  # the runtime, and latency.py's recordings and clock
+    if _p not in sys.path:
+        sys.path.insert(0, _p)
 
 AUDIO_PERIOD_S = 512 / 16000
 GOAL_PERIOD_S = 0.1
@@ -191,6 +206,278 @@ async def run_sinks(endpoint: str, n: int, creds: dict[str, str | None], ready: 
             "audio": audio, "stop_latency_ms": lat_ms, "bad": bad}
 
 
+# ---- the real actors of several robots (--actors) -----------------------------------------------
+#: a full robot: every actor of `vta run` but the recorder (mic -> vad -> asr -> intent -> recovery ->
+#: controller -> humanoid); a text robot: the text path only (intent -> recovery -> controller -> humanoid)
+FULL_ACTORS = ("humanoid", "controller", "recovery", "intent", "asr", "vad", "mic")
+TEXT_ACTORS = ("humanoid", "controller", "recovery", "intent")
+TEXTS = ("turn left", "go to the kitchen", "turn right", "go to the bedroom")
+STAGGER_S = 0.9  # full robot i starts speaking i x this late, so that their utterances overlap in part
+
+
+def _status_mb(field: str) -> float:
+    """This process's VmRSS (now) or VmHWM (peak) in MB."""
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith(field + ":")) / 1024.0
+
+
+async def _open_robots(robots: list[str], names: tuple[str, ...], tmp: Path) -> tuple:
+    """Every robot's actors in this process on one embedded zenoh session (one Bus per robot, sharing the
+    process's Silero session and Whisper weights), each robot with its own observer; (first bus, robots)."""
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import build_actor, start_all
+    from vta_runtime.session import SessionObserver
+
+    first = Bus.open(BusConfig(robot=robots[0], mode="embedded"))
+    out = []
+    for r in robots:
+        bus = first if r == robots[0] else first.for_robot(r)
+        obs = SessionObserver(bus, trace_limit=100)
+        obs.start()
+        over = {"recovery": {"history_dir": str(tmp / f"history-{r}-{os.getpid()}")},
+                "mic": {"source": "none", "realtime": True}}
+        actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
+        await start_all(actors)
+        mains = [asyncio.ensure_future(a.main()) for a in actors]
+        out.append({"robot": r, "bus": bus, "obs": obs, "actors": {a.name: a for a in actors}, "mains": mains})
+    for rb in out:
+        await asyncio.wait_for(rb["obs"].world_ready.wait(), 120)
+    return first, out
+
+
+async def _close_robots(first, robots: list[dict]) -> None:
+    from vta_runtime.runtime import stop_all
+
+    for rb in robots:
+        rb["obs"].close()
+        await stop_all(list(rb["actors"].values()))
+        for t in rb["mains"]:
+            t.cancel()
+        if rb["bus"] is not first:
+            rb["bus"].close()
+    first.close()
+
+
+async def _wait_file(path: Path, timeout: float = 600.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not path.exists():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"{path} never appeared")
+        await asyncio.sleep(0.05)
+
+
+async def run_speech_robots(k: int, items: list[dict], tmp: Path, ready: Path, go: Path) -> dict:
+    """K full robots in this process; each plays every recording in real time as its microphone, in its
+    own rotated order, starting STAGGER_S after the previous robot; per recording: true speech end ->
+    VAD end, transcript, first actuator command (ActionAccepted) of that robot."""
+    from latency import LEAD_S, ChunkClock
+
+    robots = [f"robot{i}" for i in range(1, k + 1)]
+    first, rbs = await _open_robots(robots, FULL_ACTORS, tmp)
+    rss_loaded = _status_mb("VmRSS")
+    ready.write_text("ready")
+    await _wait_file(go)
+    cpu0, t0 = time.process_time(), time.monotonic()
+
+    async def speak(i: int, rb: dict) -> list[dict]:
+        obs, mic, clock = rb["obs"], rb["actors"]["mic"], ChunkClock(rb["bus"])
+        out: list[dict] = []
+        heard: list[tuple] = []
+        await asyncio.sleep(i * STAGGER_S)
+        n = len(items)
+        for j in range(n):
+            it = items[(j + i * n // max(1, k)) % n]
+            known = set(obs.utterances)
+            t0_stream = mic.t_stream
+            await mic.play(it["path"])
+            t_true = clock.mono_of(t0_stream + LEAD_S + it["speech_end_s"])
+            deadline = time.monotonic() + 10.0
+            recs: list = []
+            while time.monotonic() < deadline:  # until it acts, or ends without acting (asked, refused, dropped)
+                recs = [obs.utterances[u] for u in obs.order if u not in known and obs.utterances[u].source != "text"]
+                if recs and all(r.t_first_command or r.settled.is_set() for r in recs):
+                    break
+                await asyncio.sleep(0.05)
+            heard.append((it, t_true, recs))
+        clock.sub.close()
+        for it, t_true, recs in heard:  # read at the end: a first command may come after the next recording began
+            row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": ""}
+            if recs:
+                rec = max(recs, key=lambda r: bool(r.t_transcript))
+                row["heard"] = rec.transcript
+                for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript),
+                                ("first_command", rec.t_first_command)):
+                    if t:
+                        row[name] = (t - t_true) * 1000.0
+            out.append(row)
+        return out
+
+    rows = [r for rs in await asyncio.gather(*(speak(i, rb) for i, rb in enumerate(rbs))) for r in rs]
+    cpu = (time.process_time() - cpu0) / (time.monotonic() - t0) * 100.0
+    estops = sum(len(rb["obs"].stops) for rb in rbs)
+    asr = {rb["robot"]: {"finals": [list(x) for x in rb["actors"]["asr"].final_stats],
+                         "stop_checks": rb["actors"]["asr"].stop_checks} for rb in rbs}
+    await _close_robots(first, rbs)
+    return {"rows": rows, "cpu_pct": cpu, "rss_loaded_mb": rss_loaded, "peak_mb": _status_mb("VmHWM"),
+            "estops": estops, "asr": asr}
+
+
+async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: Path, go: Path,
+                          stop_file: Path) -> dict:
+    """Text-path robots in this process: each gets a typed command every period_s (staggered across the
+    robots) until stop_file appears; per command: sent -> first actuator command, or lost."""
+    from vta_runtime import keys
+    from vta_runtime import messages as m
+
+    first, rbs = await _open_robots(robots, TEXT_ACTORS, tmp)
+    rss_loaded = _status_mb("VmRSS")
+    ready.write_text("ready")
+    await _wait_file(go)
+    cpu0, t0 = time.process_time(), time.monotonic()
+    sent: dict[str, list[str]] = {rb["robot"]: [] for rb in rbs}
+
+    async def drive(i: int, rb: dict) -> None:
+        await asyncio.sleep(period_s * i / len(rbs))
+        nxt, j = time.monotonic(), i
+        while not stop_file.exists():
+            uid = m.new_id()
+            rb["obs"].record(uid, "text", time.monotonic())
+            rb["bus"].publish(keys.TEXT, m.TextCommand(text=TEXTS[j % len(TEXTS)], utterance_id=uid,
+                                                       robot=rb["robot"]), actor="operator")
+            sent[rb["robot"]].append(uid)
+            j += 1
+            nxt += period_s
+            await asyncio.sleep(max(0.0, nxt - time.monotonic()))
+
+    await asyncio.gather(*(drive(i, rb) for i, rb in enumerate(rbs)))
+    cpu = (time.process_time() - cpu0) / (time.monotonic() - t0) * 100.0
+    deadline = time.monotonic() + 10.0  # the last commands' first goals
+    while time.monotonic() < deadline and any(not rb["obs"].utterances[u].t_first_command
+                                              for rb in rbs for u in sent[rb["robot"]]):
+        await asyncio.sleep(0.1)
+    lat, lost = [], []
+    for rb in rbs:
+        for u in sent[rb["robot"]]:
+            rec = rb["obs"].utterances[u]
+            if rec.t_first_command:
+                lat.append((rec.t_first_command - rec.t_ref) * 1000.0)
+            else:
+                lost.append({"robot": rb["robot"], "text": rec.transcript, "outcome": rec.outcome or rec.dialog})
+    await _close_robots(first, rbs)
+    return {"sent": sum(len(v) for v in sent.values()), "lat_ms": lat, "lost": lost, "cpu_pct": cpu,
+            "rss_loaded_mb": rss_loaded, "peak_mb": _status_mb("VmHWM")}
+
+
+def _spawn(args: list[str]) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, str(Path(__file__).resolve()), *args], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL)
+
+
+def run_fleet(k: int, m_text: int, items_file: Path, work: Path, period_s: float, tag: str) -> dict:
+    """K full robots in one process and m_text text robots in another, started together; their results."""
+    ready_s, ready_t, go, stop_file = (work / f"{tag}-{x}" for x in ("ready-s", "ready-t", "go", "stop"))
+    out_s, out_t = work / f"{tag}-speech.json", work / f"{tag}-text.json"
+    procs = [_spawn(["--worker", "speech", "--n", str(k), "--items", str(items_file), "--work", str(work),
+                     "--ready", str(ready_s), "--go", str(go), "--out", str(out_s)])]
+    if m_text:
+        ids = ",".join(f"robot{i}" for i in range(k + 1, k + m_text + 1))
+        procs.append(_spawn(["--worker", "text", "--ids", ids, "--period", str(period_s), "--work", str(work),
+                             "--ready", str(ready_t), "--go", str(go), "--stop", str(stop_file), "--out", str(out_t)]))
+    try:
+        deadline = time.monotonic() + 600
+        while not (ready_s.exists() and (ready_t.exists() or not m_text)):
+            if time.monotonic() > deadline or any(p.poll() is not None for p in procs):
+                raise RuntimeError(f"{tag}: a robot process did not come up")
+            time.sleep(0.1)
+        load = os.getloadavg()[0]
+        go.write_text("go")
+        procs[0].wait(1800)
+        stop_file.write_text("stop")
+        for p in procs[1:]:
+            p.wait(120)
+        if any(p.returncode for p in procs):
+            raise RuntimeError(f"{tag}: a robot process failed ({[p.returncode for p in procs]})")
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.terminate()
+                try:
+                    p.wait(10)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+    res = {"speech": json.loads(out_s.read_text()), "load_at_start": load}
+    if m_text:
+        res["text"] = json.loads(out_t.read_text())
+    return res
+
+
+def _robot_figures(rows: list[dict]) -> dict[str, dict]:
+    by: dict[str, list[float]] = {}
+    for r in rows:
+        by.setdefault(r["robot"], [])
+        if isinstance(r.get("first_command"), float):
+            by[r["robot"]].append(r["first_command"])
+    return {rob: {"p50": _pct(v, 50), "p95": _pct(v, 95), "n": len(v), "of": sum(r["robot"] == rob for r in rows)}
+            for rob, v in by.items()}
+
+
+def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_out: str | None) -> int:
+    """One full robot alone, then K full robots and n_total - K text robots at once; per-robot latency."""
+    from latency import make_items
+
+    ratio_target = 1.5
+    with tempfile.TemporaryDirectory(prefix="vta-load-actors-") as tmp_s:
+        tmp = Path(tmp_s)
+        items = [{"path": str(it.path), "kind": it.kind, "text": it.text, "speech_end_s": it.speech_end_s}
+                 for it in make_items(tmp, quick)]
+        items_file = tmp / "items.json"
+        items_file.write_text(json.dumps(items))
+        print(f"{len(items)} recordings per full robot, in real time; load average before: "
+              f"{os.getloadavg()[0]:.2f}", flush=True)
+        solo = run_fleet(1, 0, items_file, tmp, period_s, "solo")
+        print(f"one robot alone: done (load average at its start {solo['load_at_start']:.2f})", flush=True)
+        fleet = run_fleet(k, n_total - k, items_file, tmp, period_s, "fleet")
+        print(f"{k} full + {n_total - k} text robots: done (load average at their start "
+              f"{fleet['load_at_start']:.2f})", flush=True)
+    base = _robot_figures(solo["speech"]["rows"])["robot1"]
+    figs = _robot_figures(fleet["speech"]["rows"])
+    print(f"\nspeech end -> first actuator command, per full robot ({os.cpu_count()} CPUs; "
+          f"{n_total - k} text robots beside them, a command each every {period_s:g} s)")
+    print(f"{'robot':>8} {'p50':>7} {'p95':>7} {'commands':>9} {'p50 / alone':>12} {'p95 / alone':>12}")
+    print(f"{'alone':>8} {base['p50']:>5.0f}ms {base['p95']:>5.0f}ms {base['n']:>4}/{base['of']:<4}")
+    worst = 0.0
+    for rob, f in figs.items():
+        r50, r95 = f["p50"] / base["p50"], f["p95"] / base["p95"]
+        worst = max(worst, r50)
+        print(f"{rob:>8} {f['p50']:>5.0f}ms {f['p95']:>5.0f}ms {f['n']:>4}/{f['of']:<4} {r50:>11.2f}x {r95:>11.2f}x")
+    sp, sf = solo["speech"], fleet["speech"]
+    print(f"full robots' process: alone {sp['rss_loaded_mb']:.0f} MB loaded / {sp['peak_mb']:.0f} MB peak, "
+          f"{sp['cpu_pct']:.0f}% CPU; {k} robots {sf['rss_loaded_mb']:.0f} MB / {sf['peak_mb']:.0f} MB peak "
+          f"({sf['peak_mb'] / k:.0f} MB a robot), {sf['cpu_pct']:.0f}% CPU")
+    missed_heard = sum(1 for r in sf["rows"] if not isinstance(r.get("first_command"), float)) - \
+        k * (base["of"] - base["n"])
+    text_lost, text_sent = 0, 0
+    if "text" in fleet:
+        t = fleet["text"]
+        text_lost, text_sent = len(t["lost"]), t["sent"]
+        print(f"text robots: {t['sent']} commands, {len(t['lost'])} lost; sent -> first command p50 "
+              f"{_pct(t['lat_ms'], 50):.0f} ms p95 {_pct(t['lat_ms'], 95):.0f} ms; process {t['rss_loaded_mb']:.0f} MB "
+              f"loaded / {t['peak_mb']:.0f} MB peak ({t['peak_mb'] / max(1, n_total - k):.0f} MB a robot), "
+              f"{t['cpu_pct']:.0f}% CPU")
+        for x in t["lost"][:5]:
+            print(f"  lost: {x}")
+    if json_out:
+        Path(json_out).write_text(json.dumps({"solo": solo, "fleet": fleet}, indent=2))
+    ok = worst <= ratio_target and text_lost == 0
+    print(f"\nsummary: {k} full robots + {n_total - k} text robots on {os.cpu_count()} CPUs: worst robot's "
+          f"first-command p50 {worst:.2f}x of one robot alone ({base['p50']:.0f} ms) "
+          f"[{'ok' if worst <= ratio_target else 'MISS'}: <= {ratio_target}x]; speech commands not acted on "
+          f"beyond the alone run: {missed_heard:+d}; text commands lost {text_lost}/{text_sent} "
+          f"[{'ok' if text_lost == 0 else 'FAIL'}]")
+    return 0 if ok else 1
+
+
 # ---- orchestration -------------------------------------------------------------------------------
 def _pct(xs: list[float], q: float) -> float:
     if not xs:
@@ -301,12 +588,23 @@ def print_table(rows: list[dict], secure: bool) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--robots", default="1,4,16", help="comma-separated robot counts")
+    ap.add_argument("--robots", default=None, help="comma-separated robot counts (default 1,4,16; --actors: 16)")
     ap.add_argument("--duration", type=float, default=LoadSettings.duration_s, help="seconds of load per count")
     ap.add_argument("--secure", action="store_true", help="through the secure profile (TLS, auth, ACL)")
     ap.add_argument("--json", help="also write the rows here")
+    ap.add_argument("--actors", action="store_true",
+                    help="the real actors instead: --speech-robots full robots (ASR) in one process and the rest "
+                         "of --robots (one count) on the text path in another, against one full robot alone")
+    ap.add_argument("--speech-robots", type=int, default=3, help="full robots with --actors (default 3)")
+    ap.add_argument("--text-period", type=float, default=4.0, help="seconds between a text robot's commands (4)")
+    ap.add_argument("--quick", action="store_true", help="--actors: fewer recordings")
     # worker mode (internal)
-    ap.add_argument("--worker", choices=["source", "sink"], help=argparse.SUPPRESS)
+    ap.add_argument("--worker", choices=["source", "sink", "speech", "text"], help=argparse.SUPPRESS)
+    ap.add_argument("--items", help=argparse.SUPPRESS)
+    ap.add_argument("--work", help=argparse.SUPPRESS)
+    ap.add_argument("--go", help=argparse.SUPPRESS)
+    ap.add_argument("--ids", help=argparse.SUPPRESS)
+    ap.add_argument("--period", type=float, help=argparse.SUPPRESS)
     ap.add_argument("--endpoint", help=argparse.SUPPRESS)
     ap.add_argument("--n", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--creds", default="{}", help=argparse.SUPPRESS)
@@ -317,18 +615,29 @@ def main(argv: list[str] | None = None) -> int:
     if a.worker:
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
         creds = json.loads(a.creds)
-        if a.worker == "source":
+        if a.worker == "speech":
+            res = asyncio.run(run_speech_robots(a.n, json.loads(Path(a.items).read_text()), Path(a.work),
+                                                Path(a.ready), Path(a.go)))
+        elif a.worker == "text":
+            res = asyncio.run(run_text_robots(a.ids.split(","), a.period, Path(a.work), Path(a.ready), Path(a.go),
+                                              Path(a.stop)))
+        elif a.worker == "source":
             res = asyncio.run(run_sources(a.endpoint, a.n, a.duration, creds))
         else:
             res = asyncio.run(run_sinks(a.endpoint, a.n, creds, Path(a.ready), Path(a.stop)))
         Path(a.out).write_text(json.dumps(res))
         return 0
+    a.robots = a.robots or ("16" if a.actors else "1,4,16")
     try:
         counts = tuple(int(x) for x in a.robots.split(",") if x.strip())
     except ValueError:
         ap.error(f"--robots must be comma-separated integers, got {a.robots!r}")
     if not counts or any(c < 1 or c > 256 for c in counts) or not 1 <= a.duration <= 3600:
         ap.error("robot counts must be 1..256 and --duration 1..3600 s")
+    if a.actors:
+        if len(counts) != 1 or not 1 <= a.speech_robots <= counts[0] or a.text_period <= 0:
+            ap.error("--actors takes one --robots count (the total, default 16) >= --speech-robots >= 1")
+        return actors_benchmark(a.speech_robots, counts[0], a.text_period, a.quick, a.json)
     s = LoadSettings(robots=counts, duration_s=a.duration, secure=a.secure)
     rows = []
     with tempfile.TemporaryDirectory(prefix="vta-load-") as tmp:

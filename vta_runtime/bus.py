@@ -12,7 +12,7 @@ import json
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import msgspec
@@ -185,6 +185,8 @@ class Bus:
         self.robot = config.robot
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._closed = False
+        #: False for a sibling (`for_robot`): closing it leaves the shared session open
+        self.owns_session = True
         #: what this session refused or corrected: forged publisher claims, oversized payloads
         self.counters: collections.Counter[str] = collections.Counter()
         self.burst = BurstLog(log)
@@ -194,6 +196,14 @@ class Bus:
         """Open the zenoh session described by ``config``."""
         config = config or BusConfig()
         return cls(zenoh.open(config.zenoh_config()), config)
+
+    def for_robot(self, robot: str) -> "Bus":
+        """A Bus for another robot on this same zenoh session (several robots in one process, sharing
+        its models: benchmarks/load.py --actors). Closing it leaves the session open; closing this one
+        closes it."""
+        sib = Bus(self.session, replace(self.config, robot=robot))
+        sib.owns_session = False
+        return sib
 
     # ---- publishing ---------------------------------------------------
     def publish(self, stream: Stream, msg: msgspec.Struct, *, actor: str | None = None) -> None:
@@ -351,4 +361,5 @@ class Bus:
             except zenoh.ZError:
                 pass
         self._publishers.clear()
-        self.session.close()
+        if self.owns_session:
+            self.session.close()
