@@ -47,3 +47,20 @@ async def test_robot_voice_in_the_mic_is_not_a_command(tmp_path):
         await play_into_mic(robot, voice, seq0=10_000)
         assert await robot.wait_for(lambda: robot.distance_to("kitchen") < 0.3, timeout=120)
         sub.close()
+
+
+async def test_one_utterance_heard_twice_moves_the_robot_once(tmp_path):
+    # a VAD re-sends an utterance that a vanished ASR may have answered already: the second final of the
+    # same utterance must not run the command again
+    async with EmbeddedRobot(fast=True, workdir=tmp_path) as robot:
+        start = robot.state
+        uid = m.new_id()
+        robot.obs.record(uid, "audio", 0.0)
+        final = m.Transcript(text="go forward one meter", confidence=0.9, utterance_id=uid, robot=robot.bus.robot)
+        robot.bus.publish(keys.TRANSCRIPT, final, actor="asr")
+        assert await robot.obs.wait_settled(uid, 60), "the command never ended"
+        assert abs(robot.moved_from(start) - 1.0) < 0.3, robot.moved_from(start)
+        robot.bus.publish(keys.TRANSCRIPT, final, actor="asr")
+        await asyncio.sleep(3.0)  # (a second run of a 1 m move would have begun long before this)
+        assert abs(robot.moved_from(start) - 1.0) < 0.3, "the same utterance ran twice"
+        assert robot.actors["intent"].counters["duplicates"] == 1

@@ -324,10 +324,22 @@ async def test_an_utterance_spoken_while_the_asr_restarts_waits_for_it(deploymen
     bus, obs, beats = await deployment.connect()
     try:
         old = beats.pid("asr")
-        os.kill(old, signal.SIGKILL)
-        # ("turn left": nothing like what the robot said in earlier tests, which its own-voice guard would ignore)
-        await stream_audio(bus, load_audio(COMMANDS / "turn_left.wav"))
-        assert await until(lambda: any(r.source == "audio" for r in obs.utterances.values()), 30), "the VAD cut nothing"
+        # the supervisor is paused while the ASR is dead, so the utterance surely ends before a new ASR is
+        # alive (an unpaused restart can win the race on a quick machine and the fault would not happen)
+        ended: list[m.SpeechEnded] = []
+        sub = bus.subscribe(keys.SPEECH, on_message=lambda k, msg: ended.append(msg)
+                            if isinstance(msg, m.SpeechEnded) else None)
+        os.kill(deployment.proc.pid, signal.SIGSTOP)
+        try:
+            os.kill(old, signal.SIGKILL)
+            # ("turn left": nothing like what the robot said in earlier tests, which its own-voice guard ignores)
+            await stream_audio(bus, load_audio(COMMANDS / "turn_left.wav"))
+            assert await until(lambda: ended, 30), "the VAD heard no end of speech"
+        finally:
+            os.kill(deployment.proc.pid, signal.SIGCONT)
+            sub.close()
+        # the VAD kept the utterance while no ASR was alive, and hands it over once one is
+        assert await until(lambda: any(r.source == "audio" for r in obs.utterances.values()), 60), "the VAD cut nothing"
         rec = next(r for r in obs.utterances.values() if r.source == "audio")
         assert await beats.restarted("asr", old), "the ASR was not restarted"
         # the fault happened: the utterance was complete before any new ASR was alive

@@ -65,8 +65,9 @@ def test_each_user_reads_only_what_it_needs():
     from vta_runtime.security import may_read
 
     audio = "vta/robot1/mic/audio"
-    assert may_read("vad", audio) and may_read("recorder", audio)
-    assert not any(may_read(u, audio) for u in ("asr", "intent", "controller", "humanoid", "operator", "gateway"))
+    # the VAD cuts utterances from it, the ASR's stop spotter listens to it from the first 100 ms
+    assert may_read("vad", audio) and may_read("asr", audio) and may_read("recorder", audio)
+    assert not any(may_read(u, audio) for u in ("intent", "recovery", "controller", "humanoid", "operator", "gateway"))
     assert may_read("humanoid", "vta/robot1/controller/goal") and not may_read("intent", "vta/robot1/controller/goal")
     assert may_read("operator", "vta/robot1/recovery/turn") and may_read("recovery", "vta/robot1/recovery/plan")
     assert all(may_read(u, "vta/robot1/mic/estop") and may_read(u, "vta/robot1/mic/health")

@@ -118,12 +118,12 @@ async def test_any_authenticated_actor_may_publish_a_stop(secure_router):
 
 async def test_each_actor_reads_only_what_it_needs_and_answers_only_on_its_own_keys(secure_router):
     endpoint, d, log = secure_router
-    vad, asr, mic, humanoid, controller = (_bus(endpoint, d, u) for u in ("vad", "asr", "mic", "humanoid", "controller"))
-    got: dict[str, list[str]] = {"vad": [], "asr": [], "asr-everything": []}
+    vad, intent, mic, humanoid, controller = (_bus(endpoint, d, u) for u in ("vad", "intent", "mic", "humanoid", "controller"))
+    got: dict[str, list[str]] = {"vad": [], "intent": [], "intent-everything": []}
     subs = [vad.subscribe(keys.AUDIO, on_message=lambda k, msg: got["vad"].append(k)),
-            asr.subscribe(keys.AUDIO, on_message=lambda k, msg: got["asr"].append(k))]
+            intent.subscribe(keys.AUDIO, on_message=lambda k, msg: got["intent"].append(k))]
     # a credential that asks for everything gets only what it may read (the router filters what it delivers)
-    everything = asr.session.declare_subscriber("vta/**", lambda s: got["asr-everything"].append(str(s.key_expr)))
+    everything = intent.session.declare_subscriber("vta/**", lambda s: got["intent-everything"].append(str(s.key_expr)))
     # a queryable on the controller's goal key, declared with the mic's credential, answers nobody
     forged = mic.session.declare_queryable(keys.GOAL.key("robot1"), lambda q: q.reply(keys.GOAL.key("robot1"), b"forged"))
     real = controller.session.declare_queryable(keys.GOAL.key("robot1"), lambda q: q.reply(keys.GOAL.key("robot1"), b"real"))
@@ -151,11 +151,12 @@ async def test_each_actor_reads_only_what_it_needs_and_answers_only_on_its_own_k
         everything.undeclare()
         forged.undeclare()
         real.undeclare()
-        for b in (vad, asr, mic, humanoid, controller):
+        for b in (vad, intent, mic, humanoid, controller):
             b.close()
-    assert len(got["vad"]) == 21 and got["asr"] == [], "only the VAD hears the microphone"
+    # (the VAD and the ASR's stop spotter hear it; the intent, which works on text, does not)
+    assert len(got["vad"]) == 21 and got["intent"] == [], "the intent heard the microphone"
     # (zenoh may refuse the declaration outright or filter what it delivers: either way, no audio)
-    assert not [k for k in got["asr-everything"] if not k.endswith(("/estop", "/health"))], got["asr-everything"]
+    assert not [k for k in got["intent-everything"] if not k.endswith(("/estop", "/health"))], got["intent-everything"]
     assert answers == [b"real"], answers
     text = log.read_text(errors="replace")
     assert " is authorized to " not in text, "the router logs what it allows"

@@ -45,6 +45,19 @@ class IntentActor(Actor):
 
         self.parser = Parser(await asyncio.to_thread(load_domain, self.settings.domain))
         self._said: list[tuple[str, float]] = []  # (normalized reply, monotonic deadline of its echo)
+        self._parsed: dict[str, None] = {}  # utterance ids already parsed (insertion-ordered, bounded)
+
+    def already_parsed(self, uid: str) -> bool:
+        """True for a second final of one utterance: a VAD re-sends what a vanished ASR may have answered
+        already, and one command must never run twice ("turn left" turning twice)."""
+        if not uid:
+            return False
+        if uid in self._parsed:
+            return True
+        self._parsed[uid] = None
+        while len(self._parsed) > 1024:
+            self._parsed.pop(next(iter(self._parsed)))
+        return False
 
     def own_voice(self, text: str) -> bool:
         """True when a transcript is the robot's own recent reply, heard back."""
@@ -70,6 +83,9 @@ class IntentActor(Actor):
             case m.SpokenReply():
                 self._said.append((_norm(msg.text), time.monotonic() + self.settings.own_voice_window_s
                                    + 0.08 * len(msg.text)))
+            case m.Transcript(partial=False) | m.TextCommand() if self.already_parsed(msg.utterance_id):
+                self.counters["duplicates"] += 1
+                self.log.info("utterance %s was parsed already: its second final is dropped", msg.utterance_id)
             case m.Transcript(partial=False) if self.own_voice(msg.text):
                 self.counters["own_voice"] += 1
                 self.log.info("ignored the robot's own voice: %r", msg.text)
