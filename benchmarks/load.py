@@ -225,34 +225,24 @@ async def _open_robots(robots: list[str], names: tuple[str, ...], tmp: Path) -> 
     """Every robot's actors in this process on one embedded zenoh session (one Bus per robot, sharing the
     process's Silero session and Whisper weights), each robot with its own observer; (first bus, robots)."""
     from vta_runtime.bus import Bus, BusConfig
-    from vta_runtime.runtime import build_actor, start_all
-    from vta_runtime.session import SessionObserver
+    from vta_runtime.runtime import EmbeddedRuntime
 
     first = Bus.open(BusConfig(robot=robots[0], mode="embedded"))
     out = []
     for r in robots:
         bus = first if r == robots[0] else first.for_robot(r)
-        obs = SessionObserver(bus, trace_limit=100)
-        obs.start()
         over = {"recovery": {"history_dir": str(tmp / f"history-{r}-{os.getpid()}")},
                 "mic": {"source": "none", "realtime": True}}
-        actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
-        await start_all(actors)
-        mains = [asyncio.ensure_future(a.main()) for a in actors]
-        out.append({"robot": r, "bus": bus, "obs": obs, "actors": {a.name: a for a in actors}, "mains": mains})
+        rt = await EmbeddedRuntime(names, overrides=over, bus=bus, trace_limit=100).start()
+        out.append({"robot": r, "bus": bus, "obs": rt.obs, "actors": rt.actors, "runtime": rt})
     for rb in out:
         await asyncio.wait_for(rb["obs"].world_ready.wait(), 120)
     return first, out
 
 
 async def _close_robots(first, robots: list[dict]) -> None:
-    from vta_runtime.runtime import stop_all
-
     for rb in robots:
-        rb["obs"].close()
-        await stop_all(list(rb["actors"].values()))
-        for t in rb["mains"]:
-            t.cancel()
+        await rb["runtime"].close()
         if rb["bus"] is not first:
             rb["bus"].close()
     first.close()
@@ -326,8 +316,7 @@ async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: 
                           stop_file: Path) -> dict:
     """Text-path robots in this process: each gets a typed command every period_s (staggered across the
     robots) until stop_file appears; per command: sent -> first actuator command, or lost."""
-    from vta_runtime import keys
-    from vta_runtime import messages as m
+    from vta_runtime import operator
 
     first, rbs = await _open_robots(robots, TEXT_ACTORS, tmp)
     rss_loaded = _status_mb("VmRSS")
@@ -340,10 +329,7 @@ async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: 
         await asyncio.sleep(period_s * i / len(rbs))
         nxt, j = time.monotonic(), i
         while not stop_file.exists():
-            uid = m.new_id()
-            rb["obs"].record(uid, "text", time.monotonic())
-            rb["bus"].publish(keys.TEXT, m.TextCommand(text=TEXTS[j % len(TEXTS)], utterance_id=uid,
-                                                       robot=rb["robot"]), actor="operator")
+            uid = operator.send_text(rb["bus"], TEXTS[j % len(TEXTS)], observer=rb["obs"])
             sent[rb["robot"]].append(uid)
             j += 1
             nxt += period_s

@@ -41,18 +41,21 @@ class EmbeddedRuntime:
     (a bad setting is an error before anything starts), checks the ASR model, then starts the actors in
     order and runs each one's main loop; if one fails to start, what was started is stopped again and the
     bus closed (`failed` names the actor). `close()` stops the actors in reverse order, the body last.
+    Given a `bus` (another robot's on a shared session: `Bus.for_robot`), it runs on that one and leaves it
+    open at close: its owner closes it.
     """
 
     def __init__(self, names: list[str] | tuple[str, ...], *, config: dict[str, Any] | None = None,
                  overrides: dict[str, dict[str, Any]] | None = None, robot: str = "robot1",
-                 zenoh_config: str | None = None, trace_limit: int | None = None) -> None:
+                 zenoh_config: str | None = None, trace_limit: int | None = None, bus: Bus | None = None) -> None:
         self.names = list(names)
         self.config = config or {}
         self.overrides = overrides or {}
-        self.robot = robot
+        self.robot = bus.robot if bus is not None else robot
         self.zenoh_config = zenoh_config
         self.trace_limit = trace_limit
-        self.bus: Bus | None = None
+        self.bus: Bus | None = bus
+        self._own_bus = bus is None
         self.obs: RunObserver | None = None
         #: the actors by name, in start order
         self.actors: dict[str, Actor] = {}
@@ -71,6 +74,7 @@ class EmbeddedRuntime:
         from its first message (a capture) subscribes between the two."""
         if self.bus is None:
             self.bus = Bus.open(BusConfig(robot=self.robot, mode="embedded", config_file=self.zenoh_config))
+        if self.obs is None:
             self.obs = RunObserver(self.bus, trace_limit=self.trace_limit)
             self.obs.start()
         return self.bus
@@ -123,7 +127,7 @@ class EmbeddedRuntime:
         for t in self._mains:
             t.cancel()
         self._mains = []
-        if self.bus is not None:
+        if self.bus is not None and self._own_bus:
             self.bus.close()
 
     async def __aenter__(self) -> "EmbeddedRuntime":
