@@ -266,13 +266,14 @@ async def _wait_file(path: Path, timeout: float = 600.0) -> None:
         await asyncio.sleep(0.05)
 
 
-async def run_speech_robots(k: int, items: list[dict], tmp: Path, ready: Path, go: Path) -> dict:
-    """K full robots in this process; each plays every recording in real time as its microphone, in its
-    own rotated order, starting STAGGER_S after the previous robot; per recording: true speech end ->
-    VAD end, transcript, first actuator command (ActionAccepted) of that robot."""
+async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path, ready: Path,
+                            go: Path) -> dict:
+    """Full robots number `ids` (of k, 0-based) in this process; each plays every recording in real time as
+    its microphone, in its own rotated order, starting STAGGER_S after the previous robot; per recording:
+    true speech end -> VAD end, transcript, first actuator command (ActionAccepted) of that robot."""
     from latency import LEAD_S, ChunkClock
 
-    robots = [f"robot{i}" for i in range(1, k + 1)]
+    robots = [f"robot{i + 1}" for i in ids]
     first, rbs = await _open_robots(robots, FULL_ACTORS, tmp)
     rss_loaded = _status_mb("VmRSS")
     ready.write_text("ready")
@@ -312,7 +313,7 @@ async def run_speech_robots(k: int, items: list[dict], tmp: Path, ready: Path, g
             out.append(row)
         return out
 
-    rows = [r for rs in await asyncio.gather(*(speak(i, rb) for i, rb in enumerate(rbs))) for r in rs]
+    rows = [r for rs in await asyncio.gather(*(speak(i, rb) for i, rb in zip(ids, rbs))) for r in rs]
     cpu = (time.process_time() - cpu0) / (time.monotonic() - t0) * 100.0
     estops = sum(len(rb["obs"].stops) for rb in rbs)
     asr = {rb["robot"]: {"finals": [list(x) for x in rb["actors"]["asr"].final_stats],
@@ -362,7 +363,8 @@ async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: 
             if rec.t_first_command:
                 lat.append((rec.t_first_command - rec.t_ref) * 1000.0)
             else:
-                lost.append({"robot": rb["robot"], "text": rec.transcript, "outcome": rec.outcome or rec.dialog})
+                lost.append({"robot": rb["robot"], "text": rec.transcript, "outcome": rec.outcome or rec.dialog,
+                             "reply": rec.reply, "plan": rec.plan_status, "results": rec.results[-1:]})
     await _close_robots(first, rbs)
     return {"sent": sum(len(v) for v in sent.values()), "lat_ms": lat, "lost": lost, "cpu_pct": cpu,
             "rss_loaded_mb": rss_loaded, "peak_mb": _status_mb("VmHWM")}
@@ -374,27 +376,32 @@ def _spawn(args: list[str]) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL)
 
 
-def run_fleet(k: int, m_text: int, items_file: Path, work: Path, period_s: float, tag: str) -> dict:
-    """K full robots in one process and m_text text robots in another, started together; their results."""
-    ready_s, ready_t, go, stop_file = (work / f"{tag}-{x}" for x in ("ready-s", "ready-t", "go", "stop"))
-    out_s, out_t = work / f"{tag}-speech.json", work / f"{tag}-text.json"
-    procs = [_spawn(["--worker", "speech", "--n", str(k), "--items", str(items_file), "--work", str(work),
-                     "--ready", str(ready_s), "--go", str(go), "--out", str(out_s)])]
+def run_fleet(k: int, m_text: int, items_file: Path, work: Path, period_s: float, tag: str, layout: str) -> dict:
+    """K full robots (layout "shared": in one process; "process": one process each) and m_text text robots
+    in another process, started together; their results."""
+    groups = [list(range(k))] if layout == "shared" else [[i] for i in range(k)]
+    ready_t, go, stop_file, out_t = (work / f"{tag}-{x}" for x in ("ready-t", "go", "stop", "text.json"))
+    readies = [work / f"{tag}-ready-s{g[0]}" for g in groups]
+    outs = [work / f"{tag}-speech{g[0]}.json" for g in groups]
+    procs = [_spawn(["--worker", "speech", "--ids", ",".join(map(str, g)), "--n", str(k), "--items", str(items_file),
+                     "--work", str(work), "--ready", str(r), "--go", str(go), "--out", str(o)])
+             for g, r, o in zip(groups, readies, outs)]
     if m_text:
         ids = ",".join(f"robot{i}" for i in range(k + 1, k + m_text + 1))
         procs.append(_spawn(["--worker", "text", "--ids", ids, "--period", str(period_s), "--work", str(work),
                              "--ready", str(ready_t), "--go", str(go), "--stop", str(stop_file), "--out", str(out_t)]))
     try:
         deadline = time.monotonic() + 600
-        while not (ready_s.exists() and (ready_t.exists() or not m_text)):
+        while not (all(r.exists() for r in readies) and (ready_t.exists() or not m_text)):
             if time.monotonic() > deadline or any(p.poll() is not None for p in procs):
                 raise RuntimeError(f"{tag}: a robot process did not come up")
             time.sleep(0.1)
         load = os.getloadavg()[0]
         go.write_text("go")
-        procs[0].wait(1800)
+        for p in procs[:len(groups)]:
+            p.wait(1800)
         stop_file.write_text("stop")
-        for p in procs[1:]:
+        for p in procs[len(groups):]:
             p.wait(120)
         if any(p.returncode for p in procs):
             raise RuntimeError(f"{tag}: a robot process failed ({[p.returncode for p in procs]})")
@@ -406,7 +413,12 @@ def run_fleet(k: int, m_text: int, items_file: Path, work: Path, period_s: float
                     p.wait(10)
                 except subprocess.TimeoutExpired:
                     p.kill()
-    res = {"speech": json.loads(out_s.read_text()), "load_at_start": load}
+    parts = [json.loads(o.read_text()) for o in outs]
+    speech = {"rows": [r for p in parts for r in p["rows"]], "cpu_pct": sum(p["cpu_pct"] for p in parts),
+              "rss_loaded_mb": sum(p["rss_loaded_mb"] for p in parts), "peak_mb": sum(p["peak_mb"] for p in parts),
+              "estops": sum(p["estops"] for p in parts), "asr": {r: a for p in parts for r, a in p["asr"].items()},
+              "processes": len(parts)}
+    res = {"speech": speech, "load_at_start": load}
     if m_text:
         res["text"] = json.loads(out_t.read_text())
     return res
@@ -422,7 +434,7 @@ def _robot_figures(rows: list[dict]) -> dict[str, dict]:
             for rob, v in by.items()}
 
 
-def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_out: str | None) -> int:
+def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_out: str | None, layout: str) -> int:
     """One full robot alone, then K full robots and n_total - K text robots at once; per-robot latency."""
     from latency import make_items
 
@@ -435,9 +447,9 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
         items_file.write_text(json.dumps(items))
         print(f"{len(items)} recordings per full robot, in real time; load average before: "
               f"{os.getloadavg()[0]:.2f}", flush=True)
-        solo = run_fleet(1, 0, items_file, tmp, period_s, "solo")
+        solo = run_fleet(1, 0, items_file, tmp, period_s, "solo", layout)
         print(f"one robot alone: done (load average at its start {solo['load_at_start']:.2f})", flush=True)
-        fleet = run_fleet(k, n_total - k, items_file, tmp, period_s, "fleet")
+        fleet = run_fleet(k, n_total - k, items_file, tmp, period_s, "fleet", layout)
         print(f"{k} full + {n_total - k} text robots: done (load average at their start "
               f"{fleet['load_at_start']:.2f})", flush=True)
     base = _robot_figures(solo["speech"]["rows"])["robot1"]
@@ -452,7 +464,8 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
         worst = max(worst, r50)
         print(f"{rob:>8} {f['p50']:>5.0f}ms {f['p95']:>5.0f}ms {f['n']:>4}/{f['of']:<4} {r50:>11.2f}x {r95:>11.2f}x")
     sp, sf = solo["speech"], fleet["speech"]
-    print(f"full robots' process: alone {sp['rss_loaded_mb']:.0f} MB loaded / {sp['peak_mb']:.0f} MB peak, "
+    where = "one process" if layout == "shared" else f"{k} processes"
+    print(f"full robots ({where}): alone {sp['rss_loaded_mb']:.0f} MB loaded / {sp['peak_mb']:.0f} MB peak, "
           f"{sp['cpu_pct']:.0f}% CPU; {k} robots {sf['rss_loaded_mb']:.0f} MB / {sf['peak_mb']:.0f} MB peak "
           f"({sf['peak_mb'] / k:.0f} MB a robot), {sf['cpu_pct']:.0f}% CPU")
     missed_heard = sum(1 for r in sf["rows"] if not isinstance(r.get("first_command"), float)) - \
@@ -470,7 +483,7 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
     if json_out:
         Path(json_out).write_text(json.dumps({"solo": solo, "fleet": fleet}, indent=2))
     ok = worst <= ratio_target and text_lost == 0
-    print(f"\nsummary: {k} full robots + {n_total - k} text robots on {os.cpu_count()} CPUs: worst robot's "
+    print(f"\nsummary: {k} full robots ({where}) + {n_total - k} text robots on {os.cpu_count()} CPUs: worst robot's "
           f"first-command p50 {worst:.2f}x of one robot alone ({base['p50']:.0f} ms) "
           f"[{'ok' if worst <= ratio_target else 'MISS'}: <= {ratio_target}x]; speech commands not acted on "
           f"beyond the alone run: {missed_heard:+d}; text commands lost {text_lost}/{text_sent} "
@@ -598,6 +611,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speech-robots", type=int, default=3, help="full robots with --actors (default 3)")
     ap.add_argument("--text-period", type=float, default=4.0, help="seconds between a text robot's commands (4)")
     ap.add_argument("--quick", action="store_true", help="--actors: fewer recordings")
+    ap.add_argument("--layout", choices=["shared", "process"], default="shared",
+                    help="--actors: the full robots in one process (shared, default) or one process each")
     # worker mode (internal)
     ap.add_argument("--worker", choices=["source", "sink", "speech", "text"], help=argparse.SUPPRESS)
     ap.add_argument("--items", help=argparse.SUPPRESS)
@@ -616,8 +631,9 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
         creds = json.loads(a.creds)
         if a.worker == "speech":
-            res = asyncio.run(run_speech_robots(a.n, json.loads(Path(a.items).read_text()), Path(a.work),
-                                                Path(a.ready), Path(a.go)))
+            res = asyncio.run(run_speech_robots([int(x) for x in a.ids.split(",")], a.n,
+                                                json.loads(Path(a.items).read_text()), Path(a.work), Path(a.ready),
+                                                Path(a.go)))
         elif a.worker == "text":
             res = asyncio.run(run_text_robots(a.ids.split(","), a.period, Path(a.work), Path(a.ready), Path(a.go),
                                               Path(a.stop)))
@@ -637,7 +653,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.actors:
         if len(counts) != 1 or not 1 <= a.speech_robots <= counts[0] or a.text_period <= 0:
             ap.error("--actors takes one --robots count (the total, default 16) >= --speech-robots >= 1")
-        return actors_benchmark(a.speech_robots, counts[0], a.text_period, a.quick, a.json)
+        return actors_benchmark(a.speech_robots, counts[0], a.text_period, a.quick, a.json, a.layout)
     s = LoadSettings(robots=counts, duration_s=a.duration, secure=a.secure)
     rows = []
     with tempfile.TemporaryDirectory(prefix="vta-load-") as tmp:

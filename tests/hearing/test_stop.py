@@ -62,3 +62,31 @@ def test_false_stops_are_rare(spotter):
             checks += 1
             false += spotter.check_audio(x)
     assert false <= 1, f"{false} false stops in {checks} utterances"  # benchmarks/asr.py measured 0/81
+
+
+def test_stop_stream_checks_a_silence_once_and_again_when_sound_returns():
+    """After speech goes quiet one check hears it all with silence after it (more of the same silence adds
+    nothing); sound coming back makes a check due at once, so a 'stop' after a pause is still heard."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(0)
+    loud = lambda: (0.1 * rng.standard_normal(512)).astype(np.float32)  # noqa: E731
+    quiet = np.zeros(512, np.float32)
+    st = StopStream(every_s=0.064)
+    st.begin("u")
+
+    def run(chunks) -> int:
+        n = 0
+        for c in chunks:
+            st.feed(c)
+            if st.due():
+                st.take()
+                n += 1
+        return n
+
+    assert run([loud() for _ in range(10)]) >= 4  # speech: a check every 64 ms of new audio
+    in_quiet = run([quiet] * 15)  # 480 ms of silence (the VAD's hangover), the stream still open
+    assert 1 <= in_quiet <= 2, in_quiet  # up to 64 ms of quiet, then the one check that has silence after it
+    assert st.active
+    st.feed(loud())
+    assert st.due(), "sound after the pause must be checked at once"

@@ -129,10 +129,15 @@ class StopStream:
     run by the caller on one worker of their own, one at a time (a slow check is never queued
     behind: the next one takes the newest audio). A start whose end never comes (the VAD dropped
     it as too short) ends by itself after `quiet_end_s` of quiet.
+
+    Once quiet (the energy gate's QuietDetector) has lasted `every_s` when a check takes its audio, that
+    check has heard every word so far with silence after it, and checks on more of the same silence
+    hear nothing new: none is due again until sound comes back (`once_in_quiet`). This spares the
+    checks during a pause and the VAD's hangover, which run while the main ASR decodes the final.
     """
 
     def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
-                 max_s: float = 20.0):
+                 max_s: float = 20.0, once_in_quiet: bool = True):
         from .gate import QuietDetector
 
         self.tail_n = int(tail_s * SAMPLE_RATE)
@@ -147,6 +152,8 @@ class StopStream:
         self._total = 0  # samples fed since begin()
         self._checked_at = 0  # _total when the last check took its audio
         self._quiet_n = 0
+        self.once_in_quiet = once_in_quiet
+        self._quiet_checked = False  # a check took its audio in the current stretch of quiet
 
     @property
     def active(self) -> bool:
@@ -157,6 +164,7 @@ class StopStream:
         """The VAD heard speech start: check from now on (the ring still holds the audio before it)."""
         self.utterance_id = utterance_id or "speech"
         self._total = self._checked_at = self._quiet_n = 0
+        self._quiet_checked = False
 
     def end(self) -> None:
         """The VAD's end of speech."""
@@ -173,16 +181,22 @@ class StopStream:
         self.t_mono = t_mono
         if self.active:
             self._total += pcm.size
-            self._quiet_n = self._quiet_n + pcm.size if self._quiet(pcm) else 0
+            if self._quiet(pcm):
+                self._quiet_n += pcm.size
+            else:
+                self._quiet_n, self._quiet_checked = 0, False
             if self._quiet_n >= self.quiet_end_n or self._total >= self.max_n:
                 self.end()
 
     def due(self) -> bool:
         """A check should start now."""
-        return self.active and self._total - self._checked_at >= min(self.every_n, self._total) and self._total > 0
+        return (self.active and self._total - self._checked_at >= min(self.every_n, self._total) and self._total > 0
+                and not (self.once_in_quiet and self._quiet_checked))
 
     def take(self) -> np.ndarray:
         """The newest tail_s of audio for a check (marks the check as started)."""
         self._checked_at = self._total
+        if self._quiet_n >= self.every_n:
+            self._quiet_checked = True
         x = np.concatenate(self._ring) if self._ring else np.zeros(0, np.float32)
         return x[-self.tail_n:]
