@@ -22,10 +22,10 @@ class Unreachable(UserError):
 
 
 def is_user_error(exc: BaseException) -> bool:
-    """True for bad input: missing files, bad settings, malformed domains, missing models."""
-    names = {"DomainError", "AudioError", "ModelNotFound", "MicrophoneUnavailable", "RecordingError", "TtsError",
-             "CasesError", "ServeError"}
-    return isinstance(exc, (UserError, FileNotFoundError, KeyError)) or type(exc).__name__ in names
+    """True for bad input: missing files (a missing model too), bad settings, malformed domains, unreadable
+    audio. The libraries (hearing/, understanding/) import nothing of the runtime: their errors of this kind
+    say so with a class attribute `user_error = True`; the runtime's subclass `UserError`."""
+    return isinstance(exc, (UserError, FileNotFoundError, KeyError)) or getattr(exc, "user_error", False) is True
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:

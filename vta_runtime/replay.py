@@ -29,6 +29,7 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig, decode
 from vta_runtime.connection import open_bus
+from vta_runtime.errors import UserError
 
 FORMAT = "vta-record"
 VERSION = 1
@@ -41,7 +42,7 @@ STAGE_ACTORS = {"mic": {"mic", "operator"}, "vad": {"vad"}, "asr": {"asr"}, "int
                 "recovery": {"recovery"}, "controller": {"controller"}, "humanoid": {"humanoid"}}
 
 
-class RecordingError(ValueError):
+class RecordingError(UserError, ValueError):
     """A recording that cannot be read: missing, not one, or written by a newer vta."""
 
 

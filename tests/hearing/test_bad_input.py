@@ -82,7 +82,8 @@ def test_truncated_corrupt_empty_missing_files(tmp_path):
     (tmp_path / "corrupt.wav").write_bytes(b"RIFF\x10\x00\x00\x00WAVEjunkjunkjunk" + bytes(range(256)))
     (tmp_path / "noise.mp3").write_bytes(np.random.default_rng(0).bytes(5000))
     (tmp_path / "empty.wav").write_bytes(b"")
-    for name, msg in [("trunc.wav", "truncated"), ("corrupt.wav", ""), ("noise.mp3", ""),
+    for name, msg in [("trunc.wav", "truncated"), ("corrupt.wav", "truncated.*corrupt.wav"),
+                      ("noise.mp3", "cannot decode audio file .*noise.mp3"),
                       ("empty.wav", "empty"), ("missing.wav", "not found")]:
         with pytest.raises(AudioError, match=msg):
             load_audio(tmp_path / name)

@@ -15,6 +15,8 @@ __all__ = ["SAMPLE_RATE", "AudioError", "load_audio", "to_mono_16k", "resample",
 class AudioError(ValueError):
     """Audio that cannot be used: unreadable, truncated, empty, wrong dtype or shape."""
 
+    user_error = True  # the user can fix it from the message: `vta` prints it without a traceback
+
 
 def resample(x: np.ndarray, rate: int, target: int = SAMPLE_RATE) -> np.ndarray:
     """Resample mono float32 audio with FFmpeg's resampler (PyAV ships with faster-whisper)."""

@@ -13,6 +13,8 @@ _HINT = "install libportaudio2 (apt-get install libportaudio2) or use --audio FI
 class MicrophoneUnavailable(RuntimeError):
     """No PortAudio library or no input device."""
 
+    user_error = True  # the user can fix it from the message: `vta` prints it without a traceback
+
 
 class Microphone:
     """An open input stream; read() returns 16 kHz mono float32 blocks. Use as a context manager."""

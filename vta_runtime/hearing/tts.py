@@ -21,6 +21,8 @@ _ENGINE: dict = {}
 class TtsError(RuntimeError):
     """espeak-ng could not be loaded or refused the text/voice."""
 
+    user_error = True  # the user can fix it from the message: `vta` prints it without a traceback
+
 
 def _engine():
     """Load and initialize libespeak-ng once (lazily: no work at import time)."""

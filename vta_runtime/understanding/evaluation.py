@@ -51,6 +51,8 @@ def percentile(values, q: float) -> float:
 class CasesError(ValueError):
     """A cases file that is missing, not JSON, or not shaped like labelled cases (a user error)."""
 
+    user_error = True  # the user can fix it from the message: `vta` prints it without a traceback
+
 
 def load_cases(path: str | Path) -> list[dict]:
     """Cases as a list of {"text", "intent", "slots"}; also accepts {"text": {"intent", "slots"}}."""

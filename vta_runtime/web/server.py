@@ -6,12 +6,13 @@ import ipaddress
 import logging
 from typing import Any
 
+from vta_runtime.errors import UserError
 from vta_runtime.web.app import ServeOptions, create_app
 
 log = logging.getLogger("vta.web")
 
 
-class ServeError(ValueError):
+class ServeError(UserError, ValueError):
     """Settings that would make the server unsafe or unusable (a user error)."""
 
 
