@@ -114,6 +114,8 @@ async def _run(args: argparse.Namespace) -> int:
                      "web_port": args.web_port},
         **ros2,
     }
+    for body_side in ("controller", "humanoid"):  # they hold every step to the same domain's limits
+        overrides.setdefault(body_side, {})["domain"] = args.domain
     rt = EmbeddedRuntime(names, config=config, overrides=overrides,
                          robot=args.robot or config.get("robot", "robot1"))
     script = Script(texts=list(args.text or []), audio=audio_files, mic=args.mic,

@@ -106,6 +106,8 @@ class RobotOptions:
         }
         if self.domain:
             over["recovery"]["domain"] = self.domain
+            over["controller"] = {"domain": self.domain}
+            over["humanoid"]["domain"] = self.domain
         if self.record:
             over["recorder"] = {"path": self.record}
         for name, table in self.settings.items():

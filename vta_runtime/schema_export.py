@@ -1,4 +1,5 @@
-"""JSON Schemas exported into schemas/ (`vta schemas --write`): every message, and the domain file format.
+"""JSON Schemas exported into schemas/ (`vta schemas --write`): every message, the action contract (what a
+plan step's action and args may be), and the domain file format.
 
 The messages' schema is generated from the msgspec Structs; the domain schema is the one the package
 ships and validates with (vta_runtime/understanding/domain.schema.json), copied out for readers.
@@ -11,8 +12,10 @@ from pathlib import Path
 import msgspec
 
 from vta_runtime import messages as m
+from vta_runtime.messages import actions
 
 FILE = "messages.schema.json"
+ACTIONS_FILE = "actions.schema.json"
 DOMAIN_FILE = "domain.schema.json"
 
 
@@ -24,12 +27,22 @@ def messages_schema() -> dict:
             "oneOf": [{"$ref": f"#/$defs/{t.__name__}"} for t in m.ALL_MESSAGES], "$defs": components}
 
 
+def actions_schema() -> dict:
+    """One schema document with a definition per action: a PlanStep's {"action": name, **args}."""
+    types = list(actions.Action.__args__)
+    _, components = msgspec.json.schema_components(types, ref_template="#/$defs/{name}")
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "vta_runtime actions",
+            "description": "a plan step's action and its args, tagged by 'action' (messages/actions.py)",
+            "oneOf": [{"$ref": f"#/$defs/{t.__name__}"} for t in types], "$defs": components}
+
+
 def _rendered() -> dict[str, str]:
     """File name -> the text it must have."""
     from importlib import resources
 
     domain = (resources.files("vta_runtime.understanding") / DOMAIN_FILE).read_text(encoding="utf-8")
-    return {FILE: json.dumps(messages_schema(), indent=2, sort_keys=True) + "\n", DOMAIN_FILE: domain}
+    return {FILE: json.dumps(messages_schema(), indent=2, sort_keys=True) + "\n",
+            ACTIONS_FILE: json.dumps(actions_schema(), indent=2, sort_keys=True) + "\n", DOMAIN_FILE: domain}
 
 
 def write_schemas(directory: Path) -> list[Path]:

@@ -43,12 +43,13 @@ async def test_risky_command_then_no_never_moves(tmp_path):
 async def test_risky_command_then_yes_acts(tmp_path):
     async with EmbeddedRobot(fast=True, workdir=tmp_path) as robot:
         start = robot.state
-        await robot.say("move forward 3 meters")
+        # 4 m: beyond the domain's 3 m `max` (it must ask), within its 20 m `hard_max` (it may act)
+        ask = await robot.say("move forward 4 meters")
+        assert ask.dialog == "ask" and ask.outcome == "confirm", (ask.dialog, ask.outcome, ask.reply)
+        assert robot.moved_from(start) < 0.02, "it moved before the answer"
         yes = await robot.say("yes")
-        if yes.dialog == "execute":
-            assert abs(robot.moved_from(start) - 3.0) < 0.15
-        else:  # 3 m is within the act threshold for this domain: it acted at once
-            assert robot.moved_from(start) > 2.8
+        assert yes.dialog == "execute" and yes.plan_status == "succeeded", (yes.dialog, yes.plan_status)
+        assert abs(robot.moved_from(start) - 4.0) < 0.15
 
 
 async def test_stop_during_confirmation(tmp_path):

@@ -115,7 +115,7 @@ def test_refusals_do_not_move_the_robot(sim: HomeSim, run):
         ("move", {"direction": "sideways", "distance_m": 1}, "sideways"),
         ("move", {"direction": "forward", "distance_m": "far"}, ""),
         ("turn", {"direction": "left", "angle_deg": -30}, ""),
-        ("turn", {"direction": "left", "angle_deg": 1e9}, "360"),
+        ("turn", {"direction": "left", "angle_deg": 1e9}, "720"),
         ("fly", {}, "fly"),
         ("place", {"target": "sofa"}, "not holding"),
         ("navigate", {}, "where"),
@@ -233,3 +233,20 @@ def test_sim_event_is_a_msgspec_struct():
     import msgspec
     e = SimEvent(kind="result", goal_id="g", action="navigate", status="failed", reason="x")
     assert msgspec.json.decode(msgspec.json.encode(e), type=SimEvent) == e
+
+
+def test_the_body_and_the_controller_hold_a_step_to_the_same_limits(sim: HomeSim):
+    from vta_runtime import messages as m
+    from vta_runtime.actors.controller import check_step
+
+    lim = sim.settings.limits
+    cases = [("move", {"direction": "forward", "distance_m": lim.max_move_m + 0.5}, False),
+             ("turn", {"direction": "left", "angle_deg": lim.max_turn_deg + 1}, False),
+             ("follow", {"duration_s": lim.max_follow_s + 1}, False),
+             ("turn", {"direction": "left", "angle_deg": lim.max_turn_deg}, True),
+             ("move", {"direction": "forward", "distance_m": 0.5}, True)]
+    for i, (action, args, within) in enumerate(cases):
+        ok, reason = sim.submit(f"g{i}", action, args)
+        sim.cancel(f"g{i}")
+        assert ok == within, (action, args, reason)
+        assert (check_step(m.PlanStep(action=action, args=args), lim) == "") == within, (action, args)

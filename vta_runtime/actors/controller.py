@@ -20,20 +20,18 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.messages.actions import ActionError, ActionLimits, as_action, check_action
 
 log = logging.getLogger("vta.controller")
-
-KNOWN_ACTIONS = {
-    "navigate", "move", "turn", "pick", "place", "give", "find", "look_at", "follow", "gesture",
-    "say", "return_home", "status", "guide", "find_person", "pour",
-}
 
 
 class ControllerSettings(msgspec.Struct, kw_only=True):
     """Controller limits and timeouts.
 
-    max_move_m: longest single move accepted (default 10 m).
-    max_turn_deg: largest single turn accepted (default 720 deg).
+    domain: the domain whose hard limits every step is held to (messages/actions.py ActionLimits: its
+        move's distance and turn's angle `hard_max`; default "home_robot": 20 m, 720 deg), as the body is.
+    max_move_m / max_turn_deg: a lower cap on this robot's single move (m) or turn (deg) than the domain's
+        (default none).
     goal_timeout_s: wall seconds to wait for one goal's result before failing the plan (default 180).
     accept_timeout_s: wall seconds for the body to accept or refuse a goal (default 5).
     watch: actors whose heartbeats the controller depends on (default humanoid, intent, recovery).
@@ -45,8 +43,9 @@ class ControllerSettings(msgspec.Struct, kw_only=True):
         controller runs as its own process, none in the embedded single process; "" = none).
     """
 
-    max_move_m: float = 10.0
-    max_turn_deg: float = 720.0
+    domain: str = "home_robot"
+    max_move_m: float | None = None
+    max_turn_deg: float | None = None
     goal_timeout_s: float = 180.0
     accept_timeout_s: float = 5.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["humanoid", "intent", "recovery"])
@@ -95,24 +94,12 @@ def abandoned_result(rec: dict[str, Any], reason: str) -> m.PlanResult:
                         utterance_id=str(rec.get("utterance_id") or ""), robot=str(rec.get("robot") or "robot1"))
 
 
-def check_step(step: m.PlanStep, s: ControllerSettings) -> str:
-    """'' if the step is within limits, else the reason to refuse it."""
-    a = step.args
-    if step.action not in KNOWN_ACTIONS:
-        return f"I can't do '{step.action}'"
-    if step.action == "move":
-        d = a.get("distance_m", 1.0)
-        if not isinstance(d, (int, float)) or d != d or not 0 < d <= s.max_move_m:
-            return f"a move of {d} m is beyond my limit of {s.max_move_m:g} m"
-        if a.get("direction", "forward") not in ("forward", "backward", "left", "right"):
-            return f"unknown direction {a.get('direction')!r}"
-    if step.action == "turn":
-        ang = a.get("angle_deg", 90.0)
-        if not isinstance(ang, (int, float)) or ang != ang or not 0 < ang <= s.max_turn_deg:
-            return f"a turn of {ang} degrees is beyond my limit of {s.max_turn_deg:g}"
-        if a.get("direction", "left") not in ("left", "right"):
-            return f"unknown direction {a.get('direction')!r}"
-    return ""
+def check_step(step: m.PlanStep, limits: ActionLimits) -> str:
+    """'' if the step is an action of the contract within the limits, else the reason to refuse it."""
+    try:
+        return check_action(as_action(step), limits)
+    except ActionError as exc:
+        return str(exc)
 
 
 class ControllerActor(Actor):
@@ -124,6 +111,11 @@ class ControllerActor(Actor):
     publishes = (keys.GOAL, keys.PLAN_RESULT)
 
     async def setup(self) -> None:
+        from vta_runtime.understanding import load_domain
+
+        domain = await asyncio.to_thread(load_domain, self.settings.domain)
+        self.limits = ActionLimits.from_domain(domain).tightened(max_move_m=self.settings.max_move_m,
+                                                                 max_turn_deg=self.settings.max_turn_deg)
         self._plan_task: asyncio.Task[Any] | None = None
         self._current: m.Plan | None = None
         self._waiters: dict[str, asyncio.Future[m.ActionResult]] = {}
@@ -271,7 +263,7 @@ class ControllerActor(Actor):
                 if epoch != self._stop_epoch:
                     status = "cancelled"
                     break
-                reason = check_step(step, self.settings)
+                reason = check_step(step, self.limits)
                 if reason:
                     results.append({"action": step.action, "status": "rejected", "reason": reason})
                     status = "rejected"

@@ -34,6 +34,8 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     people: who else is in the home, each {name, x, y, yaw (deg), posture (standing | sitting | lying),
         gesture ("" | waving | raising left arm | raising right arm | pointing left | pointing right),
         gender (female | male | "")} (default []: the shipped household, sim/layout.py PEOPLE).
+    domain: the domain whose hard limits the skills hold a move, a turn and a following to, as the controller
+        does (default "home_robot").
     """
 
     fast: bool = False
@@ -44,6 +46,7 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
     watchdog_s: float = 2.5
     people: list[dict[str, str | float]] = []
+    domain: str = "home_robot"
 
 
 class HumanoidActor(Actor):
@@ -55,11 +58,14 @@ class HumanoidActor(Actor):
     publishes = (keys.ACTION, keys.ROBOT_STATE, keys.WORLD, keys.SCENE, keys.POSES)
 
     async def setup(self) -> None:
+        from vta_runtime.messages.actions import ActionLimits
         from vta_runtime.sim import HomeSim, SimSettings
         from vta_runtime.sim.layout import PersonSpec
+        from vta_runtime.understanding import load_domain
 
         people = tuple(PersonSpec(**p) for p in self.settings.people) if self.settings.people else None
-        self.sim = await asyncio.to_thread(HomeSim, SimSettings(people=people))
+        limits = ActionLimits.from_domain(await asyncio.to_thread(load_domain, self.settings.domain))
+        self.sim = await asyncio.to_thread(HomeSim, SimSettings(people=people, limits=limits))
         self._goal_utt: dict[str, tuple[str, str]] = {}  # goal_id -> (utterance_id, plan_id)
         self._say_until: dict[str, float] = {}
         self._last_world = -1e9

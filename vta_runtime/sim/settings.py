@@ -1,8 +1,9 @@
 """Settings of the home simulation: one typed record with documented defaults."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from ..messages.actions import ActionLimits
 from .layout import PersonSpec
 
 
@@ -25,9 +26,8 @@ class SimSettings:
     comfort_margin: float = 0.25  # beyond the inflation: cells closer than this cost extra
     lookahead_time_s: float = 0.3  # collision look-ahead beyond the stopping distance
     user_radius: float = 0.25
-    max_move_m: float = 20.0
-    max_turn_deg: float = 360.0
-    max_follow_s: float = 600.0
+    # the longest move, the largest turn, the longest following: the one table the controller checks too
+    limits: ActionLimits = field(default_factory=ActionLimits)
     # planning / control
     grid_resolution: float = 0.05
     pursuit_lookahead: float = 0.45

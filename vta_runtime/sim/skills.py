@@ -256,8 +256,8 @@ def make(sim: HomeSim, action: str, args: dict):
         dist = _num(args.get("distance_m", args.get("distance", 1.0)), "distance_m")
         if dist <= 0:
             return "the distance must be positive"
-        if dist > s.max_move_m:
-            return f"I can move at most {s.max_move_m:g} m at a time"
+        if dist > s.limits.max_move_m:
+            return f"I can move at most {s.limits.max_move_m:g} m at a time"
         x, y, yaw = sim.pose()
         ex, ey = DIRS[d]
         c, sn = math.cos(yaw), math.sin(yaw)
@@ -273,8 +273,8 @@ def make(sim: HomeSim, action: str, args: dict):
         if d not in ("left", "right"):
             return "I can turn left or right"
         ang = _num(args.get("angle_deg", args.get("angle", 90.0)), "angle_deg")
-        if ang <= 0 or ang > s.max_turn_deg:
-            return f"the angle must be between 0 and {s.max_turn_deg:g} degrees"
+        if ang <= 0 or ang > s.limits.max_turn_deg:
+            return f"the angle must be between 0 and {s.limits.max_turn_deg:g} degrees"
         return turn(sim, math.radians(ang) * (1 if d == "left" else -1))
     if action == "pick":
         obj = args.get("object", "")
@@ -361,15 +361,15 @@ def make(sim: HomeSim, action: str, args: dict):
             return f"I don't know anyone called '{tgt}'"
         dur = _num(args.get("duration_s", 10.0) if args.get("duration_s") is not None else 10.0,
                    "duration_s")
-        if dur <= 0 or dur > s.max_follow_s:
-            return f"I can follow for up to {s.max_follow_s:g} s"
+        if dur <= 0 or dur > s.limits.max_follow_s:
+            return f"I can follow for up to {s.limits.max_follow_s:g} s"
         dest = args.get("destination") or ""
         if tgt == "user" or not dest:
             return follow(sim, dur, tgt)
         goal = _walk_goal(sim, dest, tgt)
         if isinstance(goal, str):
             return goal
-        return follow(sim, s.max_follow_s, tgt, goal)
+        return follow(sim, s.limits.max_follow_s, tgt, goal)
     if action == "guide":
         who = norm(args.get("target", args.get("person", "")) or "")
         if who not in sim.people:
