@@ -88,7 +88,8 @@ def test_history_n_counts_utterances_not_lines(tmp_path):
 def test_schemas_write_writes_every_schema_the_domain_schema_too(tmp_path):
     p = run_vta("schemas", "--write", "--dir", str(tmp_path))
     assert p.returncode == 0, p.stderr
-    assert sorted(x.name for x in tmp_path.iterdir()) == ["domain.schema.json", "messages.schema.json"]
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["actions.schema.json", "domain.schema.json",
+                                                           "messages.schema.json"]
     for f in tmp_path.iterdir():
         assert f.read_text() == (ROOT / "schemas" / f.name).read_text()
     assert run_vta("schemas", "--dir", str(tmp_path)).returncode == 0

@@ -41,7 +41,8 @@ class ActionLimits(msgspec.Struct, frozen=True, kw_only=True):
     max_follow_s: float = 600.0
 
     #: (intent, slot) of a domain -> the limit its slot type's hard_max sets
-    FROM_SLOTS: ClassVar[dict[tuple[str, str], str]] = {("move", "distance_m"): "max_move_m", ("turn", "angle_deg"): "max_turn_deg"}
+    FROM_SLOTS: ClassVar[dict[tuple[str, str], str]] = {("move", "distance_m"): "max_move_m",
+                                                         ("turn", "angle_deg"): "max_turn_deg"}
 
     @classmethod
     def from_domain(cls, domain: Any) -> "ActionLimits":
