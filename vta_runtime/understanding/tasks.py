@@ -534,6 +534,9 @@ class TaskParser:
                 last.text = t.text  # type: ignore[attr-defined]
                 out.append(last)
             elif t.kind in ("name", "person"):
+                if t.kind == "person" and prev is not None and prev.text in ("and", "then", ",") and \
+                        t.text not in _BARE_PEOPLE:
+                    continue  # "and men wave": a misheard "then", not a person (the word stays unexplained)
                 p = PersonQuery(name=t.value if t.kind == "name" else "", gender=t.value if t.kind == "person" else "")
                 if last is not None and last.kind == "person" and not last.pronoun and t.kind == "person" and \
                         not last.person.name and (prev is not None and prev.kind in ("gesture", "posture", "place")
@@ -759,14 +762,18 @@ class TaskParser:
     def _pouring(self, clause: list[Tok], objs: list[Phrase], vclass: str):
         """(what, into what) when the clause pours: "pour the cereal into the bowl", "put some cereal in the
         bowl", "fill a bowl with milk"; None otherwise."""
-        if vclass not in ("pour", "put", "give", "bring", "take") or not objs:
+        if vclass not in ("pour", "put") or not objs:
             return None
         stuff = [o for o in objs if o.obj is not None and o.obj.name in self.pourable]
         holders = [o for o in objs if o.obj is not None and (o.obj.name in self.containers or o.pronoun)]
         if not stuff or (vclass != "pour" and not holders):
             return None
         what = stuff[0]
-        into = next((h for h in holders if h is not what), None)
+        into = next((h for h in holders if h is not what and objs.index(h) > objs.index(what)), None)
+        if into is None and vclass == "pour":
+            into = next((h for h in holders if h is not what), None)  # "fill the bowl with cereal"
+        if into is not None and vclass != "pour" and not any(t.text in ("in", "into", "inside") for t in clause):
+            return None  # "put the milk on the bowl" is no pouring
         if into is None:
             return (what.obj, None) if vclass == "pour" else None
         return what.obj, (into.obj if not into.pronoun else None)
@@ -1387,6 +1394,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
     return best
 
 
+_BARE_PEOPLE = frozenset({"someone", "somebody", "anyone", "anybody", "people", "everyone", "everybody"})
 _POSSESSIVES = frozenset({"their", "his", "her", "my", "your", "its", "our"})
 _ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 _LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",

@@ -125,7 +125,7 @@ tasks:
            remind me, i need to know, i want to know, i would like to know, i'd like to know, provide]
     answer: [answer, respond, reply, respond to, answer to, reply to, take a question, take the question]
     count: [count, tally, find out how many]
-    pour: [pour, pour out, fill, make, serve]
+    pour: [pour, pour out, fill]
   # what can be poured, and into what: "put some cereal in the bowl" is pouring, "put the cup on the table" is not
   pourable: [cereal, choco flakes, milk, water, water bottle, tea, coke, juice, coffee, spaghetti]
   containers: [bowl, bowls, glass, mug, cup]
@@ -211,7 +211,7 @@ tasks:
     question: [question, a question, the question, their question, his question, her question, questions, an inquiry,
                the inquiry, a query, their inquiry, his inquiry, her inquiry, their query, a question for, the questions]
     yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
-               something about you, about you, a fact about yourself, a fact about you, your story]
+               something about you, about you, a fact about yourself, a fact about you]
   person_questions:
     name: [the name of, the name, whose name, name of, their name, his name, her name, by name, who is there, name]
     pose: [the pose of, the pose, pose, what pose, posture, the posture of, position of the person]
