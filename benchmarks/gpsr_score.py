@@ -211,11 +211,12 @@ class Arena:
                     out[cls].append(val)
                     if cls == "place":
                         last_place_end = i + n
+                        # the preposition before it, past articles and a word or two ("on the high chair")
                         k = i - 1
-                        while k >= 0 and words[k] in ("the", "a", "this", "that", "my"):
+                        while k >= 0 and i - k <= 3 and words[k] not in _PREPOSITIONS:
                             k -= 1
                         if not joined:
-                            self.cues.append(words[k] if k >= 0 else "")
+                            self.cues.append(words[k] if k >= 0 and i - k <= 3 else "")
                     i += n
                     break
             else:
@@ -245,6 +246,8 @@ _CLASS = {"<room>": "place", "<location>": "place", "<object>": "object", "<cate
 
 
 _TO_CUES = {"to", "into", "onto", "towards", "toward"}
+_PREPOSITIONS = _TO_CUES | {"from", "in", "on", "at", "by", "near", "inside", "off", "of", "out", "beside", "under",
+                            "behind", "above", "over", "with"}
 
 
 def fill(roles: list[tuple[str, str]], mentions: dict[str, list[str]], cues: list[str] | None = None,
@@ -290,7 +293,6 @@ _TELL = {"time", "day", "tomorrow", "date", "joke", "yourself"}
 def predicted_frame(r) -> tuple[str, dict[str, str]]:
     """(deed, role -> value) of a ParseOutcome, in the logical forms' terms."""
     parts = r.parts or [r]
-    intents = [p.intent for p in parts]
     roles: dict[str, str] = {}
     # a pick and then a hand-over or a put of it ("get the fork and give it to me") is the one deed bring / put
     for k in range(len(parts) - 1):

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from rapidfuzz import fuzz, process
 
 from .questions import Answers
-from .references import ObjectQuery, PersonQuery, Resolved, resolve_objects, resolve_people
+from .references import ObjectQuery, PersonQuery, resolve_objects, resolve_people
 from .vocabulary import WorldView, normalize_name
 
 __all__ = ["TaskParser", "TaskResult", "Step"]
@@ -35,8 +35,6 @@ _SEPARATORS = [("and", "then"), ("and", "after", "that"), ("after", "that"), ("a
 _SUBORDINATE = [("when", "you", "find"), ("once", "you", "find"), ("after", "you", "find"), ("as", "you"),
                 ("while", "you"), ("when", "you"), ("once", "you"), ("after",), ("before",)]
 _CUT_WORDS = frozenset(s[0] for s in _SUBORDINATE + _SEPARATORS)
-_PERSON_VERBS = frozenset({"follow", "guide", "meet", "tell", "answer"})
-_OBJECT_VERBS = frozenset({"take", "bring", "put", "give", "find", "count"})
 _COLORS = frozenset({"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "pink", "brown", "gray",
                      "grey"})
 
@@ -68,6 +66,9 @@ class Phrase:
     pronoun: bool = False  # "it", "her": the one mentioned before
     owner: "Phrase | None" = None  # for places: the object or person they locate
     plural: bool = False
+    quantity: int = 0  # "three objects": how many
+    text: str = ""  # for pronouns: the word said
+    room: bool = False  # for places: a room (not furniture)
 
 
 @dataclass
@@ -514,7 +515,7 @@ class TaskParser:
                     last.obj.rank = max(last.obj.rank, 1)
                     out.append(last)
                     out[-1].obj = q
-                    last.quantity = int(prev.value)  # type: ignore[attr-defined]
+                    last.quantity = int(prev.value)
                     continue
                 out.append(last)
             elif t.kind == "pron":
@@ -531,7 +532,7 @@ class TaskParser:
                     continue
                 last = Phrase("person" if is_person else "obj", pronoun=True,
                               person=PersonQuery() if is_person else None, obj=None if is_person else ObjectQuery())
-                last.text = t.text  # type: ignore[attr-defined]
+                last.text = t.text
                 out.append(last)
             elif t.kind in ("name", "person"):
                 if t.kind == "person" and prev is not None and prev.text in ("and", "then", ",") and \
@@ -561,7 +562,7 @@ class TaskParser:
                     continue  # "the kitchen counter", "the bathroom sink": the second names it, the first says where
                 ph = Phrase("place", place=t.value, prep=_prep_before(toks, i - 1 if prev is not None and
                                                                        prev.kind == "place" else i), owner=last)
-                ph.room = bool(t.extra.get("room"))  # type: ignore[attr-defined]
+                ph.room = bool(t.extra.get("room"))
                 out.append(ph)
         if pend and (any(ph.kind == "person" for ph in out) or not any(ph.kind == "obj" for ph in out)):
             # "a sitting person", "someone raising their left arm"; but "the items sitting on the table" is no one
@@ -693,9 +694,8 @@ class TaskParser:
             if len(objs) > 1 and o.pronoun and step.kind == "give":
                 o = objs[1]
             step.obj, step.obj_ref = (o.obj or ObjectQuery()), o.pronoun
-            q = getattr(o, "quantity", 0)
-            if q and step.kind in ("find", "take", "bring"):
-                step.quantity = q
+            if o.quantity and step.kind in ("find", "take", "bring"):
+                step.quantity = o.quantity
         if people:
             p = next((x for x in people if not x.pronoun), people[0])
             step.person, step.person_ref = p.person, p.pronoun
@@ -993,7 +993,6 @@ class TaskParser:
 
     # each deed: (intent, slots, plan, reply) or a TaskResult that stops the task (ask, refuse)
     def _deed(self, s: Step):
-        w = self.world
         if s.kind == "pour":
             return self._pour(s)
         if s.kind in ("none", "mention"):
