@@ -83,3 +83,11 @@ def test_a_stop_with_more_words_is_a_stop(tmp_path):
                    "1.5", "--fast")
     assert r["stops"], "no e-stop was published"
     assert dist(r["world"]["robot"], r["world"]["places"]["bedroom"]) > 1.0
+
+
+def test_take_robin_to_the_kitchen(tmp_path):
+    r = run_report(tmp_path, "--text", "take Robin from the living room to the kitchen", "--fast")
+    w = r["world"]
+    assert w["people"]["robin"]["room"] == "kitchen"  # she walked along behind the robot
+    assert w["robot"]["room"] == "kitchen" and dist(w["robot"], w["people"]["robin"]) < 2.0
+    assert [x["action"] for x in r["utterances"][0]["results"]] == ["navigate", "guide"]

@@ -142,8 +142,13 @@ class Answers:
         people = res.items
         if what == "name":
             names = _and([p.name.title() for p in people])
-            where = f" at the {q.location}" if q.location else f" in the {q.room}" if q.room else " there"
-            return f"{names} {'is' if len(people) == 1 else 'are'}{where}."
+            verb = "is" if len(people) == 1 else "are"
+            if q.location or q.room:
+                return f"{names} {verb} {'at' if q.location else 'in'} the {q.location or q.room}."
+            how = " ".join(x for x in (q.posture, q.gesture) if x)  # "who is waving": Sam is waving, in the office
+            rooms = {p.room for p in people if p.room}
+            where = f" in the {rooms.pop()}" if len(rooms) == 1 else ""
+            return f"{names} {verb} {how or 'here'}{',' if how and where else ''}{where}."
         if what == "pose":
             return " ".join(f"{p.name.title()} is {p.posture or 'there'}." for p in people)
         if what == "gender":
