@@ -143,3 +143,29 @@ def test_it_is_what_was_said_before(home):
     home.parse("go to Robin", context=ctx)
     r = home.parse("give her the blue cup", context=ctx)
     assert r.plan[-1] == {"action": "give", "recipient": "robin"}
+
+
+def test_deeds_in_the_order_they_happen(home):
+    # "A after you B": B first; its "it" is the object the main clause names
+    r = home.parse("put the apple on the shelf after you get it from the coffee table")
+    assert (r.outcome, r.intent) == ("act", "place")
+    assert r.plan == [{"action": "navigate", "location": "coffee table"},
+                      {"action": "pick", "object": "apple", "color": "red"}, {"action": "place", "target": "shelf"}]
+    r = home.parse("before you go to the kitchen bring me the apple")
+    assert [s["action"] for s in r.plan] == ["navigate", "pick", "navigate", "give", "navigate"]
+    assert r.plan[-1] == {"action": "navigate", "location": "kitchen"}
+    r = home.parse("answer Tracy's question after you have found her in the bedroom")
+    assert r.plan[0] == {"action": "navigate", "location": "tracy"} and r.plan[-1]["action"] == "say"
+    # "I want X, can you get it": one delivery, not a delivery and then a second pick
+    r = home.parse("I want the apple from the coffee table, can you get it?")
+    assert (r.intent, [s["action"] for s in r.plan]) == ("bring", ["navigate", "pick", "navigate", "give"])
+
+
+def test_where_things_and_people_are(home):
+    assert home.parse("where is Alex").plan == [{"action": "say", "text": "Alex is in the kitchen, by the kitchen table."}]
+    assert home.parse("where is the girl in the bedroom").plan[-1]["text"] == "Tracy is in the bedroom, by the bed."
+    r = home.parse("tell Robin where the phone is")  # to her, after going to her
+    assert r.plan == [{"action": "navigate", "location": "robin"},
+                      {"action": "say", "text": "The phone is on the coffee table in the living room."}]
+    assert home.parse("where is the phone").plan == [{"action": "find", "object": "phone", "color": ""}]  # looks
+    assert home.parse("find two objects in the office").reply == "Looking for two objects in the office."

@@ -149,6 +149,9 @@ class Answers:
             rooms = {p.room for p in people if p.room}
             where = f" in the {rooms.pop()}" if len(rooms) == 1 else ""
             return f"{names} {verb} {how or 'here'}{',' if how and where else ''}{where}."
+        if what == "where":  # "Alex is in the kitchen, by the kitchen table."
+            return " ".join(f"{p.name.title()} is in the {p.room}" + (f", by the {p.near}" if p.near else "") + "."
+                            if p.room else f"I don't know where {p.name.title()} is." for p in people)
         if what == "pose":
             return " ".join(f"{p.name.title()} is {p.posture or 'there'}." for p in people)
         if what == "gender":

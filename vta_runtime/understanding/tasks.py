@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from rapidfuzz import fuzz, process
 
 from .questions import Answers
-from .references import ObjectQuery, PersonQuery, resolve_objects, resolve_people
+from .references import _NUMBER_WORDS, ObjectQuery, PersonQuery, resolve_objects, resolve_people
 from .vocabulary import WorldView, normalize_name
 
 __all__ = ["TaskParser", "TaskResult", "Step"]
@@ -310,8 +310,12 @@ class TaskParser:
             q, a = listed
             return TaskResult("act", "answer", {"question": q}, [{"action": "say", "text": a}], a,
                               parts=[("answer", {"question": q})])
-        clauses = self._clauses(toks)
-        steps = [s for s in (self._read(c) for c in clauses) if s is not None]
+        clauses, moved = self._clauses(toks)
+        read = [self._read(c) for c in clauses]
+        for k in moved:  # "put the coke on the shelf after you get it from the bedroom": "it" is the coke
+            if read[k] is not None and read[k + 1] is not None:
+                _cataphora(read[k], read[k + 1])
+        steps = [s for s in read if s is not None]
         if not steps or all(s.kind == "none" for s in steps):
             return None
         found = any(s.kind == "find" for s in steps[:-1])
@@ -326,7 +330,7 @@ class TaskParser:
         # "find the coke in the bedroom and bring it to the shelf": one deed, the coke from there; the templates
         # would search and then fetch it from wherever the world has it
         r.task_like = self._is_task(steps) or (found and not any(s.kind == "find" for s in steps)) or \
-            (merged and len(steps) == 1 and steps[0].kind in ("bring", "put", "give"))
+            (merged and len(steps) == 1 and (steps[0].kind in ("bring", "put", "give") or steps[0].fetch))
         return r
 
     def complete(self, intent: str, slots: dict) -> TaskResult:
@@ -390,10 +394,13 @@ class TaskParser:
         return len(steps) > 1 and any(s.kind in ("find",) for s in steps[1:])
 
     # ---- clauses --------------------------------------------------------------------------------------
-    def _clauses(self, toks: list[Tok]) -> list[list[Tok]]:
+    def _clauses(self, toks: list[Tok]) -> tuple[list[list[Tok]], list[int]]:
         """Cut at separators ("and", ",", "then"), before subordinate clauses ("as you look for ...") and before
-        a purpose ("go to the microwave to give ..."), where what follows can stand as a clause."""
+        a purpose ("go to the microwave to give ..."), where what follows can stand as a clause. In the order of
+        the deeds: "A after you B", "A when you B", "before B, A" are B then A. Also: the indices of the clauses
+        moved in front of the one they followed (their pronouns may point forward)."""
         out: list[list[Tok]] = [[]]
+        first: set[int] = set()  # clauses that happen before the one said before them
         texts = [t.text for t in toks]
         k = 0
         while k < len(toks):
@@ -426,12 +433,28 @@ class TaskParser:
                                          for t in out[-1])
             if cut is not None and out[-1] and not rel and not (bare and texts[k] == "and") and \
                     (toks[k].text == "," or self._clause_like(toks[k + cut:])):
+                if texts[k] in ("after", "when", "once") and (texts[k + 1:k + 2] == ["you"] or
+                                                              toks[k + 1:k + 2] and toks[k + 1].kind == "verb"):
+                    first.add(len(out))
                 out.append([])
                 k += cut
                 continue
             out[-1].append(toks[k])
             k += 1
-        return [[t for t in c if t.kind != "sep"] for c in out if any(t.kind != "sep" for t in c)]
+        clauses = [[t for t in c if t.kind != "sep"] for c in out]
+        if len(clauses) > 1 and clauses[0][:1] and clauses[0][0].text == "before" and 1 not in first:
+            first.add(1)  # "before you go to the kitchen, bring me the apple"
+            moved_back = True
+        else:
+            moved_back = False
+        moved = []
+        for k in sorted(first):
+            if 0 < k < len(clauses) and clauses[k] and clauses[k - 1]:
+                clauses[k - 1], clauses[k] = clauses[k], clauses[k - 1]
+                if not moved_back:
+                    moved.append(k - 1)
+        keep = [k for k, c in enumerate(clauses) if any(t.kind != "sep" for t in c)]
+        return [clauses[k] for k in keep], [keep.index(k) for k in moved if k in keep and k + 1 in keep]
 
     @staticmethod
     def _clause_like(rest: list[Tok]) -> bool:
@@ -1096,7 +1119,10 @@ class TaskParser:
                     plan += [{"action": "find", "object": o.kind, "color": o.color} for o in there[:s.quantity or 3]]
                 else:
                     plan.append({"action": "find", **_deferred(q), "count": s.quantity or 1})
-                return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
+                desc = q.describe(plural=s.quantity > 1 or None, rooms=w.rooms)
+                if s.quantity > 1:  # "Looking for two objects in the office."
+                    desc = _NUMBER_WORDS.get(s.quantity, str(s.quantity)) + desc.removeprefix("the")
+                return "find", slots, plan, f"Looking for {desc}."
             if not res.known:
                 return "find", slots, [{"action": "find", **_deferred(q)}], f"Looking for {q.describe(rooms=w.rooms)}."
             obj = (res.ties or res.items or [None])[0]
@@ -1256,6 +1282,14 @@ class TaskParser:
                 if not text:
                     look = ([{"action": "navigate", "location": pq.location or pq.room}] if pq.location or pq.room
                             else []) + [{"action": "find_person", **_desc(pq)}]
+        elif s.topic == "where" and s.obj is None and (s.about is not None or s.person is not None):
+            pq = s.about or s.person  # "where is Alex": the one asked about, told to the user
+            if s.about is None:
+                s.person = None
+            slots.update(_about_slots(pq))
+            text = a.person(w, pq, "where")
+            if not text:
+                look = [{"action": "find_person", **_desc(pq)}]
         elif s.topic in ("name", "pose", "gender", "gesture"):
             pq = s.about or PersonQuery()
             slots.update(_about_slots(pq))
@@ -1268,7 +1302,9 @@ class TaskParser:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             q = s.obj
             slots.update(_object_slots(q))
-            if s.topic == "where" and not q.described:
+            if s.topic == "where" and not q.described and s.person is not None and q.name:
+                text = a.where(w, q)  # "tell Robin where the phone is": what the world says, to her
+            elif s.topic == "where" and not q.described:
                 if not q.name:
                     return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
                 # "where is the phone": the robot looks and says where it is (the find skill's answer)
@@ -1330,6 +1366,17 @@ def _direct_object(clause: list[Tok], verb: Tok, person: Phrase) -> bool:
     while k < len(clause) and clause[k].kind == "word" and clause[k].text in _DETS:
         k += 1
     return k < len(clause) and clause[k].kind in ("name", "person", "pron")
+
+
+def _cataphora(sub: Step, main: Step) -> None:
+    """A clause moved in front of the one it followed: its pronoun points at what the main clause names ("put the
+    coke on the shelf after you get it from the bedroom", "answer Tracy's question after you find her")."""
+    if sub.obj_ref and main.obj is not None and not main.obj_ref and main.obj.name and sub.obj is not None:
+        sub.obj = replace(main.obj, place=sub.obj.place or main.obj.place)
+        sub.obj_ref, main.obj, main.obj_ref = False, None, True
+    if sub.person_ref and main.person is not None and not main.person_ref and not main.person.empty:
+        sub.person = _merge_person(main.person, sub.person)
+        sub.person_ref, main.person_ref = False, True
 
 
 def _merge_person(a: PersonQuery, b: PersonQuery | None) -> PersonQuery:
