@@ -146,3 +146,19 @@ def test_status_answers_without_preempting(sim):
     assert ok and res and res[0].status == "succeeded"
     assert "hallway" in res[0].text and "nothing" in res[0].text
     assert sim.robot_state()["goal_id"] == "n"
+
+
+def test_round_and_flat_things_go_where_they_are_put(sim, run):
+    # the apple set down on the high shelf stays there (it used to be knocked off by the arm or bumped into the
+    # shelf's edge and rolled onto the floor)
+    for goal, action, args in (("a", "pick", {"object": "apple"}), ("b", "place", {"target": "shelf"})):
+        ok, reason, res, _ = run(sim, goal, action, args)
+        assert ok and res.status == "succeeded", (action, reason, res.reason)
+    assert sim.world_state().objects["apple"].on == "shelf"
+    # "grab my phone": flat and low on the coffee table, still in reach; and it goes down onto the low sofa
+    for goal, action, args in (("c", "pick", {"object": "phone"}), ("d", "place", {"target": "sofa"})):
+        ok, reason, res, _ = run(sim, goal, action, args)
+        assert ok and res.status == "succeeded", (action, reason, res.reason)
+    ws = sim.world_state()
+    assert ws.objects["phone"].on == "sofa" and ws.held_object == ""
+    assert sim.stats["wall_contacts"] == 0

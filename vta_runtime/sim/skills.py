@@ -144,9 +144,13 @@ def _stand_candidates(sim: HomeSim, ox: float, oy: float, furn: str | None, side
     return out
 
 
-def _grasp_height(sim: HomeSim, name: str, pos) -> float:
+def _grasp_heights(sim: HomeSim, name: str, pos) -> list[float]:
+    """Where the grasp site may go, best first: 4 cm below the top of a tall object, the centre of a low one; a
+    flat one low on a low table (the phone on the coffee table) also from up to 3 cm higher, the fingers still
+    reach round it."""
     hh = sim.objects[name].half_height
-    return float(pos[2] + max(0.0, hh - 0.04))
+    z = float(pos[2] + max(0.0, hh - 0.04))
+    return [z, z + 0.015, z + 0.03] if hh < 0.04 else [z]
 
 
 def _base_qpos(sim: HomeSim, x: float, y: float, yaw: float) -> np.ndarray:
@@ -182,17 +186,19 @@ def _pick_plan(sim: HomeSim, name: str, side: str = "r"):
     on = sim.support_of(name)
     furn = on if on in sim.furniture else None
     field = _user_field(sim)
-    zg = _grasp_height(sim, name, p)
+    heights = _grasp_heights(sim, name, p)
     for cx, cy, yaw, _ in _stand_candidates(sim, p[0], p[1], furn, side, field):
         q0 = _base_qpos(sim, cx, cy, yaw)
-        q, _ = _ik(sim, side, q0, (p[0], p[1], zg))
-        if q is None:
+        if all(_ik(sim, side, q0, (p[0], p[1], zg))[0] is None for zg in heights):
             continue
         path = _plan_to(sim, cx, cy)
         if path is None:
             continue
         return (cx, cy, yaw), path
     return f"the {name} is out of reach"
+
+
+RELEASE_DZ = (0.0, 0.015, 0.03)  # how far above the surface a held object may be let go, best first
 
 
 def _place_plan(sim: HomeSim, furn: str, side: str = "r"):
@@ -215,9 +221,15 @@ def _place_plan(sim: HomeSim, furn: str, side: str = "r"):
             cands.append((math.hypot(c[0] - rx, c[1] - ry), (sx, sy), c))
     cands.sort(key=lambda t: t[0])
     z = f.top + 0.15
+    if sim.held:  # where the hand goes down to (as place() computes it): a low table must be in reach too
+        site = sim.data.site_xpos[sim.grasp_site[sim.held_side or side]]
+        down = f.top + float(site[2] - (sim.object_pos(sim.held)[2] - sim.objects[sim.held].half_height)) + 0.015
+    else:
+        down = z
     for _, spot, (cx, cy, yaw, _) in cands[:8]:
-        q, _ = _ik(sim, side, _base_qpos(sim, cx, cy, yaw), (spot[0], spot[1], z), tol=0.02)
-        if q is None:
+        q0 = _base_qpos(sim, cx, cy, yaw)
+        if _ik(sim, side, q0, (spot[0], spot[1], z), tol=0.02)[0] is None or \
+                all(_ik(sim, side, q0, (spot[0], spot[1], down + dz), tol=0.03)[0] is None for dz in RELEASE_DZ):
             continue
         path = _plan_to(sim, cx, cy)
         if path is not None:
@@ -904,10 +916,12 @@ def pick(sim: HomeSim, name: str, stand, path, side: str = "r"):
     top = sim.furniture[support].top if support in sim.furniture else 0.0
     pan, tilt = _head_angles(sim, p)
     yield from head_to(sim, pan, tilt)
-    zg = _grasp_height(sim, name, p)
-    q_pre, _ = _ik(sim, side, sim.data.qpos, (p[0], p[1], zg + 0.12), tol=0.02)
-    q_at, _ = _ik(sim, side, sim.data.qpos, (p[0], p[1], zg))
-    if q_pre is None or q_at is None:
+    for zg in _grasp_heights(sim, name, p):
+        q_pre, _ = _ik(sim, side, sim.data.qpos, (p[0], p[1], zg + 0.12), tol=0.02)
+        q_at, _ = _ik(sim, side, sim.data.qpos, (p[0], p[1], zg))
+        if q_pre is not None and q_at is not None:
+            break
+    else:
         return "failed", f"the {name} is out of reach", ""
     sim.fingers[side] = 0.1
     yield from arm_to(sim, side, q_pre, 1.2)
@@ -1002,16 +1016,31 @@ def place(sim: HomeSim, furn: str, spot, stand, path):
     offset = float(site[2] - (sim.object_pos(name)[2] - sim.objects[name].half_height))
     z = f.top + offset + 0.015
     q_above, _ = _ik(sim, side, sim.data.qpos, (spot[0], spot[1], z + 0.1), tol=0.03)
-    q_down, _ = _ik(sim, side, sim.data.qpos, (spot[0], spot[1], z), tol=0.03)
+    q_down = None
+    for dz in RELEASE_DZ:  # low on a low table: let go a little higher (keys onto the sofa)
+        q_down, _ = _ik(sim, side, sim.data.qpos, (spot[0], spot[1], z + dz), tol=0.03)
+        if q_down is not None:
+            break
     if q_above is None or q_down is None:
         return "failed", f"I can't reach the {furn}", ""
-    yield from arm_to(sim, side, q_above, 1.2)
+    # the hand comes in and goes out above the surface, on the robot's side of the spot: swung straight from the
+    # carry pose it can bump what it holds into the edge of a high shelf, and dropping from above the object it
+    # would sweep a round one (the apple) off the table
+    d = math.hypot(cx - spot[0], cy - spot[1]) or 1.0
+    back = min(0.2, d) / d
+    q_back, _ = _ik(sim, side, sim.data.qpos, (spot[0] + (cx - spot[0]) * back, spot[1] + (cy - spot[1]) * back,
+                                               z + 0.12), tol=0.05)
+    if q_back is not None:
+        yield from arm_to(sim, side, q_back, 0.8)
+    yield from arm_to(sim, side, q_above, 0.8 if q_back is not None else 1.2)
     yield from arm_to(sim, side, q_down, 0.8)
     sim.set_weld(f"{side}_hand", name, False)
     sim.fingers[side] = 0.1
     sim.held = ""
     yield from wait(sim, 0.4)
     yield from arm_to(sim, side, q_above, 0.6)
+    if q_back is not None:
+        yield from arm_to(sim, side, q_back, 0.5)
     yield from stow(sim)
     if sim.support_of(name) != furn:
         return "failed", f"the {name} didn't stay on the {furn}", ""
