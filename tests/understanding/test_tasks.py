@@ -169,3 +169,15 @@ def test_where_things_and_people_are(home):
                       {"action": "say", "text": "The phone is on the coffee table in the living room."}]
     assert home.parse("where is the phone").plan == [{"action": "find", "object": "phone", "color": ""}]  # looks
     assert home.parse("find two objects in the office").reply == "Looking for two objects in the office."
+
+
+def test_told_where_the_user_sent_the_robot(home):
+    r = home.parse("go to the living room and tell me what objects are there")
+    assert r.plan == [{"action": "navigate", "location": "living room"},
+                      {"action": "say", "text": "I see the blue book, the apple and the phone."}]
+    r = home.parse("go to the office and tell me who is there")
+    assert r.plan == [{"action": "navigate", "location": "office"}, {"action": "say", "text": "Morgan is in the office."}]
+    r = home.parse("ask the person in the bedroom there name then tell me what it is")  # "there": their
+    assert (r.intent, r.slots["about"], r.plan[-1]) == ("tell", "name", {"action": "say", "text": "Tracy is in the bedroom."})
+    for text in ("what is it", "tell me what it is", "who is there"):  # nothing said before: not every object
+        assert home.parse(text).outcome == "reject", text

@@ -93,6 +93,7 @@ class Step:
     fetch: bool = False  # "get the soap from the sink": take it and bring it (to the user unless said)
     lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
     back: bool = False  # "back", "here": to where the command was given
+    go_first: str = ""  # tell: "go to the dining room and tell me what objects are there": go there, then say
     container: ObjectQuery | None = None  # pour: into what
 
 
@@ -258,6 +259,9 @@ class TaskParser:
         ws: list[str] = []
         for w in words:
             ws.extend(self._repair(w))
+        for k in range(len(ws) - 1):  # "ask him there name": the homophone people write for "their"
+            if ws[k] == "there" and ws[k + 1] in ("name", "names", "question", "questions", "pose", "gender"):
+                ws[k] = "their"
         out, i = [], 0
         while i < len(ws):
             for n in range(min(self.max_len, len(ws) - i), 0, -1):
@@ -689,7 +693,9 @@ class TaskParser:
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
         if step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
-            return Step("none")  # "who are you": not about anyone in the home
+            if not any("there" in t.words for t in clause):
+                return Step("none")  # "who are you": not about anyone in the home
+            step.about = PersonQuery()  # "(go to the living room and) tell me who is there": the place before
         # verbs that take a person or an object, by what they got
         if step.kind == "go" and people and not objs:
             with_them = any(t.text == "with" for t in clause) and people[0].pronoun
@@ -875,6 +881,8 @@ class TaskParser:
             if b.via:  # nothing took it: keep going there first
                 b.via = ""
                 return None
+            if b.kind == "tell" and b.person is None:
+                b.go_first = a.place  # the answer is said there, where the user sent the robot
             return b
         if a.kind == "meet" and a.person is not None and b.kind == "go" and b.place:
             if uses_person(after):
@@ -1291,6 +1299,8 @@ class TaskParser:
             if not text:
                 look = [{"action": "find_person", **_desc(pq)}]
         elif s.topic in ("name", "pose", "gender", "gesture"):
+            if s.about is not None and s.about.empty and "there" in s.text.split():
+                return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
             pq = s.about or PersonQuery()
             slots.update(_about_slots(pq))
             text = a.person(w, pq, s.topic)
@@ -1301,6 +1311,9 @@ class TaskParser:
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             q = s.obj
+            if s.obj_ref and not (q.name or q.category or q.place or q.described):
+                # "what is it" with nothing said before: not every object in the house
+                return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             slots.update(_object_slots(q))
             if s.topic == "where" and not q.described and s.person is not None and q.name:
                 text = a.where(w, q)  # "tell Robin where the phone is": what the world says, to her
@@ -1329,6 +1342,10 @@ class TaskParser:
         else:
             slots["recipient"] = "user"
         approach = self._approach(listener, who) if listener is not None else []
+        if s.go_first and not approach and not (look and look[0].get("action") == "navigate"):
+            approach = [{"action": "navigate", "location": s.go_first}]
+            if not look:
+                return "tell", slots, approach + [{"action": "say", "text": text}], f"Going to the {s.go_first}."
         if look:
             return "tell", slots, look + approach, "I'll go and look."
         return "tell", slots, approach + [{"action": "say", "text": text}], "" if listener is None else \
