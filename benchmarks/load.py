@@ -213,6 +213,8 @@ FULL_ACTORS = ("humanoid", "controller", "recovery", "intent", "asr", "vad", "mi
 TEXT_ACTORS = ("humanoid", "controller", "recovery", "intent")
 TEXTS = ("turn left", "go to the kitchen", "turn right", "go to the bedroom")
 STAGGER_S = 0.9  # full robot i starts speaking i x this late, so that their utterances overlap in part
+#: [actors.asr] settings of every full robot, alone and together (--asr key=value)
+ASR_OVERRIDES: dict[str, object] = {}
 
 
 def _status_mb(field: str) -> float:
@@ -235,7 +237,7 @@ async def _open_robots(robots: list[str], names: tuple[str, ...], tmp: Path) -> 
         obs = SessionObserver(bus, trace_limit=100)
         obs.start()
         over = {"recovery": {"history_dir": str(tmp / f"history-{r}-{os.getpid()}")},
-                "mic": {"source": "none", "realtime": True}}
+                "mic": {"source": "none", "realtime": True}, "asr": ASR_OVERRIDES}
         actors = [build_actor(n, bus, {}, over.get(n)) for n in names]
         await start_all(actors)
         mains = [asyncio.ensure_future(a.main()) for a in actors]
@@ -364,7 +366,8 @@ async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: 
                 lat.append((rec.t_first_command - rec.t_ref) * 1000.0)
             else:
                 lost.append({"robot": rb["robot"], "text": rec.transcript, "outcome": rec.outcome or rec.dialog,
-                             "reply": rec.reply, "plan": rec.plan_status, "results": rec.results[-1:]})
+                             "reply": rec.reply, "plan": rec.plan_status, "results": rec.results[-1:],
+                             "ms": rec.latency_ms(), "sent_s": round(rec.t_ref - t0, 2)})
     await _close_robots(first, rbs)
     return {"sent": sum(len(v) for v in sent.values()), "lat_ms": lat, "lost": lost, "cpu_pct": cpu,
             "rss_loaded_mb": rss_loaded, "peak_mb": _status_mb("VmHWM")}
@@ -383,8 +386,10 @@ def run_fleet(k: int, m_text: int, items_file: Path, work: Path, period_s: float
     ready_t, go, stop_file, out_t = (work / f"{tag}-{x}" for x in ("ready-t", "go", "stop", "text.json"))
     readies = [work / f"{tag}-ready-s{g[0]}" for g in groups]
     outs = [work / f"{tag}-speech{g[0]}.json" for g in groups]
-    procs = [_spawn(["--worker", "speech", "--ids", ",".join(map(str, g)), "--n", str(k), "--items", str(items_file),
-                     "--work", str(work), "--ready", str(r), "--go", str(go), "--out", str(o)])
+    asr = [x for k, v in ASR_OVERRIDES.items() for x in ("--asr", f"{k}={json.dumps(v)}")]
+    procs = [_spawn([*asr, "--worker", "speech", "--ids", ",".join(map(str, g)), "--n", str(k),
+                     "--items", str(items_file), "--work", str(work), "--ready", str(r), "--go", str(go),
+                     "--out", str(o)])
              for g, r, o in zip(groups, readies, outs)]
     if m_text:
         ids = ",".join(f"robot{i}" for i in range(k + 1, k + m_text + 1))
@@ -455,6 +460,7 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
     base = _robot_figures(solo["speech"]["rows"])["robot1"]
     figs = _robot_figures(fleet["speech"]["rows"])
     print(f"\nspeech end -> first actuator command, per full robot ({os.cpu_count()} CPUs; "
+          f"asr {ASR_OVERRIDES or 'defaults'}; "
           f"{n_total - k} text robots beside them, a command each every {period_s:g} s)")
     print(f"{'robot':>8} {'p50':>7} {'p95':>7} {'commands':>9} {'p50 / alone':>12} {'p95 / alone':>12}")
     print(f"{'alone':>8} {base['p50']:>5.0f}ms {base['p95']:>5.0f}ms {base['n']:>4}/{base['of']:<4}")
@@ -611,6 +617,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speech-robots", type=int, default=3, help="full robots with --actors (default 3)")
     ap.add_argument("--text-period", type=float, default=4.0, help="seconds between a text robot's commands (4)")
     ap.add_argument("--quick", action="store_true", help="--actors: fewer recordings")
+    ap.add_argument("--asr", action="append", default=[], metavar="KEY=VALUE",
+                    help="--actors: an ASR actor setting of every full robot (e.g. cpu_threads=1); repeatable")
     ap.add_argument("--layout", choices=["shared", "process"], default="shared",
                     help="--actors: the full robots in one process (shared, default) or one process each")
     # worker mode (internal)
@@ -627,6 +635,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--stop", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
+    for kv in a.asr:
+        k, _, v = kv.partition("=")
+        ASR_OVERRIDES[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
     if a.worker:
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
         creds = json.loads(a.creds)
