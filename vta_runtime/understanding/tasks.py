@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from rapidfuzz import fuzz, process
 
 from .questions import Answers
-from .references import ObjectQuery, PersonQuery, Resolved, resolve_objects, resolve_people
+from .references import _NUMBER_WORDS, ObjectQuery, PersonQuery, resolve_objects, resolve_people
 from .vocabulary import WorldView, normalize_name
 
 __all__ = ["TaskParser", "TaskResult", "Step"]
@@ -35,8 +35,6 @@ _SEPARATORS = [("and", "then"), ("and", "after", "that"), ("after", "that"), ("a
 _SUBORDINATE = [("when", "you", "find"), ("once", "you", "find"), ("after", "you", "find"), ("as", "you"),
                 ("while", "you"), ("when", "you"), ("once", "you"), ("after",), ("before",)]
 _CUT_WORDS = frozenset(s[0] for s in _SUBORDINATE + _SEPARATORS)
-_PERSON_VERBS = frozenset({"follow", "guide", "meet", "tell", "answer"})
-_OBJECT_VERBS = frozenset({"take", "bring", "put", "give", "find", "count"})
 _COLORS = frozenset({"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "pink", "brown", "gray",
                      "grey"})
 
@@ -68,6 +66,9 @@ class Phrase:
     pronoun: bool = False  # "it", "her": the one mentioned before
     owner: "Phrase | None" = None  # for places: the object or person they locate
     plural: bool = False
+    quantity: int = 0  # "three objects": how many
+    text: str = ""  # for pronouns: the word said
+    room: bool = False  # for places: a room (not furniture)
 
 
 @dataclass
@@ -309,8 +310,12 @@ class TaskParser:
             q, a = listed
             return TaskResult("act", "answer", {"question": q}, [{"action": "say", "text": a}], a,
                               parts=[("answer", {"question": q})])
-        clauses = self._clauses(toks)
-        steps = [s for s in (self._read(c) for c in clauses) if s is not None]
+        clauses, moved = self._clauses(toks)
+        read = [self._read(c) for c in clauses]
+        for k in moved:  # "put the coke on the shelf after you get it from the bedroom": "it" is the coke
+            if read[k] is not None and read[k + 1] is not None:
+                _cataphora(read[k], read[k + 1])
+        steps = [s for s in read if s is not None]
         if not steps or all(s.kind == "none" for s in steps):
             return None
         found = any(s.kind == "find" for s in steps[:-1])
@@ -325,7 +330,7 @@ class TaskParser:
         # "find the coke in the bedroom and bring it to the shelf": one deed, the coke from there; the templates
         # would search and then fetch it from wherever the world has it
         r.task_like = self._is_task(steps) or (found and not any(s.kind == "find" for s in steps)) or \
-            (merged and len(steps) == 1 and steps[0].kind in ("bring", "put", "give"))
+            (merged and len(steps) == 1 and (steps[0].kind in ("bring", "put", "give") or steps[0].fetch))
         return r
 
     def complete(self, intent: str, slots: dict) -> TaskResult:
@@ -389,10 +394,13 @@ class TaskParser:
         return len(steps) > 1 and any(s.kind in ("find",) for s in steps[1:])
 
     # ---- clauses --------------------------------------------------------------------------------------
-    def _clauses(self, toks: list[Tok]) -> list[list[Tok]]:
+    def _clauses(self, toks: list[Tok]) -> tuple[list[list[Tok]], list[int]]:
         """Cut at separators ("and", ",", "then"), before subordinate clauses ("as you look for ...") and before
-        a purpose ("go to the microwave to give ..."), where what follows can stand as a clause."""
+        a purpose ("go to the microwave to give ..."), where what follows can stand as a clause. In the order of
+        the deeds: "A after you B", "A when you B", "before B, A" are B then A. Also: the indices of the clauses
+        moved in front of the one they followed (their pronouns may point forward)."""
         out: list[list[Tok]] = [[]]
+        first: set[int] = set()  # clauses that happen before the one said before them
         texts = [t.text for t in toks]
         k = 0
         while k < len(toks):
@@ -425,12 +433,28 @@ class TaskParser:
                                          for t in out[-1])
             if cut is not None and out[-1] and not rel and not (bare and texts[k] == "and") and \
                     (toks[k].text == "," or self._clause_like(toks[k + cut:])):
+                if texts[k] in ("after", "when", "once") and (texts[k + 1:k + 2] == ["you"] or
+                                                              toks[k + 1:k + 2] and toks[k + 1].kind == "verb"):
+                    first.add(len(out))
                 out.append([])
                 k += cut
                 continue
             out[-1].append(toks[k])
             k += 1
-        return [[t for t in c if t.kind != "sep"] for c in out if any(t.kind != "sep" for t in c)]
+        clauses = [[t for t in c if t.kind != "sep"] for c in out]
+        if len(clauses) > 1 and clauses[0][:1] and clauses[0][0].text == "before" and 1 not in first:
+            first.add(1)  # "before you go to the kitchen, bring me the apple"
+            moved_back = True
+        else:
+            moved_back = False
+        moved = []
+        for k in sorted(first):
+            if 0 < k < len(clauses) and clauses[k] and clauses[k - 1]:
+                clauses[k - 1], clauses[k] = clauses[k], clauses[k - 1]
+                if not moved_back:
+                    moved.append(k - 1)
+        keep = [k for k, c in enumerate(clauses) if any(t.kind != "sep" for t in c)]
+        return [clauses[k] for k in keep], [keep.index(k) for k in moved if k in keep and k + 1 in keep]
 
     @staticmethod
     def _clause_like(rest: list[Tok]) -> bool:
@@ -514,7 +538,7 @@ class TaskParser:
                     last.obj.rank = max(last.obj.rank, 1)
                     out.append(last)
                     out[-1].obj = q
-                    last.quantity = int(prev.value)  # type: ignore[attr-defined]
+                    last.quantity = int(prev.value)
                     continue
                 out.append(last)
             elif t.kind == "pron":
@@ -531,9 +555,12 @@ class TaskParser:
                     continue
                 last = Phrase("person" if is_person else "obj", pronoun=True,
                               person=PersonQuery() if is_person else None, obj=None if is_person else ObjectQuery())
-                last.text = t.text  # type: ignore[attr-defined]
+                last.text = t.text
                 out.append(last)
             elif t.kind in ("name", "person"):
+                if t.kind == "person" and prev is not None and prev.text in ("and", "then", ",") and \
+                        t.text not in _BARE_PEOPLE:
+                    continue  # "and men wave": a misheard "then", not a person (the word stays unexplained)
                 p = PersonQuery(name=t.value if t.kind == "name" else "", gender=t.value if t.kind == "person" else "")
                 if last is not None and last.kind == "person" and not last.pronoun and t.kind == "person" and \
                         not last.person.name and (prev is not None and prev.kind in ("gesture", "posture", "place")
@@ -558,7 +585,7 @@ class TaskParser:
                     continue  # "the kitchen counter", "the bathroom sink": the second names it, the first says where
                 ph = Phrase("place", place=t.value, prep=_prep_before(toks, i - 1 if prev is not None and
                                                                        prev.kind == "place" else i), owner=last)
-                ph.room = bool(t.extra.get("room"))  # type: ignore[attr-defined]
+                ph.room = bool(t.extra.get("room"))
                 out.append(ph)
         if pend and (any(ph.kind == "person" for ph in out) or not any(ph.kind == "obj" for ph in out)):
             # "a sitting person", "someone raising their left arm"; but "the items sitting on the table" is no one
@@ -690,9 +717,8 @@ class TaskParser:
             if len(objs) > 1 and o.pronoun and step.kind == "give":
                 o = objs[1]
             step.obj, step.obj_ref = (o.obj or ObjectQuery()), o.pronoun
-            q = getattr(o, "quantity", 0)
-            if q and step.kind in ("find", "take", "bring"):
-                step.quantity = q
+            if o.quantity and step.kind in ("find", "take", "bring"):
+                step.quantity = o.quantity
         if people:
             p = next((x for x in people if not x.pronoun), people[0])
             step.person, step.person_ref = p.person, p.pronoun
@@ -759,14 +785,18 @@ class TaskParser:
     def _pouring(self, clause: list[Tok], objs: list[Phrase], vclass: str):
         """(what, into what) when the clause pours: "pour the cereal into the bowl", "put some cereal in the
         bowl", "fill a bowl with milk"; None otherwise."""
-        if vclass not in ("pour", "put", "give", "bring", "take") or not objs:
+        if vclass not in ("pour", "put") or not objs:
             return None
         stuff = [o for o in objs if o.obj is not None and o.obj.name in self.pourable]
         holders = [o for o in objs if o.obj is not None and (o.obj.name in self.containers or o.pronoun)]
         if not stuff or (vclass != "pour" and not holders):
             return None
         what = stuff[0]
-        into = next((h for h in holders if h is not what), None)
+        into = next((h for h in holders if h is not what and objs.index(h) > objs.index(what)), None)
+        if into is None and vclass == "pour":
+            into = next((h for h in holders if h is not what), None)  # "fill the bowl with cereal"
+        if into is not None and vclass != "pour" and not any(t.text in ("in", "into", "inside") for t in clause):
+            return None  # "put the milk on the bowl" is no pouring
         if into is None:
             return (what.obj, None) if vclass == "pour" else None
         return what.obj, (into.obj if not into.pronoun else None)
@@ -986,7 +1016,6 @@ class TaskParser:
 
     # each deed: (intent, slots, plan, reply) or a TaskResult that stops the task (ask, refuse)
     def _deed(self, s: Step):
-        w = self.world
         if s.kind == "pour":
             return self._pour(s)
         if s.kind in ("none", "mention"):
@@ -1090,7 +1119,10 @@ class TaskParser:
                     plan += [{"action": "find", "object": o.kind, "color": o.color} for o in there[:s.quantity or 3]]
                 else:
                     plan.append({"action": "find", **_deferred(q), "count": s.quantity or 1})
-                return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
+                desc = q.describe(plural=s.quantity > 1 or None, rooms=w.rooms)
+                if s.quantity > 1:  # "Looking for two objects in the office."
+                    desc = _NUMBER_WORDS.get(s.quantity, str(s.quantity)) + desc.removeprefix("the")
+                return "find", slots, plan, f"Looking for {desc}."
             if not res.known:
                 return "find", slots, [{"action": "find", **_deferred(q)}], f"Looking for {q.describe(rooms=w.rooms)}."
             obj = (res.ties or res.items or [None])[0]
@@ -1250,6 +1282,14 @@ class TaskParser:
                 if not text:
                     look = ([{"action": "navigate", "location": pq.location or pq.room}] if pq.location or pq.room
                             else []) + [{"action": "find_person", **_desc(pq)}]
+        elif s.topic == "where" and s.obj is None and (s.about is not None or s.person is not None):
+            pq = s.about or s.person  # "where is Alex": the one asked about, told to the user
+            if s.about is None:
+                s.person = None
+            slots.update(_about_slots(pq))
+            text = a.person(w, pq, "where")
+            if not text:
+                look = [{"action": "find_person", **_desc(pq)}]
         elif s.topic in ("name", "pose", "gender", "gesture"):
             pq = s.about or PersonQuery()
             slots.update(_about_slots(pq))
@@ -1262,7 +1302,9 @@ class TaskParser:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             q = s.obj
             slots.update(_object_slots(q))
-            if s.topic == "where" and not q.described:
+            if s.topic == "where" and not q.described and s.person is not None and q.name:
+                text = a.where(w, q)  # "tell Robin where the phone is": what the world says, to her
+            elif s.topic == "where" and not q.described:
                 if not q.name:
                     return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
                 # "where is the phone": the robot looks and says where it is (the find skill's answer)
@@ -1326,6 +1368,17 @@ def _direct_object(clause: list[Tok], verb: Tok, person: Phrase) -> bool:
     return k < len(clause) and clause[k].kind in ("name", "person", "pron")
 
 
+def _cataphora(sub: Step, main: Step) -> None:
+    """A clause moved in front of the one it followed: its pronoun points at what the main clause names ("put the
+    coke on the shelf after you get it from the bedroom", "answer Tracy's question after you find her")."""
+    if sub.obj_ref and main.obj is not None and not main.obj_ref and main.obj.name and sub.obj is not None:
+        sub.obj = replace(main.obj, place=sub.obj.place or main.obj.place)
+        sub.obj_ref, main.obj, main.obj_ref = False, None, True
+    if sub.person_ref and main.person is not None and not main.person_ref and not main.person.empty:
+        sub.person = _merge_person(main.person, sub.person)
+        sub.person_ref, main.person_ref = False, True
+
+
 def _merge_person(a: PersonQuery, b: PersonQuery | None) -> PersonQuery:
     if b is None:
         return a
@@ -1387,6 +1440,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
     return best
 
 
+_BARE_PEOPLE = frozenset({"someone", "somebody", "anyone", "anybody", "people", "everyone", "everybody"})
 _POSSESSIVES = frozenset({"their", "his", "her", "my", "your", "its", "our"})
 _ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 _LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
