@@ -295,6 +295,9 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
         clock.sub.close()
         for it, t_true, recs in heard:  # read at the end: a first command may come after the next recording began
             row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": ""}
+            stop_at = [st.t_mono for st in obs.stops if t_true - 1.0 <= st.t_mono <= t_true + 5.0]
+            if it["text"] == "stop" and stop_at:  # a real "stop" clip: end of the word -> the e-stop on the bus
+                row["estop"] = (stop_at[0] - t_true) * 1000.0
             if recs:
                 rec = max(recs, key=lambda r: bool(r.t_transcript))
                 row["heard"] = rec.transcript
@@ -456,6 +459,10 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
         worst = max(worst, r50)
         print(f"{rob:>8} {f['p50']:>5.0f}ms {f['p95']:>5.0f}ms {f['n']:>4}/{f['of']:<4} {r50:>11.2f}x {r95:>11.2f}x")
     sp, sf = solo["speech"], fleet["speech"]
+    stops = lambda rows: [f"{r['estop']:.0f}" if isinstance(r.get("estop"), float) else "missed"  # noqa: E731
+                          for r in rows if r["text"] == "stop"]
+    print(f"end of a real 'stop' clip -> e-stop: alone {', '.join(stops(sp['rows']))} ms; together "
+          f"{', '.join(stops(sf['rows']))} ms")
     where = "one process" if layout == "shared" else f"{k} processes"
     print(f"full robots ({where}): alone {sp['rss_loaded_mb']:.0f} MB loaded / {sp['peak_mb']:.0f} MB peak, "
           f"{sp['cpu_pct']:.0f}% CPU; {k} robots {sf['rss_loaded_mb']:.0f} MB / {sf['peak_mb']:.0f} MB peak "

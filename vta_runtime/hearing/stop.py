@@ -19,6 +19,10 @@ STOP_WORDS = ("stop", "halt", "freeze", "emergency stop")
 # sentence ("go to the kitchen... stop"). Safety wins ties: "stop, don't stop" still stops.
 _NEGATIONS = {"don't", "dont", "not", "never", "nor", "without"}
 _WORD = re.compile(r"[a-z']+")
+#: one audio check at a time in a process, whichever robot's spotter runs it (several robots in one process:
+#: benchmarks/load.py --actors). Checks of several robots at once only share the same cores more slowly, and
+#: each held a CTranslate2 worker of the shared weights that the robots' final transcripts wait for.
+_ONE_CHECK = threading.Lock()
 
 
 class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
@@ -110,7 +114,7 @@ class StopSpotter:
         if x.ndim != 1 or x.size < int(0.2 * SAMPLE_RATE):
             return False
         x = x[-int(self.settings.tail_s * SAMPLE_RATE):]
-        with self._lock:
+        with _ONE_CHECK, self._lock:
             if self._own and not self.transcriber.loaded:
                 self.load()
             res = self.transcriber.transcribe(x, partial=True, use_prompt=not self._own or bool(self.settings.prompt),
