@@ -385,7 +385,7 @@ def _up(args: argparse.Namespace) -> int:
     if bool(args.file) == bool(args.profile):
         from vta_runtime.errors import SettingsError
 
-        raise SettingsError("give a deployment file or --profile local|secure (one of them)")
+        raise SettingsError("give a deployment file or --profile NAME (one of them: local, secure, ros2, ros2-secure)")
     if args.profile:
         from vta_runtime.profiles import profile_path
 
@@ -541,10 +541,12 @@ def _deploy_init(args: argparse.Namespace) -> int:
         raise _settings_error("give the folder for the secure profile's credentials (e.g. out/secure), "
                               "--systemd DIR for systemd units, or both")
     if args.dir:
-        from vta_runtime.security import init_deployment
+        from vta_runtime.security import ALL_ACTORS, ROS2_BRIDGE, init_deployment
 
-        actors = args.actors.split(",") if args.actors else None
-        for p in init_deployment(Path(args.dir), actors=actors, host=args.host):
+        actors = args.actors.split(",") if args.actors else list(ALL_ACTORS)
+        if (args.ros2 or args.ros2_mapping) and ROS2_BRIDGE not in actors:
+            actors.append(ROS2_BRIDGE)
+        for p in init_deployment(Path(args.dir), actors=actors, host=args.host, ros2_mapping=args.ros2_mapping or ""):
             print(f"wrote {p}")
     if args.systemd:
         from vta_runtime.systemd import write_units
@@ -666,7 +668,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("up", "start the router and one process per actor from a deployment file or profile")
     p.add_argument("file", nargs="?", help="deployment TOML, e.g. my-robot.toml (or use --profile)")
-    p.add_argument("--profile", help="a packaged deployment: local (plain tcp) or secure (TLS, auth, ACL)")
+    p.add_argument("--profile", help="a packaged deployment: local (plain tcp), secure (TLS, auth, ACL), ros2 (a ROS 2 "
+                   "robot as the body) or ros2-secure")
     p.add_argument("--text", action="append", help="send these commands once all actors are up, then stop")
     p.add_argument("--report", metavar="PATH", help="with --text: " + report_help)
     p.add_argument("--fast", action="store_true", help="run the simulation as fast as possible")
@@ -757,6 +760,10 @@ def build_parser() -> argparse.ArgumentParser:
                                           "nothing of it is meant to be committed)")
     q.add_argument("--actors", help="comma-separated actor names (default: all)")
     q.add_argument("--host", default="127.0.0.1", help="the router's host name or address for its certificate")
+    q.add_argument("--ros2", action="store_true", help="add the ROS 2 bridge: its credential, the ROS 2 robot's "
+                                                       "(ros2-robot) and the ROS 2 domain's rules (docs/ros2.md)")
+    q.add_argument("--ros2-mapping", metavar="TOML", help="the bridge's mapping whose ROS 2 names the rules cover "
+                                                          "(default: the default mapping; implies --ros2)")
     q.add_argument("--systemd", metavar="DIR", help="write systemd units here: the router and one per actor, "
                                                    "restarted on failure, never on exit code 2, plus vta.target")
     q.add_argument("--profile", help="with --systemd: the packaged deployment the units run (local or secure; "

@@ -1,4 +1,5 @@
-"""The packaged deployment profiles (`vta up --profile local|secure`), found from an installed copy too."""
+"""The packaged deployment profiles (`vta up --profile local|secure|ros2|ros2-secure`), found from an installed
+copy too."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,6 +11,9 @@ DEPLOY_DIR = Path(__file__).resolve().parent / "deploy"
 PROFILES: dict[str, str] = {
     "local": "the router on tcp/127.0.0.1:7447 and one process per actor, no security",
     "secure": "TLS, a user and password per actor and access control (run `vta deploy init out/secure` first)",
+    "ros2": "a ROS 2 robot (rmw_zenoh on tcp/127.0.0.1:7447) as the body; the runtime's router on 7448",
+    "ros2-secure": "ros2 with TLS, credentials and access control, the ROS 2 robot on the same router "
+                   "(run `vta deploy init out/secure --ros2` first)",
 }
 
 

@@ -12,7 +12,12 @@
 The access control rules (``default_permission: deny``) follow the key scheme of :mod:`vta_runtime.keys`:
 each user publishes only under its own actor chunk ``vta/<robot>/<user>/**``; so only the controller
 publishes actuator goals, only intent/recovery publish parses and plans; every authenticated user may
-publish a stop on any ``vta/<robot>/*/estop`` and may subscribe to everything under ``vta/**``.
+publish a stop on any ``vta/<robot>/*/estop``; each reads only what it needs (:func:`reads_of`).
+
+With the ROS 2 bridge among the actors (``ros2``), the router also carries the ROS 2 robot (rmw_zenoh
+sessions that join it with the ``ros2-robot`` credential) and the rules cover the ROS 2 key space of
+the bridge's mapping (:func:`ros2_acl`): only the bridge and the robot's own nodes may publish on
+``/cmd_vel`` or call the Nav2 action; no other credential touches the ROS 2 domain at all.
 """
 from __future__ import annotations
 
@@ -33,7 +38,15 @@ ALL_ACTORS: tuple[str, ...] = ("recorder", "humanoid", "controller", "recovery",
                                "gateway")
 #: keys a user may publish on besides its own chunk: the HTTP gateway is a remote operator (typed commands)
 #: and a remote microphone (push-to-talk); it publishes no parse, plan or goal
-DELEGATED: dict[str, tuple[str, ...]] = {"gateway": ("operator/text", "mic/audio")}
+DELEGATED: dict[str, tuple[str, ...]] = {"gateway": ("operator/text", "mic/audio"),
+                                         # the ROS 2 bridge is the body (the humanoid's streams) and takes
+                                         # typed commands from ROS 2's /vta/command
+                                         "ros2": ("humanoid/action", "humanoid/state", "humanoid/world",
+                                                  "operator/text")}
+#: the ROS 2 bridge actor, and the user of the ROS 2 robot's own nodes (Nav2, the base driver: rmw_zenoh
+#: sessions given clients/ros2-robot.json5 as ZENOH_SESSION_CONFIG_URI) when the bridge is deployed
+ROS2_BRIDGE = "ros2"
+ROS2_ROBOT = "ros2-robot"
 #: the HTTP gateway's bearer token (`vta serve --secure DIR`, the gateway actor's token_file)
 HTTP_TOKEN = "http.token"
 #: the user of `vta up`'s own session and `vta send`: publishes typed commands (vta/<r>/operator/text)
@@ -58,6 +71,8 @@ class SecureProfile:
     port: the router's TLS port.
     robot: the robot id the rules are for; ``*`` (default) allows any robot id.
     cert_days: validity of the CA and the router certificate.
+    ros2_mapping: with ``ros2`` among the actors, the bridge's mapping file whose ROS 2 names the rules
+        cover ("" = the default mapping: a stock Nav2 robot).
     """
 
     actors: list[str] = field(default_factory=lambda: list(ALL_ACTORS))
@@ -65,6 +80,7 @@ class SecureProfile:
     port: int = 7448
     robot: str = "*"
     cert_days: int = 825
+    ros2_mapping: str = ""
 
     def validate(self) -> None:
         """Raise SecurityError for names that cannot be a zenoh key chunk or user, or absurd values."""
@@ -82,8 +98,19 @@ class SecureProfile:
 
     @property
     def users(self) -> list[str]:
-        """Every user: the actors, then the operator."""
-        return list(dict.fromkeys([*self.actors, OPERATOR]))
+        """Every user: the actors, then the operator (and the ROS 2 robot's, with the ROS 2 bridge)."""
+        return list(dict.fromkeys([*self.actors, OPERATOR, *([ROS2_ROBOT] if ROS2_BRIDGE in self.actors else [])]))
+
+    def ros2_keys(self) -> Any:
+        """The bridge's ROS 2 key space (vta_runtime.ros2.KeySpace), or None without the bridge."""
+        if ROS2_BRIDGE not in self.actors:
+            return None
+        from vta_runtime.ros2 import MappingError, load_mapping
+
+        try:
+            return load_mapping(self.ros2_mapping).key_space()
+        except MappingError as exc:
+            raise SecurityError(str(exc)) from None
 
     @property
     def endpoint(self) -> str:
@@ -144,9 +171,10 @@ def reads_of(user: str) -> list[str]:
     return out
 
 
-def acl_config(users: list[str], robot: str = "*") -> dict[str, Any]:
+def acl_config(users: list[str], robot: str = "*", ros2: Any = None) -> dict[str, Any]:
     """The zenoh ``access_control`` section: deny by default; each user publishes on its own chunk, reads what
-    it needs (reads_of), answers queries only on its own chunk; every user may publish a stop.
+    it needs (reads_of), answers queries only on its own chunk; every user may publish a stop. With ``ros2``
+    (the bridge's KeySpace), the ROS 2 domain's rules too (ros2_acl).
 
     Decided on the router: a denied publication reaches no subscriber, a denied subscription gets nothing
     (checked on the way in, for the declaration, and on the way out, for every sample delivered).
@@ -186,8 +214,50 @@ def acl_config(users: list[str], robot: str = "*") -> dict[str, Any]:
         subjects.append({"id": f"user-{u}", "usernames": [u]})
         policies.append({"id": f"own-{u}", "rules": [f"own-{u}", f"answer-{u}", f"read-{u}", f"receive-{u}"],
                          "subjects": [f"user-{u}"]})
+    if ros2 is not None:
+        more_rules, more_policies = ros2_acl(ros2)
+        rules += more_rules
+        policies += more_policies
     return {"enabled": True, "default_permission": "deny", "rules": rules, "subjects": subjects,
             "policies": policies}
+
+
+def ros2_acl(ks: Any) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Rules and policies for the ROS 2 domain on the same router: the bridge (``ros2``) publishes its own
+    topics and /cmd_vel, calls the Nav2 action's services, takes in the topics it subscribes to and
+    declares only its own node's tokens; the ROS 2 robot's nodes (``ros2-robot``) do anything in the
+    domain except publish the bridge's own topics or pose as its node; both see the ROS 2 graph. No
+    other user has any rule here, so none may publish on /cmd_vel, send a Nav2 goal or read the domain.
+    """
+    pub, data, query = list(DATA_MESSAGES), ["declare_subscriber", "declare_queryable"], ["query", "reply"]
+    rule = lambda rid, flows, messages, exprs, permission="allow": {  # noqa: E731
+        "id": rid, "permission": permission, "flows": flows, "messages": messages, "key_exprs": exprs}
+    rules = [
+        # the ROS 2 graph (`ros2 node list`, the Nav2 server's tokens the bridge watches)
+        rule("ros2-graph", ["ingress", "egress"], ["declare_liveliness_subscriber", "liveliness_query"], [ks.graph]),
+        rule("ros2-graph-see", ["egress"], ["liveliness_token"], [ks.graph]),
+        rule("ros2-declarations", ["egress"], data, [ks.domain]),
+        rule("ros2-bridge-publish", ["ingress"], pub, ks.publishes),
+        rule("ros2-bridge-token", ["ingress"], ["liveliness_token"], [ks.tokens]),
+        rule("ros2-bridge-call", ["ingress"], ["query"], ks.calls),
+        rule("ros2-bridge-answers", ["egress"], ["reply"], ks.calls),
+        rule("ros2-bridge-subscribe", ["ingress"], ["declare_subscriber"], ks.subscribes),
+        rule("ros2-bridge-receive", ["egress"], pub, ks.subscribes),
+        rule("ros2-robot-domain", ["ingress", "egress"], [*pub, *data, *query], [ks.domain]),
+        rule("ros2-robot-tokens", ["ingress"], ["liveliness_token"], [ks.graph]),
+        # deny wins over allow in zenoh's ACL: the robot's nodes cannot speak as the bridge
+        rule("ros2-robot-not-bridge", ["ingress"], pub, ks.own, "deny"),
+        rule("ros2-robot-not-bridge-token", ["ingress"], ["liveliness_token"], [ks.tokens], "deny"),
+    ]
+    policies = [
+        {"id": "ros2-both", "rules": ["ros2-graph", "ros2-graph-see", "ros2-declarations"],
+         "subjects": [f"user-{ROS2_BRIDGE}", f"user-{ROS2_ROBOT}"]},
+        {"id": "ros2-bridge", "subjects": [f"user-{ROS2_BRIDGE}"],
+         "rules": [r["id"] for r in rules if r["id"].startswith("ros2-bridge-")]},
+        {"id": "ros2-robot", "subjects": [f"user-{ROS2_ROBOT}"],
+         "rules": [r["id"] for r in rules if r["id"].startswith("ros2-robot-")]},
+    ]
+    return rules, policies
 
 
 def may_read(user: str, key: str) -> bool:
@@ -288,7 +358,7 @@ def router_config(directory: Path, profile: SecureProfile) -> dict[str, Any]:
             "auth": {"usrpwd": {"user": "router", "password": secrets.token_urlsafe(24),
                                 "dictionary_file": str(d / "users.txt")}},
         },
-        "access_control": acl_config(profile.users, profile.robot),
+        "access_control": acl_config(profile.users, profile.robot, profile.ros2_keys()),
     }
 
 
@@ -306,14 +376,17 @@ def client_config(directory: Path, profile: SecureProfile, user: str, password: 
 
 
 def init_deployment(directory: Path | str, actors: list[str] | None = None, host: str = "127.0.0.1",
-                    port: int = 7448, robot: str = "*", force: bool = False) -> list[Path]:
+                    port: int = 7448, robot: str = "*", force: bool = False, ros2_mapping: str = "") -> list[Path]:
     """Generate a CA, the router's certificate, credentials and the router/client configs into ``directory``.
 
+    With ``ros2`` among ``actors``, also the ROS 2 robot's credential and the ROS 2 domain's rules for the
+    bridge's mapping (``ros2_mapping``; "" = the default one).
     Returns the written paths. Refuses (SecurityError) to overwrite an existing deployment unless ``force``.
     """
     profile = SecureProfile(actors=[a.strip() for a in actors if a.strip()] if actors is not None
-                            else list(ALL_ACTORS), host=host, port=port, robot=robot)
+                            else list(ALL_ACTORS), host=host, port=port, robot=robot, ros2_mapping=ros2_mapping)
     profile.validate()
+    profile.ros2_keys()  # a bad mapping fails before anything is written
     d = Path(directory)
     if (d / "router.json5").exists() and not force:
         raise SecurityError(f"{d} already holds a deployment (router.json5); remove it or use force=True")

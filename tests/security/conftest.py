@@ -26,7 +26,11 @@ def secure_dir(tmp_path_factory) -> tuple[Path, int]:
 @pytest.fixture(scope="module")
 def secure_router(secure_dir):
     """`vta router` on the generated config, its log (with zenoh's ACL denials) in a file."""
-    d, port = secure_dir
+    yield from run_secure_router(*secure_dir)
+
+
+def run_secure_router(d: Path, port: int):
+    """Run `vta router` on the deployment in ``d``; yields (endpoint, d, log file)."""
     log = d / "router.log"
     env = dict(os.environ, RUST_LOG=ROUTER_LOG_FILTER, PYTHONUNBUFFERED="1")
     with open(log, "wb") as out:

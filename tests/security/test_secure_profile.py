@@ -122,3 +122,28 @@ def test_up_without_generated_credentials_says_what_to_run(tmp_path):
     with pytest.raises(SecurityError, match="no credentials for 'asr'"):
         Supervisor.from_file(str(toml)).plan()
     assert Deployment.load(tmp_path / "sec").client_config("humanoid").is_file()
+
+
+def test_deploy_init_with_the_ros2_bridge_and_every_packaged_profile_is_valid(tmp_path):
+    from vta_runtime.actor import read_toml
+    from vta_runtime.config import check_settings
+    from vta_runtime.profiles import PROFILES, profile_path
+
+    proc = run_vta("deploy", "init", str(tmp_path / "s"), "--actors", "controller,recovery,intent", "--ros2")
+    assert proc.returncode == 0, proc.stderr
+    assert {p.stem for p in (tmp_path / "s" / "clients").iterdir()} == {
+        "controller", "recovery", "intent", "ros2", "ros2-robot", OPERATOR}
+    zenoh.Config.from_file(str(tmp_path / "s" / "router.json5"))
+    acl = \
+        json.loads((tmp_path / "s" / "router.json5").read_text())["access_control"]
+    rules = {r["id"]: r for r in acl["rules"]}
+    assert rules["ros2-bridge-publish"]["key_exprs"][-1] == "0/cmd_vel/*/*"
+    assert rules["ros2-bridge-call"]["key_exprs"][0] == "0/navigate_to_pose/_action/send_goal/*/*"
+    assert may_publish("ros2", "vta/robot1/humanoid/state") and not may_publish("mic", "vta/robot1/humanoid/state")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("domain_id = 999\n")
+    proc = run_vta("deploy", "init", str(tmp_path / "t"), "--ros2-mapping", str(bad))
+    assert proc.returncode == 2 and "domain_id 999" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "t" / "users.txt").exists()
+    for name in PROFILES:  # a typo in a packaged profile is caught here, not on a robot
+        check_settings(read_toml(str(profile_path(name))), name)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -42,7 +43,11 @@ class Ros2Settings(msgspec.Struct, kw_only=True):
 
     mapping: the TOML mapping file (topics, frames, domain id, actions, places); "" = every default
         (a stock Nav2 robot, deploy/ros2_mapping.toml writes them out).
-    connect: zenoh endpoints of the ROS 2 side's router; [] = the mapping's (tcp/127.0.0.1:7447).
+    connect: zenoh endpoints of the ROS 2 side's router; [] = the mapping's (tcp/127.0.0.1:7447), or
+        zenoh_config's.
+    zenoh_config: a zenoh client config for the ROS 2 session (TLS, user and password): in the secure
+        profile the ROS 2 robot joins the runtime's router and this is the bridge's own credential,
+        ``clients/ros2.json5`` of `vta deploy init` (its endpoint is used unless ``connect`` is given).
     body: the ROS 2 robot is the body (goals go to it; run no humanoid beside it); false = only
         mirror the runtime's topics to ROS 2 (the simulation stays the body).
     state_hz: robot state publications per second as the body (default 20).
@@ -52,6 +57,7 @@ class Ros2Settings(msgspec.Struct, kw_only=True):
 
     mapping: str = ""
     connect: list[str] = []
+    zenoh_config: str = ""
     body: bool = True
     state_hz: float = 20.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
@@ -91,11 +97,7 @@ class Ros2Actor(Actor):
         self.loop = asyncio.get_running_loop()
         self.body = self.settings.body
         self.interfaces = await asyncio.to_thread(Interfaces, self.map.interface_dirs)
-        endpoints = self.settings.connect or self.map.connect
-        # a peer, as rmw_zenoh's nodes are: it opens at once and keeps trying a robot that is not up yet
-        # (a client would block here until the router answers)
-        conf = BusConfig(robot=self.robot, mode="peer", connect=list(endpoints)).zenoh_config()
-        self.session = await asyncio.to_thread(zenoh.open, conf)
+        self.session = await asyncio.to_thread(zenoh.open, self._ros2_config())
         self.node = Node(self.session, self.interfaces, self.map.node_name, namespace=self.map.namespace,
                          domain_id=self.map.domain_id)
         t = self.map.topics
@@ -118,6 +120,24 @@ class Ros2Actor(Actor):
             self._setup_body()
         self._publish_estop()
         self.spawn(self._estop_latch(), "estop-latch")
+
+    def _ros2_config(self) -> zenoh.Config:
+        s = self.settings
+        if s.zenoh_config:
+            if not os.path.isfile(s.zenoh_config):
+                raise SettingsError(f"ros2: zenoh_config {s.zenoh_config!r} does not exist (the secure profile's "
+                                    "is clients/ros2.json5, written by `vta deploy init DIR --ros2`)")
+            # a client with its credential, as the runtime's actors are: no listener of its own that
+            # would let anyone bypass the router's access control
+            conf = BusConfig(robot=self.robot, mode="client", connect=list(s.connect),
+                             config_file=s.zenoh_config).zenoh_config()
+            if not s.connect:  # the file's endpoint: keep trying it, as for `connect`
+                conf.insert_json5("connect/timeout_ms", "-1")
+                conf.insert_json5("connect/exit_on_failure", "false")
+            return conf
+        # a peer, as rmw_zenoh's nodes are: it opens at once and keeps trying a robot that is not up yet
+        # (a client would block here until the router answers)
+        return BusConfig(robot=self.robot, mode="peer", connect=list(s.connect or self.map.connect)).zenoh_config()
 
     def _setup_body(self) -> None:
         t, nav = self.map.topics, self.map.nav2

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import msgspec
 
-from .keys import RosNameError, resolve
+from .keys import ADMIN_SPACE, RosNameError, mangle, resolve
 
 #: what one of the runtime's actions can become on the ROS 2 side
 INTERFACES = ("nav2", "cmd_vel", "robot_says")
@@ -73,6 +73,24 @@ class PlacePose(msgspec.Struct, kw_only=True, forbid_unknown_fields=True):
     x: float
     y: float
     yaw_deg: float = 0.0
+
+
+class KeySpace(msgspec.Struct, frozen=True):
+    """The zenoh key expressions the bridge uses on the ROS 2 side with one mapping (for access control).
+
+    publishes: data keys of its publishers; own: those only the bridge publishes (cmd_vel is not one:
+    a Nav2 robot's controller publishes it too); subscribes: the topics it takes in; calls: the action
+    services it queries (send_goal, get_result, cancel_goal); tokens: its liveliness tokens (node and
+    endpoints); graph: every token of the domain; domain: every data key of the domain.
+    """
+
+    publishes: list[str]
+    own: list[str]
+    subscribes: list[str]
+    calls: list[str]
+    tokens: str
+    graph: str
+    domain: str
 
 
 class Mapping(msgspec.Struct, kw_only=True, forbid_unknown_fields=True):
@@ -140,6 +158,23 @@ class Mapping(msgspec.Struct, kw_only=True, forbid_unknown_fields=True):
         if not 0 < self.nav2.answer_timeout_s <= self.nav2.result_timeout_s:
             raise MappingError(f"{origin}: [nav2] needs 0 < answer_timeout_s <= result_timeout_s")
         return self
+
+    def key_space(self) -> KeySpace:
+        """The bridge's keys with this mapping (any type and hash: a robot's own nav2_msgs may differ)."""
+        d, ns, node, t = self.domain_id, self.namespace, self.node_name, self.topics
+
+        def keys(*names: str) -> list[str]:
+            return [f"{d}/{resolve(n, ns, node).lstrip('/')}/*/*" for n in names if n]
+
+        action = resolve(self.nav2.action, ns, node)
+        own = keys(t.transcript, t.intent, t.robot_says, t.estop)
+        return KeySpace(publishes=[*own, *keys(t.cmd_vel)], own=own,
+                        subscribes=keys(t.command, t.odom, t.pose, f"{action}/_action/feedback"),
+                        calls=keys(*(f"{action}/_action/{s}" for s in ("send_goal", "get_result", "cancel_goal"))),
+                        # @ros2_lv/<domain>/<zid>/<node id>/<entity id>/<kind>/<enclave>/<namespace>/<node>/...
+                        tokens=f"{ADMIN_SPACE}/{d}/*/*/*/*/*/{mangle(resolve(ns) if ns != '/' else '/')}/"
+                               f"{mangle(node)}/**",
+                        graph=f"{ADMIN_SPACE}/{d}/**", domain=f"{d}/**")
 
 
 def load_mapping(path: str | Path | None = None) -> Mapping:
