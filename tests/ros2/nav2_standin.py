@@ -179,11 +179,14 @@ class Robot:
 
 
 def main() -> None:
+    global SPEED
     ap = argparse.ArgumentParser()
     ap.add_argument("--router", required=True)
     ap.add_argument("--out", required=True, type=Path)
     ap.add_argument("--domain-id", type=int, default=0)
+    ap.add_argument("--speed", type=float, default=2.0, help="m/s toward the goal (default 2)")
     a = ap.parse_args()
+    SPEED = a.speed
     Robot(a.router, a.out, a.domain_id)
     threading.Event().wait()
 

@@ -32,18 +32,26 @@ def events(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
 
 
+def start_standin(router: str, out: Path, *, speed: float = 2.0, env: dict | None = None) -> subprocess.Popen:
+    """Start the stand-in Nav2 robot on `router` (tcp/HOST:PORT) and wait until it is ready."""
+    proc = subprocess.Popen([sys.executable, str(ROOT / "tests/ros2/nav2_standin.py"), "--router", router,
+                             "--out", str(out), "--speed", str(speed)], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while not any(e["event"] == "ready" for e in events(out)):
+        if proc.poll() is not None or time.monotonic() > deadline:
+            terminate(proc)
+            raise AssertionError("the stand-in robot did not start: " + proc.stderr.read().decode()[-3000:])
+        time.sleep(0.1)
+    return proc
+
+
 @pytest.fixture
 def nav2_robot(router, tmp_path):
     """The stand-in Nav2 robot on the router; yields (endpoint, events file)."""
     out = tmp_path / "robot.jsonl"
-    proc = subprocess.Popen([sys.executable, str(ROOT / "tests/ros2/nav2_standin.py"), "--router", router,
-                             "--out", str(out)], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = start_standin(router, out)
     try:
-        deadline = time.monotonic() + 60
-        while not any(e["event"] == "ready" for e in events(out)):
-            assert proc.poll() is None, proc.stderr.read().decode()[-3000:]
-            assert time.monotonic() < deadline, "the stand-in robot did not start"
-            time.sleep(0.1)
         yield router, out
     finally:
         terminate(proc)
@@ -107,8 +115,10 @@ def test_stop_during_navigation_zeroes_cmd_vel_and_cancels_the_goal(nav2_robot, 
     assert after and after[0][1] == zero, f"no zero Twist after the stop: {after[:3]}"
     assert after[0][0] - t_stop <= STOP_LATENCY_S, f"zero Twist {after[0][0] - t_stop:.3f} s after the stop"
     assert all(tw == zero for _t, tw in after), "a non-zero velocity after the stop"
-    cancels = [e for e in ev if e["event"] == "cancel" and e["t_mono"] >= t_stop]
-    assert cancels and goal["goal_id"] in cancels[0]["cancelled"], cancels
+    # the cancel that ended the goal (it can reach the robot a few ms before the run's own observer stamps
+    # the e-stop: compare with the stop, not with the cancels that came after it)
+    cancels = [e for e in ev if e["event"] == "cancel" and goal["goal_id"] in e["cancelled"]]
+    assert cancels, [e for e in ev if e["event"] == "cancel"]
     assert cancels[0]["t_mono"] - t_stop <= STOP_LATENCY_S
     assert [e["status"] for e in ev if e["event"] == "result" and e["goal_id"] == goal["goal_id"]] == [5]  # CANCELED
     bot = r["world"]["robot"]

@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import zenoh
 
 from tests.conftest import ROOT, free_port, terminate, vta_argv, write_deployment
 from tests.ros2.dds_types import Bool, Twist, Vector3
-from tests.ros2.test_bridge import KITCHEN, events
+from tests.ros2.test_bridge import KITCHEN, events, start_standin
 from tests.security.conftest import run_secure_router
 from vta_runtime.ros2 import Interfaces, data_key
 from vta_runtime.security import init_deployment
@@ -132,14 +131,7 @@ def test_the_bridge_drives_a_nav2_robot_with_its_credential_end_to_end(tmp_path)
     try:
         router = subprocess.Popen(vta_argv("router", "--config", str(sec / "router.json5")), cwd=ROOT,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        standin = subprocess.Popen([sys.executable, str(ROOT / "tests/ros2/nav2_standin.py"), "--router",
-                                    f"tcp/127.0.0.1:{port}", "--out", str(robot_events)], cwd=ROOT, env=env,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        deadline = time.monotonic() + 60
-        while not any(e["event"] == "ready" for e in events(robot_events)):
-            assert standin.poll() is None, standin.stderr.read().decode()[-3000:]
-            assert time.monotonic() < deadline, "the stand-in robot did not start"
-            time.sleep(0.1)
+        standin = start_standin(f"tcp/127.0.0.1:{port}", robot_events, env=env)
         report = tmp_path / "r.json"
         proc = subprocess.run(vta_argv("up", str(toml), "--text", "go to the kitchen", "--report", str(report)),
                               cwd=ROOT, capture_output=True, text=True, timeout=300)

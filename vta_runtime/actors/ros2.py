@@ -150,14 +150,15 @@ class Ros2Actor(Actor):
                                    self._zenoh(self._on_pose, t.pose))
         self.nav = ActionClient(self.node, nav.action, nav.type,
                                 on_feedback=lambda p: self._hand_over(self._on_feedback, p))
+        # a (re)started bridge starts from rest: a bridge killed mid-navigation left Nav2 driving its goal
+        self.start_cancel_pending = self.map.cancel_on_start
         expr = f"@ros2_lv/{self.map.domain_id}/**"
         self._graph = self.session.liveliness().declare_subscriber(
             expr, lambda s: self._hand_over(self._on_graph, str(s.key_expr), s.kind == zenoh.SampleKind.PUT),
             history=True)
         self.places = self._places()
         self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
-        if self.map.cancel_on_start:
-            self._halt_ros("bridge start", retries=0)
+        self._cancel_at_start()
         self.spawn(self._state_loop(), "state")
         self.spawn(self._watchdog(), "watchdog")
 
@@ -260,9 +261,16 @@ class Ros2Actor(Actor):
                 mo.task.cancel()
             self._result(mo.goal, status, reason)
 
-    def _halt_ros(self, reason: str, *, goal_id: bytes = ALL_GOALS, retries: int = 2) -> None:
+    def _cancel_at_start(self) -> None:
+        """Zero Twist and cancel every Nav2 goal; asked again whenever the Nav2 server appears in the graph
+        (a robot unreachable when the bridge started), until Nav2 answered or a goal of ours came first."""
+        if self.start_cancel_pending:
+            self._halt_ros("bridge start", retries=0, then=lambda: setattr(self, "start_cancel_pending", False))
+
+    def _halt_ros(self, reason: str, *, goal_id: bytes = ALL_GOALS, retries: int = 2,
+                  then: Any = None) -> None:
         """Zero Twist on cmd_vel, then cancel `goal_id` on the Nav2 server (ALL_GOALS: a zero id and stamp,
-        every goal of the server: a stop stops the robot, whoever sent its goal)."""
+        every goal of the server: a stop stops the robot, whoever sent its goal); `then()` once Nav2 answered."""
         if self.cmd_vel is not None:
             self.cmd_vel.publish(ZERO_TWIST)  # first: a base that takes velocities stops now
         if self.nav is None:
@@ -270,6 +278,8 @@ class Ros2Actor(Actor):
 
         def answered(payload: bytes | None, err: str) -> None:
             if payload is not None:
+                if then is not None:
+                    then()
                 return
             if retries:
                 self.log.warning("Nav2 did not answer the cancel (%s): %s; asking again", reason, err)
@@ -307,6 +317,7 @@ class Ros2Actor(Actor):
 
     # ---- goals as the body ------------------------------------------------------------------------
     async def _start(self, goal: m.ActionGoal) -> None:
+        self.start_cancel_pending = False  # from now on, cancel only on a stop: never this goal at start
         if self.motion is not None:
             self._halt(f"preempted by a new goal ({goal.action})", "cancelled", everything=False)
         iface = self.map.actions.get(goal.action)
@@ -548,6 +559,7 @@ class Ros2Actor(Actor):
             return
         if alive:
             self.nav_server.add(key)
+            self._cancel_at_start()
             if tok.type_hash != self.nav.send_goal_hash:
                 self.log.warning("the Nav2 server's %s type hash is %s, this bridge's %s: its nav2_msgs differ "
                                  "(put its NavigateToPose.action in an interface_dirs folder)", tok.dds_type,
