@@ -17,7 +17,7 @@ from tests.integration.test_up_faults import Heartbeats, send
 from tests.ros2.dds_types import Twist, Vector3
 from tests.ros2.test_bridge import events, start_standin
 from vta_runtime.bus import Bus, BusConfig
-from vta_runtime.session import SessionObserver
+from vta_runtime.observer import RunObserver
 from vta_runtime.testing import until
 
 ACTORS = ["ros2", "controller", "recovery", "intent"]
@@ -38,7 +38,7 @@ async def test_a_killed_bridge_restarts_from_rest_and_nothing_resumes(router, tm
     up = subprocess.Popen(vta_argv("up", toml), cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT,
                           start_new_session=True)
     bus = Bus.open(BusConfig(mode="client", connect=[router]))
-    obs, beats = SessionObserver(bus), Heartbeats(bus)
+    obs, beats = RunObserver(bus), Heartbeats(bus)
     obs.start()
     try:
         assert await until(lambda: obs.robot is not None and set(ACTORS) <= set(beats.latest), 180, poll=0.1), \
