@@ -181,3 +181,12 @@ def test_told_where_the_user_sent_the_robot(home):
     assert (r.intent, r.slots["about"], r.plan[-1]) == ("tell", "name", {"action": "say", "text": "Tracy is in the bedroom."})
     for text in ("what is it", "tell me what it is", "who is there"):  # nothing said before: not every object
         assert home.parse(text).outcome == "reject", text
+
+
+def test_whose_question(home):
+    prompt = [{"action": "say", "text": "Hello, what is your question?"}]
+    assert home.parse("answer a question").plan == prompt  # said alone: the user's
+    assert home.parse("answer my question").plan == prompt
+    r = home.parse("go to the kitchen and answer a question")  # someone's there: Alex
+    assert r.plan == [{"action": "navigate", "location": "alex"},
+                      {"action": "say", "text": "Hello Alex, what is your question?"}]

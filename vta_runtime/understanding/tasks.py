@@ -328,6 +328,10 @@ class TaskParser:
         merged = len(steps) < before
         if any(s.kind == "none" for s in steps):
             return None
+        for s in steps:
+            if s.kind == "answer" and s.person is None and not s.user and \
+                    (len(steps) == 1 or "my" in s.text.split()):
+                s.user = True  # "answer my question", "answer a question" said alone: the user's
         r = self._decide(steps, context)
         if r is None:
             return None
@@ -876,6 +880,8 @@ class TaskParser:
             return a
         if a.kind == "go" and a.place and b.kind != "go":
             # "go to the kitchen and find a person": the kitchen is where b happens
+            if b.kind == "answer" and b.person is None and not b.user:
+                b.person = PersonQuery()  # "go to the kitchen and answer a question": someone's there
             b.via = b.via or a.place
             self._apply_via(b)
             if b.via:  # nothing took it: keep going there first
