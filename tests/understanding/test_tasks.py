@@ -190,3 +190,22 @@ def test_whose_question(home):
     r = home.parse("go to the kitchen and answer a question")  # someone's there: Alex
     assert r.plan == [{"action": "navigate", "location": "alex"},
                       {"action": "say", "text": "Hello Alex, what is your question?"}]
+
+
+def test_the_table_is_the_one_the_command_places(home):
+    # two tables (kitchen, coffee): the room said, or where the named things are, picks one; where things go, ask
+    assert home.parse("how many cups are on the table").plan[-1]["text"] == "There are two cups on the kitchen table."
+    assert home.parse("bring me the apple from the table").plan[0] == {"action": "navigate", "location": "coffee table"}
+    assert home.parse("put the red cup on the table in the living room").plan[-1] == \
+        {"action": "place", "target": "coffee table"}
+    assert home.parse("put the red cup on the table").outcome == "clarify"
+    assert home.parse("put the apple on the counter").plan[-1] == {"action": "place", "target": "kitchen counter"}
+    # "on the desk in the office": the room says where the desk is, it is not where the cup goes
+    assert home.parse("put the red cup on the desk in the office").plan[-1] == {"action": "place", "target": "desk"}
+
+
+def test_taken_to_a_room(home):
+    r = home.parse("take the red cup to the bedroom")  # Tracy is there: to her, not "on the bedroom"
+    assert (r.intent, r.plan[-1]) == ("bring", {"action": "give", "recipient": "tracy"})
+    r = home.parse("move the red cup to the bathroom")  # nobody there, nothing to put it on: ask first
+    assert r.outcome == "clarify" and not r.plan and "nothing to put it on in the bathroom" in r.reply

@@ -220,6 +220,20 @@ class TaskParser:
         for wd, kinds in heads.items():
             if len(kinds) == 1 and len(wd) >= 4 and (wd,) not in lex:
                 add(wd, "object", next(iter(kinds)), 1)  # "the tuna": the tuna fish
+        # "the table", "the counter": the last word of a piece of furniture's name; one such piece, that one, more
+        # than one: the one the rest of the command places (tag)
+        fheads: dict[str, list[str]] = {}
+        for n in world.furniture:
+            if len(n.split()) > 1:
+                fheads.setdefault(n.split()[-1], []).append(n)
+        self._furniture_heads = {}
+        for wd, names in fheads.items():
+            if (wd,) in lex or len(wd) < 4:
+                continue
+            if len(names) == 1:
+                add(wd, "place", names[0], 1, room=False)
+            else:
+                self._furniture_heads[wd] = sorted(names)
         for n in sorted(rooms | set(world.places)):
             for ph in syn.get(n, []):
                 add(ph, "place", n, 1, room=n in rooms)
@@ -284,7 +298,33 @@ class TaskParser:
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in _POSSESSIVES:
                 out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
+        for k, t in enumerate(out):
+            if t.kind == "word" and t.text in self._furniture_heads:
+                prep = _prep_before(out, k)
+                to = prep in _TO or (prep not in _FROM and any(x.kind == "verb" and x.value == "put" for x in out))
+                name = self._which_furniture(self._furniture_heads[t.text], out, by_objects=not to)
+                if name:
+                    out[k] = Tok("place", name, t.words, {"room": False})
         return out
+
+    def _which_furniture(self, names: list[str], toks: list[Tok], by_objects: bool) -> str:
+        """Of several pieces of furniture a word may mean ("the table": the kitchen table or the coffee table), the
+        one in the room the command names, or (where things are taken from or asked about, not where they go) the
+        one every object it names stands on; "" when that says none."""
+        w = self.world
+        rooms = {t.value for t in toks if t.kind == "place" and t.extra.get("room")}
+        here = [n for n in names if w.furniture.get(n) in rooms]
+        if len(here) == 1:
+            return here[0]
+        if rooms or not by_objects:
+            return ""
+        on = set()
+        for t in toks:
+            if t.kind == "object":
+                on |= {o.on for o in w.objects.values()
+                       if o.kind == t.value and (not t.extra.get("color") or o.color == t.extra["color"])}
+        under = [n for n in names if n in on]
+        return under[0] if len(under) == 1 and on <= set(names) else ""
 
     def _base(self, w: str) -> str | None:
         """The known word an inflected or possessive one comes from ("meeting" -> meet, "boy's" -> boy)."""
@@ -394,7 +434,7 @@ class TaskParser:
                 return True
             if s.obj is not None and (s.obj.described or s.obj.category or (not s.obj.name and not s.obj_ref)):
                 return True
-            if s.kind in ("bring", "put") and s.place and s.place in self.world.rooms and \
+            if s.kind in ("bring", "put", "take") and s.place and s.place in self.world.rooms and \
                     s.place not in self.world.furniture:
                 return True
             if s.quantity:
@@ -622,6 +662,11 @@ class TaskParser:
         people = [p for p in phrases if p.kind == "person"]
         users = [p for p in phrases if p.kind == "user"]
         places = [p for p in phrases if p.kind == "place"]
+        for a, b in zip(places, places[1:]):
+            if b.room and not a.room and self.world.furniture.get(a.place) == b.place and b.prep not in _TO and \
+                    b.prep not in _FROM:
+                places.remove(b)  # "on the desk in the office": the room only says where the desk is
+                break
         topic = next((t.value for t in clause if t.kind in ("topic", "pquestion", "holding")), "")
         if topic == "name" and not any(t.kind in ("person", "name", "pron") for t in clause) and \
                 any(t.kind in ("thing", "object", "category", "superlative") for t in clause):
@@ -1178,6 +1223,11 @@ class TaskParser:
                     names = [p.name.title() for p in there]
                     return TaskResult("clarify", "bring", slots, reply=f"To whom: {_or(names)}?", missing=["recipient"],
                                       choices=[p.name for p in there])
+            if w.observed and dest_place in w.rooms and dest_place not in w.furniture and \
+                    dest_place not in w.furniture.values():
+                # nobody there and nothing to put it on: ask before picking anything up
+                return TaskResult("clarify", "place", slots, missing=["target"], grounded=True,
+                                  reply=f"There is nothing to put it on in the {dest_place}. Where should I put it?")
             slots["target"] = dest_place
             return "place", slots, fetch + [{"action": "place", "target": dest_place}], \
                 f"Putting {label} {'in' if dest_place in w.rooms and dest_place not in w.furniture else 'on'} the {dest_place}."
