@@ -75,7 +75,9 @@ async def test_question_times_out(tmp_path):
 
 
 async def test_failure_is_explained(tmp_path):
-    async with EmbeddedRobot(fast=True, workdir=tmp_path) as robot:
+    # two people stand where the robot would have to stand to reach the phone on the coffee table
+    people = [{"name": "alex", "x": 8.43, "y": 5.6, "yaw": 90.0}, {"name": "robin", "x": 9.3, "y": 5.9, "yaw": 180.0}]
+    async with EmbeddedRobot(fast=True, workdir=tmp_path, settings={"humanoid": {"people": people}}) as robot:
         rec = await robot.say("pick up the phone")
         assert rec.results and rec.results[0]["status"] in ("rejected", "failed")
         assert await robot.wait_for(lambda: any("reach" in r.lower() for r in robot.obs.replies), timeout=10), \
