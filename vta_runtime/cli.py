@@ -141,6 +141,7 @@ async def _run(args: argparse.Namespace) -> int:
         "humanoid": {"fast": args.fast or None},
         "mic": {"source": "mic" if args.mic else "none", "realtime": not args.fast, "device": args.device},
         "intent": {"domain": args.domain},
+        "recovery": {"domain": args.domain},
         "asr": {"model": args.model, "domain": args.domain},
         "recorder": {"path": args.record, "viewer": args.viewer or None, "serve_web": args.serve_web or None,
                      "web_port": args.web_port},

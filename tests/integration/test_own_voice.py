@@ -45,5 +45,10 @@ async def test_robot_voice_in_the_mic_is_not_a_command(tmp_path):
         robot.actors["intent"].settings.own_voice_window_s = 0.0
         robot.actors["intent"]._said.clear()
         await play_into_mic(robot, voice, seq0=10_000)
+        person = lambda: [u for u in heard() if u is not echo and u.dialog]
+        assert await robot.wait_for(lambda: person(), timeout=60), "the person's command was not decided"
+        if person()[0].dialog == "ask":  # the recognizer was unsure of the robot's voice: "did you mean ...?"
+            assert person()[0].outcome == "confirm", person()[0].to_json()
+            await robot.say("yes")
         assert await robot.wait_for(lambda: robot.distance_to("kitchen") < 0.3, timeout=120)
         sub.close()

@@ -1,5 +1,8 @@
-"""Intent actor: transcripts and typed commands -> parse results, against the active domain and the
-names the world publishes. A "stop" is also sent to the e-stop key right here, before any dialog."""
+"""Intent actor: the one decision per utterance. Each transcript or typed command is parsed once, with the ASR's
+n-best and rescored sentences, in its dialog (understanding.DialogManager: a short answer fills the pending
+question, "yes" confirms it), against the active domain and the names the world publishes; the ParseResult says
+what was understood and what the dialog does with it now, and the recovery actor carries that out. A "stop" is
+also sent to the e-stop key right here."""
 from __future__ import annotations
 
 import asyncio
@@ -21,11 +24,16 @@ class IntentSettings(msgspec.Struct, kw_only=True):
         itself said recently is its own voice heard back through the microphone, never a command
         (default 80).
     own_voice_window_s: how long after a reply its echo is expected (default 4 s plus the reply's length).
+    (How long a question waits for its answer is the recovery actor's answer_timeout_s: its timeout turn drops
+    the pending question here too.)
     """
 
     domain: str = "home_robot"
     own_voice_similarity: float = 80.0
     own_voice_window_s: float = 4.0
+
+
+_PENDING_BOUND_S = 3600.0
 
 
 def _norm(text: str) -> str:
@@ -37,13 +45,16 @@ class IntentActor(Actor):
 
     name = "intent"
     settings_type = IntentSettings
-    subscribes = (keys.TRANSCRIPT, keys.TEXT, keys.WORLD, keys.REPLY)
+    subscribes = (keys.TRANSCRIPT, keys.TEXT, keys.WORLD, keys.REPLY, keys.TURN, keys.ESTOP)
     publishes = (keys.PARSE, keys.ESTOP)
 
     async def setup(self) -> None:
-        from vta_runtime.understanding import Parser, load_domain
+        from vta_runtime.understanding import DialogManager, DialogSettings, Parser, load_domain
 
         self.parser = Parser(await asyncio.to_thread(load_domain, self.settings.domain))
+        # the recovery actor times questions out (its timeout turn reaches us); this bound only frees memory
+        self.dm = DialogManager(self.parser, DialogSettings(timeout_s=_PENDING_BOUND_S))
+        self._pending_uid = ""  # the utterance whose question is pending
         self._said: list[tuple[str, float]] = []  # (normalized reply, monotonic deadline of its echo)
 
     def own_voice(self, text: str) -> bool:
@@ -63,10 +74,17 @@ class IntentActor(Actor):
                 return True
         return False
 
+    async def handle_urgent(self, key: str, msg: Any) -> None:
+        if isinstance(msg, m.EStop):
+            self.dm.pending = None  # a stop from anywhere (the spotter, another actor) also drops a pending question
+
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
             case m.WorldState():
                 self.parser.update_world(msg)
+            case m.DialogTurn(action="timeout"):
+                if self.dm.pending is not None:
+                    self.dm.pending = None  # the question went unanswered: an answer now starts afresh
             case m.SpokenReply():
                 self._said.append((_norm(msg.text), time.monotonic() + self.settings.own_voice_window_s
                                    + 0.08 * len(msg.text)))
@@ -85,14 +103,17 @@ class IntentActor(Actor):
     def _parse(self, text: str, uid: str, conf: float, alts: list[str], t_ref: float,
                rescored: list[tuple[str, float]] | None = None) -> None:
         t0 = time.perf_counter()
-        p = self.parser.parse(text, asr_confidence=conf, alternatives=alts, rescored=rescored)
+        turn = self.dm.on_utterance(text, time.monotonic(), asr_confidence=conf, alternatives=alts, rescored=rescored)
         ms = (time.perf_counter() - t0) * 1000.0
-        if p.intent == "stop" and p.outcome in ("act", "confirm"):
+        p = turn.parse
+        if turn.action == "stop":
             self.estop("stop command", uid, t_ref)
-        j = p.to_json()
+        j = p.to_json() if p is not None else {"outcome": "reject", "intent": None, "slots": {}, "plan": [],
+                                                "confidence": 0.0, "reply": ""}
+        # the plan that runs now (execute), else the one the parse proposes (a confirmation's)
+        plan = turn.plan if turn.action in ("execute", "stop") else j["plan"]
         self.publish(keys.PARSE, m.ParseResult(
             text=text, outcome=j["outcome"], intent=j["intent"] or "", slots=dict(j["slots"]),
-            plan=[m.PlanStep(action=s["action"], args={k: v for k, v in s.items() if k != "action"})
-                  for s in j["plan"]],
+            plan=[m.PlanStep(action=s["action"], args={k: v for k, v in s.items() if k != "action"}) for s in plan],
             confidence=float(j["confidence"]), reply=j["reply"] or "", missing=list(getattr(p, "missing", []) or []),
-            parse_ms=ms, t_speech_end_mono=t_ref, utterance_id=uid))
+            parse_ms=ms, t_speech_end_mono=t_ref, utterance_id=uid, action=turn.action, say=turn.reply or ""))

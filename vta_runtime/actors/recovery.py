@@ -1,8 +1,8 @@
-"""Recovery actor: the dialog. Asks when unsure, takes short answers, never acts after "no",
-explains failures, speaks its replies, and keeps the history.
-
-For each parse it publishes one DialogTurn (what happens now): execute (a Plan to the controller),
-ask (a DialogPrompt), reject, stop (the e-stop), cancelled, or timeout.
+"""Recovery actor: carries out the dialog's decisions. For each ParseResult of the intent actor (the one
+decision per utterance, made there in its dialog) it publishes one DialogTurn (what happens now): execute (a
+Plan to the controller), ask (a DialogPrompt), reject, stop (the e-stop), cancelled, or timeout (a question
+unanswered for answer_timeout_s). It parses nothing itself. It explains failures, speaks its replies and keeps
+the history.
 """
 from __future__ import annotations
 
@@ -21,8 +21,9 @@ from vta_runtime.actor import Actor
 class RecoverySettings(msgspec.Struct, kw_only=True):
     """Dialog settings.
 
-    domain: the domain whose parser merges answers (default "home_robot").
-    answer_timeout_s: how long a question waits for its answer (default 8 s).
+    domain: the domain whose failure replies are spoken (default "home_robot"; the same as the intent actor's).
+    answer_timeout_s: how long a question waits for its answer (default 8 s); then a timeout turn, which also
+        drops the question in the intent actor.
     speak: synthesize replies with espeak-ng and publish the audio (default True).
     voice: espeak-ng voice (default "en-us").
     history_dir: where the JSONL history goes (default "out/history"; "" to disable).
@@ -38,20 +39,25 @@ class RecoverySettings(msgspec.Struct, kw_only=True):
     play: bool = True
 
 
+def _legacy_action(p: m.ParseResult) -> str:
+    """The turn of a ParseResult recorded before it carried one (replays of old recordings): as its outcome says."""
+    return {"act": "execute", "confirm": "ask", "clarify": "ask"}.get(p.outcome, "reject")
+
+
 class RecoveryActor(Actor):
-    """Dialog state per robot."""
+    """Carries out the dialog turns of one robot."""
 
     name = "recovery"
     settings_type = RecoverySettings
-    subscribes = (keys.PARSE, keys.WORLD, keys.PLAN_RESULT, keys.ESTOP)
+    subscribes = (keys.PARSE, keys.PLAN_RESULT, keys.ESTOP)
     publishes = (keys.TURN, keys.PROMPT, keys.REPLY, keys.REPLY_AUDIO, keys.PLAN, keys.ESTOP)
 
     async def setup(self) -> None:
-        from vta_runtime.understanding import DialogManager, DialogSettings, Parser, load_domain
+        from vta_runtime.understanding import load_domain
 
         self.history: Any = None
-        self.parser = Parser(await asyncio.to_thread(load_domain, self.settings.domain))
-        self.dm = DialogManager(self.parser, DialogSettings(timeout_s=self.settings.answer_timeout_s))
+        self.domain = await asyncio.to_thread(load_domain, self.settings.domain)
+        self._asked_at: float | None = None  # when the pending question was asked (None: none pending)
         self.speaker: Any = None
         if self.settings.speak:
             from vta_runtime.hearing import Speaker
@@ -66,16 +72,16 @@ class RecoveryActor(Actor):
         self.spawn(self._ticker(), "ticker")
 
     async def _ticker(self) -> None:
+        from vta_runtime.understanding.dialog import TIMEOUT_REPLY
+
         while True:
             await asyncio.sleep(0.25)
-            turn = self.dm.on_tick(time.monotonic())
-            if turn is not None and turn.action != "none":
-                self._emit(turn, self._pending_uid, text="")
+            if self._asked_at is not None and time.monotonic() - self._asked_at > self.settings.answer_timeout_s:
+                self._asked_at = None
+                self._emit(m.ParseResult(action="timeout", outcome="", say=TIMEOUT_REPLY), self._pending_uid, text="")
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
-            case m.WorldState():
-                self.parser.update_world(msg)
             case m.ParseResult(ignored=why) if why:
                 # not a command at all (the robot's own voice): no reply, or it would talk to itself
                 dt = m.DialogTurn(action="none", outcome="reject", text=msg.text, reply="", utterance_id=msg.utterance_id)
@@ -83,8 +89,7 @@ class RecoveryActor(Actor):
                 if self.history is not None:
                     self.history.append_turn(msg.utterance_id, dt, note=why)
             case m.ParseResult():
-                turn = self.dm.on_utterance(msg.text, time.monotonic(), asr_confidence=msg.confidence)
-                self._emit(turn, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
+                self._emit(msg, msg.utterance_id, msg.text, t_ref=msg.t_speech_end_mono)
             case m.PlanResult():
                 done = self._plans.pop(msg.plan_id, None)
                 for r in msg.results:
@@ -94,8 +99,10 @@ class RecoveryActor(Actor):
                         self._say(r["reason"], msg.utterance_id)
                 failed = next((r for r in msg.results if r.get("status") not in ("succeeded",)), None)
                 if failed and msg.status in ("failed", "rejected"):
-                    reply = self.dm.on_action_result(failed.get("action", ""), failed.get("status", ""),
-                                                     failed.get("reason", ""))
+                    from vta_runtime.understanding.dialog import failure_reply
+
+                    reply = failure_reply(self.domain, failed.get("action", ""), failed.get("status", ""),
+                                          failed.get("reason", ""))
                     if reply:
                         self._say(reply, msg.utterance_id)
                 if self.history is not None and done is not None:
@@ -103,16 +110,15 @@ class RecoveryActor(Actor):
 
     async def handle_urgent(self, key: str, msg: Any) -> None:
         if isinstance(msg, m.EStop):
-            # a stop from anywhere (the spotter, another actor) also drops a pending question
-            self.dm.pending = None
+            # a stop from anywhere (the spotter, another actor) also drops a pending question (the intent
+            # actor drops it too)
+            self._asked_at = None
             if msg.reason.startswith("watchdog:"):
                 self._say("I stopped: I " + msg.reason.removeprefix("watchdog: ") + ".", msg.utterance_id)
 
-    def _emit(self, turn: Any, uid: str, text: str, t_ref: float = 0.0) -> None:
-        parse = getattr(turn, "parse", None)
-        plan_steps = [m.PlanStep(action=s["action"], args={k: v for k, v in s.items() if k != "action"})
-                      for s in (turn.plan or [])]
-        action = turn.action
+    def _emit(self, parse: m.ParseResult, uid: str, text: str, t_ref: float = 0.0) -> None:
+        action = parse.action or _legacy_action(parse)
+        plan_steps = list(parse.plan) if action in ("execute", "stop") else []
         plan_id = ""
         control = [s for s in plan_steps if s.action in ("stop", "pause", "resume")]
         if action == "stop" or (action == "execute" and control and control[0].action == "stop"):
@@ -130,19 +136,21 @@ class RecoveryActor(Actor):
                                            t_speech_end_mono=t_ref))
         elif action == "execute":
             action = "none"
-        pj = parse.to_json() if parse is not None else {}
-        dt = m.DialogTurn(action=action, outcome=pj.get("outcome", ""), intent=pj.get("intent") or "",
-                          slots=dict(pj.get("slots") or {}), plan_id=plan_id, plan=plan_steps,
-                          reply=turn.reply or "", text=text, utterance_id=uid)
+        reply = parse.say if parse.action else parse.reply
+        dt = m.DialogTurn(action=action, outcome=parse.outcome, intent=parse.intent, slots=dict(parse.slots),
+                          plan_id=plan_id, plan=plan_steps, reply=reply, text=text, utterance_id=uid)
         if plan_id:
             self._plans[plan_id] = dt
         self.publish(keys.TURN, dt)
         if action == "ask":
             self._pending_uid = uid
-            self.publish(keys.PROMPT, m.DialogPrompt(kind=pj.get("outcome", "clarify"), text=turn.reply or "",
+            self._asked_at = time.monotonic()
+            self.publish(keys.PROMPT, m.DialogPrompt(kind=parse.outcome or "clarify", text=reply,
                                                      timeout_s=self.settings.answer_timeout_s, utterance_id=uid))
-        if turn.reply:
-            self._say(turn.reply, uid)
+        elif action not in ("none",):
+            self._asked_at = None  # any other turn settles the question (an answer, a new command, a stop)
+        if reply:
+            self._say(reply, uid)
         if self.history is not None:
             self.history.append_turn(uid, dt)
 

@@ -125,7 +125,11 @@ class PlanStep(msgspec.Struct, kw_only=True):
 
 
 class ParseResult(Message, tag="parse_result"):
-    """The understood command and the decision about it."""
+    """The understood command and the decision about it: the one parse of an utterance, in its dialog (a short
+    answer merged into the pending question, a "yes" to a confirmation), and what the dialog does with it now.
+
+    `action` and `say` were appended (older recordings lack them: "" means the dialog turn is not known).
+    """
 
     text: str = ""
     outcome: str = "reject"  # act | confirm | clarify | reject
@@ -138,6 +142,8 @@ class ParseResult(Message, tag="parse_result"):
     parse_ms: float = 0.0
     t_speech_end_mono: float = 0.0
     ignored: str = ""  # why this utterance is not a command at all ("own voice"); "" otherwise
+    action: str = ""  # the dialog turn: execute | ask | reject | stop | cancelled | timeout | none ("" unknown)
+    say: str = ""  # what the robot says for this turn (a question, a confirmation, help)
 
 
 class DialogPrompt(Message, tag="dialog_prompt"):

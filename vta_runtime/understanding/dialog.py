@@ -7,7 +7,9 @@ from .context import DialogContext
 from .parser import ParseOutcome, Parser
 from .vocabulary import normalize_name
 
-__all__ = ["DialogManager", "DialogSettings", "DialogTurn"]
+__all__ = ["DialogManager", "DialogSettings", "DialogTurn", "failure_reply", "TIMEOUT_REPLY"]
+
+TIMEOUT_REPLY = "I didn't hear an answer, so I'm not doing it."
 
 
 @dataclass
@@ -49,11 +51,13 @@ class DialogManager:
 
     # ---- input --------------------------------------------------------------
     def on_utterance(self, text: str, now: float, asr_confidence: float = 1.0,
-                     alternatives: list[str] | None = None) -> DialogTurn:
-        """One utterance (a transcript or typed text) at time `now` (seconds, any monotonic clock)."""
+                     alternatives: list[str] | None = None,
+                     rescored: list[tuple[str, float]] | None = None) -> DialogTurn:
+        """One utterance (a transcript or typed text) at time `now` (seconds, any monotonic clock); the one
+        parse of it (with the ASR's n-best `alternatives` and `rescored` grammar sentences) decides."""
         self._expire(now)
         p = self.parser.parse(text, context=self.context, asr_confidence=asr_confidence,
-                              alternatives=alternatives, remember=False)
+                              alternatives=alternatives, remember=False, rescored=rescored)
         if p.intent == "stop" and p.outcome in ("act", "confirm"):
             self.pending = None  # "stop" always wins, in any dialog state
             self.failures = 0
@@ -81,24 +85,12 @@ class DialogManager:
         """Call periodically; a pending question past its timeout is dropped with a notice."""
         if self.pending is not None and now - self.pending_since > self.settings.timeout_s:
             self.pending = None
-            return DialogTurn("timeout", [], "I didn't hear an answer, so I'm not doing it.")
+            return DialogTurn("timeout", [], TIMEOUT_REPLY)
         return DialogTurn("none")
 
     def on_action_result(self, action: str, status: str, reason: str = "") -> str | None:
         """A controller result -> a spoken explanation (None when there is nothing to say)."""
-        if status in ("succeeded", "cancelled"):
-            return None
-        reason = (reason or status or "something went wrong").strip().rstrip(".")
-        low = reason.lower()
-        what = {"navigate": "get there", "pick": "pick it up", "place": "put it down", "give": "hand it over",
-                "move": "move", "turn": "turn", "find": "find it", "follow": "follow", "look_at": "look there",
-                "gesture": "do that gesture", "bring": "bring it"}.get(action, f"do '{action}'")
-        for f in self.parser.domain.get("failures") or []:
-            if not f["match"] or any(m in low for m in f["match"]):
-                msg = f["reply"].replace("{action}", what).replace("{reason}", reason)
-                alt = f.get("alternative") or ""
-                return f"{msg} {alt}".strip()
-        return f"I couldn't {what}: {reason}."
+        return failure_reply(self.parser.domain, action, status, reason)
 
     # ---- internals ----------------------------------------------------------
     def _expire(self, now: float) -> None:
@@ -168,3 +160,20 @@ class DialogManager:
     def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
         self.pending = None
         return DialogTurn("reject", [], p.reply, p)
+
+
+def failure_reply(domain, action: str, status: str, reason: str = "") -> str | None:
+    """A controller result -> a spoken explanation from the domain's failure replies (None: nothing to say)."""
+    if status in ("succeeded", "cancelled"):
+        return None
+    reason = (reason or status or "something went wrong").strip().rstrip(".")
+    low = reason.lower()
+    what = {"navigate": "get there", "pick": "pick it up", "place": "put it down", "give": "hand it over",
+            "move": "move", "turn": "turn", "find": "find it", "follow": "follow", "look_at": "look there",
+            "gesture": "do that gesture", "bring": "bring it"}.get(action, f"do '{action}'")
+    for f in domain.get("failures") or []:
+        if not f["match"] or any(m in low for m in f["match"]):
+            msg = f["reply"].replace("{action}", what).replace("{reason}", reason)
+            alt = f.get("alternative") or ""
+            return f"{msg} {alt}".strip()
+    return f"I couldn't {what}: {reason}."
