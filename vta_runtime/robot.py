@@ -447,15 +447,19 @@ class Robot:
         return self._transcriber
 
     def _update_bias(self, world: m.WorldState | None, force: bool = False) -> None:
-        """Keep our own transcriber's prompt as the ASR actor keeps its own (domain phrases, world names)."""
+        """Keep our own transcriber's prompt as the ASR actor keeps its own (understanding.bias)."""
         if self._transcriber is None or not self._asr_settings.bias:
             return
-        from vta_runtime.actors.asr import domain_phrases
+        from vta_runtime.understanding import Parser, load_domain
+        from vta_runtime.understanding.bias import bias_prompt
 
         names = sorted({*world.places, *world.furniture, *world.objects}) if world is not None else []
         if names != self._names or force:
             self._names = names
-            self._transcriber.set_bias(phrases=domain_phrases(self._asr_settings.domain, world), names=names)
+            parser = Parser(load_domain(self._asr_settings.domain))
+            if world is not None:
+                parser.update_world(world)
+            self._transcriber.set_bias(prompt=bias_prompt(parser))
 
     async def transcribe(self, audio: Any, sample_rate: int = 16000, *, words: bool = False,
                          suffix: str = ".wav") -> Any:

@@ -24,6 +24,7 @@ import jellyfish
 import numpy as np
 from rapidfuzz import fuzz, process
 
+from .numbers import digits_as_words
 from .parser import _ARTICLES
 from .parser import _ENT as _SLOT
 
@@ -47,7 +48,9 @@ class CandidateSettings:
     article_cost: float = 0.3  # an article said on one side only ("take bow" for "take a bow")
     max_cost: float = 0.42  # wordings further than this (edit cost per word) from what was heard are not tried
     join_cost: float = 0.5  # two grammar words heard as one ("back up" as "macup"), on top of their difference
-    max_words: int = 7  # longer hypotheses are no single command (or not one misheard): no candidates
+    # hypotheses with more content words than the grammar's longest sentence (its longest wording, each slot holding
+    # its longest value) and this many more are no single command (or not one misheard): no candidates. None: 7
+    max_words: int | None = 2
     # the usual numbers, as Whisper writes them, when the heard one is no number ("high-tided breeze")
     typical_numbers: dict = field(default_factory=lambda: {
         "angle": ["90 degrees", "45 degrees", "180 degrees", "30 degrees"],
@@ -110,6 +113,12 @@ class GrammarCandidates:
                                       isinstance(b, str) and a not in _ARTICLES and b not in _ARTICLES)
                         self._wordings.append((toks, lits, sum(1 for t in toks if not isinstance(t, str)), joins))
         self._bound_tables()
+        # the most content words one sentence of the grammar can have
+        longest_value = {t: max((len([w for w in p.split() if w not in _ARTICLES]) for p in by), default=1)
+                         for t, by in parser.vocab.by_type.items()}
+        longest = max((len(lits) + sum(longest_value.get(t[1], 1) for t in toks if not isinstance(t, str))
+                       for toks, lits, _n, _j in self._wordings), default=7)
+        self._max_words = 7 if self.settings.max_words is None else longest + self.settings.max_words
         self._number_dim = {n: t.number for n, t in d.slot_types.items() if t.number}
         # canonical unit token ("deg") -> the word Whisper writes ("degrees")
         self._unit_display = {}
@@ -124,7 +133,7 @@ class GrammarCandidates:
         for tname, by in parser.vocab.by_type.items():
             self._phrases[tname] = sorted(p for p, e in by.items() if not e.value.startswith("<"))
             self._value_of[tname] = dict(by)
-        self._phrase_keys = {t: [_key(p) for p in ps] for t, ps in self._phrases.items()}
+
         # how a value is said, articles kept ("take bow" -> "take a bow"): Whisper writes them, and a
         # candidate without them explains the sound worse
         from .vocabulary import normalize_name
@@ -136,6 +145,15 @@ class GrammarCandidates:
                     raw = str(raw).replace("_", " ")
                     if normalize_name(raw) != raw.lower():
                         self._surface.setdefault(normalize_name(raw), raw)
+        # a listed value is said as the grammar writes it, not as it is keyed ("8 ounce" is "eight ounce")
+        for tname, by in parser.vocab.by_type.items():
+            if d.slot_types[tname].values:
+                for key, ent in by.items():
+                    if key != ent.value and not ent.value.startswith("<"):
+                        self._surface.setdefault(key, ent.value)
+        # sound keys of what a slot can hold, numbers said as words ("12 ounce" sounds like "twelve ounce")
+        self._phrase_keys = {t: [_key(digits_as_words(self._surface.get(p, p))) for p in ps]
+                             for t, ps in self._phrases.items()}
 
     def _bound_tables(self) -> None:
         """Count matrices (wording x literal word / slot type / joined pair) for the vectorised lower bounds."""
@@ -196,7 +214,7 @@ class GrammarCandidates:
                 continue
             words = [w for w in self.parser.normalize(h) if w != ","]
             content = [w for w in words if w not in _ARTICLES]
-            if not content or len(content) > self.settings.max_words or tuple(words) in heard:
+            if not content or len(content) > self._max_words or tuple(words) in heard:
                 continue  # "Kitchen go to." and "Kitchen go to" are one hypothesis
             heard.add(tuple(words))
             per_hyp.append(self._for_words(words))
@@ -341,7 +359,8 @@ class GrammarCandidates:
         if not phrases:
             return 1.0, ()
         by_text = process.extract(text, phrases, scorer=fuzz.ratio, limit=s.fills)
-        by_sound = process.extract(_key(text), self._phrase_keys[tname], scorer=fuzz.ratio, limit=s.fills)
+        by_sound = process.extract(_key(digits_as_words(text)), self._phrase_keys[tname], scorer=fuzz.ratio,
+                                   limit=s.fills)
         best: dict[str, float] = {}
         for p, sc, _ in by_text:
             best[p] = max(best.get(p, 0.0), sc)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["normalize_numbers", "canonical_units", "units_in", "ordinals_as_words", "NUMBER_RE", "NUMBER_WORDS", "FRACTION_HOMOPHONES",
+__all__ = ["normalize_numbers", "canonical_units", "units_in", "unit_forms", "digits_as_words", "ordinals_as_words", "NUMBER_RE", "NUMBER_WORDS", "FRACTION_HOMOPHONES",
            "GENERIC_UNITS"]
 
 _UNITS_WORDS = {
@@ -158,6 +158,11 @@ def _ordinal_words(v: int) -> list[str]:
     return [_TENS_BY_VALUE[v - v % 10], _ORDINAL_WORDS[v % 10]]
 
 
+def unit_forms(units) -> dict[str, str]:
+    """Every form of the given generic units -> its singular word ("ozs" -> "ounce"), for normalize_numbers."""
+    return {w: canon for w, canon in _GENERIC.items() if canon in units}
+
+
 def units_in(phrases) -> frozenset[str]:
     """The generic units (GENERIC_UNITS keys) that the given phrases use, in any of their forms."""
     return frozenset(_GENERIC[w] for p in phrases for w in str(p).lower().replace("-", " ").split() if w in _GENERIC)
@@ -172,3 +177,22 @@ def canonical_units(tokens: list[str], units: frozenset[str] | set[str]) -> list
         canon = _GENERIC.get(t)
         out.append(canon if canon in units and out and _NUM.match(out[-1]) else t)
     return out
+
+
+_UNIT_NAMES = [w for w, _ in sorted(_UNITS_WORDS.items(), key=lambda kv: kv[1]) if w != "oh"]
+_TEN_NAMES = {v: w for w, v in _TENS.items() if w != "fourty"}
+
+
+def _int_words(v: int) -> str:
+    if v < 20:
+        return _UNIT_NAMES[v]
+    if v < 100:
+        return _TEN_NAMES[v - v % 10] + ("" if v % 10 == 0 else " " + _UNIT_NAMES[v % 10])
+    if v < 1000:
+        return _UNIT_NAMES[v // 100] + " hundred" + ("" if v % 100 == 0 else " " + _int_words(v % 100))
+    return str(v)
+
+
+def digits_as_words(text: str) -> str:
+    """Whole numbers below 1000 written out ("8 ounce" -> "eight ounce"): for comparing how things sound."""
+    return re.sub(r"(?<![\d.])\d{1,3}(?![\d.])", lambda m: _int_words(int(m.group(0))), text)

@@ -13,10 +13,9 @@ from rapidfuzz import fuzz, process
 
 from .context import DialogContext
 from .domain import Domain, Intent, load_domain
-from .numbers import FRACTION_HOMOPHONES, NUMBER_RE, NUMBER_WORDS, canonical_units, normalize_numbers, ordinals_as_words, units_in
+from .numbers import FRACTION_HOMOPHONES, NUMBER_RE, NUMBER_WORDS, canonical_units, normalize_numbers, ordinals_as_words, unit_forms, units_in
 from .template import SlotRef, Template
 from .values import ARTICLES as _ARTICLES
-from .values import drop_articles
 from .vocabulary import Entity, Vocabulary, WorldView, normalize_name
 
 __all__ = ["Parser", "ParserSettings", "ParseOutcome", "OUTCOMES"]
@@ -127,6 +126,8 @@ class Parser:
         # unit words the grammar's values hold without declaring a unit ("twelve ounce"): "12 oz" must meet them
         self._value_units = units_in([p for t in d.slot_types.values() for v, syn in t.values.items()
                                       for p in (v, *syn)]) - set(self.units)
+        # ... read as units after a number ("one liter" is "1 liter"), the domain's own units first
+        self._number_units = {**unit_forms(self._value_units), **self.units}
         self.edge_fillers = sorted((normalize_name(f).split() for f in d.get("edge_fillers") or []), key=len, reverse=True)
         self.fillers = sorted((normalize_name(f).split() for f in d.get("fillers") or []), key=len, reverse=True)
         self.negations = sorted((normalize_name(f).split() for f in d.get("negations") or []), key=len, reverse=True)
@@ -190,6 +191,11 @@ class Parser:
         self.world = world
         self.vocab = Vocabulary(self.domain, self.world, key=self._phrase_words)
         self._longest = max((len(p.split()) for p in self.vocab.phrases), default=1)
+        self._article_phrases: dict[tuple[str, int], list[str]] = {}  # (article, words) -> values beginning so
+        for ph in self.vocab.phrases:
+            first = ph.split()[0]
+            if first in _ARTICLES and " " in ph:
+                self._article_phrases.setdefault((first, len(ph.split())), []).append(ph)
         self._compile()
 
     def _phrase_words(self, phrase: str) -> list[str]:
@@ -250,7 +256,7 @@ class Parser:
         t = re.sub(r"[^a-z0-9'., ]+", " ", t)
         toks = [w.strip("'") for w in t.split()]
         toks = [w for w in toks if w]
-        return canonical_units(normalize_numbers(self._misheard_units(toks), self.units), self._value_units)
+        return canonical_units(normalize_numbers(self._misheard_units(toks), self._number_units), self._value_units)
 
     def _misheard_units(self, toks: list[str]) -> list[str]:
         """A word right after a number that sounds like a unit is that unit ("half a meager", "50 centenigers")."""
@@ -523,7 +529,7 @@ class Parser:
             m = self._match_wild(core)
             if m is None or m.unknown:
                 # a near miss ("go too the kitchen") beats an unknown value
-                f = self._match_fuzzy(drop_articles(core, self.vocab.phrases, self._longest))
+                f = self._match_fuzzy(core)  # (_spot keeps an article only where a value begins with it)
                 if f is not None and (m is None or f.quality >= self.confirm_threshold):
                     m = f
         if m is None:
@@ -778,7 +784,15 @@ class Parser:
         out, found, i = [], [], 0
         while i < len(words):
             w = words[i]
-            if re.fullmatch(NUMBER_RE, w):
+            # a value that begins with a number ("12 ounce") before the number alone
+            hit = self._exact_at(words, i, range(max(4, self._longest), 1, -1))
+            if w in _ARTICLES:
+                # an article is a value's own only when a value begins with it ("some skin milk": some skim milk)
+                hit = hit or self._article_value_at(words, i)
+                if hit is None:
+                    i += 1
+                    continue
+            if hit is None and re.fullmatch(NUMBER_RE, w):
                 j = i + 1
                 if j < len(words) and words[j] in self.unit_info:
                     j += 1
@@ -786,7 +800,6 @@ class Parser:
                 found.append(([], " ".join(words[i:j]), 1.0))
                 i = j
                 continue
-            hit = self._exact_at(words, i, range(max(4, self._longest), 1, -1))
             if hit is None and w not in self.literals and len(w) >= 2:
                 hit = self._fuzzy_at(words, i, (3, 2))
             if hit is None:
@@ -810,6 +823,21 @@ class Parser:
                 return n, self.vocab.phrases[ph], ph, 1.0
         return None
 
+    def _article_value_at(self, words, i):
+        """A value that begins with the article at words[i], heard with near misses word by word."""
+        st = self.settings
+        for n in range(min(self._longest, len(words) - i), 1, -1):
+            heard = words[i:i + n]
+            best = None
+            for ph in self._article_phrases.get((words[i], n), ()):
+                sims = [_word_similarity(a, b) for a, b in zip(heard, ph.split())]
+                score = sum(sims) / n
+                if min(sims) >= st.loose_cutoff and score >= st.entity_cutoff and (best is None or score > best[0]):
+                    best = (score, ph)
+            if best is not None:
+                return n, self.vocab.phrases[best[1]], best[1], best[0] / 100.0
+        return None
+
     def _fuzzy_at(self, words, i, sizes, literal_first: bool = False, ties: list | None = None):
         st = self.settings
         for n in sizes:
@@ -827,6 +855,11 @@ class Parser:
                     continue
                 if lit and lit[1] == r[1] and ties is not None:
                     ties.append(ph)
+            elif len(r[0].split()) == n and min(_word_similarity(a, b) for a, b in
+                                                zip(words[i:i + n], r[0].split())) < st.loose_cutoff:
+                continue  # a word of another sound in a multi-word value ("was soy milk" is no "some soy milk")
+            if any(ch.isdigit() for ch in r[0]) and not any(ch.isdigit() for ch in ph):
+                continue  # a value's number is heard as a number, never made up ("once" is no "8 ounce")
             if r[1] >= st.entity_cutoff or key_ok:
                 return n, self.vocab.phrases[r[0]], r[0], max(r[1], st.entity_cutoff) / 100.0
         return None

@@ -2,7 +2,7 @@
 a value is found by (its words as the parser normalizes them, then the same without articles)."""
 from __future__ import annotations
 
-__all__ = ["ARTICLES", "canonical_value", "without_articles", "value_keys", "drop_articles"]
+__all__ = ["ARTICLES", "canonical_value", "without_articles", "value_keys"]
 
 # determiners that may stand before any slot value in speech ("pick up the cup", "with some milk"); they belong
 # to a value only where the grammar's value itself begins with one ("a lot of milk", "some milk")
@@ -23,15 +23,3 @@ def without_articles(words: list[str]) -> list[str]:
 def value_keys(words: list[str]) -> tuple[str, str]:
     """(exact key, article-free key) of a phrase's normalized words; the second may equal the first."""
     return " ".join(words), " ".join(without_articles(words))
-
-
-def drop_articles(words: list[str], phrases, longest: int) -> list[str]:
-    """Articles dropped, except one that begins a known phrase ("with some milk" keeps "some milk" when that is a
-    value of its own, apart from "milk"). phrases: a container of normalized phrases; longest: their most words."""
-    out: list[str] = []
-    for i, w in enumerate(words):
-        if w in ARTICLES and not any(" ".join(words[i:i + n]) in phrases
-                                     for n in range(min(longest, len(words) - i), 1, -1)):
-            continue
-        out.append(w)
-    return out
