@@ -77,6 +77,8 @@ SPEECH = Stream("vad", "speech", (m.SpeechStarted, m.SpeechEnded), S.RELIABLE, "
 UTTERANCE = Stream("vad", "utterance", (m.UtteranceAudio,), S.RELIABLE, "complete utterances")
 PARTIAL_AUDIO = Stream("vad", "partial", (m.UtteranceAudio,), S.DROPPABLE, "growing utterance while speaking")
 TRANSCRIPT = Stream("asr", "transcript", (m.Transcript,), S.COMMAND, "partial and final transcripts")
+TURN_VERDICT = Stream("asr", "turn_verdict", (m.TurnVerdict,), S.COMMAND,
+                      "what the words up to a pause mean for the end of the turn")
 DROPPED = Stream("asr", "dropped", (m.UtteranceDropped,), S.RELIABLE, "utterances with no speech in them")
 PARSE = Stream("intent", "parse", (m.ParseResult,), S.COMMAND, "parse results and decisions")
 TURN = Stream("recovery", "turn", (m.DialogTurn,), S.COMMAND, "the dialog decision per utterance")
@@ -118,7 +120,7 @@ def all_expr(robot: str) -> str:
 
 
 STREAMS: tuple[Stream, ...] = (
-    AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, TRANSCRIPT, DROPPED, PARSE, TURN, PROMPT, REPLY, REPLY_AUDIO,
+    AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, TRANSCRIPT, TURN_VERDICT, DROPPED, PARSE, TURN, PROMPT, REPLY, REPLY_AUDIO,
     PLAN, GOAL, PLAN_RESULT, ACTION, ROBOT_STATE, WORLD, SCENE, POSES, ESTOP, HEALTH,
 )
 

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from vta_runtime.evaluation import _speech_span, bias_for
-from vta_runtime.hearing import AsrSettings, Endpointer, Preprocessor, Speaker, Transcriber
+from vta_runtime.evaluation import bias_for, utterance_audio
+from vta_runtime.hearing import AsrSettings, Speaker, Transcriber
 from vta_runtime.hearing.commands import synthesize_command
 from vta_runtime.understanding import Parser
 from vta_runtime.understanding.candidates import GrammarCandidates
@@ -14,14 +14,13 @@ def robot_ear():
     """The ASR actor's configuration: beam 5, biased to the home_robot domain, with its grammar candidates."""
     parser = Parser("home_robot")
     tr = Transcriber(AsrSettings(beam_size=5)).load()
-    tr.set_bias(*bias_for(parser))
+    tr.set_bias(prompt=bias_for(parser))
     return tr, parser, GrammarCandidates(parser)
 
 
 def _speech(text, voice="en-us", rate=160):
     x, _, _ = synthesize_command(text, Speaker(voice, rate), lead_s=0.5, tail_s=0.6)
-    span, _, _ = _speech_span(Endpointer(), Preprocessor(), x)
-    return span
+    return utterance_audio(x)
 
 
 def test_the_sentence_closest_to_what_was_said_scores_highest(robot_ear):

@@ -48,12 +48,16 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     speculative: transcribe at the VAD's pause events so the final is ready at the end (default True).
     stop_spotter: run the dedicated stop check on the growing utterance (default True).
     stop_tail_s: seconds of the end of the growing utterance the spotter looks at (default 1.5).
-    bias: build the prompt from the domain's phrases and the world's names (default True).
-    domain: the domain whose phrases bias the ASR (default "home_robot").
+    bias: prompt the recognizer with the grammar's own vocabulary (understanding.bias: slot values, a command per
+        intent, examples, the world's names; default True).
+    domain: the domain whose grammar biases, rescores and judges (default "home_robot").
     rescore: when a final is no exact command, score the grammar sentences that sound like it against the same
         audio and publish the close ones with the transcript (default True: spoken-command acceptance on
         benchmarks/speech_eval.py 88.2% -> 93.8%, out-of-domain speech acted on 0.0%; costs ~0.4-0.75 s more ASR
         on those utterances only, 2 cores; docs/domain-format.md "Grammar rescoring").
+    verdicts: answer each of the VAD's pause candidates with a TurnVerdict (understanding.TurnEnd on the
+        speculative transcript, published as soon as it is decoded: before rescoring), so the VAD holds a
+        started command open and ends a whole one sooner (default True).
     """
 
     model: str = "tiny.en"
@@ -67,6 +71,7 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     bias: bool = True
     domain: str = "home_robot"
     rescore: bool = True
+    verdicts: bool = True
 
 
 class AsrActor(Actor):
@@ -75,7 +80,7 @@ class AsrActor(Actor):
     name = "asr"
     settings_type = AsrActorSettings
     subscribes = (keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.WORLD)
-    publishes = (keys.TRANSCRIPT, keys.DROPPED, keys.ESTOP)
+    publishes = (keys.TRANSCRIPT, keys.TURN_VERDICT, keys.DROPPED, keys.ESTOP)
 
     async def setup(self) -> None:
         from vta_runtime.hearing import AsrSettings, StopSpotter, Transcriber
@@ -99,23 +104,24 @@ class AsrActor(Actor):
         # utterance_id -> (t_start, t_end, future of the speculative result)
         self._spec: dict[str, tuple[float, float, asyncio.Future[Any]]] = {}
         self._final_chain: asyncio.Future[Any] | None = None
-        self._phrases: list[str] = []
         self._names: list[str] = []
+        self._heard_until: dict[str, float] = {}  # utterance_id -> end of the latest audio the VAD sent of it
         self._world: m.WorldState | None = None
         self.speculative_hits = 0
         #: per final: (utterance_id, speculative result used, ms waited for the ASR after the end, asr_ms)
         self.final_stats: collections.deque[tuple[str, bool, float, float]] = collections.deque(maxlen=1000)
-        if s.bias:
-            self._phrases = domain_phrases(s.domain)
-            self.tr.set_bias(phrases=self._phrases, names=[])
         self._grammar = None  # understanding.GrammarCandidates over the domain and the current world
+        self._turn_end = None  # understanding.TurnEnd: what the words at a pause mean for the end of the turn
         self._parser = None
-        if s.rescore:
+        if s.rescore or s.bias or s.verdicts:
             await asyncio.to_thread(self._build_grammar, None)
 
     def _build_grammar(self, world: m.WorldState | None) -> None:
+        """The grammar's bias prompt, candidates and turn judge for the domain and this world."""
         from vta_runtime.understanding import Parser, load_domain
+        from vta_runtime.understanding.bias import bias_prompt
         from vta_runtime.understanding.candidates import GrammarCandidates
+        from vta_runtime.understanding.turn_end import TurnEnd
 
         try:
             if self._parser is None:
@@ -124,10 +130,14 @@ class AsrActor(Actor):
             parser = Parser(self._parser.domain) if world is not None else self._parser
             if world is not None:
                 parser.update_world(world)
-            self._grammar = GrammarCandidates(parser)
-        except Exception as e:  # rescoring is an optimisation: a bad domain fails loudly in the intent actor
-            self.log.warning("grammar rescoring off: %s: %s", type(e).__name__, e)
-            self._grammar = None
+        except Exception as e:  # all three are optimisations: a bad domain fails loudly in the intent actor
+            self.log.warning("no grammar for bias, rescoring and turn verdicts: %s: %s", type(e).__name__, e)
+            self._grammar = self._turn_end = None
+            return
+        if self.settings.bias:
+            self.tr.set_bias(prompt=bias_prompt(parser))
+        self._grammar = GrammarCandidates(parser) if self.settings.rescore else None
+        self._turn_end = TurnEnd(parser) if self.settings.verdicts else None
 
     def _rescorer(self):
         g = self._grammar
@@ -135,15 +145,11 @@ class AsrActor(Actor):
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
-            case m.WorldState() if self.settings.bias or self.settings.rescore:
+            case m.WorldState() if self._parser is not None:
                 names = sorted({*msg.places, *msg.furniture, *msg.objects})
                 if names != self._names:
                     self._names = names
-                    if self.settings.bias:
-                        self._phrases = domain_phrases(self.settings.domain, msg)
-                        self.tr.set_bias(phrases=self._phrases, names=names)
-                    if self.settings.rescore:
-                        await asyncio.to_thread(self._build_grammar, msg)
+                    await asyncio.to_thread(self._build_grammar, msg)
             case m.UtteranceAudio(partial=True):
                 self._on_partial(msg)
             case m.UtteranceAudio():
@@ -153,6 +159,9 @@ class AsrActor(Actor):
     def _on_partial(self, msg: m.UtteranceAudio) -> None:
         pcm = np.frombuffer(msg.pcm, np.float32)
         stopped = msg.utterance_id in self._stopped_utts
+        self._heard_until[msg.utterance_id] = max(self._heard_until.get(msg.utterance_id, 0.0), msg.t_end)
+        while len(self._heard_until) > 64:  # bounded: old utterances are long finished
+            self._heard_until.pop(next(iter(self._heard_until)))
         if is_pause_candidate(msg):
             # the main ASR's text is checked for a stop as soon as it is ready; the spotter covers
             # the case where the main ASR is still busy with something else
@@ -173,10 +182,34 @@ class AsrActor(Actor):
     def _speculate(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
         loop = asyncio.get_running_loop()
         self._busy += 1
-        fut = loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm, rescore=self._rescorer()))
+        judge = self._turn_end
+        answered: list[bool] = []
+
+        def on_text(res: Any) -> None:
+            """In the ASR thread, before rescoring: the VAD learns what the words so far mean."""
+            if judge is None:
+                return
+            verdict, wait = judge.wait_ms(res.text) if res.is_speech else ("unknown", None)
+            answered.append(True)
+            if not loop.is_closed():  # (shutting down)
+                loop.call_soon_threadsafe(self._verdict, msg, verdict, res.text, wait)
+
+        rescorer = self._rescorer()
+
+        def rescore(hyps: list[str]) -> list[str]:
+            # speech came back after this pause: this transcript is no final, its rescoring would only hold up the
+            # next pause's (and its verdict)
+            if rescorer is None or self._heard_until.get(msg.utterance_id, 0.0) > msg.t_end + 0.05:
+                return []
+            return rescorer(hyps)
+
+        fut = loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm, rescore=rescore,
+                                                                      on_text=on_text))
 
         def done(f: Any) -> None:
             self._busy -= 1
+            if judge is not None and not answered and not f.cancelled():
+                self._verdict(msg, "unknown", "")  # too short, or no speech at all: no words to judge
             if not f.cancelled() and f.exception() is None and f.result().is_speech:
                 self._check_text_stop(msg, f.result().text)
 
@@ -185,6 +218,11 @@ class AsrActor(Actor):
         if old is not None:
             old[2].cancel()
         self._spec[msg.utterance_id] = (msg.t_start, msg.t_end, fut)
+
+    def _verdict(self, msg: m.UtteranceAudio, verdict: str, text: str, wait_ms: float | None = None) -> None:
+        self.counters[f"verdict_{verdict}"] += 1
+        self.publish(keys.TURN_VERDICT, m.TurnVerdict(t_end=msg.t_end, verdict=verdict, text=text,
+                                                      wait_ms=float(wait_ms or 0.0), utterance_id=msg.utterance_id))
 
     def _request_spot(self, msg: m.UtteranceAudio, pcm: np.ndarray, urgent: bool) -> None:
         """Queue one stop check; the newest request replaces a waiting one (never a backlog)."""
@@ -312,68 +350,3 @@ def is_pause_candidate(msg: m.UtteranceAudio) -> bool:
     """
     audio_end = msg.t_start + len(msg.pcm) / 4 / 16000.0
     return msg.partial and msg.t_end < audio_end - 0.05
-
-
-def domain_phrases(domain: str, world: m.WorldState | None = None) -> list[str]:
-    """Phrases for the ASR's bias prompt: one filled-in command per intent of the domain, then its examples.
-
-    Measured on the bundled demo: the domain's examples alone lack "pick up", and tiny.en then hears
-    espeak's "pick up the red cup" as "big up, the red cup"; one phrase per intent fixes it.
-    Slots are filled with the domain's first value or the world's first matching name.
-    """
-    try:
-        from vta_runtime.understanding import load_domain
-
-        dom = load_domain(domain)
-    except Exception:  # biasing is an optimisation: a domain that fails here fails loudly in the intent actor
-        return []
-    names = {
-        "location": sorted(world.places) if world else [],
-        "surface": sorted(world.furniture) if world else [],
-        "object": sorted(world.objects) if world else [],
-        "thing": sorted(world.objects) if world else [],
-        "person": ["me"],
-    }
-
-    def slot_value(ref: Any) -> str | None:
-        st = dom.slot_types.get(ref.type)
-        vals = [str(v) for v in (getattr(st, "values", None) or [])]
-        if vals:
-            return vals[0]
-        got = names.get(ref.type) or []
-        if not got:
-            return None
-        return got[0] if ref.type == "person" else "the " + got[0].replace("_", " ")
-
-    out: list[str] = []
-    for intent in dom.intents.values():
-        for tpl in intent.templates[:1]:
-            phrase = _fill_template(tpl, slot_value)
-            if phrase:
-                out.append(phrase)
-    ex = dom.examples() if callable(dom.examples) else dom.examples
-    return out + [str(e) for e in (ex or [])]
-
-
-def _fill_template(tpl: Any, slot_value: Any) -> str | None:
-    """The first expansion of a grammar template, optional parts left out; None if a slot has no value."""
-    from vta_runtime.understanding.template import Choice, SlotRef, Word
-
-    words: list[str] = []
-    for el in tpl.elements:
-        if isinstance(el, Word):
-            words.append(el.text)
-        elif isinstance(el, Choice):
-            if el.optional:
-                continue
-            for w in el.options[0]:
-                v = w if isinstance(w, str) else slot_value(w)
-                if v is None:
-                    return None
-                words.append(v)
-        elif isinstance(el, SlotRef):
-            v = slot_value(el)
-            if v is None:
-                return None
-            words.append(v)
-    return " ".join(words) or None

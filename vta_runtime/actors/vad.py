@@ -6,6 +6,14 @@ pause_ms of silence (on the partial key, with t_end = the end of speech, so the 
 the final while the hangover runs), and the complete utterance, pre-roll included, when the
 end-of-speech hangover has passed. Bad chunks (wrong dtype, odd length,
 NaN/inf) are refused and counted; they never reach the model.
+
+End of turn by meaning: the ASR answers each pause candidate with a TurnVerdict (what the words so far
+mean to the grammar). The start of a command ("... with") holds the utterance open up to hold_ms of
+silence; a whole command nothing can follow ends it after complete_ms; one another slot may follow waits
+continue_ms (or what the grammar asks for: TurnVerdict.wait_ms); anything else keeps the hangover. A verdict not in
+when the hangover is over is waited for (the audio meanwhile is kept, not dropped) up to
+verdict_wait_s; after two pauses in a row without one (no ASR, or one that does not answer) the VAD
+stops waiting until a verdict comes again.
 """
 from __future__ import annotations
 
@@ -25,9 +33,14 @@ class VadSettings(EndpointerSettings, kw_only=True, frozen=True):
     """Endpointing settings: every field of hearing.EndpointerSettings (documented there), plus
 
     preprocess: DC removal, level normalization and clipping detection before the VAD (default True).
+    verdicts: here default True (the ASR judges each pause against the grammar).
+    verdict_wait_s: wall-clock seconds a missing verdict is waited for after the hangover (default 1.5: never
+        longer than an open command is held; the ASR may be busy, and its transcript could not be earlier anyway).
     """
 
     preprocess: bool = True
+    verdicts: bool = True
+    verdict_wait_s: float = 1.5
 
 
 class VadActor(Actor):
@@ -35,7 +48,7 @@ class VadActor(Actor):
 
     name = "vad"
     settings_type = VadSettings
-    subscribes = (keys.AUDIO,)
+    subscribes = (keys.AUDIO, keys.TURN_VERDICT)
     publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO)
 
     async def setup(self) -> None:
@@ -47,14 +60,26 @@ class VadActor(Actor):
         self.utterance_id = ""
         self.bad_chunks = 0
         self._clipped = False
+        self._unanswered = 0  # pauses in a row whose verdict never came
+        self._flush_due = False  # the stream ended while a verdict was awaited
+        self._wait_task: asyncio.Task[Any] | None = None
 
     async def handle(self, key: str, msg: Any) -> None:
         from vta_runtime.hearing import AudioError, pcm_from_bytes
 
+        if isinstance(msg, m.TurnVerdict):
+            if msg.utterance_id == self.utterance_id:
+                self._unanswered = 0
+                self.endpointer.expect_verdicts = self.settings.verdicts
+                self._emit(self.endpointer.verdict(msg.t_end, msg.verdict, msg.wait_ms or None))
+                self._flush_when_decided()
+            return
         if not isinstance(msg, m.AudioChunk):
             return
         if msg.end_of_stream:
-            self._emit(self.endpointer.flush())
+            # a file played faster than real time may end while a pause awaits its verdict: flush once it came
+            self._flush_due = True
+            self._flush_when_decided()
             return
         if msg.sample_rate != 16000:
             self.bad_chunks += 1
@@ -73,9 +98,29 @@ class VadActor(Actor):
             clipped = info.clipped
         self._emit(self.endpointer.feed(pcm, clipped=clipped))
 
+    def _flush_when_decided(self) -> None:
+        if self._flush_due and not self.endpointer.waiting:
+            self._flush_due = False
+            self._emit(self.endpointer.flush())
+
+    async def _wait_verdict(self, t_end: float) -> None:
+        await asyncio.sleep(self.settings.verdict_wait_s)
+        if self.endpointer.waiting and self.endpointer.awaited == t_end:
+            self._unanswered += 1
+            self.log.info("no turn verdict on the pause at %.2f s within %.1f s: the hangover decides", t_end,
+                          self.settings.verdict_wait_s)
+            if self._unanswered >= 2:
+                self.endpointer.expect_verdicts = False  # nobody answers: the hangover alone, until one does
+                self.log.info("no turn verdicts from the ASR: ending utterances by the hangover alone")
+            self._emit(self.endpointer.give_up())
+            self._flush_when_decided()
+
     def _emit(self, events: list[Any]) -> None:
         for ev in events:
             now = time.monotonic()
+            if ev.kind == "wait":
+                self._wait_task = self.spawn(self._wait_verdict(ev.t_end), "verdict-wait")
+                continue
             if ev.kind == "start":
                 self.utterance_id = m.new_id()
                 self.publish(keys.SPEECH, m.SpeechStarted(t_audio=ev.t_audio, utterance_id=self.utterance_id))

@@ -141,7 +141,7 @@ def build_prompt(phrases: list[str] | tuple[str, ...] = (), names: list[str] | t
 _WORDS = re.compile(r"\w+(?:'\w+)?")
 
 
-def repair_loops(text: str, max_unit: int = 8) -> str:
+def repair_loops(text: str, max_unit: int = 16) -> str:
     """Collapse the repeats Whisper emits on short windows: "Left, left, left, le" -> "Left".
 
     A unit of 1..max_unit words repeated back to back is kept once; a cut-off copy at the very end
@@ -172,6 +172,35 @@ def repair_loops(text: str, max_unit: int = 8) -> str:
             text = text[:first_end]
         else:
             text = text[:first_end] + text[spans[i + k * L - 1][2]:]
+
+
+def drop_restart(text: str, min_words: int = 2) -> str:
+    """The text less a tail that says an earlier part of it again: "May have a dull shot, a drip coffee, may have a
+    dull shot" -> "May have a dull shot, a drip coffee"; the tail may end in a cut word ("... cappuccino. I want a
+    dark roast ca") and have a quarter of its words misheard ("I'd like a 12 ounce mocha. Add like a 12"), but
+    its last word must be the copy's. Only for decodes that ran to their length bound, where such loops come from;
+    a copy of the very start needs min_words, one of a later part one more."""
+    spans = [(m.group(0).lower(), m.start()) for m in _WORDS.finditer(text)]
+    w = [t for t, _ in spans]
+    for j in range(min_words + 1, len(w) - min_words + 1):
+        tail = w[j:]
+        for k in range(0, j - len(tail) + 1):
+            if k and len(tail) <= min_words:
+                break
+            copy = w[k:k + len(tail)]
+            # the middle exactly, the last word or its start, the first word too unless the copy is of the start
+            if tail[1:-1] == copy[1:-1] and copy[-1].startswith(tail[-1]) and (k == 0 or tail[0] == copy[0]):
+                return text[:spans[j][1]].rstrip(" ,;:-")
+    return text
+
+
+def _max_length(prompt_len: int, new_tokens: int) -> int:
+    """CTranslate2's Whisper `max_length` for `new_tokens` of text after a prompt of `prompt_len` tokens.
+
+    Measured (ctranslate2 4.9, tiny.en): generation stops after min(max_length // 2, max_length - prompt_len + 1)
+    tokens, so without a bias prompt `len(prompt) + new` gave half the bound (real orders were cut at "with").
+    """
+    return min(448, max(2 * new_tokens, prompt_len + new_tokens - 1))
 
 
 def _sentence(text: str) -> str:
@@ -270,7 +299,8 @@ class Transcriber:
 
     def transcribe(self, pcm: np.ndarray, partial: bool = False, *, use_prompt: bool = True,
                    window: str | None = None, max_new_tokens: int | None = None,
-                   rescore: Callable[[list[str]], list[str]] | None = None, words: bool = False) -> AsrResult:
+                   rescore: Callable[[list[str]], list[str]] | None = None, words: bool = False,
+                   on_text: Callable[[AsrResult], None] | None = None) -> AsrResult:
         """Transcribe 16 kHz mono float32 audio (blocking: call it through asyncio.to_thread).
 
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
@@ -282,6 +312,9 @@ class Transcriber:
             Not for partials; a failing callback only costs the rescoring.
         words: also time each word of the transcript (`words`), by cross-attention alignment as faster-whisper's
             word_timestamps does (one more decoder pass).
+        on_text: called (in this thread) with the result as soon as the transcript is decoded and judged, before
+            rescoring and word timing: what the words mean can be acted on while the rest runs. Its failure is
+            logged and costs nothing else.
         """
         a = np.asarray(pcm)
         if a.ndim != 1:
@@ -292,11 +325,12 @@ class Transcriber:
             if self._model is None:
                 self._load()
             res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens,
-                                   rescore, words)
+                                   rescore, words, on_text)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
-    def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None, words=False) -> AsrResult:
+    def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None, words=False,
+                    on_text=None) -> AsrResult:
         s = self.settings
         audio_s = x.size / SAMPLE_RATE
         res = AsrResult(audio_s=audio_s, partial=partial, language=self._tok.language_code)
@@ -326,6 +360,13 @@ class Transcriber:
         if not res.is_speech:
             res.text = ""
             res.alternatives = []
+        if on_text is not None:
+            try:
+                on_text(res)
+            except Exception as e:  # the caller's code: its failure must not lose the transcript
+                log.warning("on_text callback failed: %s: %s", type(e).__name__, e)
+        if not res.is_speech:
+            pass
         elif rescore is not None and not partial and len(parts) == 1:
             self._rescore(res, rescore, *parts[0]["enc"])
         if words and res.is_speech and len(parts) == 1:
@@ -375,11 +416,14 @@ class Transcriber:
         # partials are a preview (and compete with the final for the cores): greedy
         beam = 1 if res.partial else s.beam_size
         out = model.generate(enc, [prompt], beam_size=beam, num_hypotheses=beam,
-                             max_length=min(448, len(prompt) + new), return_scores=True,
+                             max_length=_max_length(len(prompt), new), return_scores=True,
                              return_no_speech_prob=True, suppress_blank=True, suppress_tokens=[-1])[0]
         texts = []
         for seq in out.sequences_ids:
-            texts.append(repair_loops(tok.decode([t for t in seq if t < tok.eot]).strip()))
+            text = repair_loops(tok.decode([t for t in seq if t < tok.eot]).strip())
+            # a decode that ran to its bound has often started over ("May I have a double shot drip coffee,
+            # may I have a double"): the restart is no part of what was said
+            texts.append(drop_restart(text) if len(seq) >= new else text)
         seq_len = max(1, len(out.sequences_ids[0]))
         avg = out.scores[0] * seq_len / (seq_len + 1)  # faster-whisper's avg_logprob (length_penalty 1)
         return {"text": texts[0], "avg_logprob": float(avg), "no_speech_prob": float(out.no_speech_prob),

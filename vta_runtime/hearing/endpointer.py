@@ -1,4 +1,5 @@
-"""Endpointing on Silero probabilities: speech start at once, partials while speaking, the utterance at its end."""
+"""Endpointing on Silero probabilities: speech start at once, partials while speaking, the utterance at its end,
+held open or ended sooner by what the words so far mean (a turn verdict on each pause)."""
 from __future__ import annotations
 
 import collections
@@ -26,11 +27,22 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
         pipeline; 250 ms keeps words like "stop ... now" together while meeting a 350 ms budget.
     pre_roll_ms: audio kept before the start so the first phoneme reaches the ASR.
     max_utterance_s: an utterance is ended (forced=True) at this length: bounded memory and latency.
-    partial_interval_ms: a 'partial' event with the growing audio is emitted this often while speaking.
+    partial_interval_ms: a 'partial' event with the growing audio is emitted this often while speaking (none
+        without new speech since the last one).
     pause_ms: after this much silence inside an open utterance a 'pause' event carries the audio up to
         then (0 = never). The ASR transcribes it speculatively while the hangover runs, so the final
         transcript is ready when the end is confirmed (its t_end equals the 'end' event's t_end when
         no speech came back). 96 ms: long enough that Silero's trailing frames are past.
+    verdicts: wait at each pause for a turn verdict (`Endpointer.verdict`): whether the words so far are a
+        whole command nothing can follow ('complete': the utterance ends after complete_ms of silence), a whole
+        command that may go on ('continuable': after continue_ms), the start of one ('open': only after
+        hold_ms) or none of these ('unknown': after hangover_ms, as without verdicts). A verdict
+        not in by the end of the hangover pauses the endpointer ('wait' event; audio fed meanwhile is kept)
+        until it comes or `give_up()` is called. Default False: no verdicts, the hangover alone decides.
+    hold_ms: silence an open command may keep before its utterance ends anyway (default 1500: real
+        speakers pause up to about a second before "... sugar", and never longer than this is waited).
+    complete_ms: silence after which a complete command ends (default 96: at its verdict).
+    continue_ms: silence after which a continuable command ends (default 250, the hangover).
     """
 
     start_threshold: float = 0.5
@@ -42,11 +54,16 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     max_utterance_s: float = 15.0
     partial_interval_ms: float = 320.0
     pause_ms: float = 96.0
+    verdicts: bool = False
+    hold_ms: float = 1500.0
+    complete_ms: float = 96.0
+    continue_ms: float = 250.0
 
     def __post_init__(self):
         if not (0.0 < self.end_threshold <= self.start_threshold < 1.0):
             raise ValueError("need 0 < end_threshold <= start_threshold < 1")
-        for name in ("start_ms", "min_speech_ms", "hangover_ms", "pre_roll_ms", "partial_interval_ms", "pause_ms"):
+        for name in ("start_ms", "min_speech_ms", "hangover_ms", "pre_roll_ms", "partial_interval_ms", "pause_ms",
+                     "hold_ms", "complete_ms", "continue_ms"):
             if not (0.0 <= getattr(self, name) <= 60000.0) or math.isnan(getattr(self, name)):
                 raise ValueError(f"{name} must be within 0..60000 ms")
         if not (0.5 <= self.max_utterance_s <= 120.0):
@@ -58,6 +75,8 @@ class VadEvent(msgspec.Struct, kw_only=True):
 
     kind: 'start' (speech began; at once), 'partial' (growing utterance audio while speaking),
         'pause' (pause_ms of silence: the audio so far, a candidate for the final; t_end = end of speech),
+        'wait' (verdicts on: the hangover is over and the pause's verdict is not in; nothing more is decided
+        until `verdict()` or `give_up()`),
         'end' (the complete utterance), 'discard' (a start that proved too short to be speech:
         forget it; no 'end' follows).
     t_audio: stream time (s) the event refers to: speech start for 'start', the current time for
@@ -96,6 +115,13 @@ class Endpointer:
         self._partial_n = max(1, _frames(s.partial_interval_ms))
         self._min_n = _frames(s.min_speech_ms)
         self._pause_n = _frames(s.pause_ms) if s.pause_ms > 0 else 0
+        self._hold_n = max(self._hang_n, _frames(s.hold_ms))
+        self._complete_n = max(1, min(self._hang_n, _frames(s.complete_ms)))
+        self._continue_n = max(1, _frames(s.continue_ms))
+        #: wait for verdicts (settings.verdicts); a caller turns it off while nobody answers
+        self.expect_verdicts = s.verdicts
+        #: keep every frame's speech probability in `probabilities` (an evaluation asks where speech was)
+        self.keep_probabilities = False
         self.reset()
 
     def reset(self) -> None:
@@ -108,6 +134,12 @@ class Endpointer:
         self._utt: list[np.ndarray] | None = None
         self._clip_hint = False
         self.last_prob = 0.0
+        self._awaiting: float | None = None  # t_end of the pause whose verdict is awaited
+        self._verdict: str | None = None  # the verdict on the current pause
+        self._wait_n: int | None = None  # the silence (frames) it asks for, when not the setting's
+        self._blocked = False
+        self.verdicts_applied = 0
+        self.probabilities: list[float] = []
 
     @property
     def in_speech(self) -> bool:
@@ -119,6 +151,44 @@ class Endpointer:
         """Stream time (s) of the audio consumed so far (whole frames)."""
         return self._frame_i * _FRAME_S
 
+    @property
+    def waiting(self) -> bool:
+        """True while the endpointer waits for a verdict (verdicts on): audio fed meanwhile is kept, not decided."""
+        return self._blocked
+
+    @property
+    def awaited(self) -> float | None:
+        """t_end of the pause whose verdict is awaited (None: none)."""
+        return self._awaiting
+
+    def verdict(self, t_end: float, kind: str | None, wait_ms: float | None = None) -> list[VadEvent]:
+        """The meaning of the words up to the pause that ended speech at t_end: 'complete', 'continuable', 'open'
+        or 'unknown' (None: none will come); wait_ms: the silence this verdict asks for instead of the setting for its
+        kind (the grammar's own, e.g. a Rhino context's endpoint duration). A verdict on an older pause (speech
+        came back since) is ignored. Returns the events it decides at once (the 'end' of a complete command, then
+        whatever kept audio decides)."""
+        if self._utt is None or self._awaiting is None or abs(t_end - self._awaiting) > 1e-6:
+            return []
+        self._verdict = kind if kind in ("complete", "continuable", "open") else "unknown"
+        self._wait_n = max(1, _frames(wait_ms)) if wait_ms and 0 < wait_ms <= 5000 else None
+        self._awaiting = None
+        self.verdicts_applied += 1
+        events: list[VadEvent] = []
+        if self._frame_i - 1 - self._speech_last >= self._silence_needed():
+            events.append(self._close(forced=False))
+        self._blocked = False
+        return events + self.feed(np.zeros(0, np.float32))
+
+    def give_up(self) -> list[VadEvent]:
+        """Stop waiting for the awaited verdict: the hangover decides this pause (see `verdict`)."""
+        return self.verdict(self._awaiting, None) if self._awaiting is not None else []
+
+    def _silence_needed(self) -> int:
+        if self._verdict is not None and self._wait_n is not None:
+            return self._wait_n
+        return {"open": self._hold_n, "complete": self._complete_n, "continuable": self._continue_n}.get(
+            self._verdict or "", self._hang_n)
+
     def feed(self, samples: np.ndarray, clipped: bool = False) -> list[VadEvent]:
         """Consume samples (any length; int or float, NaN/inf -> 0). clipped: the source saw clipping."""
         a = np.asarray(samples)
@@ -128,17 +198,25 @@ class Endpointer:
         self._clip_hint |= bool(clipped)
         buf = np.concatenate([self._pending, x]) if self._pending.size else x
         n = buf.size // FRAME
-        self._pending = buf[n * FRAME:].copy()
         events: list[VadEvent] = []
-        for i in range(n):
+        i = 0
+        while i < n and not self._blocked:
             events.extend(self._step(buf[i * FRAME:(i + 1) * FRAME]))
+            i += 1
+        self._pending = buf[i * FRAME:].copy()  # a verdict awaited: the rest waits with the part frame
         return events
 
     def flush(self) -> list[VadEvent]:
         """End of stream: pad the last partial frame with silence and close an open utterance."""
         events: list[VadEvent] = []
-        if self._pending.size:
-            events += self.feed(np.zeros(FRAME - self._pending.size, np.float32))
+        expect, self.expect_verdicts = self.expect_verdicts, False  # nothing more will come to judge
+        try:
+            events += self.give_up()  # (decides the audio kept meanwhile too)
+            if self._pending.size:
+                events += self.feed(np.zeros(FRAME - self._pending.size, np.float32))
+            events += self.give_up()
+        finally:
+            self.expect_verdicts = expect
         if self._utt is not None:
             events.append(self._close(forced=False))
         return events
@@ -148,6 +226,8 @@ class Endpointer:
     def _step(self, frame: np.ndarray) -> list[VadEvent]:
         s = self.settings
         p = self.last_prob = self.vad(frame)
+        if self.keep_probabilities:
+            self.probabilities.append(p)
         i = self._frame_i
         self._frame_i += 1
         t_now = self._frame_i * _FRAME_S
@@ -163,6 +243,7 @@ class Endpointer:
             self._speech_last = i  # last frame at or above end_threshold
             self._speech_frames = self._start_n
             self._since_partial = 0
+            self._partial_speech_last = -1
             self._clip_hint = False
             return [VadEvent(kind="start", t_audio=self._speech_first * _FRAME_S, t_detect=t_now,
                              t_start=self._utt_first * _FRAME_S)]
@@ -170,19 +251,31 @@ class Endpointer:
         if p >= s.end_threshold:
             self._speech_last = i
             self._speech_frames += 1
+            self._verdict = self._awaiting = None  # speech came back: the next pause is judged anew
         events: list[VadEvent] = []
-        if i - self._speech_last >= self._hang_n:
+        silence = i - self._speech_last
+        if self._awaiting is not None and silence >= self._hang_n and self._verdict is None:
+            self._blocked = True  # decide nothing before the verdict (or give_up)
+            events.append(VadEvent(kind="wait", t_audio=t_now, t_detect=t_now, t_start=self._utt_first * _FRAME_S,
+                                   t_end=self._awaiting))
+        elif silence >= self._silence_needed():
             events.append(self._close(forced=False))
         elif len(self._utt) >= self._max_n:
             events.append(self._close(forced=True))
         elif self._pause_n and i - self._speech_last == self._pause_n and self._pause_n < self._hang_n \
                 and self._speech_frames >= self._min_n:
+            if self.expect_verdicts:
+                self._awaiting, self._verdict = (self._speech_last + 1) * _FRAME_S, None
             events.append(VadEvent(kind="pause", t_audio=t_now, t_detect=t_now, t_start=self._utt_first * _FRAME_S,
                                    t_end=(self._speech_last + 1) * _FRAME_S, audio=np.concatenate(self._utt),
                                    speech_s=self._speech_frames * _FRAME_S))
         else:
             self._since_partial += 1
-            if self._since_partial >= self._partial_n and self._speech_frames >= self._min_n:
+            # only with speech since the last one: a partial of added silence tells nothing (so a partial after a
+            # pause means speech came back)
+            if self._since_partial >= self._partial_n and self._speech_frames >= self._min_n and \
+                    self._speech_last > self._partial_speech_last:
+                self._partial_speech_last = self._speech_last
                 self._since_partial = 0
                 audio = np.concatenate(self._utt)
                 events.append(VadEvent(kind="partial", t_audio=t_now, t_detect=t_now,
@@ -193,6 +286,8 @@ class Endpointer:
     def _close(self, forced: bool) -> VadEvent:
         utt, self._utt = self._utt, None
         self._above = 0
+        self._awaiting = self._verdict = None
+        self._blocked = False
         t_now = self._frame_i * _FRAME_S
         t_end = t_now if forced else (self._speech_last + 1) * _FRAME_S
         speech_s = self._speech_frames * _FRAME_S

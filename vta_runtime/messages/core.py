@@ -11,7 +11,7 @@ SCHEMA_VERSION = 1
 __all__ = [
     "SCHEMA_VERSION", "Message", "new_id", "stamp",
     "AudioChunk", "SpeechStarted", "SpeechEnded", "UtteranceAudio",
-    "Transcript", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
+    "Transcript", "TurnVerdict", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
     "DialogPrompt", "SpokenReply", "ReplyAudio",
     "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
     "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState", "Person",
@@ -99,6 +99,15 @@ class Transcript(Message, tag="transcript"):
     audio_s: float = 0.0
     t_speech_end_mono: float = 0.0
     source: str = "asr"  # "asr" | "text"
+
+
+class TurnVerdict(Message, tag="turn_verdict"):
+    """What the words up to a pause mean for the end of the turn (answers the VAD's pause candidate)."""
+
+    t_end: float = 0.0  # the pause candidate's end of speech (stream time): which pause this answers
+    verdict: str = "unknown"  # complete (the turn may end) | open (the start of a command: hold) | unknown
+    text: str = ""  # the words judged (the speculative transcript)
+    wait_ms: float = 0.0  # silence the grammar asks for before this turn ends (0: the VAD's own setting)
 
 
 class UtteranceDropped(Message, tag="utterance_dropped"):
@@ -407,7 +416,7 @@ class Health(Message, tag="health"):
 
 
 ALL_MESSAGES = (
-    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, UtteranceDropped, TextCommand,
+    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, TurnVerdict, UtteranceDropped, TextCommand,
     ParseResult, DialogTurn, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
     ActionGoal, ActionAccepted, ActionFeedback, ActionResult, ActionCancel, ControlCommand,
     EStop, RobotState, WorldState, SceneGeometry, GeomPoses, Health,

@@ -10,6 +10,7 @@ from .domain import DomainError, load_domain
 
 __all__ = ["import_rhino", "convert_rhino"]
 
+RHINO_ENDPOINT_MS = 1000.0  # Rhino's default endpoint_duration_sec (its documentation: within 0.5..5 s)
 _SLOT = re.compile(r"\$([A-Za-z_][A-Za-z0-9_.]*):([A-Za-z_][A-Za-z0-9_]*)")
 
 
@@ -50,6 +51,9 @@ def convert_rhino(ctx: dict, name: str = "imported") -> dict:
             out.append(_SLOT.sub(sub, t))
         intents[_ident(iname)] = {"expressions": out, "slots": slots}
     dom = {"name": _ident(name), "version": 1, "description": "Imported from a Picovoice Rhino context.",
+           # Rhino ends a command after its endpoint duration of silence (1.0 s by default): a whole command that
+           # another slot may follow waits as long ("a mocha" ... "with soy milk")
+           "turn_end": {"continue_ms": RHINO_ENDPOINT_MS},
            "slot_types": slot_types or {"text": {"free": True}}, "intents": intents}
     if any(t.get("number") for t in slot_types.values()):
         dom["units"] = {"unit": {"words": ["unit", "units"], "dimension": "length", "scale": 1.0}}

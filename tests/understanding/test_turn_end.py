@@ -1,0 +1,39 @@
+"""What the words heard so far mean for the end of the turn, from any grammar."""
+from pathlib import Path
+
+import pytest
+
+from vta_runtime.understanding import Parser, import_rhino, load_domain
+from vta_runtime.understanding.turn_end import COMPLETE, CONTINUABLE, OPEN, UNKNOWN, TurnEnd
+
+COFFEE = Path(__file__).resolve().parents[1] / "data" / "picovoice" / "coffee_maker.yaml"
+
+
+@pytest.fixture(scope="module")
+def coffee(tmp_path_factory):
+    return TurnEnd(Parser(load_domain(str(import_rhino(COFFEE, tmp_path_factory.mktemp("c") / "coffee.yaml")))))
+
+
+@pytest.mark.parametrize("heard,verdict,wait", [
+    ("Make me a medium cappuccino with", OPEN, None),                # a trailing joining word
+    ("Bruh a triple shot Americano with a lot of", OPEN, None),      # inside a multi-word value, after a mishearing
+    ("Give me a double shot", OPEN, None),                           # a slot no sentence ends on
+    ("Can I have a dark roast cappuccino?", CONTINUABLE, 1000.0),    # whole, "with ..." may follow: Rhino's 1 s
+    ("Mm I have a double shot, large ice coffee.", CONTINUABLE, 1000.0),  # the same with a misheard head
+    ("make me a latte with milk and sugar", COMPLETE, None),          # nothing can follow
+    ("hello there", UNKNOWN, None),
+])
+def test_an_imported_grammar_judges_its_orders(coffee, heard, verdict, wait):
+    assert coffee.wait_ms(heard) == (verdict, wait)
+
+
+@pytest.mark.parametrize("heard,verdict", [
+    ("go to the", OPEN), ("go", OPEN), ("go to the kitchen and", OPEN), ("pick up", OPEN),
+    ("turn around", COMPLETE), ("put the glass on the desk", COMPLETE),
+    ("go to the kitchen", CONTINUABLE),  # "... now", "... please" may follow: the hangover, as before
+    ("the blue one", UNKNOWN), ("kitchen", UNKNOWN), ("yes", UNKNOWN), ("tell me a joke", UNKNOWN),
+])
+def test_the_home_grammar_judges_commands_and_answers(parser, heard, verdict):
+    te = TurnEnd(parser)
+    assert te.judge(heard) == verdict
+    assert te.wait_ms(heard)[1] is None  # the home domain asks for no waits of its own: the VAD's settings

@@ -1,0 +1,112 @@
+"""End of turn by meaning: whether the words heard so far are a whole command of the grammar that nothing can
+follow, a whole command the grammar lets go on ("a latte" ... "with milk"), the start of one (a trailing "with",
+"a", "of", an open slot), or none of these. The endpointer ends the first sooner, waits its hangover on the
+second and holds the third open."""
+from __future__ import annotations
+
+from .values import ARTICLES
+
+__all__ = ["COMPLETE", "CONTINUABLE", "OPEN", "UNKNOWN", "TurnEnd"]
+
+COMPLETE = "complete"  # a whole command that no wording of the grammar goes on from: the turn may end now
+CONTINUABLE = "continuable"  # a whole command some wording goes on from ("... with $milk"): the usual hangover
+OPEN = "open"  # the start of a command: more is coming (hold the turn open)
+UNKNOWN = "unknown"  # nothing the grammar can tell: the endpointer's own rule decides
+
+
+class TurnEnd:
+    """Judges partial or final transcripts against one parser's domain and world (thread-safe for reading).
+
+    A word of the grammar that never ends one of its sentences (a joining word, an article, the first words of
+    a multi-word value: "with", "and", "a", "of", "lots", "light" in "light roast") leaves the command open;
+    a transcript the parser accepts is complete; one that names an intent but lacks a required slot is open.
+    """
+
+    def __init__(self, parser):
+        self.parser = parser
+        d = parser.domain
+        final: set[str] = set()
+        words: set[str] = set(ARTICLES)
+        by_type = parser.vocab.by_type
+        for it in d.intents.values():
+            for t in it.templates:
+                for sk, refs in t.skeletons("\u00a7"):
+                    toks = sk.split()
+                    k = 0
+                    for w in toks:
+                        if w == "\u00a7":
+                            st = d.slot_types[refs[k].type]
+                            k += 1
+                            if not (st.number or st.free):
+                                words.update(x for ph in by_type.get(st.name, {}) for x in ph.split())
+                        else:
+                            words.add(w)
+                    if not toks:
+                        continue
+                    last = toks[-1]
+                    if last != "\u00a7":
+                        final.add(last)
+                        continue
+                    st = d.slot_types[refs[-1].type]
+                    if not (st.number or st.free):  # ("say ..." ends in anything: it decides nothing)
+                        final.update(ph.split()[-1] for ph in by_type.get(st.name, {}) if ph)
+        joining = words - final
+        for sep in parser.separators:
+            joining.update(sep)
+        self.joining = frozenset(joining)
+        # the parser's wordings (values as placeholders, articles out), every start of one, and the starts that
+        # another slot may follow (not only words like "please")
+        self._wordings = frozenset(parser._sk_strings)
+        starts, slot_starts = set(), set()
+        for sk in parser._sk_strings:
+            toks = sk.split()
+            for k in range(1, len(toks)):
+                start = " ".join(toks[:k])
+                starts.add(start)
+                if any(t in ("\u00a7", "#") for t in toks[k:]):
+                    slot_starts.add(start)
+        self._starts, self._slot_starts = frozenset(starts), frozenset(slot_starts)
+        # the ends (last three tokens) of those starts: a wording heard with a misheard head ("mm I have a double
+        # shot, large ice coffee") is judged by how it ends
+        self._slot_start_ends = frozenset(" ".join(st.split()[-3:]) for st in slot_starts)
+        te = d.get("turn_end") or {}
+        #: silence (ms) the grammar asks for after a whole command another slot may follow / a started one
+        self.continue_ms = te.get("continue_ms")
+        self.hold_ms = te.get("hold_ms")
+
+    def wait_ms(self, text: str) -> tuple[str, float | None]:
+        """(verdict, the silence in ms the grammar asks for before the turn ends, or None: the endpointer's own)."""
+        v, wording = self._judge(text)
+        if v == OPEN:
+            return v, self.hold_ms
+        if v == CONTINUABLE and (wording in self._slot_starts or (
+                wording not in self._wordings and " ".join(wording.split()[-3:]) in self._slot_start_ends)):
+            return v, self.continue_ms
+        return v, None
+
+    def judge(self, text: str) -> str:
+        """COMPLETE, CONTINUABLE, OPEN or UNKNOWN for the words heard so far (never raises)."""
+        return self._judge(text)[0]
+
+    def _judge(self, text: str) -> tuple[str, str]:
+        if not isinstance(text, str) or not text.strip() or len(text) > self.parser.settings.max_chars:
+            return UNKNOWN, ""
+        try:
+            toks = [w for w in self.parser.normalize(text) if w != ","]
+        except Exception:  # a judgement is an optimisation: the endpointer's own rule is the fallback
+            return UNKNOWN, ""
+        if not toks:
+            return UNKNOWN, ""
+        if toks[-1] in self.joining:
+            return OPEN, ""
+        p = self.parser.parse(text, remember=False)
+        wording = " ".join(self.parser._spot(self.parser._strip_seq(toks, self.parser.fillers))[0])
+        if p.outcome in ("act", "confirm"):
+            # a wording heard exactly that nothing follows: the end; else (or not heard exactly) it may go on
+            return (COMPLETE if wording in self._wordings and wording not in self._starts else CONTINUABLE), wording
+        # the start of a wording (one that begins with the command's own words: a lone value is an answer, "the blue
+        # one", not the start of a command), or an intent that lacks a slot ("go ...")
+        if (wording in self._starts and wording.split()[0] not in ("\u00a7", "#")) or \
+                (p.outcome == "clarify" and p.missing and not p.unknown and p.intent):
+            return OPEN, wording
+        return UNKNOWN, wording
