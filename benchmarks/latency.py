@@ -18,7 +18,7 @@ import argparse
 import asyncio
 import json
 import os
-import resource
+import signal
 import subprocess
 import sys
 import tempfile
@@ -33,7 +33,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "speech_commands"
 SR = 16000
 LEAD_S = 0.3  # the mic actor's lead_silence_s default
-TARGETS = {"first_p50": 350.0, "first_p95": 600.0, "stop_p95": 250.0, "idle_cpu": 5.0, "rss_mb": 700.0}
+#: issue 16's targets, on the 2-core reference machine
+TARGETS = {"first_p50": 200.0, "first_p95": 350.0, "stop_p95": 150.0, "idle_cpu": 3.0, "rss_mb": 500.0}
 
 COMMANDS = ["Go to the kitchen.", "Turn left.", "Go to the bedroom.", "Turn right.", "Move forward one meter.",
             "Go to the living room.", "Pick up the red cup.", "Move backward half a meter.",
@@ -54,6 +55,7 @@ class Item:
     t_true_mono: float = 0.0
     uid: str = ""
     lat: dict[str, float] = field(default_factory=dict)
+    dlat: dict[str, float] = field(default_factory=dict)  # the same through `vta up`
 
 
 def true_end(x: np.ndarray, rel_db: float = -35.0) -> float:
@@ -94,6 +96,7 @@ async def open_pipeline(tmp: Path, humanoid_fast: bool):
     obs = SessionObserver(bus)
     obs.start()
     over = {"humanoid": {"fast": humanoid_fast}, "recovery": {"history_dir": str(tmp / "history")},
+            "asr": dict(ASR_OVERRIDES),
             "mic": {"source": "none", "realtime": True}}
     actors = [build_actor(n, bus, {}, over.get(n)) for n in EMBEDDED_ORDER if n != "recorder"]
     await start_all(actors)
@@ -132,13 +135,72 @@ class ChunkClock:
         return float("nan")
 
 
-async def run_latency(items: list[Item], tmp: Path) -> dict:
-    bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=True)
-    by = {a.name: a for a in actors}
-    mic, asr = by["mic"], by["asr"]
+async def open_deployment(tmp: Path):
+    """`vta up` (the zenoh router and one process per actor, recorder off) on a free port, and a client
+    bus that plays the recordings as a remote microphone: (bus, obs, the `vta up` process, a mic)."""
+    import socket
+
+    from vta_runtime.actors.mic import MicActor, MicSettings
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import wait_alive
+    from vta_runtime.session import SessionObserver
+
+    with socket.socket() as so:
+        so.bind(("127.0.0.1", 0))
+        port = so.getsockname()[1]
+    asr = "".join(f"{k} = {json.dumps(v)}\n" for k, v in ASR_OVERRIDES.items())
+    dep = tmp / "deploy.toml"
+    dep.write_text(f"""robot = "robot1"
+[router]
+endpoint = "tcp/127.0.0.1:{port}"
+[up]
+actors = ["humanoid", "controller", "recovery", "intent", "asr", "vad", "mic"]
+[actors.humanoid]
+fast = true
+[actors.recovery]
+history_dir = "{tmp / 'history-up'}"
+[actors.asr]
+{asr}""")
+    up = subprocess.Popen([str(Path(sys.executable).parent / "vta"), "up", str(dep)], cwd=tmp,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    await asyncio.sleep(1.0)
+    bus = Bus.open(BusConfig(mode="client", connect=[f"tcp/127.0.0.1:{port}"]))
+    obs = SessionObserver(bus)
+    obs.start()
+    await asyncio.wait_for(obs.world_ready.wait(), 180)
+    missing = await wait_alive(bus, {"vad", "asr", "intent", "recovery", "controller"}, 180)
+    if missing:
+        raise RuntimeError(f"vta up: {', '.join(sorted(missing))} never came up")
+    mic = MicActor(bus, MicSettings(source="none", realtime=True))
+    await mic.setup()
+    return bus, obs, up, mic
+
+
+def close_deployment(bus, obs, up) -> None:
+    obs.close()
+    bus.close()
+    up.send_signal(signal.SIGINT)
+    try:
+        up.wait(60)
+    except subprocess.TimeoutExpired:
+        os.killpg(up.pid, signal.SIGKILL)
+        up.wait()
+
+
+async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -> dict:
+    """Each recording in real time through the actors; latencies into item.lat (embedded, `vta run`'s
+    single process) or item.dlat (distributed: `vta up`, the recordings from a remote microphone)."""
+    if distributed:
+        bus, obs, up, mic = await open_deployment(tmp)
+        asr = None
+    else:
+        bus, obs, actors, mains = await open_pipeline(tmp, humanoid_fast=True)
+        by = {a.name: a for a in actors}
+        mic, asr = by["mic"], by["asr"]
     clock = ChunkClock(bus)
     try:
         for it in items:
+            lat = it.dlat if distributed else it.lat
             known = set(obs.utterances)
             t0_stream = mic.t_stream
             await mic.play(str(it.path))
@@ -153,16 +215,19 @@ async def run_latency(items: list[Item], tmp: Path) -> dict:
             for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
                             ("first_command", rec.t_first_command)):
                 if t:
-                    it.lat[name] = (t - it.t_true_mono) * 1000.0
-            it.lat["heard"] = rec.transcript  # type: ignore[assignment]
-        # ASR RTF from the finals' own timings
-        asr_ms = [(t.asr_ms, t.audio_s) for t in getattr(obs, "_finals", [])]
+                    lat[name] = (t - it.t_true_mono) * 1000.0
+            lat["heard"] = rec.transcript  # type: ignore[assignment]
+        if asr is None:
+            return {"speculative_hits": float("nan")}
         for st in asr.final_stats:
             print(f"  asr final {st[0]}: speculative {st[1]}, waited {st[2]:.0f} ms after the end, asr {st[3]:.0f} ms")
-        return {"speculative_hits": asr.speculative_hits, "asr": asr_ms}
+        return {"speculative_hits": asr.speculative_hits}
     finally:
         clock.sub.close()
-        await close_pipeline(bus, obs, actors, mains)
+        if distributed:
+            close_deployment(bus, obs, up)
+        else:
+            await close_pipeline(bus, obs, actors, mains)
 
 
 async def run_stops(tmp: Path, trials: int) -> list[dict]:
@@ -235,26 +300,48 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
     return out
 
 
-def false_stop_rate() -> tuple[int, int]:
-    """The spotter on ordinary speech: every non-stop clip and synthesized command, streamed like the actors."""
-    from vta_runtime.hearing import Endpointer, Speaker, StopSpotter, load_audio
+def spot_stream(spot, x: np.ndarray) -> tuple[bool, int]:
+    """The stop path offline, as the ASR actor runs it: the VAD's starts and ends open and close a
+    StopStream, and the spotter checks the newest audio every time 64 ms of new audio is due (every
+    due check is run: as many looks as a fast machine gets). (stop heard, checks run)."""
+    from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD, StopStream
+    from vta_runtime.hearing.gate import GatedVAD
+
+    ep, pre, st = Endpointer(vad=GatedVAD(SileroVAD())), Preprocessor(), StopStream()
+    n = 0
+    for i in range(0, x.size, 512):
+        chunk = x[i:i + 512]
+        st.feed(chunk)
+        for e in ep.feed(pre.process(chunk)[0]):
+            if e.kind == "start":
+                st.begin("u")
+            elif e.kind in ("end", "discard"):
+                st.end()
+        if st.due():
+            n += 1
+            if spot.check_audio(st.take()):
+                return True, n
+    return False, n
+
+
+def false_stop_rate() -> tuple[int, int, int, int]:
+    """The stop path on ordinary speech (every non-stop clip and synthesized command) and on the real
+    "stop" clips (tests/data, and /work/shared's when present): (false, ordinary, caught, stops)."""
+    from vta_runtime.hearing import Speaker, StopSpotter, load_audio
     from vta_runtime.hearing.commands import synthesize_command
 
     spot = StopSpotter().load()
+    pad = lambda x: np.concatenate([np.zeros(int(LEAD_S * SR), np.float32), x, np.zeros(SR, np.float32)])  # noqa: E731
     xs = [load_audio(p) for w in ["go", "left", "right", "yes", "no", "bird", "tree"]
           for p in sorted((DATA / w).glob("*.wav"))]
     for v, r in VOICES:
         xs += [synthesize_command(t, Speaker(v, r))[0] for t in COMMANDS + [LONG]]
-    false = 0
-    for x in xs:
-        ep = Endpointer()
-        hit = False
-        for i in range(0, x.size, 512):
-            for e in ep.feed(x[i:i + 512]):
-                if e.kind in ("partial", "pause", "end") and spot.check_audio(e.audio[-24000:]):
-                    hit = True
-        false += hit
-    return false, len(xs)
+    false = sum(spot_stream(spot, pad(x))[0] for x in xs)
+    stops = {p.name: p for p in sorted((DATA / "stop").glob("*.wav"))}
+    shared = Path("/work/shared/data/speech_commands/stop")
+    stops.update({p.name: p for p in sorted(shared.glob("*.wav"))} if shared.is_dir() else {})
+    caught = sum(spot_stream(spot, pad(load_audio(p)))[0] for p in stops.values())
+    return false, len(xs), caught, len(stops)
 
 
 def baseline(items: list[Item]) -> dict:
@@ -286,12 +373,101 @@ def baseline(items: list[Item]) -> dict:
     return {"transcript_ms": lat, "window_cost_ms": [c * 1000 for c in cost]}
 
 
-def peak_rss_mb(tmp: Path) -> float:
-    proc = subprocess.run([str(Path(sys.executable).parent / "vta"), "run", "--fast", "--no-record", "--report",
-                           str(tmp / "rss.json")], cwd=tmp, capture_output=True, text=True, timeout=300)
+def _proc_mb(field_name: str) -> float:
+    """VmRSS / VmHWM of this process in MB (Linux)."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(field_name + ":"):
+                return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+# Runs `vta run ARGS` in this interpreter and prints the process's own peak RSS at exit. Not
+# getrusage(RUSAGE_CHILDREN) of a subprocess: a child forked from this benchmark starts with the
+# benchmark's own resident pages counted in its high-water mark, which made earlier runs report
+# the benchmark's size (934-1005 MB) instead of vta's (about 460 MB without, 590 MB with the recorder).
+_PEAK_RUNNER = (
+    "import sys\n"
+    "from vta_runtime.cli import main\n"
+    "try:\n    rc = main(sys.argv[1:])\n"
+    "finally:\n"
+    "    hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM:')][0].split()[1]\n"
+    "    print('VTA_PEAK_KB', hwm, file=sys.stderr)\n"
+    "sys.exit(rc)\n")
+
+
+def peak_rss_mb(tmp: Path, *extra: str) -> float:
+    """Peak RSS (MB) of `vta run --fast` on the bundled demo, recording on unless extra says otherwise."""
+    proc = subprocess.run([sys.executable, "-c", _PEAK_RUNNER, "run", "--fast", "--report", str(tmp / "rss.json"),
+                           "--record", str(tmp / "rss.rrd"), *extra], cwd=tmp, capture_output=True, text=True,
+                          timeout=300)
     if proc.returncode != 0:
         print(proc.stderr[-2000:], file=sys.stderr)
-    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+    for line in proc.stderr.splitlines():
+        if line.startswith("VTA_PEAK_KB"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+async def _memory_child(tmp: Path) -> None:
+    """Per-component memory: RSS deltas as the embedded runtime loads, then the demo's growth and peak (JSON)."""
+    rows: list[tuple[str, float]] = []
+    last = _proc_mb("VmRSS")
+
+    def mark(name: str) -> None:
+        nonlocal last
+        now = _proc_mb("VmRSS")
+        rows.append((name, now - last))
+        last = now
+
+    from vta_runtime.bus import Bus, BusConfig
+    from vta_runtime.runtime import EMBEDDED_ORDER, build_actor
+    from vta_runtime.session import SessionObserver
+
+    rows.append(("python, numpy, msgspec, zenoh, the runtime", last))
+    import ctranslate2  # noqa: F401
+    import faster_whisper  # noqa: F401
+    import onnxruntime  # noqa: F401
+    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
+    from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
+
+    SileroVAD()
+    mark("Silero VAD (one session per process)")
+    Transcriber(AsrSettings()).load()
+    mark("Whisper tiny.en weights (one copy: main ASR + stop spotter)")
+    bus = Bus.open(BusConfig(mode="embedded"))
+    obs = SessionObserver(bus)
+    obs.start()
+    over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
+            "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
+    actors = []
+    for n in EMBEDDED_ORDER:
+        a = build_actor(n, bus, {}, over.get(n))
+        await a.start()
+        actors.append(a)
+        mark(f"actor {n}")
+    mains = [asyncio.ensure_future(a.main()) for a in actors]
+    await asyncio.wait_for(obs.world_ready.wait(), 60)
+    mic = {a.name: a for a in actors}["mic"]
+    demo = ROOT / "vta_runtime" / "assets" / "commands"
+    for f in ("go_to_the_kitchen.wav", "pick_up_the_red_cup.wav"):
+        await mic.play(str(demo / f))
+        await obs.wait_all_settled(120)
+    mark("growth while running the demo (decoder buffers, recording, caches)")
+    peak = _proc_mb("VmHWM")
+    await close_pipeline(bus, obs, actors, mains)
+    print(json.dumps({"rows": rows, "peak_mb": peak}))
+
+
+def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float]:
+    proc = subprocess.run([sys.executable, __file__, "--memory-child", str(tmp)], capture_output=True, text=True,
+                          timeout=300)
+    try:
+        out = json.loads(proc.stdout.strip().splitlines()[-1])
+        return [tuple(r) for r in out["rows"]], out["peak_mb"]
+    except (IndexError, ValueError, KeyError):
+        print(proc.stderr[-2000:], file=sys.stderr)
+        return [], float("nan")
 
 
 async def _idle_child(seconds: float) -> None:
@@ -327,68 +503,171 @@ def idle_cpu(seconds: float = 10.0) -> float:
         return float("nan")
 
 
+STAGES = (("vad_end", (90, 140, 210)), ("transcript", (230, 150, 40)), ("parse", (120, 180, 90)),
+          ("first_command", (200, 70, 70)))
+
+
+def write_chart(items: list[Item], path: Path) -> Path:
+    """A PNG: per utterance, one bar per stage (VAD end, transcript, parse, first command), in ms from
+    the true end of speech, so a person sees where the time goes (bars left of 0: before the true end)."""
+    from PIL import Image, ImageDraw
+
+    rows = [it for it in items if any(isinstance(it.lat.get(k), float) for k, _ in STAGES)]
+    vals = [it.lat[k] for it in rows for k, _ in STAGES if isinstance(it.lat.get(k), float)]
+    lo, hi = min([0.0] + vals), max([200.0] + vals)
+    lo, hi = 100 * ((lo // 100) - (lo % 100 > 0 and lo < 0)), 100 * (hi // 100 + 1)
+    left, right, top, row_h, bar_h = 300, 40, 60, 34, 7
+    width = 1200
+    height = top + row_h * len(rows) + 70
+    img = Image.new("RGB", (width, height), "white")
+    d = ImageDraw.Draw(img)
+    x = lambda ms: left + (ms - lo) / (hi - lo) * (width - left - right)  # noqa: E731
+    d.text((10, 10), "From the true end of speech to each stage, per utterance (ms)", fill="black")
+    for i, (name, color) in enumerate(STAGES):
+        d.rectangle([10 + 170 * i, 32, 24 + 170 * i, 44], fill=color)
+        d.text((30 + 170 * i, 32), name.replace("_", " "), fill="black")
+    step = 100 if hi - lo <= 1500 else 250
+    for ms in range(int(lo), int(hi) + 1, step):
+        d.line([x(ms), top - 4, x(ms), top + row_h * len(rows)], fill=(220, 220, 220) if ms else "black")
+        d.text((x(ms) - 12, top + row_h * len(rows) + 6), f"{ms}", fill="black")
+    for r, it in enumerate(rows):
+        y0 = top + r * row_h + 4
+        d.text((10, y0 + 8), f"{it.kind} {it.text[:34]}", fill="black")
+        for j, (name, color) in enumerate(STAGES):
+            v = it.lat.get(name)
+            if isinstance(v, float):
+                y = y0 + j * bar_h
+                d.rectangle([min(x(0), x(v)), y, max(x(0), x(v)), y + bar_h - 2], fill=color)
+    for ms, label in ((200, "target p50"), (350, "p95")):
+        if lo <= ms <= hi:
+            d.line([x(ms), top - 4, x(ms), top + row_h * len(rows)], fill=(200, 70, 70), width=1)
+            d.text((x(ms) + 3, top - 16), label, fill=(200, 70, 70))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    img.save(path)
+    return path
+
+
+#: [actors.asr] settings for the run (--asr key=value)
+ASR_OVERRIDES: dict[str, object] = {}
+SECTIONS = ("latency", "distributed", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer recordings and stop trials")
+    ap.add_argument("--only", metavar="LIST", help=f"comma-separated sections to run (default all): {','.join(SECTIONS)}")
+    ap.add_argument("--asr", action="append", default=[], metavar="KEY=VALUE",
+                    help="an ASR actor setting for the runs through the actors (e.g. cpu_threads=1); repeatable")
+    ap.add_argument("--png", default=str(ROOT / "out" / "latency-stages.png"),
+                    help="where the per-utterance stage chart goes (default out/latency-stages.png)")
     ap.add_argument("--idle-child", type=float, help=argparse.SUPPRESS)
+    ap.add_argument("--memory-child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.idle_child:
         asyncio.run(_idle_child(args.idle_child))
         return
+    if args.memory_child:
+        asyncio.run(_memory_child(Path(args.memory_child)))
+        return
+    for kv in args.asr:
+        k, _, v = kv.partition("=")
+        ASR_OVERRIDES[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
+    only = set(args.only.split(",")) if args.only else set(SECTIONS)
+    unknown = only - set(SECTIONS)
+    if unknown:
+        ap.error(f"unknown section(s) {', '.join(sorted(unknown))}; known: {', '.join(SECTIONS)}")
     tmp = Path(tempfile.mkdtemp(prefix="vta-latency-"))
-    items = make_items(tmp, args.quick)
-    print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
-          f"{sum(i.kind == 'real' for i in items)} real), streamed in real time through the actors")
-    info = asyncio.run(run_latency(items, tmp))
-    for it in items:
-        lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.lat.items()}
-        print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
-    series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
-              for k in ("vad_end", "transcript", "parse", "first_command")}
-    for k, v in series.items():
-        print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
-    print(f"speculative finals used: {info['speculative_hits']}")
-    stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
-    sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
-    for s in stops:
-        print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
-              f"robot speed before {s['speed_before']:.2f} m/s)")
-    print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
-          f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
-    fs, ft = false_stop_rate()
-    print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%})")
-    base = baseline(items)
-    bt = base["transcript_ms"]
-    # the baseline's first command = its transcript + our own parse->command overhead
-    over = [i.lat["first_command"] - i.lat["transcript"] for i in items if "first_command" in i.lat
-            and "transcript" in i.lat]
-    bfirst = [b + pct(over, 50) for b in bt]
-    rtf_ms = pct(base["window_cost_ms"], 50)
-    print(f"baseline (5 s windows + transcribe()): transcript p50 {pct(bt, 50):.0f} ms p95 {pct(bt, 95):.0f} ms; "
-          f"window cost p50 {rtf_ms:.0f} ms (RTF {rtf_ms / 5000:.3f})")
-    from vta_runtime.hearing import AsrSettings, Transcriber, load_audio
-
-    tr = Transcriber(AsrSettings()).load()
-    ms, au = 0.0, 0.0
-    for it in items:
-        x = load_audio(it.path)
-        r = tr.transcribe(x)
-        ms += r.asr_ms
-        au += x.size / SR
-    rtf = ms / 1000.0 / au
-    print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
-    rss = peak_rss_mb(tmp)
-    print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB")
-    cpu = idle_cpu()
-    print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
-    f, tr_ = series["first_command"], series["transcript"]
     ok = lambda c: "ok" if c else "MISS"  # noqa: E731
-    print(f"SUMMARY first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
-          f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]; transcript p50 {pct(tr_, 50):.0f} ms "
-          f"vs baseline {pct(bt, 50):.0f} ms ({pct(bt, 50) / pct(tr_, 50):.1f}x faster; first command "
-          f"{pct(bfirst, 50) / pct(f, 50):.1f}x); stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}]; "
-          f"false stops {fs}/{ft}; RTF {rtf:.3f}; RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]; "
-          f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+    summary: list[str] = []
+    items = make_items(tmp, args.quick) if only & {"latency", "distributed", "baseline", "rtf"} else []
+    series: dict[str, list[float]] = {}
+    if "latency" in only:
+        print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
+              f"{sum(i.kind == 'real' for i in items)} real), streamed in real time through the actors")
+        info = asyncio.run(run_latency(items, tmp))
+        for it in items:
+            lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.lat.items()}
+            print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+        series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
+                  for k in ("vad_end", "transcript", "parse", "first_command")}
+        for k, v in series.items():
+            print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
+        print(f"speculative finals used: {info['speculative_hits']}")
+        print(f"chart: {write_chart(items, Path(args.png))}")
+        f = series["first_command"]
+        summary.append(f"first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
+                       f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]")
+    if "distributed" in only:
+        asyncio.run(run_latency(items, tmp, distributed=True))
+        print("the same recordings through `vta up` (router + one process per actor), a remote microphone:")
+        for it in items:
+            lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.dlat.items()}
+            print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+        print(f"{'from the true speech end':27s}  {'embedded p50/p95':>18s}  {'distributed p50/p95':>20s}")
+        for k in ("vad_end", "transcript", "parse", "first_command"):
+            e = [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
+            d = [i.dlat[k] for i in items if isinstance(i.dlat.get(k), float)]
+            print(f"  {k:25s}  {pct(e, 50):7.0f} / {pct(e, 95):5.0f} ms  {pct(d, 50):8.0f} / {pct(d, 95):5.0f} ms")
+        d = [i.dlat["first_command"] for i in items if isinstance(i.dlat.get("first_command"), float)]
+        e = series.get("first_command", [])
+        gap = pct(d, 50) - pct(e, 50)
+        summary.append(f"distributed first command p50 {pct(d, 50):.0f} ms p95 {pct(d, 95):.0f} ms"
+                       + (f" ({gap:+.0f} ms vs embedded) [{ok(gap <= 30)}]" if e else ""))
+    if "stop" in only:
+        stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
+        sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
+        for s in stops:
+            print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
+                  f"robot speed before {s['speed_before']:.2f} m/s)")
+        print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
+              f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
+        summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "
+                       f"({len(sms)}/{len(stops)} stopped)")
+    if "false_stops" in only:
+        fs, ft, sc, st = false_stop_rate()
+        print(f"false stops on ordinary speech: {fs}/{ft} ({fs / ft:.1%}); real 'stop' clips caught: {sc}/{st}")
+        summary.append(f"false stops {fs}/{ft}; real stops caught {sc}/{st}")
+    if "baseline" in only:
+        base = baseline(items)
+        bt = base["transcript_ms"]
+        rtf_ms = pct(base["window_cost_ms"], 50)
+        print(f"baseline (5 s windows + transcribe()): transcript p50 {pct(bt, 50):.0f} ms p95 {pct(bt, 95):.0f} ms; "
+              f"window cost p50 {rtf_ms:.0f} ms (RTF {rtf_ms / 5000:.3f})")
+        if series.get("transcript"):
+            tr_, f = series["transcript"], series["first_command"]
+            # the baseline's first command = its transcript + our own parse->command overhead
+            over = [i.lat["first_command"] - i.lat["transcript"] for i in items if "first_command" in i.lat
+                    and "transcript" in i.lat]
+            bfirst = [b + pct(over, 50) for b in bt]
+            summary.append(f"transcript p50 {pct(tr_, 50):.0f} ms vs baseline {pct(bt, 50):.0f} ms "
+                           f"({pct(bt, 50) / pct(tr_, 50):.1f}x faster; first command {pct(bfirst, 50) / pct(f, 50):.1f}x)")
+    if "rtf" in only:
+        from vta_runtime.hearing import AsrSettings, Transcriber, load_audio
+
+        tr = Transcriber(AsrSettings()).load()
+        ms, au = 0.0, 0.0
+        for it in items:
+            x = load_audio(it.path)
+            ms += tr.transcribe(x).asr_ms
+            au += x.size / SR
+        rtf = ms / 1000.0 / au
+        print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
+        summary.append(f"RTF {rtf:.3f}")
+    if "memory" in only:
+        rows, peak = memory_table(tmp)
+        print("memory of the embedded runtime, RSS added by each part as it loads (MB):")
+        for name, mb in rows:
+            print(f"  {mb:7.1f}  {name}")
+        print(f"  {peak:7.1f}  peak (the demo, recorder on)")
+        rss = peak_rss_mb(tmp)
+        rss_nr = peak_rss_mb(tmp, "--no-record")
+        print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB; with --no-record: {rss_nr:.0f} MB")
+        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]")
+    if "idle" in only:
+        cpu = idle_cpu()
+        print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
+        summary.append(f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+    print("SUMMARY " + "; ".join(summary))
 
 
 if __name__ == "__main__":

@@ -51,15 +51,21 @@ def _json_object(text: str, flag: str) -> dict[str, Any]:
 
 
 def _settings_error(text: str) -> Exception:
-    from vta_runtime.actor import SettingsError
+    from vta_runtime.errors import SettingsError
 
     return SettingsError(text)
 
 
 def _config(path: str | None) -> dict[str, Any]:
+    """The --config TOML, checked strictly (a misspelled key is an error naming the nearest valid one)."""
     from vta_runtime.actor import read_toml
+    from vta_runtime.config import check_settings
 
-    return read_toml(path) if path else {}
+    if not path:
+        return {}
+    config = read_toml(path)
+    check_settings(config, path)
+    return config
 
 
 # ---- vta run ---------------------------------------------------------------------------------------
@@ -269,9 +275,16 @@ async def _actor(args: argparse.Namespace) -> int:
     try:
         await actor.start()
     except Exception as exc:
-        print(f"error: actor {args.name} failed to start: {exc}", file=sys.stderr)
+        from vta_runtime.errors import is_user_error
+
         bus.close()
-        return 2
+        if is_user_error(exc):  # exit code 2: a supervisor does not restart what only the user can fix
+            print(f"error: actor {args.name} could not start: {exc}", file=sys.stderr)
+            return 2
+        logging.getLogger("vta").error("actor %s failed to start", args.name, exc_info=exc)
+        print(f"error: actor {args.name} failed to start: {exc!r}; exiting so that a supervisor restarts it",
+              file=sys.stderr)
+        return 1
     print(f"actor {args.name} running on robot {bus.robot}", flush=True)
     main = asyncio.get_running_loop().create_task(actor.main())
     stopper = asyncio.get_running_loop().create_task(stop.wait())
@@ -291,9 +304,11 @@ async def _actor(args: argparse.Namespace) -> int:
 def _router(args: argparse.Namespace) -> int:
     import zenoh
 
-    from vta_runtime.router import run_router
+    from vta_runtime.router import log_denials_only, run_router
 
     zenoh.try_init_log_from_env()  # RUST_LOG shows zenoh's own log (e.g. access-control denials)
+    if not args.log_permits:
+        log_denials_only()
     return run_router(args.config, args.listen)
 
 
@@ -309,6 +324,11 @@ async def _send(args: argparse.Namespace) -> int:
     if not cfg.connect:
         raise _settings_error("vta send talks to a running robot: give --connect tcp/HOST:PORT "
                               "(or `connect` in --config)")
+    if not args.text and not args.audio:
+        raise _settings_error("give what to send: --text COMMAND or --audio FILE (repeatable)")
+    for f in args.audio or []:
+        if not Path(f).is_file():
+            raise _settings_error(f"audio file not found: {f}")
     bus = await open_bus(cfg, args.timeout)
     sig = Interrupts()
     obs = SessionObserver(bus)
@@ -320,8 +340,10 @@ async def _send(args: argparse.Namespace) -> int:
             raise Unreachable(f"no robot {bus.robot!r} answered on {', '.join(cfg.connect)} within "
                               f"{args.timeout:g} s (no world state: is its humanoid actor running?)")
         ok = await until_stopped(drive(bus, obs, DriveOptions(
-            texts=list(args.text), interrupt_after_s=args.interrupt_after, settle_timeout_s=args.timeout),
+            texts=list(args.text or []), interrupt_after_s=args.interrupt_after, settle_timeout_s=args.timeout),
             sig.stop), sig.stop)
+        if args.audio and not sig.interrupted:
+            ok = await until_stopped(_send_audio(bus, obs, args.audio, args.timeout), sig.stop) and ok
         if sig.interrupted:
             await _stop_robot(bus, obs)
     finally:
@@ -335,11 +357,34 @@ async def _send(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+async def _send_audio(bus: Any, obs: Any, files: list[str], timeout: float) -> bool:
+    """Stream each file in real time on the robot's audio key, as its microphone would, and wait for what
+    was heard in it to settle. The same pacing and chunks as the mic actor: it plays them."""
+    from vta_runtime.actors.mic import MicActor, MicSettings
+    from vta_runtime.errors import Unreachable
+    from vta_runtime.runtime import wait_alive
+
+    # what is said before the robot's VAD and ASR have loaded their models would be lost: wait for their heartbeats
+    missing = await wait_alive(bus, {"vad", "asr"}, timeout)
+    if missing:
+        raise Unreachable(f"the robot's {' and '.join(sorted(missing))} actor did not answer within "
+                          f"{timeout:g} s: is it deployed with the actors that hear (vad, asr)?")
+    mic = MicActor(bus, MicSettings(source="none", realtime=True))
+    await mic.setup()
+    ok = True
+    for f in files:
+        if not await mic.play(f):
+            print(f"error: {mic.errors[-1]}", file=sys.stderr)
+            ok = False
+        ok = await obs.wait_all_settled(timeout) and ok
+    return ok
+
+
 def _up(args: argparse.Namespace) -> int:
     from vta_runtime.supervisor import Supervisor
 
     if bool(args.file) == bool(args.profile):
-        from vta_runtime.actor import SettingsError
+        from vta_runtime.errors import SettingsError
 
         raise SettingsError("give a deployment file or --profile local|secure (one of them)")
     if args.profile:
@@ -390,10 +435,30 @@ def _serve(args: argparse.Namespace) -> int:
 
 
 # ---- understanding -------------------------------------------------------------------------------
+def _world(spec: str):
+    """The world a parse sees: "home" the shipped MuJoCo home (what `vta run` publishes), "none" the domain's
+    defaults, else a saved WorldState (msgspec JSON)."""
+    if spec == "none":
+        return None
+    if spec == "home":
+        from vta_runtime.sim import HomeSim
+
+        return HomeSim().world_state()
+    import msgspec
+
+    from vta_runtime import messages as m
+
+    try:
+        return msgspec.json.decode(Path(spec).read_bytes(), type=m.WorldState)
+    except (OSError, msgspec.DecodeError, msgspec.ValidationError) as exc:
+        raise SystemExit(f"error: --world {spec}: not a readable WorldState JSON ({exc})") from None
+
+
 def _parse(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import Parser, load_domain
 
     parser = Parser(load_domain(args.domain))
+    parser.update_world(_world(args.world))
     if args.text == "-":
         # hassil's convention: one utterance per line in, one JSON object per line out, flushed as it goes
         for line in sys.stdin:
@@ -413,7 +478,7 @@ def _parse(args: argparse.Namespace) -> int:
 def _eval_text(args: argparse.Namespace) -> int:
     from vta_runtime.understanding import eval_text
 
-    report = eval_text(args.domain, args.cases)
+    report = eval_text(args.domain, args.cases, world_state=_world(args.world))
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         (Path(args.out) / "eval_text.json").write_text(json.dumps(report, indent=2))
@@ -463,12 +528,33 @@ def _import_rhino(args: argparse.Namespace) -> int:
     return 0
 
 
-def _deploy_init(args: argparse.Namespace) -> int:
-    from vta_runtime.security import init_deployment
+def _deploy_file(args: argparse.Namespace) -> str:
+    """--profile NAME or a deployment TOML: the file `vta up` (or a systemd unit) reads."""
+    from vta_runtime.profiles import profile_path
 
-    actors = args.actors.split(",") if args.actors else None
-    for p in init_deployment(Path(args.dir), actors=actors, host=args.host):
-        print(f"wrote {p}")
+    if args.file and args.profile:
+        raise _settings_error("give a deployment file or --profile, not both")
+    return args.file or str(profile_path(args.profile or "local"))
+
+
+def _deploy_init(args: argparse.Namespace) -> int:
+    if not args.dir and not args.systemd:
+        raise _settings_error("give the folder for the secure profile's credentials (e.g. out/secure), "
+                              "--systemd DIR for systemd units, or both")
+    if args.dir:
+        from vta_runtime.security import init_deployment
+
+        actors = args.actors.split(",") if args.actors else None
+        for p in init_deployment(Path(args.dir), actors=actors, host=args.host):
+            print(f"wrote {p}")
+    if args.systemd:
+        from vta_runtime.systemd import write_units
+
+        paths = write_units(args.systemd, _deploy_file(args), python=args.python, workdir=args.workdir)
+        for p in paths:
+            print(f"wrote {p}")
+        print(f"install: cp {args.systemd}/vta* /etc/systemd/system/ && systemctl daemon-reload && "
+              "systemctl enable --now vta.target   (see deploy/README.md)")
     return 0
 
 
@@ -574,6 +660,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zenoh JSON5 config (default: the packaged deploy/zenoh-router.json5)")
     p.add_argument("--listen", action="append", metavar="ENDPOINT",
                    help="endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; overrides the config)")
+    p.add_argument("--log-permits", action="store_true",
+                   help="with access control traced in RUST_LOG: log every allowed operation too, not only the "
+                        "denials (hundreds of lines a second)")
     p.set_defaults(func=_router)
 
     p = command("up", "start the router and one process per actor from a deployment file or profile")
@@ -586,8 +675,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --text: seconds to wait for one utterance to settle (default 240)")
     p.set_defaults(func=_up)
 
-    p = command("send", "send typed commands to a running robot and report what happened")
-    p.add_argument("--text", action="append", required=True, help="a command to send (repeatable, in order)")
+    p = command("send", "send typed or spoken commands to a running robot and report what happened")
+    p.add_argument("--text", action="append", help="a command to send (repeatable, in order)")
+    p.add_argument("--audio", action="append", metavar="FILE",
+                   help="an audio file to stream in real time as the robot's microphone (repeatable, after the texts)")
     p.add_argument("--report", metavar="PATH", help=report_help)
     p.add_argument("--json", action="store_true", help=json_help)
     p.add_argument("--interrupt-after", type=float, metavar="SIM_S",
@@ -622,6 +713,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("text", help="the command text, or '-' to read one utterance per line from stdin")
     p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
     p.add_argument("--json", action="store_true", help="print the parse result as JSON (always so with '-')")
+    p.add_argument("--world", default="home", metavar="home|none|FILE",
+                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
+                        "saved WorldState JSON")
     p.set_defaults(func=_parse)
 
     p = command("eval-text", "score the parser on labelled text cases")
@@ -630,6 +724,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="labelled cases: {\"text\": {\"intent\", \"slots\"}} or [{\"text\", \"intent\", \"slots\"}]")
     p.add_argument("--out", metavar="DIR", help="also write the full report to DIR/eval_text.json")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--world", default="home", metavar="home|none|FILE",
+                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
+                        "saved WorldState JSON")
     p.set_defaults(func=_eval_text)
 
     p = command("eval", "score file -> VAD -> ASR -> parse on labelled audio")
@@ -657,9 +754,19 @@ def build_parser() -> argparse.ArgumentParser:
     dsub = p.add_subparsers(dest="deploy_cmd", required=True, metavar="TOOL")
     q = dsub.add_parser("init", help="generate a local CA, certificates, credentials and ACL for a secure deployment",
                         parents=[common])
-    q.add_argument("dir", help="where to write them (e.g. out/secure; nothing of it is meant to be committed)")
+    q.add_argument("dir", nargs="?", help="where to write the secure profile's credentials (e.g. out/secure; "
+                                          "nothing of it is meant to be committed)")
     q.add_argument("--actors", help="comma-separated actor names (default: all)")
     q.add_argument("--host", default="127.0.0.1", help="the router's host name or address for its certificate")
+    q.add_argument("--systemd", metavar="DIR", help="write systemd units here: the router and one per actor, "
+                                                   "restarted on failure, never on exit code 2, plus vta.target")
+    q.add_argument("--profile", help="with --systemd: the packaged deployment the units run (local or secure; "
+                                     "default local)")
+    q.add_argument("--file", metavar="TOML", help="with --systemd: a deployment TOML instead of a profile")
+    q.add_argument("--python", metavar="PATH", help="with --systemd: the Python with vta_runtime installed "
+                                                    "(default: this one)")
+    q.add_argument("--workdir", metavar="DIR", help="with --systemd: the units' working directory, where relative "
+                                                    "paths (out/...) resolve (default: the current one)")
     q.set_defaults(func=_deploy_init)
 
     p = command("history", "print the latest utterances from the history log")

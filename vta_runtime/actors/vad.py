@@ -26,6 +26,7 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.handoff import UtteranceHandoff
 from vta_runtime.hearing.endpointer import EndpointerSettings
 
 
@@ -36,11 +37,16 @@ class VadSettings(EndpointerSettings, kw_only=True, frozen=True):
     verdicts: here default True (the ASR judges each pause against the grammar).
     verdict_wait_s: wall-clock seconds a missing verdict is waited for after the hangover (default 1.5: never
         longer than an open command is held; the ASR may be busy, and its transcript could not be earlier anyway).
+    energy_gate: Silero sleeps while the room is quiet (hearing.gate.GatedVAD; default True).
+    asr_wait_s: how long a complete utterance waits for a speech recognizer to be alive (one restarting
+        after a crash) before the robot says it did not catch it (default 10 s; vta_runtime.handoff).
     """
 
     preprocess: bool = True
     verdicts: bool = True
     verdict_wait_s: float = 1.5
+    energy_gate: bool = True
+    asr_wait_s: float = 10.0
 
 
 class VadActor(Actor):
@@ -48,13 +54,16 @@ class VadActor(Actor):
 
     name = "vad"
     settings_type = VadSettings
-    subscribes = (keys.AUDIO, keys.TURN_VERDICT)
-    publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO)
+    # the ASR's answers close each utterance's handoff; its turn verdicts decide the end of a turn
+    subscribes = (keys.AUDIO, keys.TRANSCRIPT, keys.DROPPED, keys.TURN_VERDICT)
+    publishes = (keys.SPEECH, keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.UNHEARD)
 
     async def setup(self) -> None:
         from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD
+        from vta_runtime.hearing.gate import GatedVAD
 
-        self.endpointer = Endpointer(self.settings, vad=await asyncio.to_thread(SileroVAD))
+        vad = await asyncio.to_thread(SileroVAD)
+        self.endpointer = Endpointer(self.settings, vad=GatedVAD(vad) if self.settings.energy_gate else vad)
         self.pre = Preprocessor() if self.settings.preprocess else None
         self.inbox.lossy_limit = 8192  # 260 s of audio: fast file playback must never drop
         self.utterance_id = ""
@@ -63,10 +72,15 @@ class VadActor(Actor):
         self._unanswered = 0  # pauses in a row whose verdict never came
         self._flush_due = False  # the stream ended while a verdict was awaited
         self._wait_task: asyncio.Task[Any] | None = None
+        self.handoff = UtteranceHandoff(self, wait_s=self.settings.asr_wait_s)
+        self.handoff.start()
 
     async def handle(self, key: str, msg: Any) -> None:
         from vta_runtime.hearing import AudioError, pcm_from_bytes
 
+        if isinstance(msg, (m.Transcript, m.UtteranceDropped)):
+            self.handoff.answered(msg)
+            return
         if isinstance(msg, m.TurnVerdict):
             if msg.utterance_id == self.utterance_id:
                 self._unanswered = 0
@@ -129,7 +143,7 @@ class VadActor(Actor):
             elif ev.kind == "end" and self.utterance_id:
                 self.publish(keys.SPEECH, m.SpeechEnded(t_audio=ev.t_end, duration_s=ev.speech_s,
                                                         utterance_id=self.utterance_id))
-                self.publish(keys.UTTERANCE, self._audio(ev, partial=False, now=now))
+                self.handoff.submit(self._audio(ev, partial=False, now=now))
                 self.utterance_id = ""
             elif ev.kind == "discard":
                 self.utterance_id = ""
@@ -139,3 +153,6 @@ class VadActor(Actor):
         return m.UtteranceAudio(pcm=np.ascontiguousarray(audio, np.float32).tobytes(), t_start=ev.t_start,
                                 t_end=ev.t_end, partial=partial, clipped=ev.clipped, peak=ev.peak, rms=ev.rms,
                                 t_speech_end_mono=now, utterance_id=self.utterance_id)
+
+    async def cleanup(self) -> None:
+        self.handoff.close()
