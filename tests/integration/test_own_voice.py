@@ -7,6 +7,7 @@ import numpy as np
 
 from vta_runtime import keys
 from vta_runtime import messages as m
+from vta_runtime.actors.intent import Reply, is_echo
 from vta_runtime.hearing import to_mono_16k
 from vta_runtime.testing import AUDIO_ACTORS, EmbeddedRobot
 
@@ -69,3 +70,43 @@ async def test_one_utterance_heard_twice_moves_the_robot_once(tmp_path):
         await asyncio.sleep(3.0)  # (a second run of a 1 m move would have begun long before this)
         assert abs(robot.moved_from(start) - 1.0) < 0.3, "the same utterance ran twice"
         assert robot.actors["intent"].counters["duplicates"] == 1
+
+
+def test_an_echo_is_the_reply_or_its_clauses_never_a_short_command_inside_it():
+    assert not is_echo("go to the kitchen", Reply.of("Going to the kitchen."))  # a word apart: the person
+    assert not is_echo("go to the kitchen", Reply.of("I am idle in the kitchen, holding nothing."))
+    status = Reply.of("I'm in the kitchen, holding the red cup.")
+    assert is_echo("I'm in the kitchen holding the red cup", status)   # all of it
+    assert is_echo("I'm in the kitchen", status) and is_echo("holding the red cap", status)  # a clause, misheard
+    assert not is_echo("go to the kitchen", status)                     # the person's command
+    question = Reply.of("Which one do you mean: the red cup or the blue cup?")
+    assert is_echo("the red cup or the blue cup", question)
+    assert not is_echo("the red cup", question)                         # the person's answer
+    assert not is_echo("go to the kitchen", Reply.of("I will go to the kitchen and then pick up the cup."))
+    assert is_echo("Did you mean move forward five meters?", Reply.of("Did you mean move forward 5 meters?"))
+
+
+async def _heard(robot: EmbeddedRobot, text: str) -> str:
+    """A final transcript of `text` from the recognizer, as the microphone would bring it; its dialog turn."""
+    uid = m.new_id()
+    robot.obs.record(uid, "audio", 0.0)
+    robot.bus.publish(keys.TRANSCRIPT, m.Transcript(text=text, confidence=0.9, utterance_id=uid,
+                                                    robot=robot.bus.robot), actor="asr")
+    assert await robot.obs.wait_settled(uid, 60), f"{text!r} was never decided"
+    return robot.obs.utterances[uid].dialog
+
+
+async def test_a_command_inside_the_robots_last_reply_is_still_obeyed(tmp_path):
+    # seen: after the robot said where it was ("... in the kitchen ..."), the person's "go to the kitchen" was
+    # taken for the robot's own voice and ignored
+    async with EmbeddedRobot(fast=True, workdir=tmp_path) as robot:
+        replies: list[str] = []
+        sub = robot.bus.subscribe(keys.REPLY, on_message=lambda k, msg: replies.append(msg.text))
+        await robot.say("go to the kitchen")
+        replies.clear()
+        await robot.say("where are you")
+        assert await robot.wait_for(lambda: any("kitchen" in r.lower() for r in replies), timeout=30), replies
+        said = next(r for r in replies if "kitchen" in r.lower())
+        assert await _heard(robot, said) == "none"               # its own reply, heard back: no command
+        assert await _heard(robot, "go to the kitchen") == "execute"  # the person's command, inside that reply
+        sub.close()

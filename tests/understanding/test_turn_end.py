@@ -31,7 +31,7 @@ def test_an_imported_grammar_judges_its_orders(coffee, heard, verdict, wait):
     ("go to the", OPEN), ("go", OPEN), ("go to the kitchen and", OPEN), ("pick up", OPEN),
     ("turn around", COMPLETE), ("put the glass on the desk", COMPLETE),
     ("go to the kitchen", CONTINUABLE),  # "... now", "... please" may follow: the hangover, as before
-    ("the blue one", UNKNOWN), ("kitchen", UNKNOWN), ("yes", UNKNOWN), ("tell me a joke", UNKNOWN),
+    ("the blue one", UNKNOWN), ("kitchen", UNKNOWN), ("yes", UNKNOWN), ("tell me a story", UNKNOWN),  # (no command: a joke is one now)
 ])
 def test_the_home_grammar_judges_commands_and_answers(parser, heard, verdict):
     te = TurnEnd(parser)

@@ -40,6 +40,77 @@ def _norm(text: str) -> str:
     return " ".join("".join(c if c.isalnum() else " " for c in text.lower()).split())
 
 
+_CLAUSE_END = ",.;:?!"
+_LONG_ECHO_WORDS = 6
+_ECHO_WORD_SIMILARITY = 60.0  # rapidfuzz ratio of two words: 'cap'/'cup' 67, 'go'/'going' 57
+
+
+class Reply(msgspec.Struct, frozen=True):
+    """Something the robot said, as its echo would be heard: its words and where its clauses begin and end."""
+
+    text: str
+    words: tuple[str, ...]
+    bounds: frozenset[int]  # word indices where a clause begins or ends (the reply's start and end included)
+
+    @classmethod
+    def of(cls, said: str) -> "Reply":
+        words: list[str] = []
+        bounds = {0}
+        clause = []
+        for c in said.lower() + ".":
+            if c in _CLAUSE_END:
+                words += _norm("".join(clause)).split()
+                bounds.add(len(words))
+                clause = []
+            else:
+                clause.append(c)
+        return cls(" ".join(words), tuple(words), frozenset(bounds))
+
+
+def _words_heard_in(heard: list[str], said: list[str]) -> bool:
+    """Every heard word sounds like a word of what was said (a long echo may have one misheard word more)."""
+    from rapidfuzz import fuzz
+
+    missing = sum(1 for h in heard if max(fuzz.ratio(h, w) for w in said) < _ECHO_WORD_SIMILARITY)
+    return missing <= (1 if len(heard) >= _LONG_ECHO_WORDS else 0)
+
+
+def is_echo(heard: str, reply: Reply, similarity: float = 80.0) -> bool:
+    """Whether a transcript is the robot's reply, or a stretch of it, heard back through the microphone.
+
+    The whole reply, or a stretch of its words from a clause boundary to a clause boundary (the endpointer cuts a
+    played reply at its pauses, which fall between its clauses), or of at least six words anywhere: similar as
+    text, and each heard word like one of the stretch's (numbers compared as words). So a command that merely
+    occurs inside a longer reply ("go to the kitchen" in "I am idle in the kitchen", "the red cup" in "Which one:
+    the red cup or the blue cup?") or differs from it by a word ("go to the kitchen" after "Going to the kitchen.")
+    is not its echo.
+    """
+    from rapidfuzz import fuzz
+
+    from vta_runtime.understanding.numbers import digits_as_words
+
+    h = _norm(digits_as_words(_norm(heard)))
+    if not h or not reply.words:
+        return False
+    hw = h.split()
+    w = [x for word in reply.words for x in (digits_as_words(word).split() if word.isdigit() else [word])] \
+        if any(x.isdigit() for x in reply.words) else list(reply.words)
+    bounds = reply.bounds if len(w) == len(reply.words) else frozenset({0, len(w)})
+    n = len(hw)
+    for size in (n, n - 1, n + 1):
+        if not 1 <= size <= len(w):
+            continue
+        for start in range(len(w) - size + 1):
+            end = start + size
+            if size < len(w) and not ((start in bounds and end in bounds) or (n >= _LONG_ECHO_WORDS
+                                                                                and size >= _LONG_ECHO_WORDS)):
+                continue
+            span = w[start:end]
+            if fuzz.ratio(h, " ".join(span)) >= similarity and _words_heard_in(hw, span):
+                return True
+    return False
+
+
 class IntentActor(Actor):
     """Understands what was said."""
 
@@ -55,7 +126,7 @@ class IntentActor(Actor):
         # the recovery actor times questions out (its timeout turn reaches us); this bound only frees memory
         self.dm = DialogManager(self.parser, DialogSettings(timeout_s=_PENDING_BOUND_S))
         self._pending_uid = ""  # the utterance whose question is pending
-        self._said: list[tuple[str, float]] = []  # (normalized reply, monotonic deadline of its echo)
+        self._said: list[tuple[Reply, float]] = []  # (a reply, monotonic deadline of its echo)
         self._parsed: dict[str, None] = {}  # utterance ids already parsed (insertion-ordered, bounded)
 
     def already_parsed(self, uid: str) -> bool:
@@ -71,21 +142,10 @@ class IntentActor(Actor):
         return False
 
     def own_voice(self, text: str) -> bool:
-        """True when a transcript is the robot's own recent reply, heard back."""
-        from rapidfuzz import fuzz
-
+        """True when a transcript is the robot's own recent reply, heard back (`is_echo`)."""
         now = time.monotonic()
-        self._said = [(s, until) for s, until in self._said if until >= now]
-        heard = _norm(text)
-        if not heard:
-            return False
-        for said, _ in self._said:
-            # partial_ratio: the echo may be cut by the endpointer, or be part of a longer reply
-            short, long_ = sorted((heard, said), key=len)
-            if fuzz.ratio(heard, said) >= self.settings.own_voice_similarity or (
-                    len(short) >= 6 and fuzz.partial_ratio(short, long_) >= self.settings.own_voice_similarity + 10):
-                return True
-        return False
+        self._said = [(r, until) for r, until in self._said if until >= now]
+        return any(is_echo(text, r, self.settings.own_voice_similarity) for r, _ in self._said)
 
     async def handle_urgent(self, key: str, msg: Any) -> None:
         if isinstance(msg, m.EStop):
@@ -99,7 +159,7 @@ class IntentActor(Actor):
                 if self.dm.pending is not None:
                     self.dm.pending = None  # the question went unanswered: an answer now starts afresh
             case m.SpokenReply():
-                self._said.append((_norm(msg.text), time.monotonic() + self.settings.own_voice_window_s
+                self._said.append((Reply.of(msg.text), time.monotonic() + self.settings.own_voice_window_s
                                    + 0.08 * len(msg.text)))
             case m.Transcript(partial=False) | m.TextCommand() if self.already_parsed(msg.utterance_id):
                 self.counters["duplicates"] += 1
