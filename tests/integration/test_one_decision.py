@@ -40,7 +40,7 @@ async def test_the_published_parse_is_what_the_dialog_does(tmp_path):
         said = ["pick up the cup", "the blue one",            # clarify, then the answer merged into it
                 "move forward 5 meters", "yes",               # confirm, then yes: the confirmed plan runs
                 "move forward 5 meters", "no",                # confirm, then no: cancelled
-                "tell me a joke",                             # not a command
+                "tell me a story",                            # not a command
                 "go to the kitchen", "stop"]
         records = [await robot.say(text) for text in said]
         uids = [r.utterance_id for r in records]
