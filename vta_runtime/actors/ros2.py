@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -42,7 +43,11 @@ class Ros2Settings(msgspec.Struct, kw_only=True):
 
     mapping: the TOML mapping file (topics, frames, domain id, actions, places); "" = every default
         (a stock Nav2 robot, deploy/ros2_mapping.toml writes them out).
-    connect: zenoh endpoints of the ROS 2 side's router; [] = the mapping's (tcp/127.0.0.1:7447).
+    connect: zenoh endpoints of the ROS 2 side's router; [] = the mapping's (tcp/127.0.0.1:7447), or
+        zenoh_config's.
+    zenoh_config: a zenoh client config for the ROS 2 session (TLS, user and password): in the secure
+        profile the ROS 2 robot joins the runtime's router and this is the bridge's own credential,
+        ``clients/ros2.json5`` of `vta deploy init` (its endpoint is used unless ``connect`` is given).
     body: the ROS 2 robot is the body (goals go to it; run no humanoid beside it); false = only
         mirror the runtime's topics to ROS 2 (the simulation stays the body).
     state_hz: robot state publications per second as the body (default 20).
@@ -52,6 +57,7 @@ class Ros2Settings(msgspec.Struct, kw_only=True):
 
     mapping: str = ""
     connect: list[str] = []
+    zenoh_config: str = ""
     body: bool = True
     state_hz: float = 20.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
@@ -91,11 +97,7 @@ class Ros2Actor(Actor):
         self.loop = asyncio.get_running_loop()
         self.body = self.settings.body
         self.interfaces = await asyncio.to_thread(Interfaces, self.map.interface_dirs)
-        endpoints = self.settings.connect or self.map.connect
-        # a peer, as rmw_zenoh's nodes are: it opens at once and keeps trying a robot that is not up yet
-        # (a client would block here until the router answers)
-        conf = BusConfig(robot=self.robot, mode="peer", connect=list(endpoints)).zenoh_config()
-        self.session = await asyncio.to_thread(zenoh.open, conf)
+        self.session = await asyncio.to_thread(zenoh.open, self._ros2_config())
         self.node = Node(self.session, self.interfaces, self.map.node_name, namespace=self.map.namespace,
                          domain_id=self.map.domain_id)
         t = self.map.topics
@@ -119,6 +121,24 @@ class Ros2Actor(Actor):
         self._publish_estop()
         self.spawn(self._estop_latch(), "estop-latch")
 
+    def _ros2_config(self) -> zenoh.Config:
+        s = self.settings
+        if s.zenoh_config:
+            if not os.path.isfile(s.zenoh_config):
+                raise SettingsError(f"ros2: zenoh_config {s.zenoh_config!r} does not exist (the secure profile's "
+                                    "is clients/ros2.json5, written by `vta deploy init DIR --ros2`)")
+            # a client with its credential, as the runtime's actors are: no listener of its own that
+            # would let anyone bypass the router's access control
+            conf = BusConfig(robot=self.robot, mode="client", connect=list(s.connect),
+                             config_file=s.zenoh_config).zenoh_config()
+            if not s.connect:  # the file's endpoint: keep trying it, as for `connect`
+                conf.insert_json5("connect/timeout_ms", "-1")
+                conf.insert_json5("connect/exit_on_failure", "false")
+            return conf
+        # a peer, as rmw_zenoh's nodes are: it opens at once and keeps trying a robot that is not up yet
+        # (a client would block here until the router answers)
+        return BusConfig(robot=self.robot, mode="peer", connect=list(s.connect or self.map.connect)).zenoh_config()
+
     def _setup_body(self) -> None:
         t, nav = self.map.topics, self.map.nav2
         if t.cmd_vel:
@@ -130,14 +150,15 @@ class Ros2Actor(Actor):
                                    self._zenoh(self._on_pose, t.pose))
         self.nav = ActionClient(self.node, nav.action, nav.type,
                                 on_feedback=lambda p: self._hand_over(self._on_feedback, p))
+        # a (re)started bridge starts from rest: a bridge killed mid-navigation left Nav2 driving its goal
+        self.start_cancel_pending = self.map.cancel_on_start
         expr = f"@ros2_lv/{self.map.domain_id}/**"
         self._graph = self.session.liveliness().declare_subscriber(
             expr, lambda s: self._hand_over(self._on_graph, str(s.key_expr), s.kind == zenoh.SampleKind.PUT),
             history=True)
         self.places = self._places()
         self.watch = PeerWatch(self.settings.watch, self.settings.watchdog_s)
-        if self.map.cancel_on_start:
-            self._halt_ros("bridge start", retries=0)
+        self._cancel_at_start()
         self.spawn(self._state_loop(), "state")
         self.spawn(self._watchdog(), "watchdog")
 
@@ -240,9 +261,16 @@ class Ros2Actor(Actor):
                 mo.task.cancel()
             self._result(mo.goal, status, reason)
 
-    def _halt_ros(self, reason: str, *, goal_id: bytes = ALL_GOALS, retries: int = 2) -> None:
+    def _cancel_at_start(self) -> None:
+        """Zero Twist and cancel every Nav2 goal; asked again whenever the Nav2 server appears in the graph
+        (a robot unreachable when the bridge started), until Nav2 answered or a goal of ours came first."""
+        if self.start_cancel_pending:
+            self._halt_ros("bridge start", retries=0, then=lambda: setattr(self, "start_cancel_pending", False))
+
+    def _halt_ros(self, reason: str, *, goal_id: bytes = ALL_GOALS, retries: int = 2,
+                  then: Any = None) -> None:
         """Zero Twist on cmd_vel, then cancel `goal_id` on the Nav2 server (ALL_GOALS: a zero id and stamp,
-        every goal of the server: a stop stops the robot, whoever sent its goal)."""
+        every goal of the server: a stop stops the robot, whoever sent its goal); `then()` once Nav2 answered."""
         if self.cmd_vel is not None:
             self.cmd_vel.publish(ZERO_TWIST)  # first: a base that takes velocities stops now
         if self.nav is None:
@@ -250,6 +278,8 @@ class Ros2Actor(Actor):
 
         def answered(payload: bytes | None, err: str) -> None:
             if payload is not None:
+                if then is not None:
+                    then()
                 return
             if retries:
                 self.log.warning("Nav2 did not answer the cancel (%s): %s; asking again", reason, err)
@@ -287,6 +317,7 @@ class Ros2Actor(Actor):
 
     # ---- goals as the body ------------------------------------------------------------------------
     async def _start(self, goal: m.ActionGoal) -> None:
+        self.start_cancel_pending = False  # from now on, cancel only on a stop: never this goal at start
         if self.motion is not None:
             self._halt(f"preempted by a new goal ({goal.action})", "cancelled", everything=False)
         iface = self.map.actions.get(goal.action)
@@ -528,6 +559,7 @@ class Ros2Actor(Actor):
             return
         if alive:
             self.nav_server.add(key)
+            self._cancel_at_start()
             if tok.type_hash != self.nav.send_goal_hash:
                 self.log.warning("the Nav2 server's %s type hash is %s, this bridge's %s: its nav2_msgs differ "
                                  "(put its NavigateToPose.action in an interface_dirs folder)", tok.dds_type,
