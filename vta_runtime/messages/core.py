@@ -11,7 +11,7 @@ SCHEMA_VERSION = 1
 __all__ = [
     "SCHEMA_VERSION", "Message", "new_id", "stamp",
     "AudioChunk", "SpeechStarted", "SpeechEnded", "UtteranceAudio",
-    "Transcript", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
+    "Transcript", "TurnVerdict", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
     "DialogPrompt", "SpokenReply", "ReplyAudio",
     "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
     "Plan", "PlanResult", "Pose2D", "Place", "Furniture", "WorldObject", "UserState", "Person",
@@ -101,6 +101,15 @@ class Transcript(Message, tag="transcript"):
     source: str = "asr"  # "asr" | "text"
 
 
+class TurnVerdict(Message, tag="turn_verdict"):
+    """What the words up to a pause mean for the end of the turn (answers the VAD's pause candidate)."""
+
+    t_end: float = 0.0  # the pause candidate's end of speech (stream time): which pause this answers
+    verdict: str = "unknown"  # complete (the turn may end) | open (the start of a command: hold) | unknown
+    text: str = ""  # the words judged (the speculative transcript)
+    wait_ms: float = 0.0  # silence the grammar asks for before this turn ends (0: the VAD's own setting)
+
+
 class UtteranceDropped(Message, tag="utterance_dropped"):
     """The ASR heard no speech in an utterance (silence, noise, music): no transcript follows."""
 
@@ -125,7 +134,11 @@ class PlanStep(msgspec.Struct, kw_only=True):
 
 
 class ParseResult(Message, tag="parse_result"):
-    """The understood command and the decision about it."""
+    """The understood command and the decision about it: the one parse of an utterance, in its dialog (a short
+    answer merged into the pending question, a "yes" to a confirmation), and what the dialog does with it now.
+
+    `action` and `say` were appended (older recordings lack them: "" means the dialog turn is not known).
+    """
 
     text: str = ""
     outcome: str = "reject"  # act | confirm | clarify | reject
@@ -138,6 +151,8 @@ class ParseResult(Message, tag="parse_result"):
     parse_ms: float = 0.0
     t_speech_end_mono: float = 0.0
     ignored: str = ""  # why this utterance is not a command at all ("own voice"); "" otherwise
+    action: str = ""  # the dialog turn: execute | ask | reject | stop | cancelled | timeout | none ("" unknown)
+    say: str = ""  # what the robot says for this turn (a question, a confirmation, help)
 
 
 class DialogPrompt(Message, tag="dialog_prompt"):
@@ -411,7 +426,7 @@ class Health(Message, tag="health"):
 
 
 ALL_MESSAGES = (
-    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, UtteranceDropped, TextCommand,
+    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, TurnVerdict, UtteranceDropped, TextCommand,
     ParseResult, DialogTurn, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
     ActionGoal, ActionAccepted, ActionFeedback, ActionResult, ActionCancel, ControlCommand,
     EStop, RobotState, WorldState, SceneGeometry, GeomPoses, Health,
