@@ -1,7 +1,6 @@
 """Domain files: load, validate (JSON Schema + references) and compile a YAML command grammar."""
 from __future__ import annotations
 
-import functools
 import json
 from dataclasses import dataclass, field
 from importlib import resources
@@ -124,22 +123,13 @@ def _line(lines: dict, path) -> int | None:
 
 
 def load_domain(name_or_path: str | Path = "home_robot") -> Domain:
-    """Load and compile a domain by shipped name or path; malformed -> DomainError(file, line, problem).
-
-    The same text of the same file is compiled once in a process: the actors of one run (intent, recovery,
-    ASR, controller, body) share its compiled domain, which nobody changes.
-    """
+    """Load and compile a domain by shipped name or path; malformed -> DomainError(file, line, problem)."""
     path = domain_path(name_or_path)
     spath = str(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise DomainError(spath, None, f"cannot read the domain file: {e}") from e
-    return _load(spath, text)
-
-
-@functools.lru_cache(maxsize=8)
-def _load(spath: str, text: str) -> Domain:
     try:
         # YAML aliases are refused: a domain needs none, and nested aliases ("billion laughs")
         # expand exponentially in everything that walks the loaded tree
