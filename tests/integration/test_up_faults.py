@@ -144,6 +144,51 @@ async def test_killed_controller_stops_the_body_at_once_and_its_plan_ends_aborte
         bus.close()
 
 
+async def test_a_command_while_no_controller_runs_is_refused_said_and_kept(deployment):
+    """A plan published while no controller is subscribed would reach nobody and never end: with the
+    supervisor paused and the controller killed, the dialog refuses the command and says why, the history
+    keeps it, nothing moves; once the controller is back the same command is carried out."""
+    bus, obs, beats = await deployment.connect()
+
+    async def controller_alive() -> bool:
+        return "controller" in await asyncio.to_thread(bus.alive_actors, 0.5)
+
+    try:
+        old = beats.pid("controller")
+        os.kill(deployment.proc.pid, signal.SIGSTOP)  # no restart while we look
+        try:
+            os.kill(old, signal.SIGKILL)
+            deadline = time.monotonic() + 20
+            while await controller_alive():
+                assert time.monotonic() < deadline, "the killed controller's token never went"
+            assert await until(lambda: obs.robot.speed < 0.05, 10)
+            at = obs.robot
+            uid = send(bus, obs, "go to the kitchen")
+            assert await obs.wait_settled(uid, 30), "the command got no answer at all"
+            rec = obs.utterances[uid]
+            said = "I can't move right now: my controller is not running."
+            assert rec.dialog == "reject" and rec.reply == said and not rec.plan_id, rec.to_json()
+            assert await until(lambda: said in obs.replies, 10), obs.replies[-3:]
+            assert await until(lambda: any(r.get("kind") == "turn" and r.get("utterance_id") == uid
+                                           and r.get("reply") == said for r in read_latest(deployment.history, 0)),
+                               10), "the history does not keep the refusal"
+            await asyncio.sleep(1.0)
+            assert moved(obs.robot, at) < 0.02, "the robot moved without a controller"
+        finally:
+            os.kill(deployment.proc.pid, signal.SIGCONT)
+        assert await beats.restarted("controller", old), "the controller was not restarted"
+        deadline = time.monotonic() + 30
+        while not await controller_alive():
+            assert time.monotonic() < deadline, "the restarted controller has no liveliness token"
+        uid2 = send(bus, obs, "go to the hallway")
+        assert await obs.wait_settled(uid2, 120)
+        assert obs.utterances[uid2].plan_status == "succeeded", obs.utterances[uid2].to_json()
+    finally:
+        beats.close()
+        obs.close()
+        bus.close()
+
+
 def farthest_place(obs: RunObserver) -> str:
     here = obs.world.places
     return max(("bedroom", "kitchen", "hallway"), key=lambda p: math.hypot(obs.robot.x - here[p].x,
