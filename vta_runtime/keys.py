@@ -94,6 +94,8 @@ PARTIAL_AUDIO = Stream("vad", "partial", (m.UtteranceAudio,), S.DROPPABLE, "grow
 UNHEARD = Stream("vad", "unheard", (m.UtteranceDropped,), S.RELIABLE,
                  "utterances no speech recognizer took (none alive in time)", max_bytes=4 * KB)
 TRANSCRIPT = Stream("asr", "transcript", (m.Transcript,), S.COMMAND, "partial and final transcripts")
+TURN_VERDICT = Stream("asr", "turn_verdict", (m.TurnVerdict,), S.COMMAND,
+                      "what the words up to a pause mean for the end of the turn")
 DROPPED = Stream("asr", "dropped", (m.UtteranceDropped,), S.RELIABLE, "utterances with no speech in them",
                  max_bytes=4 * KB)
 PARSE = Stream("intent", "parse", (m.ParseResult,), S.COMMAND, "parse results and decisions")
@@ -149,7 +151,8 @@ def all_expr(robot: str) -> str:
 
 
 STREAMS: tuple[Stream, ...] = (
-    AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, UNHEARD, TRANSCRIPT, DROPPED, PARSE, TURN, PROMPT, REPLY, REPLY_AUDIO,
+    AUDIO, TEXT, SPEECH, UTTERANCE, PARTIAL_AUDIO, UNHEARD, TRANSCRIPT, TURN_VERDICT, DROPPED, PARSE, TURN, PROMPT,
+    REPLY, REPLY_AUDIO,
     PLAN, GOAL, PLAN_RESULT, ACTION, ROBOT_STATE, WORLD, SCENE, POSES, ESTOP, HEALTH,
 )
 

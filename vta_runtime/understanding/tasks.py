@@ -93,6 +93,7 @@ class Step:
     fetch: bool = False  # "get the soap from the sink": take it and bring it (to the user unless said)
     lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
     back: bool = False  # "back", "here": to where the command was given
+    go_first: str = ""  # tell: "go to the dining room and tell me what objects are there": go there, then say
     container: ObjectQuery | None = None  # pour: into what
 
 
@@ -219,6 +220,20 @@ class TaskParser:
         for wd, kinds in heads.items():
             if len(kinds) == 1 and len(wd) >= 4 and (wd,) not in lex:
                 add(wd, "object", next(iter(kinds)), 1)  # "the tuna": the tuna fish
+        # "the table", "the counter": the last word of a piece of furniture's name; one such piece, that one, more
+        # than one: the one the rest of the command places (tag)
+        fheads: dict[str, list[str]] = {}
+        for n in world.furniture:
+            if len(n.split()) > 1:
+                fheads.setdefault(n.split()[-1], []).append(n)
+        self._furniture_heads = {}
+        for wd, names in fheads.items():
+            if (wd,) in lex or len(wd) < 4:
+                continue
+            if len(names) == 1:
+                add(wd, "place", names[0], 1, room=False)
+            else:
+                self._furniture_heads[wd] = sorted(names)
         for n in sorted(rooms | set(world.places)):
             for ph in syn.get(n, []):
                 add(ph, "place", n, 1, room=n in rooms)
@@ -258,6 +273,9 @@ class TaskParser:
         ws: list[str] = []
         for w in words:
             ws.extend(self._repair(w))
+        for k in range(len(ws) - 1):  # "ask him there name": the homophone people write for "their"
+            if ws[k] == "there" and ws[k + 1] in ("name", "names", "question", "questions", "pose", "gender"):
+                ws[k] = "their"
         out, i = [], 0
         while i < len(ws):
             for n in range(min(self.max_len, len(ws) - i), 0, -1):
@@ -280,7 +298,33 @@ class TaskParser:
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in _POSSESSIVES:
                 out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
+        for k, t in enumerate(out):
+            if t.kind == "word" and t.text in self._furniture_heads:
+                prep = _prep_before(out, k)
+                to = prep in _TO or (prep not in _FROM and any(x.kind == "verb" and x.value == "put" for x in out))
+                name = self._which_furniture(self._furniture_heads[t.text], out, by_objects=not to)
+                if name:
+                    out[k] = Tok("place", name, t.words, {"room": False})
         return out
+
+    def _which_furniture(self, names: list[str], toks: list[Tok], by_objects: bool) -> str:
+        """Of several pieces of furniture a word may mean ("the table": the kitchen table or the coffee table), the
+        one in the room the command names, or (where things are taken from or asked about, not where they go) the
+        one every object it names stands on; "" when that says none."""
+        w = self.world
+        rooms = {t.value for t in toks if t.kind == "place" and t.extra.get("room")}
+        here = [n for n in names if w.furniture.get(n) in rooms]
+        if len(here) == 1:
+            return here[0]
+        if rooms or not by_objects:
+            return ""
+        on = set()
+        for t in toks:
+            if t.kind == "object":
+                on |= {o.on for o in w.objects.values()
+                       if o.kind == t.value and (not t.extra.get("color") or o.color == t.extra["color"])}
+        under = [n for n in names if n in on]
+        return under[0] if len(under) == 1 and on <= set(names) else ""
 
     def _base(self, w: str) -> str | None:
         """The known word an inflected or possessive one comes from ("meeting" -> meet, "boy's" -> boy)."""
@@ -324,6 +368,10 @@ class TaskParser:
         merged = len(steps) < before
         if any(s.kind == "none" for s in steps):
             return None
+        for s in steps:
+            if s.kind == "answer" and s.person is None and not s.user and \
+                    (len(steps) == 1 or "my" in s.text.split()):
+                s.user = True  # "answer my question", "answer a question" said alone: the user's
         r = self._decide(steps, context)
         if r is None:
             return None
@@ -386,7 +434,7 @@ class TaskParser:
                 return True
             if s.obj is not None and (s.obj.described or s.obj.category or (not s.obj.name and not s.obj_ref)):
                 return True
-            if s.kind in ("bring", "put") and s.place and s.place in self.world.rooms and \
+            if s.kind in ("bring", "put", "take") and s.place and s.place in self.world.rooms and \
                     s.place not in self.world.furniture:
                 return True
             if s.quantity:
@@ -614,6 +662,11 @@ class TaskParser:
         people = [p for p in phrases if p.kind == "person"]
         users = [p for p in phrases if p.kind == "user"]
         places = [p for p in phrases if p.kind == "place"]
+        for a, b in zip(places, places[1:]):
+            if b.room and not a.room and self.world.furniture.get(a.place) == b.place and b.prep not in _TO and \
+                    b.prep not in _FROM:
+                places.remove(b)  # "on the desk in the office": the room only says where the desk is
+                break
         topic = next((t.value for t in clause if t.kind in ("topic", "pquestion", "holding")), "")
         if topic == "name" and not any(t.kind in ("person", "name", "pron") for t in clause) and \
                 any(t.kind in ("thing", "object", "category", "superlative") for t in clause):
@@ -689,7 +742,9 @@ class TaskParser:
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
         if step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
-            return Step("none")  # "who are you": not about anyone in the home
+            if not any("there" in t.words for t in clause):
+                return Step("none")  # "who are you": not about anyone in the home
+            step.about = PersonQuery()  # "(go to the living room and) tell me who is there": the place before
         # verbs that take a person or an object, by what they got
         if step.kind == "go" and people and not objs:
             with_them = any(t.text == "with" for t in clause) and people[0].pronoun
@@ -870,11 +925,15 @@ class TaskParser:
             return a
         if a.kind == "go" and a.place and b.kind != "go":
             # "go to the kitchen and find a person": the kitchen is where b happens
+            if b.kind == "answer" and b.person is None and not b.user:
+                b.person = PersonQuery()  # "go to the kitchen and answer a question": someone's there
             b.via = b.via or a.place
             self._apply_via(b)
             if b.via:  # nothing took it: keep going there first
                 b.via = ""
                 return None
+            if b.kind == "tell" and b.person is None:
+                b.go_first = a.place  # the answer is said there, where the user sent the robot
             return b
         if a.kind == "meet" and a.person is not None and b.kind == "go" and b.place:
             if uses_person(after):
@@ -1164,6 +1223,11 @@ class TaskParser:
                     names = [p.name.title() for p in there]
                     return TaskResult("clarify", "bring", slots, reply=f"To whom: {_or(names)}?", missing=["recipient"],
                                       choices=[p.name for p in there])
+            if w.observed and dest_place in w.rooms and dest_place not in w.furniture and \
+                    dest_place not in w.furniture.values():
+                # nobody there and nothing to put it on: ask before picking anything up
+                return TaskResult("clarify", "place", slots, missing=["target"], grounded=True,
+                                  reply=f"There is nothing to put it on in the {dest_place}. Where should I put it?")
             slots["target"] = dest_place
             return "place", slots, fetch + [{"action": "place", "target": dest_place}], \
                 f"Putting {label} {'in' if dest_place in w.rooms and dest_place not in w.furniture else 'on'} the {dest_place}."
@@ -1291,6 +1355,8 @@ class TaskParser:
             if not text:
                 look = [{"action": "find_person", **_desc(pq)}]
         elif s.topic in ("name", "pose", "gender", "gesture"):
+            if s.about is not None and s.about.empty and "there" in s.text.split():
+                return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
             pq = s.about or PersonQuery()
             slots.update(_about_slots(pq))
             text = a.person(w, pq, s.topic)
@@ -1301,6 +1367,9 @@ class TaskParser:
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             q = s.obj
+            if s.obj_ref and not (q.name or q.category or q.place or q.described):
+                # "what is it" with nothing said before: not every object in the house
+                return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             slots.update(_object_slots(q))
             if s.topic == "where" and not q.described and s.person is not None and q.name:
                 text = a.where(w, q)  # "tell Robin where the phone is": what the world says, to her
@@ -1329,6 +1398,10 @@ class TaskParser:
         else:
             slots["recipient"] = "user"
         approach = self._approach(listener, who) if listener is not None else []
+        if s.go_first and not approach and not (look and look[0].get("action") == "navigate"):
+            approach = [{"action": "navigate", "location": s.go_first}]
+            if not look:
+                return "tell", slots, approach + [{"action": "say", "text": text}], f"Going to the {s.go_first}."
         if look:
             return "tell", slots, look + approach, "I'll go and look."
         return "tell", slots, approach + [{"action": "say", "text": text}], "" if listener is None else \
