@@ -562,8 +562,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                           "(default: the default mapping; implies --ros2)")
     q.add_argument("--systemd", metavar="DIR", help="write systemd units here: the router and one per actor, "
                                                    "restarted on failure, never on exit code 2, plus vta.target")
-    q.add_argument("--profile", help="with --systemd: the packaged deployment the units run (local or secure; "
-                                     "default local)")
+    q.add_argument("--profile", help="with --systemd: the packaged deployment the units run (local, secure, "
+                                     "ros2, ros2-secure; default local)")
     q.add_argument("--file", metavar="TOML", help="with --systemd: a deployment TOML instead of a profile")
     q.add_argument("--python", metavar="PATH", help="with --systemd: the Python with vta_runtime installed "
                                                     "(default: this one)")

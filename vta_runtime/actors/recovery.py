@@ -20,6 +20,9 @@ from vta_runtime.actor import Actor
 
 
 MAX_SPOKEN = 300  # characters of one reply: ~20 s of voice
+#: said instead of publishing a plan while no controller's liveliness token is present (the plan would
+#: reach nobody and never end)
+NO_CONTROLLER = "I can't move right now: my controller is not running."
 _ACTOR_NAME = re.compile(r"^[a-z][a-z0-9_-]{0,31}$")
 
 
@@ -75,7 +78,14 @@ class RecoveryActor(Actor):
         self._plans: dict[str, m.DialogTurn] = {}
         self._ended: dict[str, None] = {}  # plans whose end was handled (insertion-ordered, bounded)
         self._pending_uid = ""
+        # who is alive (liveliness tokens): a plan goes out only while a controller is there to carry it out
+        self._alive: set[str] = set()
+        self._alive_watch = self.bus.watch_liveliness(self._on_token)
+        self._alive |= await asyncio.to_thread(self.bus.alive_actors, 1.0)
         self.spawn(self._ticker(), "ticker")
+
+    def _on_token(self, actor: str, alive: bool) -> None:
+        (self._alive.add if alive else self._alive.discard)(actor)
 
     async def _ticker(self) -> None:
         from vta_runtime.understanding.dialog import TIMEOUT_REPLY
@@ -158,13 +168,17 @@ class RecoveryActor(Actor):
             plan_steps = [s for s in plan_steps if s.action not in ("stop", "pause", "resume", "cancel")]
             if not plan_steps:
                 action = control[0].action
+        refused = action == "execute" and bool(plan_steps) and "controller" not in self._alive
+        if refused:
+            self.log.warning("no controller is running: refusing the plan of %r", text[:80])
+            action, plan_steps = "reject", []
         if action == "execute" and plan_steps:
             plan_id = m.new_id()
             self.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=plan_steps, text=text, utterance_id=uid,
                                            t_speech_end_mono=t_ref))
         elif action == "execute":
             action = "none"
-        reply = parse.say if parse.action else parse.reply
+        reply = NO_CONTROLLER if refused else parse.say if parse.action else parse.reply
         dt = m.DialogTurn(action=action, outcome=parse.outcome, intent=parse.intent, slots=dict(parse.slots),
                           plan_id=plan_id, plan=plan_steps, reply=reply, text=text, utterance_id=uid)
         if plan_id:
