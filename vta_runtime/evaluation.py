@@ -46,8 +46,8 @@ class EvalSettings:
     model: ASR model ("tiny.en", "base" or a CTranslate2 folder). limit: only the first N labelled files.
     bias: give the ASR the domain's example phrases and the world's names, as the ASR actor does.
     progress: show a tqdm progress bar on stderr.
-    asr: the ASR settings (hearing.AsrSettings; None: the defaults with `model`). beam_size > 1 also hands the
-        parser the n-best alternatives, as the ASR actor would with the same settings.
+    asr: the ASR settings (hearing.AsrSettings; None: the ASR actor's, with `model`: beam 5). beam_size > 1 also
+        hands the parser the n-best alternatives, as the ASR actor does.
     prompt: the bias prompt text itself (None: built from `bias_for`); "" for no prompt.
     rescore: score grammar sentences near a transcript that is no exact command against the audio, as the ASR
         actor does (understanding.GrammarCandidates + hearing.Transcriber rescore).
@@ -146,7 +146,8 @@ class _Heard:
 
 def _hear(endpointer, pre, x: np.ndarray, transcribe, judge) -> _Heard:
     """The mic, VAD and ASR actors on one recording: 32 ms chunks, preprocessed, endpointed with a verdict at every
-    pause (transcribe(audio) -> AsrResult, judge(text) -> (verdict, wait_ms), or None: no verdicts), one result
+    pause (transcribe(audio, judge) -> (AsrResult, judge's verdict on its text), judge(text) -> (verdict, wait_ms),
+    or None: no verdicts), one result
     per utterance.
     The ASR time counted per utterance is its final transcription (the pause's, when it became the final)."""
     endpointer.reset()
@@ -155,7 +156,7 @@ def _hear(endpointer, pre, x: np.ndarray, transcribe, judge) -> _Heard:
     if pre is not None:
         pre.reset()
     out = _Heard()
-    spec = None  # (t_end, AsrResult) of the last pause
+    spec = None  # (t_end, AsrResult, verdict) of the last pause
     events: list = []
     vad_s = 0.0
     verdict_s = [0.0]  # endpointer time spent on verdicts (part of the VAD's)
@@ -167,10 +168,9 @@ def _hear(endpointer, pre, x: np.ndarray, transcribe, judge) -> _Heard:
         while queue:
             e = queue.pop(0)
             if e.kind == "pause" and judge is not None:
-                r = transcribe(e.audio)
+                r, (v, wait) = transcribe(e.audio, judge)
                 out.pause_decodes += 1
-                spec = (e.t_end, r)
-                v, wait = judge(r.text) if r.is_speech else ("unknown", None)
+                spec = (e.t_end, r, v)
                 out.held += v == "open"
                 t0 = time.perf_counter()
                 queue += endpointer.verdict(e.t_end, v, wait)
@@ -194,10 +194,10 @@ def _hear(endpointer, pre, x: np.ndarray, transcribe, judge) -> _Heard:
     vad_s += time.perf_counter() - t0
     events += step(evs)
     for e in events:
-        if spec is not None and abs(spec[0] - e.t_end) < 1e-6:
+        if spec is not None and abs(spec[0] - e.t_end) < 1e-6 and spec[2] != "open":
             r, spec = spec[1], None  # the speculative result is the final (the ASR actor reuses it too)
         else:
-            r = transcribe(e.audio)
+            r, _ = transcribe(e.audio, None)
         out.utterances.append((e.t_start, e.t_end, r))
     out.probabilities = list(endpointer.probabilities)
     endpointer.keep_probabilities = False
@@ -209,7 +209,7 @@ def utterance_audio(x: np.ndarray) -> np.ndarray | None:
     """The audio the VAD actor would hand the ASR for a recording's first utterance (None: no speech)."""
     from vta_runtime.hearing import Endpointer, Preprocessor
 
-    ends = _hear(Endpointer(), Preprocessor(), np.asarray(x, np.float32), lambda a: a, None).utterances
+    ends = _hear(Endpointer(), Preprocessor(), np.asarray(x, np.float32), lambda a, _j: (a, None), None).utterances
     return ends[0][2] if ends else None
 
 
@@ -290,14 +290,22 @@ def evaluate_audio(s: EvalSettings) -> dict:
 
     from vta_runtime.understanding import DialogManager
     from vta_runtime.understanding.candidates import GrammarCandidates
-    from vta_runtime.understanding.turn_end import TurnEnd
+    from vta_runtime.understanding.turn_end import OPEN, TurnEnd
 
     parser = Parser(load_domain(s.domain), s.parser_settings)
     grammar = GrammarCandidates(parser) if s.rescore else None
     judge = TurnEnd(parser).wait_ms if s.verdicts else None
     if s.asr is not None and not isinstance(s.asr, AsrSettings):
         raise EvalError(f"asr must be a hearing.AsrSettings, got {type(s.asr).__name__}")
-    tr = Transcriber(s.asr or AsrSettings(model=s.model)).load()
+    if s.asr is None:
+        from vta_runtime.actors.asr import AsrActorSettings
+
+        # the ASR actor's own decoding (beam 5 and its n-best): what is measured is what the robot hears
+        actor = AsrActorSettings()
+        asr = AsrSettings(model=s.model, beam_size=actor.beam_size, cpu_threads=actor.cpu_threads)
+    else:
+        asr = s.asr
+    tr = Transcriber(asr).load()
     if not s.bias:
         prompt = tr.set_bias(prompt="")
     elif s.prompt is not None:
@@ -309,8 +317,19 @@ def evaluate_audio(s: EvalSettings) -> dict:
     audio = {n: load_audio(audio_dir / n) for n in names}
     rng = np.random.default_rng(s.seed)
 
-    def transcribe(pcm):
-        return tr.transcribe(pcm, rescore=grammar.for_rescoring if grammar else None)
+    def transcribe(pcm, judge=None):
+        """As the ASR actor does: a pause's words judged before rescoring; the start of a command not rescored."""
+        verdict = ["unknown", None]
+
+        def on_text(res):
+            if res.is_speech:
+                verdict[:] = judge(res.text)
+
+        def rescore(hyps):
+            return [] if verdict[0] == OPEN else grammar.for_rescoring(hyps)
+
+        r = tr.transcribe(pcm, rescore=rescore if grammar else None, on_text=on_text if judge else None)
+        return r, tuple(verdict)
 
     from tqdm import tqdm
 

@@ -65,3 +65,21 @@ def test_other_words_after_a_number_stay_as_heard(parser):
     # the home domain's values use no minutes: "5 minutes" is no unit to it
     assert parser.normalize("wait 5 minutes") == ["wait", "5", "minutes"]
     assert parser.normalize("the 2nd cup") == ["the", "second", "cup"]
+
+
+@pytest.mark.parametrize("said", ["make me a latte with a lot of", "brew a mocha with a little bit of"])
+def test_the_opening_words_of_a_value_name_no_value(coffee, said):
+    # "a lot of" begins both "a lot of milk" and "a lot of sugar": the robot must not pick one and act on it
+    r = coffee.parse(said)
+    assert not ({"milkAmount", "sugarAmount"} & set(r.slots)), r.slots
+    assert not (r.outcome == "act" and r.quality >= 1.0)
+
+
+def test_grammar_candidates_keep_a_value_whole_and_its_own_article(coffee):
+    from vta_runtime.understanding.candidates import GrammarCandidates
+
+    g = GrammarCandidates(coffee)
+    # a value of six words (slots absorbed at most three before); a value that begins with an article
+    assert g.candidates(["Brew a moca with a little bit of almond milk"])[0] == \
+        "Brew a mocha with a little bit of almond milk."
+    assert g.candidates(["Brew a moka with some almond milk."])[0] == "Brew a mocha with some almond milk."

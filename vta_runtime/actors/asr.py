@@ -112,7 +112,8 @@ class AsrActor(Actor):
         self.stop_checks = 0
         self._partial_n = 0
         # utterance_id -> (t_start, t_end, future of the speculative result)
-        self._spec: dict[str, tuple[float, float, asyncio.Future[Any]]] = {}
+        # ... and the verdict on its words (a list, filled in the ASR thread)
+        self._spec: dict[str, tuple[float, float, asyncio.Future[Any], list[str]]] = {}
         self._final_chain: asyncio.Future[Any] | None = None
         self._names: list[str] = []
         self._heard_until: dict[str, float] = {}  # utterance_id -> end of the latest audio the VAD sent of it
@@ -193,14 +194,14 @@ class AsrActor(Actor):
         loop = asyncio.get_running_loop()
         self._busy += 1
         judge = self._turn_end
-        answered: list[bool] = []
+        answered: list[str] = []  # the verdict on this transcript, once judged
 
         def on_text(res: Any) -> None:
             """In the ASR thread, before rescoring: the VAD learns what the words so far mean."""
             if judge is None:
                 return
             verdict, wait = judge.wait_ms(res.text) if res.is_speech else ("unknown", None)
-            answered.append(True)
+            answered.append(verdict)
             if not loop.is_closed():  # (shutting down)
                 loop.call_soon_threadsafe(self._verdict, msg, verdict, res.text, wait)
 
@@ -208,8 +209,10 @@ class AsrActor(Actor):
 
         def rescore(hyps: list[str]) -> list[str]:
             # speech came back after this pause: this transcript is no final, its rescoring would only hold up the
-            # next pause's (and its verdict)
-            if rescorer is None or self._heard_until.get(msg.utterance_id, 0.0) > msg.t_end + 0.05:
+            # next pause's (and its verdict); nor the start of a command while more is expected (should it be the
+            # final after all, the final decodes it again with rescoring; vta eval does the same)
+            if rescorer is None or self._heard_until.get(msg.utterance_id, 0.0) > msg.t_end + 0.05 or \
+                    answered[:1] == ["open"]:  # (understanding.turn_end.OPEN)
                 return []
             return rescorer(hyps)
 
@@ -227,7 +230,7 @@ class AsrActor(Actor):
         old = self._spec.get(msg.utterance_id)
         if old is not None:
             old[2].cancel()
-        self._spec[msg.utterance_id] = (msg.t_start, msg.t_end, fut)
+        self._spec[msg.utterance_id] = (msg.t_start, msg.t_end, fut, answered)
 
     def _verdict(self, msg: m.UtteranceAudio, verdict: str, text: str, wait_ms: float | None = None) -> None:
         self.counters[f"verdict_{verdict}"] += 1
@@ -308,10 +311,14 @@ class AsrActor(Actor):
         if spec is not None and abs(spec[0] - msg.t_start) < 1e-6 and abs(spec[1] - msg.t_end) < 1e-6:
             try:
                 res = await spec[2]
-                self.speculative_hits += 1
                 hit = True
             except (asyncio.CancelledError, concurrent.futures.CancelledError):
                 res = None
+            if res is not None and spec[3][:1] == ["open"] and res.is_speech and self._rescorer() is not None:
+                # the start of a command went unrescored while more was expected, and nothing came: this is the
+                # final after all ("Mere have a lot" may be "May I have a latte"), decoded again with rescoring
+                res, hit = None, False
+            self.speculative_hits += hit
         elif spec is not None:
             spec[2].cancel()
         if res is None:

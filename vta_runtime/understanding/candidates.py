@@ -43,7 +43,9 @@ class CandidateSettings:
     hypotheses: int = 2  # the transcript and this many-1 n-best alternatives are turned into candidates
     fills: int = 8  # value combinations tried per wording (one slot: its 8 nearest values; two: 3 x 3 ...)
     limit: int = 16  # candidates returned in all (the ASR scores at most AsrSettings.rescore_limit)
-    max_span: int = 3  # words one slot may absorb
+    # words one slot may absorb (a leading article aside); None: the most content words of the slot type's values,
+    # at least 3 ("a little bit of skim milk" is 5)
+    max_span: int | None = None
     missing_slot_cost: float = 1.5  # a slot nobody said
     article_cost: float = 0.3  # an article said on one side only ("take bow" for "take a bow")
     max_cost: float = 0.42  # wordings further than this (edit cost per word) from what was heard are not tried
@@ -119,6 +121,9 @@ class GrammarCandidates:
         longest = max((len(lits) + sum(longest_value.get(t[1], 1) for t in toks if not isinstance(t, str))
                        for toks, lits, _n, _j in self._wordings), default=7)
         self._max_words = 7 if self.settings.max_words is None else longest + self.settings.max_words
+        ms = self.settings.max_span
+        self._span = {t: max(3, longest_value.get(t, 1)) if ms is None else ms for t in d.slot_types}
+        self._widest = max(self._span.values(), default=3)
         self._number_dim = {n: t.number for n, t in d.slot_types.items() if t.number}
         # canonical unit token ("deg") -> the word Whisper writes ("degrees")
         self._unit_display = {}
@@ -241,6 +246,12 @@ class GrammarCandidates:
                 inner = [w for w in words[i:j] if w not in _ARTICLES]
                 span_cost[k] = self._slot_values(tname, " ".join(inner)) if inner and words[j - 1] not in _ARTICLES \
                     else (float("inf"), ())
+                if inner and words[i] in _ARTICLES and span_cost[k][0] < float("inf"):
+                    # the article said first may be the value's own ("with some soy milk": some soy milk, a value
+                    # apart from soy milk): the span as heard, when it is as near a value
+                    heard = self._slot_values(tname, " ".join(words[i:j]))
+                    if heard[0] <= span_cost[k][0]:
+                        span_cost[k] = heard
             return span_cost[k]
 
         def content_fill(tname: str, i: int, j: int):
@@ -256,10 +267,10 @@ class GrammarCandidates:
         else:
             jnear = np.zeros(1, np.float32)
         slot_lb = np.array([min([s.missing_slot_cost] + [
-            content_fill(tname, i, j)[0] for i in range(n) for j in range(i + 1, min(n, i + s.max_span) + 1)])
+            content_fill(tname, i, j)[0] for i in range(n) for j in range(i + 1, min(n, i + self._span[tname]) + 1)])
             for tname in self._types], np.float32) if self._types else np.zeros(1, np.float32)
         bounds = self._L @ near + self._T @ slot_lb - self._J @ jnear
-        bounds = np.maximum(bounds, n - self._n_lits - s.max_span * self._n_slots) / np.maximum(self._size, n)
+        bounds = np.maximum(bounds, n - self._n_lits - self._widest * self._n_slots) / np.maximum(self._size, n)
         order = np.argsort(bounds, kind="stable")
         bounded = ((float(bounds[k]), self._wordings[k][0], float(self._size[k])) for k in order)
         scored = []
@@ -330,7 +341,7 @@ class GrammarCandidates:
                 tname = t[1]
                 for j in range(n + 1):
                     best = (prev[j][0] + s.missing_slot_cost, prev[j][1] + ((tname, None),))
-                    for k in range(1, s.max_span + 2):  # + 1 for a leading article
+                    for k in range(1, self._span.get(tname, 3) + 2):  # + 1 for a leading article
                         i = j - k
                         if i < 0:
                             break

@@ -984,6 +984,10 @@ class Parser:
                 continue  # a word of another sound in a multi-word value ("was soy milk" is no "some soy milk")
             if any(ch.isdigit() for ch in r[0]) and not any(ch.isdigit() for ch in ph):
                 continue  # a value's number is heard as a number, never made up ("once" is no "8 ounce")
+            value_words = r[0].split()
+            if len(value_words) > n and max(_word_similarity(value_words[-1], b) for b in words[i:i + n]) \
+                    < st.loose_cutoff:
+                continue  # a value's opening words without its last one name none ("a little bit of" ... no sugar)
             if r[1] >= st.entity_cutoff or key_ok:
                 return n, self.vocab.phrases[r[0]], r[0], max(r[1], st.entity_cutoff) / 100.0
         return None
