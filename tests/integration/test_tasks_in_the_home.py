@@ -91,3 +91,12 @@ def test_take_robin_to_the_kitchen(tmp_path):
     assert w["people"]["robin"]["room"] == "kitchen"  # she walked along behind the robot
     assert w["robot"]["room"] == "kitchen" and dist(w["robot"], w["people"]["robin"]) < 2.0
     assert [x["action"] for x in r["utterances"][0]["results"]] == ["navigate", "guide"]
+
+
+def test_the_cup_taken_to_the_bedroom_is_in_the_hand_of_the_one_there(tmp_path):
+    # nobody says "Tracy": she is the one in the bedroom (lying on the bed), and she takes it
+    r = run_report(tmp_path, "--text", "take the red cup to the bedroom", "--no-record", "--fast")
+    w = r["world"]
+    assert [p for p, v in w["people"].items() if v["room"] == "bedroom"] == ["tracy"]
+    assert w["objects"]["red cup"]["on"] == "tracy" and w["people"]["tracy"]["holding"] == ["red cup"]
+    assert [x["status"] for x in r["utterances"][0]["results"]] == ["succeeded"] * 4

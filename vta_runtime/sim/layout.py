@@ -165,7 +165,7 @@ PEOPLE: tuple[PersonSpec, ...] = (
     PersonSpec("alex", 3.4, 7.4, -135.0, "standing", "waving", "male"),
     PersonSpec("robin", 9.1, 7.35, -90.0, "sitting", "", "female"),
     PersonSpec("jamie", 5.6, 7.5, -60.0, "standing", "raising left arm", "male"),
-    PersonSpec("tracy", 0.9, 0.7, 0.0, "lying", "", "female"),
+    PersonSpec("tracy", 1.0, 1.4, 180.0, "lying", "", "female"),
     PersonSpec("morgan", 9.3, 1.9, 180.0, "standing", "pointing right", "female"),
 )
 
