@@ -209,3 +209,17 @@ def test_taken_to_a_room(home):
     assert (r.intent, r.plan[-1]) == ("bring", {"action": "give", "recipient": "tracy"})
     r = home.parse("move the red cup to the bathroom")  # nobody there, nothing to put it on: ask first
     assert r.outcome == "clarify" and not r.plan and "nothing to put it on in the bathroom" in r.reply
+
+
+def test_what_people_are_doing_and_who_is_where(home):
+    assert home.parse("what is Alex doing").plan == [{"action": "say", "text": "Alex is standing and waving."}]
+    assert home.parse("what is the person in the living room doing").plan[-1]["text"] == \
+        "Robin is sitting. Jamie is standing and raising his left arm."  # both of them
+    assert home.parse("is anyone in the kitchen").plan[-1]["text"] == "Alex is in the kitchen."
+    assert home.parse("what are you doing").intent == "status"  # the robot's own, not the people's
+    # found first, then told: go to them, come back to the user, say it
+    r = home.parse("find the person in the office and tell me their name")
+    assert r.plan == [{"action": "navigate", "location": "morgan"}, {"action": "navigate", "location": "user"},
+                      {"action": "say", "text": "Morgan is in the office."}]
+    r = home.parse("find the person at the sofa and tell me what they are doing")
+    assert r.plan[-1] == {"action": "say", "text": "Robin is sitting."}

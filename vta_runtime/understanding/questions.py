@@ -23,6 +23,12 @@ def _n(k: int) -> str:
     return _NUMBERS[k] if 0 <= k < len(_NUMBERS) else str(k)
 
 
+def _gesture(p) -> str:
+    """ "raising his left arm" (the world says "raising left arm") """
+    own = {"male": "his", "female": "her"}.get(p.gender, "their")
+    return p.gesture.replace("raising ", f"raising {own} ")
+
+
 def _and(items: list[str]) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
@@ -152,11 +158,12 @@ class Answers:
         if what == "where":  # "Alex is in the kitchen, by the kitchen table."
             return " ".join(f"{p.name.title()} is in the {p.room}" + (f", by the {p.near}" if p.near else "") + "."
                             if p.room else f"I don't know where {p.name.title()} is." for p in people)
-        if what == "pose":
-            return " ".join(f"{p.name.title()} is {p.posture or 'there'}." for p in people)
+        if what == "pose":  # what they are doing: the posture, and a gesture if they make one
+            return " ".join(f"{p.name.title()} is {p.posture or 'there'}{' and ' + _gesture(p) if p.gesture else ''}."
+                            for p in people)
         if what == "gender":
             return " ".join(f"{p.name.title()} is {'a woman' if p.gender == 'female' else 'a man' if p.gender == 'male' else 'there'}."
                             for p in people)
         if what == "gesture":
-            return " ".join(f"{p.name.title()} is {p.gesture or 'not making a gesture'}." for p in people)
+            return " ".join(f"{p.name.title()} is {_gesture(p) or 'not making a gesture'}." for p in people)
         return ""

@@ -94,6 +94,8 @@ class Step:
     lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
     back: bool = False  # "back", "here": to where the command was given
     go_first: str = ""  # tell: "go to the dining room and tell me what objects are there": go there, then say
+    visit: bool = False  # tell about a person found first ("find the person in the office and tell me their name"):
+    #                      go to them, come back, then say
     container: ObjectQuery | None = None  # pour: into what
 
 
@@ -741,7 +743,11 @@ class TaskParser:
             return Step("none")  # a verb alone ("take a look", "find"): the templates ask what
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
-        if step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
+        said_of = any(t.kind == "pquestion" and set(t.words) & _PERSON_PRONOUNS for t in clause)
+        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and \
+                not places and not step.via and said_of:
+            step.person_ref = True  # "(find the person in the office and) tell me their name": the one said before
+        elif step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
             if not any("there" in t.words for t in clause):
                 return Step("none")  # "who are you": not about anyone in the home
             step.about = PersonQuery()  # "(go to the living room and) tell me who is there": the place before
@@ -794,6 +800,10 @@ class TaskParser:
             step.about, step.person, step.person_ref = people[0].person, None, False
             if people[0].pronoun:
                 step.about = None
+                step.person_ref = step.kind == "tell" and step.topic != "count"  # "what is he doing": who was said
+        if step.kind == "tell" and step.topic in ("pose", "gender", "gesture") and step.about is None and \
+                not step.person_ref and not places and not step.via:
+            return Step("none")  # "what are you doing": not about anyone in the home
         if step.kind in ("tell",) and step.topic in ("count",) and step.obj is None and step.about is None:
             step.about = PersonQuery() if any(t.kind == "person" for t in clause) else None
         if step.kind == "tell" and step.topic in ("which",) and numbers and step.obj is not None and \
@@ -945,7 +955,8 @@ class TaskParser:
             return b
         if a.kind == "meet" and a.person is not None and b.kind == "tell" and \
                 b.topic in ("name", "pose", "gender", "gesture") and b.about is None:
-            b.about = a.person  # "find the person at the chair and tell me their name"
+            b.about, b.person_ref = a.person, False  # "find the person at the chair and tell me their name"
+            b.visit = True
             return b
         if a.kind == "tell" and not a.topic and a.person is not None and b.kind == "answer" and b.person is None:
             b.person = a.person  # "tell the person lying in the living room to answer the question"
@@ -1357,12 +1368,23 @@ class TaskParser:
         elif s.topic in ("name", "pose", "gender", "gesture"):
             if s.about is not None and s.about.empty and "there" in s.text.split():
                 return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
+            if s.about is None and s.person_ref:  # "what is he doing": the one said before, told to the user
+                if s.person is None or s.person.empty:
+                    return TaskResult("reject", "tell", slots, reply="Sorry, who do you mean?")
+                s.about, s.person, s.person_ref = s.person, None, False
             pq = s.about or PersonQuery()
             slots.update(_about_slots(pq))
             text = a.person(w, pq, s.topic)
             if not text:
                 look = ([{"action": "navigate", "location": pq.location or pq.room}] if pq.location or pq.room
                         else []) + [{"action": "find_person", **_desc(pq)}]
+            elif s.visit and s.person is None:
+                found = resolve_people(w, pq)
+                if found.known and len(found.items) == 1:  # went to find them: go, come back, say
+                    slots["recipient"] = "user"
+                    return "tell", slots, [{"action": "navigate", "location": found.items[0].name},
+                                           {"action": "navigate", "location": "user"},
+                                           {"action": "say", "text": text}], f"Going to {pq.describe()}."
         elif s.topic in ("which", "where"):
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
@@ -1515,6 +1537,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
 
 _BARE_PEOPLE = frozenset({"someone", "somebody", "anyone", "anybody", "people", "everyone", "everybody"})
 _POSSESSIVES = frozenset({"their", "his", "her", "my", "your", "its", "our"})
+_PERSON_PRONOUNS = frozenset({"their", "his", "her", "they", "he", "she", "him", "them"})
 _ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 _LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
                       "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",

@@ -213,8 +213,12 @@ tasks:
     yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
                something about you, about you, a fact about yourself, a fact about you]
   person_questions:
-    name: [the name of, the name, whose name, name of, their name, his name, her name, by name, who is there, name]
-    pose: [the pose of, the pose, pose, what pose, posture, the posture of, position of the person]
+    name: [the name of, the name, whose name, name of, their name, his name, her name, by name, who is there, name,
+           is anyone, is there anyone, is anybody, is there anybody, is someone, is there someone, is somebody,
+           is there somebody]
+    pose: [the pose of, the pose, pose, what pose, posture, the posture of, position of the person, doing,
+           what they are doing, what he is doing, what she is doing]
+    gesture: [the gesture of, what gesture, which gesture, gesture]
     gender: [the gender of, gender, male or female, female or male, man or woman, woman or man, boy or girl,
              girl or boy, what gender, the sex of]
   holding:
