@@ -223,3 +223,10 @@ def test_what_people_are_doing_and_who_is_where(home):
                       {"action": "say", "text": "Morgan is in the office."}]
     r = home.parse("find the person at the sofa and tell me what they are doing")
     assert r.plan[-1] == {"action": "say", "text": "Robin is sitting."}
+
+
+def test_greetings_and_the_whole_house(home):
+    assert home.parse("say hello to Alex").plan == [{"action": "navigate", "location": "alex"},
+                                                    {"action": "say", "text": "Hello, Alex!"}]
+    assert home.parse("greet the person in the office").plan[-1] == {"action": "say", "text": "Hello, Morgan!"}
+    assert home.parse("how many people are in the house").plan[-1]["text"] == "There are five people."

@@ -1100,7 +1100,10 @@ class TaskParser:
             if isinstance(who, TaskResult):
                 return who
             slots = self._person_slots("target", s.person, who)
-            return "find_person", slots, self._approach(s.person, who), f"Looking for {self._say_person(s.person, who)}."
+            plan = self._approach(s.person, who)
+            if re.search(r"\b(?:greet|say (?:hello|hi))\b", s.text) and who and who != "user":
+                plan.append({"action": "say", "text": f"Hello, {who.title()}!"})  # "say hello to Alex", "greet Robin"
+            return "find_person", slots, plan, f"Looking for {self._say_person(s.person, who)}."
         if s.kind in ("follow", "guide"):
             if s.user and s.person is None:
                 return "follow", {"target": "user"}, [{"action": "follow", "target": "user"}], "Following you."
@@ -1552,5 +1555,5 @@ want need like would'd id i'd i'll ill gonna wanna something anything everything
 is's what's whats where's wheres who's whos it's its there's theres they're theyre you're youre
 all both each every other another same such very really too much many more most less least located placed
 find found get got back here there again first finally then next lastly over front top side floor ground
-today currently presently
+today currently presently house
 """.split())
