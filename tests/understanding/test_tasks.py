@@ -230,3 +230,11 @@ def test_greetings_and_the_whole_house(home):
                                                     {"action": "say", "text": "Hello, Alex!"}]
     assert home.parse("greet the person in the office").plan[-1] == {"action": "say", "text": "Hello, Morgan!"}
     assert home.parse("how many people are in the house").plan[-1]["text"] == "There are five people."
+
+
+def test_put_next_to_something_goes_onto_what_it_stands_on(home):
+    r = home.parse("put the red cup next to the keys on the desk")
+    assert (r.intent, r.plan[-1]) == ("place", {"action": "place", "target": "desk"})
+    assert home.parse("put the glass next to the red cup").plan[-1] == {"action": "place", "target": "kitchen table"}
+    # a relation that picks the object is still one
+    assert home.parse("pick up the cup next to the blue cup").plan[-1] == {"action": "pick", "object": "cup", "color": "red"}

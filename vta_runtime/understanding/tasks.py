@@ -814,6 +814,17 @@ class TaskParser:
             step.back = True  # "escort her back", "bring him here": to where the command was given
             if step.kind == "guide":
                 step.place = "user"
+        if step.kind == "put" and not any(pl.prep in _TO for pl in places) and step.obj is not None and \
+                step.obj.relation in ("next_to", "left_of", "right_of", "behind", "in_front_of", "on_top_of") and \
+                step.obj.reference is not None and step.obj.reference.name:
+            # "put the apple next to the phone (on the coffee table)": it goes onto what the phone stands on
+            ref = step.obj.reference
+            on = {o.on for o in self.world.objects.values() if o.kind == ref.name and
+                  (not ref.color or o.color == ref.color) and o.on in self.world.furniture}
+            where = next(iter(on)) if len(on) == 1 else ""
+            if where and all(pl.place in (where, self.world.furniture[where]) for pl in places):
+                step.place, places = where, []
+                step.obj = replace(step.obj, relation="", reference=None)
         # places: where to, and where things and people are
         for pl in places:
             owner = pl.owner
@@ -1555,5 +1566,5 @@ want need like would'd id i'd i'll ill gonna wanna something anything everything
 is's what's whats where's wheres who's whos it's its there's theres they're theyre you're youre
 all both each every other another same such very really too much many more most less least located placed
 find found get got back here there again first finally then next lastly over front top side floor ground
-today currently presently house
+today currently presently house making showing
 """.split())
