@@ -181,3 +181,60 @@ def test_told_where_the_user_sent_the_robot(home):
     assert (r.intent, r.slots["about"], r.plan[-1]) == ("tell", "name", {"action": "say", "text": "Tracy is in the bedroom."})
     for text in ("what is it", "tell me what it is", "who is there"):  # nothing said before: not every object
         assert home.parse(text).outcome == "reject", text
+
+
+def test_whose_question(home):
+    prompt = [{"action": "say", "text": "Hello, what is your question?"}]
+    assert home.parse("answer a question").plan == prompt  # said alone: the user's
+    assert home.parse("answer my question").plan == prompt
+    r = home.parse("go to the kitchen and answer a question")  # someone's there: Alex
+    assert r.plan == [{"action": "navigate", "location": "alex"},
+                      {"action": "say", "text": "Hello Alex, what is your question?"}]
+
+
+def test_the_table_is_the_one_the_command_places(home):
+    # two tables (kitchen, coffee): the room said, or where the named things are, picks one; where things go, ask
+    assert home.parse("how many cups are on the table").plan[-1]["text"] == "There are two cups on the kitchen table."
+    assert home.parse("bring me the apple from the table").plan[0] == {"action": "navigate", "location": "coffee table"}
+    assert home.parse("put the red cup on the table in the living room").plan[-1] == \
+        {"action": "place", "target": "coffee table"}
+    assert home.parse("put the red cup on the table").outcome == "clarify"
+    assert home.parse("put the apple on the counter").plan[-1] == {"action": "place", "target": "kitchen counter"}
+    # "on the desk in the office": the room says where the desk is, it is not where the cup goes
+    assert home.parse("put the red cup on the desk in the office").plan[-1] == {"action": "place", "target": "desk"}
+
+
+def test_taken_to_a_room(home):
+    r = home.parse("take the red cup to the bedroom")  # Tracy is there: to her, not "on the bedroom"
+    assert (r.intent, r.plan[-1]) == ("bring", {"action": "give", "recipient": "tracy"})
+    r = home.parse("move the red cup to the bathroom")  # nobody there, nothing to put it on: ask first
+    assert r.outcome == "clarify" and not r.plan and "nothing to put it on in the bathroom" in r.reply
+
+
+def test_what_people_are_doing_and_who_is_where(home):
+    assert home.parse("what is Alex doing").plan == [{"action": "say", "text": "Alex is standing and waving."}]
+    assert home.parse("what is the person in the living room doing").plan[-1]["text"] == \
+        "Robin is sitting. Jamie is standing and raising his left arm."  # both of them
+    assert home.parse("is anyone in the kitchen").plan[-1]["text"] == "Alex is in the kitchen."
+    assert home.parse("what are you doing").intent == "status"  # the robot's own, not the people's
+    # found first, then told: go to them, come back to the user, say it
+    r = home.parse("find the person in the office and tell me their name")
+    assert r.plan == [{"action": "navigate", "location": "morgan"}, {"action": "navigate", "location": "user"},
+                      {"action": "say", "text": "Morgan is in the office."}]
+    r = home.parse("find the person at the sofa and tell me what they are doing")
+    assert r.plan[-1] == {"action": "say", "text": "Robin is sitting."}
+
+
+def test_greetings_and_the_whole_house(home):
+    assert home.parse("say hello to Alex").plan == [{"action": "navigate", "location": "alex"},
+                                                    {"action": "say", "text": "Hello, Alex!"}]
+    assert home.parse("greet the person in the office").plan[-1] == {"action": "say", "text": "Hello, Morgan!"}
+    assert home.parse("how many people are in the house").plan[-1]["text"] == "There are five people."
+
+
+def test_put_next_to_something_goes_onto_what_it_stands_on(home):
+    r = home.parse("put the red cup next to the keys on the desk")
+    assert (r.intent, r.plan[-1]) == ("place", {"action": "place", "target": "desk"})
+    assert home.parse("put the glass next to the red cup").plan[-1] == {"action": "place", "target": "kitchen table"}
+    # a relation that picks the object is still one
+    assert home.parse("pick up the cup next to the blue cup").plan[-1] == {"action": "pick", "object": "cup", "color": "red"}

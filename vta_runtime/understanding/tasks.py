@@ -94,6 +94,8 @@ class Step:
     lost: bool = False  # an unknown word stands where a role goes ("to Jordan" with no Jordan): no reading
     back: bool = False  # "back", "here": to where the command was given
     go_first: str = ""  # tell: "go to the dining room and tell me what objects are there": go there, then say
+    visit: bool = False  # tell about a person found first ("find the person in the office and tell me their name"):
+    #                      go to them, come back, then say
     container: ObjectQuery | None = None  # pour: into what
 
 
@@ -220,6 +222,20 @@ class TaskParser:
         for wd, kinds in heads.items():
             if len(kinds) == 1 and len(wd) >= 4 and (wd,) not in lex:
                 add(wd, "object", next(iter(kinds)), 1)  # "the tuna": the tuna fish
+        # "the table", "the counter": the last word of a piece of furniture's name; one such piece, that one, more
+        # than one: the one the rest of the command places (tag)
+        fheads: dict[str, list[str]] = {}
+        for n in world.furniture:
+            if len(n.split()) > 1:
+                fheads.setdefault(n.split()[-1], []).append(n)
+        self._furniture_heads = {}
+        for wd, names in fheads.items():
+            if (wd,) in lex or len(wd) < 4:
+                continue
+            if len(names) == 1:
+                add(wd, "place", names[0], 1, room=False)
+            else:
+                self._furniture_heads[wd] = sorted(names)
         for n in sorted(rooms | set(world.places)):
             for ph in syn.get(n, []):
                 add(ph, "place", n, 1, room=n in rooms)
@@ -284,7 +300,33 @@ class TaskParser:
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in _POSSESSIVES:
                 out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
+        for k, t in enumerate(out):
+            if t.kind == "word" and t.text in self._furniture_heads:
+                prep = _prep_before(out, k)
+                to = prep in _TO or (prep not in _FROM and any(x.kind == "verb" and x.value == "put" for x in out))
+                name = self._which_furniture(self._furniture_heads[t.text], out, by_objects=not to)
+                if name:
+                    out[k] = Tok("place", name, t.words, {"room": False})
         return out
+
+    def _which_furniture(self, names: list[str], toks: list[Tok], by_objects: bool) -> str:
+        """Of several pieces of furniture a word may mean ("the table": the kitchen table or the coffee table), the
+        one in the room the command names, or (where things are taken from or asked about, not where they go) the
+        one every object it names stands on; "" when that says none."""
+        w = self.world
+        rooms = {t.value for t in toks if t.kind == "place" and t.extra.get("room")}
+        here = [n for n in names if w.furniture.get(n) in rooms]
+        if len(here) == 1:
+            return here[0]
+        if rooms or not by_objects:
+            return ""
+        on = set()
+        for t in toks:
+            if t.kind == "object":
+                on |= {o.on for o in w.objects.values()
+                       if o.kind == t.value and (not t.extra.get("color") or o.color == t.extra["color"])}
+        under = [n for n in names if n in on]
+        return under[0] if len(under) == 1 and on <= set(names) else ""
 
     def _base(self, w: str) -> str | None:
         """The known word an inflected or possessive one comes from ("meeting" -> meet, "boy's" -> boy)."""
@@ -328,6 +370,10 @@ class TaskParser:
         merged = len(steps) < before
         if any(s.kind == "none" for s in steps):
             return None
+        for s in steps:
+            if s.kind == "answer" and s.person is None and not s.user and \
+                    (len(steps) == 1 or "my" in s.text.split()):
+                s.user = True  # "answer my question", "answer a question" said alone: the user's
         r = self._decide(steps, context)
         if r is None:
             return None
@@ -390,7 +436,7 @@ class TaskParser:
                 return True
             if s.obj is not None and (s.obj.described or s.obj.category or (not s.obj.name and not s.obj_ref)):
                 return True
-            if s.kind in ("bring", "put") and s.place and s.place in self.world.rooms and \
+            if s.kind in ("bring", "put", "take") and s.place and s.place in self.world.rooms and \
                     s.place not in self.world.furniture:
                 return True
             if s.quantity:
@@ -618,6 +664,11 @@ class TaskParser:
         people = [p for p in phrases if p.kind == "person"]
         users = [p for p in phrases if p.kind == "user"]
         places = [p for p in phrases if p.kind == "place"]
+        for a, b in zip(places, places[1:]):
+            if b.room and not a.room and self.world.furniture.get(a.place) == b.place and b.prep not in _TO and \
+                    b.prep not in _FROM:
+                places.remove(b)  # "on the desk in the office": the room only says where the desk is
+                break
         topic = next((t.value for t in clause if t.kind in ("topic", "pquestion", "holding")), "")
         if topic == "name" and not any(t.kind in ("person", "name", "pron") for t in clause) and \
                 any(t.kind in ("thing", "object", "category", "superlative") for t in clause):
@@ -692,7 +743,11 @@ class TaskParser:
             return Step("none")  # a verb alone ("take a look", "find"): the templates ask what
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
-        if step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
+        said_of = any(t.kind == "pquestion" and set(t.words) & _PERSON_PRONOUNS for t in clause)
+        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and \
+                not places and not step.via and said_of:
+            step.person_ref = True  # "(find the person in the office and) tell me their name": the one said before
+        elif step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
             if not any("there" in t.words for t in clause):
                 return Step("none")  # "who are you": not about anyone in the home
             step.about = PersonQuery()  # "(go to the living room and) tell me who is there": the place before
@@ -745,6 +800,10 @@ class TaskParser:
             step.about, step.person, step.person_ref = people[0].person, None, False
             if people[0].pronoun:
                 step.about = None
+                step.person_ref = step.kind == "tell" and step.topic != "count"  # "what is he doing": who was said
+        if step.kind == "tell" and step.topic in ("pose", "gender", "gesture") and step.about is None and \
+                not step.person_ref and not places and not step.via:
+            return Step("none")  # "what are you doing": not about anyone in the home
         if step.kind in ("tell",) and step.topic in ("count",) and step.obj is None and step.about is None:
             step.about = PersonQuery() if any(t.kind == "person" for t in clause) else None
         if step.kind == "tell" and step.topic in ("which",) and numbers and step.obj is not None and \
@@ -755,6 +814,17 @@ class TaskParser:
             step.back = True  # "escort her back", "bring him here": to where the command was given
             if step.kind == "guide":
                 step.place = "user"
+        if step.kind == "put" and not any(pl.prep in _TO for pl in places) and step.obj is not None and \
+                step.obj.relation in ("next_to", "left_of", "right_of", "behind", "in_front_of", "on_top_of") and \
+                step.obj.reference is not None and step.obj.reference.name:
+            # "put the apple next to the phone (on the coffee table)": it goes onto what the phone stands on
+            ref = step.obj.reference
+            on = {o.on for o in self.world.objects.values() if o.kind == ref.name and
+                  (not ref.color or o.color == ref.color) and o.on in self.world.furniture}
+            where = next(iter(on)) if len(on) == 1 else ""
+            if where and all(pl.place in (where, self.world.furniture[where]) for pl in places):
+                step.place, places = where, []
+                step.obj = replace(step.obj, relation="", reference=None)
         # places: where to, and where things and people are
         for pl in places:
             owner = pl.owner
@@ -876,6 +946,8 @@ class TaskParser:
             return a
         if a.kind == "go" and a.place and b.kind != "go":
             # "go to the kitchen and find a person": the kitchen is where b happens
+            if b.kind == "answer" and b.person is None and not b.user:
+                b.person = PersonQuery()  # "go to the kitchen and answer a question": someone's there
             b.via = b.via or a.place
             self._apply_via(b)
             if b.via:  # nothing took it: keep going there first
@@ -894,7 +966,8 @@ class TaskParser:
             return b
         if a.kind == "meet" and a.person is not None and b.kind == "tell" and \
                 b.topic in ("name", "pose", "gender", "gesture") and b.about is None:
-            b.about = a.person  # "find the person at the chair and tell me their name"
+            b.about, b.person_ref = a.person, False  # "find the person at the chair and tell me their name"
+            b.visit = True
             return b
         if a.kind == "tell" and not a.topic and a.person is not None and b.kind == "answer" and b.person is None:
             b.person = a.person  # "tell the person lying in the living room to answer the question"
@@ -1038,7 +1111,10 @@ class TaskParser:
             if isinstance(who, TaskResult):
                 return who
             slots = self._person_slots("target", s.person, who)
-            return "find_person", slots, self._approach(s.person, who), f"Looking for {self._say_person(s.person, who)}."
+            plan = self._approach(s.person, who)
+            if re.search(r"\b(?:greet|say (?:hello|hi))\b", s.text) and who and who != "user":
+                plan.append({"action": "say", "text": f"Hello, {who.title()}!"})  # "say hello to Alex", "greet Robin"
+            return "find_person", slots, plan, f"Looking for {self._say_person(s.person, who)}."
         if s.kind in ("follow", "guide"):
             if s.user and s.person is None:
                 return "follow", {"target": "user"}, [{"action": "follow", "target": "user"}], "Following you."
@@ -1172,6 +1248,11 @@ class TaskParser:
                     names = [p.name.title() for p in there]
                     return TaskResult("clarify", "bring", slots, reply=f"To whom: {_or(names)}?", missing=["recipient"],
                                       choices=[p.name for p in there])
+            if w.observed and dest_place in w.rooms and dest_place not in w.furniture and \
+                    dest_place not in w.furniture.values():
+                # nobody there and nothing to put it on: ask before picking anything up
+                return TaskResult("clarify", "place", slots, missing=["target"], grounded=True,
+                                  reply=f"There is nothing to put it on in the {dest_place}. Where should I put it?")
             slots["target"] = dest_place
             return "place", slots, fetch + [{"action": "place", "target": dest_place}], \
                 f"Putting {label} {'in' if dest_place in w.rooms and dest_place not in w.furniture else 'on'} the {dest_place}."
@@ -1301,12 +1382,23 @@ class TaskParser:
         elif s.topic in ("name", "pose", "gender", "gesture"):
             if s.about is not None and s.about.empty and "there" in s.text.split():
                 return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
+            if s.about is None and s.person_ref:  # "what is he doing": the one said before, told to the user
+                if s.person is None or s.person.empty:
+                    return TaskResult("reject", "tell", slots, reply="Sorry, who do you mean?")
+                s.about, s.person, s.person_ref = s.person, None, False
             pq = s.about or PersonQuery()
             slots.update(_about_slots(pq))
             text = a.person(w, pq, s.topic)
             if not text:
                 look = ([{"action": "navigate", "location": pq.location or pq.room}] if pq.location or pq.room
                         else []) + [{"action": "find_person", **_desc(pq)}]
+            elif s.visit and s.person is None:
+                found = resolve_people(w, pq)
+                if found.known and len(found.items) == 1:  # went to find them: go, come back, say
+                    slots["recipient"] = "user"
+                    return "tell", slots, [{"action": "navigate", "location": found.items[0].name},
+                                           {"action": "navigate", "location": "user"},
+                                           {"action": "say", "text": text}], f"Going to {pq.describe()}."
         elif s.topic in ("which", "where"):
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
@@ -1459,6 +1551,7 @@ def _prep_before(toks: list[Tok], i: int) -> str:
 
 _BARE_PEOPLE = frozenset({"someone", "somebody", "anyone", "anybody", "people", "everyone", "everybody"})
 _POSSESSIVES = frozenset({"their", "his", "her", "my", "your", "its", "our"})
+_PERSON_PRONOUNS = frozenset({"their", "his", "her", "they", "he", "she", "him", "them"})
 _ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 _LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
                       "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",
@@ -1473,5 +1566,5 @@ want need like would'd id i'd i'll ill gonna wanna something anything everything
 is's what's whats where's wheres who's whos it's its there's theres they're theyre you're youre
 all both each every other another same such very really too much many more most less least located placed
 find found get got back here there again first finally then next lastly over front top side floor ground
-today currently presently
+today currently presently house making showing
 """.split())
