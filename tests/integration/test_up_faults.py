@@ -81,6 +81,9 @@ def deployment(tmp_path_factory):
     toml = write_deployment(tmp, f"tcp/127.0.0.1:{port}", ACTORS)
     with open(toml, "a") as f:  # one fixed path, as in deploy/local.toml: what a restart must not truncate
         f.write(f'[actors.recorder]\npath = "{tmp / "recordings" / "vta-up.rrd"}"\n')
+        # an ASR restarted on a loaded machine can take longer than the VAD's default 10 s wait to load its
+        # model: the utterance spoken meanwhile must wait for it (giving up is tested on its own, below)
+        f.write('[actors.vad]\nasr_wait_s = 120.0\n')
     log = open(tmp / "up.log", "w")
     # real time (no --fast): a navigation lasts long enough to be interrupted; cwd: its own out/ folder
     proc = subprocess.Popen(vta_argv("up", toml), cwd=tmp, stdout=log, stderr=subprocess.STDOUT,
