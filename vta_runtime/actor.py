@@ -105,6 +105,24 @@ class Inbox:
         return len(self.reliable) + len(self.lossy)
 
 
+class SeenIds:
+    """The ids seen so far, the newest `limit` of them: for a message that may come twice (a re-send after a
+    fault) and must be acted on once."""
+
+    def __init__(self, limit: int = 1024) -> None:
+        self.limit = limit
+        self._ids: dict[str, None] = {}  # insertion-ordered: the oldest goes first
+
+    def seen_before(self, key: str) -> bool:
+        """True when `key` came before; else remember it and say False."""
+        if key in self._ids:
+            return True
+        self._ids[key] = None
+        while len(self._ids) > self.limit:
+            self._ids.pop(next(iter(self._ids)))
+        return False
+
+
 class PeerWatch:
     """Dead-man bookkeeping for the actors one actor depends on.
 

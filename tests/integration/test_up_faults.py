@@ -8,6 +8,7 @@ leaves it working again, and each waits for the actor it hurt to be back before 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import math
 import os
@@ -15,6 +16,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -39,6 +41,15 @@ class Deployment:
         self.tmp, self.endpoint, self.proc = tmp, endpoint, proc
         self.history = tmp / "history" / "history.jsonl"
         self.recording = tmp / "recordings" / "vta-up.rrd"
+
+    @contextlib.contextmanager
+    def supervisor_paused(self) -> Iterator[None]:
+        """No restarts while inside: `vta up` itself is stopped (SIGSTOP), its actors and router run on."""
+        os.kill(self.proc.pid, signal.SIGSTOP)
+        try:
+            yield
+        finally:
+            os.kill(self.proc.pid, signal.SIGCONT)
 
     async def connect(self) -> tuple[Bus, RunObserver, "Heartbeats"]:
         bus = Bus.open(BusConfig(mode="client", connect=[self.endpoint]))
@@ -158,8 +169,7 @@ async def test_a_command_while_no_controller_runs_is_refused_said_and_kept(deplo
 
     try:
         old = beats.pid("controller")
-        os.kill(deployment.proc.pid, signal.SIGSTOP)  # no restart while we look
-        try:
+        with deployment.supervisor_paused():  # no restart while we look
             os.kill(old, signal.SIGKILL)
             deadline = time.monotonic() + 20
             while await controller_alive():
@@ -177,8 +187,6 @@ async def test_a_command_while_no_controller_runs_is_refused_said_and_kept(deplo
                                10), "the history does not keep the refusal"
             await asyncio.sleep(1.0)
             assert moved(obs.robot, at) < 0.02, "the robot moved without a controller"
-        finally:
-            os.kill(deployment.proc.pid, signal.SIGCONT)
         assert await beats.restarted("controller", old), "the controller was not restarted"
         deadline = time.monotonic() + 30
         while not await controller_alive():
@@ -377,14 +385,13 @@ async def test_an_utterance_spoken_while_the_asr_restarts_waits_for_it(deploymen
         ended: list[m.SpeechEnded] = []
         sub = bus.subscribe(keys.SPEECH, on_message=lambda k, msg: ended.append(msg)
                             if isinstance(msg, m.SpeechEnded) else None)
-        os.kill(deployment.proc.pid, signal.SIGSTOP)
         try:
-            os.kill(old, signal.SIGKILL)
-            # ("turn left": nothing like what the robot said in earlier tests, which its own-voice guard ignores)
-            await stream_audio(bus, load_audio(COMMANDS / "turn_left.wav"))
-            assert await until(lambda: ended, 30), "the VAD heard no end of speech"
+            with deployment.supervisor_paused():
+                os.kill(old, signal.SIGKILL)
+                # ("turn left": nothing like what the robot said in earlier tests, which its own-voice guard ignores)
+                await stream_audio(bus, load_audio(COMMANDS / "turn_left.wav"))
+                assert await until(lambda: ended, 30), "the VAD heard no end of speech"
         finally:
-            os.kill(deployment.proc.pid, signal.SIGCONT)
             sub.close()
         # the VAD kept the utterance while no ASR was alive, and hands it over once one is
         assert await until(lambda: any(r.source == "audio" for r in obs.utterances.values()), 60), "the VAD cut nothing"

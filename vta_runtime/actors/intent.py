@@ -13,7 +13,7 @@ import msgspec
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.actor import Actor
+from vta_runtime.actor import Actor, SeenIds
 
 
 class IntentSettings(msgspec.Struct, kw_only=True):
@@ -127,19 +127,12 @@ class IntentActor(Actor):
         self.dm = DialogManager(self.parser, DialogSettings(timeout_s=_PENDING_BOUND_S))
         self._pending_uid = ""  # the utterance whose question is pending
         self._said: list[tuple[Reply, float]] = []  # (a reply, monotonic deadline of its echo)
-        self._parsed: dict[str, None] = {}  # utterance ids already parsed (insertion-ordered, bounded)
+        self._parsed = SeenIds()  # utterance ids already parsed
 
     def already_parsed(self, uid: str) -> bool:
         """True for a second final of one utterance: a VAD re-sends what a vanished ASR may have answered
         already, and one command must never run twice ("turn left" turning twice)."""
-        if not uid:
-            return False
-        if uid in self._parsed:
-            return True
-        self._parsed[uid] = None
-        while len(self._parsed) > 1024:
-            self._parsed.pop(next(iter(self._parsed)))
-        return False
+        return bool(uid) and self._parsed.seen_before(uid)
 
     def own_voice(self, text: str) -> bool:
         """True when a transcript is the robot's own recent reply, heard back (`is_echo`)."""

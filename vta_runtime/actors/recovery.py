@@ -16,7 +16,7 @@ import numpy as np
 
 from vta_runtime import keys
 from vta_runtime import messages as m
-from vta_runtime.actor import Actor
+from vta_runtime.actor import Actor, SeenIds
 
 
 MAX_SPOKEN = 300  # characters of one reply: ~20 s of voice
@@ -76,7 +76,7 @@ class RecoveryActor(Actor):
 
             self.history = History(self.settings.history_dir)
         self._plans: dict[str, m.DialogTurn] = {}
-        self._ended: dict[str, None] = {}  # plans whose end was handled (insertion-ordered, bounded)
+        self._ended = SeenIds()  # plans whose end was handled
         self._pending_uid = ""
         # who is alive (liveliness tokens): a plan goes out only while a controller is there to carry it out
         self._alive: set[str] = set()
@@ -117,12 +117,9 @@ class RecoveryActor(Actor):
                 self._say("Sorry, I didn't catch that. Please say it again.", msg.utterance_id)
                 if self.history is not None:
                     self.history.append_unheard(msg.utterance_id, msg.reason)
-            case m.PlanResult() if msg.plan_id in self._ended:
+            case m.PlanResult() if self._ended.seen_before(msg.plan_id):
                 pass  # the same end again: the controller re-sends what a fault may have swallowed
             case m.PlanResult():
-                self._ended[msg.plan_id] = None
-                while len(self._ended) > 1024:
-                    self._ended.pop(next(iter(self._ended)))
                 done = self._plans.pop(msg.plan_id, None)
                 for r in msg.results:
                     # what the body found out is the answer: "I'm in the kitchen, holding the red cup"
