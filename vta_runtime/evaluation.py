@@ -55,6 +55,8 @@ class EvalSettings:
     verdicts: the endpointer holds a started command open and ends a whole one sooner, by the grammar's verdict
         on each pause's speculative transcript, as the VAD and ASR actors do (False: the hangover alone).
     endpointer: hearing.EndpointerSettings fields to change (the VAD actor's settings), e.g. {"hold_ms": 1200}.
+    greedy_first: a greedy decode first, kept when the parser acts on it (or, at a pause, it is the start of a
+        command), the beam for the rest, as the ASR actor does (None: the ASR actor's default).
     """
 
     domain: str = "home_robot"
@@ -74,6 +76,7 @@ class EvalSettings:
     parser_settings: object | None = None
     verdicts: bool = True
     endpointer: dict | None = None
+    greedy_first: bool | None = None
 
 
 def parse_snrs(text, noise: str | None) -> list:
@@ -292,16 +295,18 @@ def evaluate_audio(s: EvalSettings) -> dict:
     from vta_runtime.understanding.candidates import GrammarCandidates
     from vta_runtime.understanding.turn_end import OPEN, TurnEnd
 
+    from vta_runtime.actors.asr import AsrActorSettings
+
+    actor = AsrActorSettings()
     parser = Parser(load_domain(s.domain), s.parser_settings)
     grammar = GrammarCandidates(parser) if s.rescore else None
-    judge = TurnEnd(parser).wait_ms if s.verdicts else None
+    greedy_first = actor.greedy_first if s.greedy_first is None else bool(s.greedy_first)
+    turn_end = TurnEnd(parser) if s.verdicts or greedy_first else None
+    judge = turn_end.wait_ms if s.verdicts else None
     if s.asr is not None and not isinstance(s.asr, AsrSettings):
         raise EvalError(f"asr must be a hearing.AsrSettings, got {type(s.asr).__name__}")
     if s.asr is None:
-        from vta_runtime.actors.asr import AsrActorSettings
-
         # the ASR actor's own decoding (beam 5 and its n-best): what is measured is what the robot hears
-        actor = AsrActorSettings()
         asr = AsrSettings(model=s.model, beam_size=actor.beam_size, cpu_threads=actor.cpu_threads)
     else:
         asr = s.asr
@@ -318,17 +323,29 @@ def evaluate_audio(s: EvalSettings) -> dict:
     rng = np.random.default_rng(s.seed)
 
     def transcribe(pcm, judge=None):
-        """As the ASR actor does: a pause's words judged before rescoring; the start of a command not rescored."""
+        """As the ASR actor does: a pause's words (judge given) or a final's judged before rescoring; the start of a
+        command not rescored; greedy kept where the parser acts on it (or for the start of a command)."""
         verdict = ["unknown", None]
+        assessed = {}
+
+        def assess(text):
+            if text not in assessed:
+                assessed[text] = turn_end.assess(text)
+            return assessed[text]
 
         def on_text(res):
-            if res.is_speech:
-                verdict[:] = judge(res.text)
+            if res.is_speech and judge is not None:
+                verdict[:] = assess(res.text)[:2]
 
         def rescore(hyps):
             return [] if verdict[0] == OPEN else grammar.for_rescoring(hyps)
 
-        r = tr.transcribe(pcm, rescore=rescore if grammar else None, on_text=on_text if judge else None)
+        def keep_greedy(res):
+            v, _wait, acts = assess(res.text)
+            return acts or (v == OPEN and judge is not None)
+
+        r = tr.transcribe(pcm, rescore=rescore if grammar else None, on_text=on_text if turn_end is not None else None,
+                          keep_greedy=keep_greedy if greedy_first else None)
         return r, tuple(verdict)
 
     from tqdm import tqdm
@@ -383,6 +400,7 @@ def evaluate_audio(s: EvalSettings) -> dict:
                          "missed_speech_s": round(_missed_speech(
                              heard, heard.utterances[decisive][:2] if decisive is not None else None), 3),
                          "held_pauses": heard.held, "pause_decodes": heard.pause_decodes,
+                         "greedy": bool(r is not None and r.greedy),
                          "outcome": got["outcome"], "intent": got["intent"], "slots": got["slots"],
                          "latency_ms": {"vad": round(heard.vad_ms, 2), "asr": round(asr_ms, 2),
                                         "parse": round(parse_ms, 3), "rescore": round(rescore_ms, 2),

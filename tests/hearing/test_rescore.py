@@ -72,3 +72,28 @@ def test_rescoring_does_not_turn_chit_chat_into_a_command(robot_ear):
         p = parser.parse(r.text, asr_confidence=r.confidence, alternatives=r.alternatives,
                          rescored=list(zip(r.rescored, r.rescored_margins)))
         assert p.outcome != "act", (text, r.text, r.rescored[:3], r.rescored_margins[:3])
+
+
+def test_a_clear_command_is_kept_greedy_and_anything_else_goes_to_the_beam(robot_ear):
+    # keep_greedy: the greedy transcript of "turn left" is kept (no n-best, no rescoring, what on_text saw); told
+    # to go on, the same audio gets the beam's n-best and its rescoring, and on_text sees the beam's result
+    tr, parser, grammar = robot_ear
+    pcm = _speech("turn left")
+    seen, rescored = [], []
+    r = tr.transcribe(pcm, rescore=lambda h: rescored.append(h) or ["Turn right."], on_text=seen.append,
+                      keep_greedy=lambda res: "left" in res.text.lower())
+    assert r.greedy and "left" in r.text.lower() and r.alternatives == [] and rescored == [] and seen == [r]
+    seen.clear()
+    r = tr.transcribe(pcm, rescore=lambda h: rescored.append(h) or ["Turn right."], on_text=seen.append,
+                      keep_greedy=lambda res: False)
+    assert not r.greedy and "left" in r.text.lower() and r.alternatives and rescored and seen == [r]
+
+
+def test_a_failing_keep_greedy_callback_leaves_it_to_the_beam(robot_ear):
+    tr = robot_ear[0]
+
+    def broken(res):
+        raise RuntimeError("grammar gone")
+
+    r = tr.transcribe(_speech("turn left"), keep_greedy=broken)
+    assert not r.greedy and "left" in r.text.lower() and r.alternatives

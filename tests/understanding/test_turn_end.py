@@ -37,3 +37,16 @@ def test_the_home_grammar_judges_commands_and_answers(parser, heard, verdict):
     te = TurnEnd(parser)
     assert te.judge(heard) == verdict
     assert te.wait_ms(heard)[1] is None  # the home domain asks for no waits of its own: the VAD's settings
+
+
+@pytest.mark.parametrize("heard,exact", [
+    ("make me a latte with milk and sugar", True),                # a wording of the grammar, every word its own
+    ("Can I have a dark roast cappuccino?", True),
+    ("Can I have a single shot, smallest espresso with sugar?", False),  # "smallest": the grammar must stretch
+    ("Make me a medium cappuccino with", False),                  # the start of one: no command yet
+    ("hello there", False),
+])
+def test_only_a_command_heard_exactly_needs_no_wider_search(coffee, heard, exact):
+    verdict, wait, acts = coffee.assess(heard)
+    assert (verdict, wait) == coffee.wait_ms(heard)
+    assert acts is exact

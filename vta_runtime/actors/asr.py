@@ -5,7 +5,7 @@ Blocking inference runs in worker threads, never on the event loop, and no handl
 the inbox keeps flowing while the main ASR is busy, so the partials of a "stop" spoken during a
 long transcription still reach the stop spotter at once.
 
-Latency: when the VAD reports a pause (96 ms of silence) the audio so far is transcribed at once,
+Latency: when the VAD reports a pause (64 ms of silence) the audio so far is transcribed at once,
 speculatively, while the end-of-speech hangover runs. If the utterance then ends with the same
 speech end, that result is the final transcript (no second decode); if speech came back, it is
 discarded and the final audio is transcribed as usual.
@@ -47,6 +47,9 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
         acceptance greedy on benchmarks/speech_eval.py, for ~50 ms more ASR per command).
     partials: transcribe the growing utterance while the person speaks, only when the main ASR and
         the spotter are both idle, i.e. when a core is free (default True).
+    partial_after_s: ... and only once the utterance's audio is this long (default 2.0 s): a short command is over
+        by then, and a partial still decoding when its pause comes delays the turn verdict and the final by up to its
+        own decoding time (benchmarks/latency.py: speech end -> first command p50 451 -> 325 ms without partials).
     speculative: transcribe at the VAD's pause events so the final is ready at the end (default True).
     stop_spotter: run the dedicated stop check on the growing utterance (default True).
     stop_tail_s: seconds of the newest audio the spotter looks at (default 1.5).
@@ -62,6 +65,10 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     verdicts: answer each of the VAD's pause candidates with a TurnVerdict (understanding.TurnEnd on the
         speculative transcript, published as soon as it is decoded: before rescoring), so the VAD holds a
         started command open and ends a whole one sooner (default True).
+    greedy_first: decode each pause candidate and final greedily first and keep that when the parser acts on its
+        words as they stand (or they are the start of a command, or speech came back: no final then); the beam, its
+        n-best and the rescoring only for the rest (default True: the verdict, and the final of a clear command, in
+        about a fifth of a beam's decoding time; hearing.Transcriber.transcribe keep_greedy).
     """
 
     model: str = "tiny.en"
@@ -69,6 +76,7 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     cpu_threads: int = 2
     beam_size: int = 5
     partials: bool = True
+    partial_after_s: float = 2.0
     speculative: bool = True
     stop_spotter: bool = True
     stop_tail_s: float = 1.5
@@ -77,6 +85,7 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     domain: str = "home_robot"
     rescore: bool = True
     verdicts: bool = True
+    greedy_first: bool = True
 
 
 class AsrActor(Actor):
@@ -124,7 +133,7 @@ class AsrActor(Actor):
         self._grammar = None  # understanding.GrammarCandidates over the domain and the current world
         self._turn_end = None  # understanding.TurnEnd: what the words at a pause mean for the end of the turn
         self._parser = None
-        if s.rescore or s.bias or s.verdicts:
+        if s.rescore or s.bias or s.verdicts or s.greedy_first:
             await asyncio.to_thread(self._build_grammar, None)
 
     def _build_grammar(self, world: m.WorldState | None) -> None:
@@ -148,11 +157,18 @@ class AsrActor(Actor):
         if self.settings.bias:
             self.tr.set_bias(prompt=bias_prompt(parser))
         self._grammar = GrammarCandidates(parser) if self.settings.rescore else None
-        self._turn_end = TurnEnd(parser) if self.settings.verdicts else None
+        self._turn_end = TurnEnd(parser) if self.settings.verdicts or self.settings.greedy_first else None
 
     def _rescorer(self):
         g = self._grammar
         return g.for_rescoring if g is not None else None
+
+    def _acts_on(self):
+        """keep_greedy for a final: the greedy transcript is kept when the parser acts on it as it stands."""
+        turn = self._turn_end
+        if turn is None or not self.settings.greedy_first:
+            return None
+        return lambda res: res.is_speech and turn.assess(res.text)[2]
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
@@ -187,23 +203,41 @@ class AsrActor(Actor):
                 self._speculate(msg, pcm)
             return
         self._partial_n += 1
-        if self.settings.partials and self._busy == 0 and not stopped:
+        if self.settings.partials and self._busy == 0 and not stopped and \
+                pcm.size >= self.settings.partial_after_s * 16000:
             self.spawn(self._partial(msg, pcm), "partial")
 
     def _speculate(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
         loop = asyncio.get_running_loop()
         self._busy += 1
-        judge = self._turn_end
+        turn = self._turn_end
+        judge = turn if self.settings.verdicts else None
         answered: list[str] = []  # the verdict on this transcript, once judged
+
+        def came_back() -> bool:
+            return self._heard_until.get(msg.utterance_id, 0.0) > msg.t_end + 0.05
+
+        assessed: dict[str, tuple[str, float | None, bool]] = {}
+
+        def assess(text: str) -> tuple[str, float | None, bool]:
+            if text not in assessed:
+                assessed[text] = turn.assess(text)
+            return assessed[text]
 
         def on_text(res: Any) -> None:
             """In the ASR thread, before rescoring: the VAD learns what the words so far mean."""
             if judge is None:
                 return
-            verdict, wait = judge.wait_ms(res.text) if res.is_speech else ("unknown", None)
+            verdict, wait, _act = assess(res.text) if res.is_speech else ("unknown", None, False)
             answered.append(verdict)
             if not loop.is_closed():  # (shutting down)
                 loop.call_soon_threadsafe(self._verdict, msg, verdict, res.text, wait)
+
+        def keep_greedy(res: Any) -> bool:
+            # a command the parser acts on needs no wider search; the start of one, or audio that speech came back
+            # after, is no final (should the start be the final after all, the final decodes it again in full)
+            verdict, _wait, act = assess(res.text)
+            return act or (verdict == "open" and judge is not None) or came_back()
 
         rescorer = self._rescorer()
 
@@ -211,13 +245,13 @@ class AsrActor(Actor):
             # speech came back after this pause: this transcript is no final, its rescoring would only hold up the
             # next pause's (and its verdict); nor the start of a command while more is expected (should it be the
             # final after all, the final decodes it again with rescoring; vta eval does the same)
-            if rescorer is None or self._heard_until.get(msg.utterance_id, 0.0) > msg.t_end + 0.05 or \
-                    answered[:1] == ["open"]:  # (understanding.turn_end.OPEN)
+            if rescorer is None or came_back() or answered[:1] == ["open"]:  # (understanding.turn_end.OPEN)
                 return []
             return rescorer(hyps)
 
+        greedy = keep_greedy if self.settings.greedy_first and turn is not None else None
         fut = loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm, rescore=rescore,
-                                                                      on_text=on_text))
+                                                                      on_text=on_text, keep_greedy=greedy))
 
         def done(f: Any) -> None:
             self._busy -= 1
@@ -324,8 +358,8 @@ class AsrActor(Actor):
         if res is None:
             self._busy += 1
             try:
-                res = await loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm,
-                                                                                     rescore=self._rescorer()))
+                res = await loop.run_in_executor(self._asr_pool, functools.partial(
+                    self.tr.transcribe, pcm, rescore=self._rescorer(), keep_greedy=self._acts_on()))
             finally:
                 self._busy -= 1
         self.final_stats.append((msg.utterance_id, hit, (time.monotonic() - t0) * 1000.0, float(res.asr_ms)))

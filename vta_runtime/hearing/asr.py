@@ -104,6 +104,7 @@ class AsrResult(msgspec.Struct, kw_only=True):
     rescored_margins: list[float] = []
     rescore_ms: float = 0.0
     words: list[tuple[str, float, float]] = []  # (word, start s, end s), with transcribe(words=True)
+    greedy: bool = False  # decoded greedily and kept so (transcribe(keep_greedy=...)): no beam, n-best or rescoring
 
 
 def compression_ratio(text: str) -> float:
@@ -323,7 +324,8 @@ class Transcriber:
     def transcribe(self, pcm: np.ndarray, partial: bool = False, *, use_prompt: bool = True,
                    window: str | None = None, max_new_tokens: int | None = None,
                    rescore: Callable[[list[str]], list[str]] | None = None, words: bool = False,
-                   on_text: Callable[[AsrResult], None] | None = None) -> AsrResult:
+                   on_text: Callable[[AsrResult], None] | None = None,
+                   keep_greedy: Callable[[AsrResult], bool] | None = None) -> AsrResult:
         """Transcribe 16 kHz mono float32 audio (blocking: call it through asyncio.to_thread).
 
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
@@ -338,6 +340,11 @@ class Transcriber:
         on_text: called (in this thread) with the result as soon as the transcript is decoded and judged, before
             rescoring and word timing: what the words mean can be acted on while the rest runs. Its failure is
             logged and costs nothing else.
+        keep_greedy: with beam_size > 1, decode greedily first (a fifth of a beam's cost on a short command) and call
+            keep_greedy with that result (if it is speech): True keeps it (no beam, no rescoring: `greedy` is set on
+            the result; e.g. the words already form a command the parser acts on, or they are no final at all), False
+            runs the beam on the same encoder output and goes on as without keep_greedy. on_text then gets the result
+            kept. A failing callback counts as False.
         """
         a = np.asarray(pcm)
         if a.ndim != 1:
@@ -348,12 +355,12 @@ class Transcriber:
             if self._model is None:
                 self._load()
             res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens,
-                                   rescore, words, on_text)
+                                   rescore, words, on_text, keep_greedy)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
     def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None, words=False,
-                    on_text=None) -> AsrResult:
+                    on_text=None, keep_greedy=None) -> AsrResult:
         s = self.settings
         audio_s = x.size / SAMPLE_RATE
         res = AsrResult(audio_s=audio_s, partial=partial, language=self._tok.language_code)
@@ -364,12 +371,31 @@ class Transcriber:
             res.reason = "no speech (vad)"
             return res
         # Whisper only sees 30 s at a time; longer audio (rare: the endpointer caps utterances) goes window by window.
-        texts, parts = [], []
-        for i in range(0, x.size, _FULL_FRAMES * _HOP):
-            part = self._decode(x[i:i + _FULL_FRAMES * _HOP], use_prompt, window, max_new_tokens, res)
-            parts.append(part)
-            if part["text"]:
-                texts.append(part["text"])
+        starts = range(0, x.size, _FULL_FRAMES * _HOP)
+        first = keep_greedy is not None and not partial and s.beam_size > 1 and len(starts) == 1
+        parts = [self._decode(x[i:i + _FULL_FRAMES * _HOP], use_prompt, window, max_new_tokens, res,
+                              beam=1 if first else None) for i in starts]
+        self._fill(res, parts)
+        if first:
+            try:
+                res.greedy = bool(res.is_speech and keep_greedy(res))
+            except Exception as e:  # the caller's code: the beam decides then
+                log.warning("keep_greedy callback failed: %s: %s", type(e).__name__, e)
+            if not res.greedy:  # the beam, on the same encoder output
+                parts = [self._decode(x, use_prompt, window, max_new_tokens, res, enc=parts[0]["enc"])]
+                self._fill(res, parts)
+        self._on_text(on_text, res)
+        if not res.is_speech or res.greedy:
+            pass
+        elif rescore is not None and not partial and len(parts) == 1:
+            self._rescore(res, rescore, *parts[0]["enc"])
+        if words and res.is_speech and len(parts) == 1:
+            self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
+        return res
+
+    def _fill(self, res: AsrResult, parts: list[dict]) -> None:
+        """The result's text, scores and judgement from the decoded windows."""
+        texts = [p["text"] for p in parts if p["text"]]
         best = min(parts, key=lambda p: p["avg_logprob"])  # the weakest window decides
         raw = " ".join(texts).strip()
         res.text = repair_loops(raw)
@@ -383,18 +409,14 @@ class Transcriber:
         if not res.is_speech:
             res.text = ""
             res.alternatives = []
+
+    @staticmethod
+    def _on_text(on_text, res: AsrResult) -> None:
         if on_text is not None:
             try:
                 on_text(res)
             except Exception as e:  # the caller's code: its failure must not lose the transcript
                 log.warning("on_text callback failed: %s: %s", type(e).__name__, e)
-        if not res.is_speech:
-            pass
-        elif rescore is not None and not partial and len(parts) == 1:
-            self._rescore(res, rescore, *parts[0]["enc"])
-        if words and res.is_speech and len(parts) == 1:
-            self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
-        return res
 
     def _align_words(self, res: AsrResult, enc, frames: int) -> None:
         """Word start/end times of the transcript from the decoder's cross-attention (caller holds the lock);
@@ -406,24 +428,30 @@ class Transcriber:
         res.words = [(w["word"].strip(), round(float(w["start"]), 3), round(float(w["end"]), 3))
                      for w in (found[0] if found else []) if w["word"].strip()]
 
-    def _decode(self, x, use_prompt, window, max_new_tokens, res) -> dict:
+    def _decode(self, x, use_prompt, window, max_new_tokens, res, beam: int | None = None, enc=None) -> dict:
+        """One window decoded: beam (None: greedy for partials, else settings.beam_size); enc: the (encoder output,
+        frames) of this same audio from an earlier decode, reused."""
         import ctranslate2
 
         s = self.settings
-        fe = self._model.feature_extractor
-        if window == "full":
-            n = _FULL_FRAMES
-        else:
-            n = min(_FULL_FRAMES, int(math.ceil((x.size / _HOP + s.pad_s * 100) / 2.0)) * 2)
-        padded = np.zeros(n * _HOP, np.float32)
-        padded[:min(x.size, padded.size)] = x[:padded.size]
-        feats = fe(padded, padding=0)[:, :n]
-        if feats.shape[1] < n:
-            feats = np.pad(feats, ((0, 0), (0, n - feats.shape[1])), constant_values=float(feats.min()))
-        res.window_s = max(res.window_s, n / 100.0)
-        sv = ctranslate2.StorageView.from_array(np.ascontiguousarray(feats[None], dtype=np.float32))
         model = self._model.model
-        enc = model.encode(sv, to_cpu=False)
+        if enc is not None:
+            enc, half = enc
+            n = 2 * half
+        else:
+            fe = self._model.feature_extractor
+            if window == "full":
+                n = _FULL_FRAMES
+            else:
+                n = min(_FULL_FRAMES, int(math.ceil((x.size / _HOP + s.pad_s * 100) / 2.0)) * 2)
+            padded = np.zeros(n * _HOP, np.float32)
+            padded[:min(x.size, padded.size)] = x[:padded.size]
+            feats = fe(padded, padding=0)[:, :n]
+            if feats.shape[1] < n:
+                feats = np.pad(feats, ((0, 0), (0, n - feats.shape[1])), constant_values=float(feats.min()))
+            sv = ctranslate2.StorageView.from_array(np.ascontiguousarray(feats[None], dtype=np.float32))
+            enc = model.encode(sv, to_cpu=False)
+        res.window_s = max(res.window_s, n / 100.0)
         tok = self._tok
         if self.multilingual and s.language == "auto":
             lang_probs = model.detect_language(enc)[0]
@@ -437,7 +465,8 @@ class Transcriber:
         dur = x.size / SAMPLE_RATE
         new = max_new_tokens or int(math.ceil(dur * s.tokens_per_s)) + s.extra_tokens
         # partials are a preview (and compete with the final for the cores): greedy
-        beam = 1 if res.partial else s.beam_size
+        if beam is None:
+            beam = 1 if res.partial else s.beam_size
         out = model.generate(enc, [prompt], beam_size=beam, num_hypotheses=beam,
                              max_length=_max_length(len(prompt), new), return_scores=True,
                              return_no_speech_prob=True, suppress_blank=True, suppress_tokens=[-1])[0]

@@ -32,7 +32,8 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     pause_ms: after this much silence inside an open utterance a 'pause' event carries the audio up to
         then (0 = never). The ASR transcribes it speculatively while the hangover runs, so the final
         transcript is ready when the end is confirmed (its t_end equals the 'end' event's t_end when
-        no speech came back). 96 ms: long enough that Silero's trailing frames are past.
+        no speech came back). 64 ms (two frames: Silero's trailing frames are past; picovoice_dev 99.4% -> 99.7%, and
+        each turn verdict 32 ms sooner than at 96 ms).
     verdicts: wait at each pause for a turn verdict (`Endpointer.verdict`): whether the words so far are a
         whole command nothing can follow ('complete': the utterance ends after complete_ms of silence), a whole
         command that may go on ('continuable': after continue_ms), the start of one ('open': only after
@@ -53,7 +54,7 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     pre_roll_ms: float = 320.0
     max_utterance_s: float = 15.0
     partial_interval_ms: float = 320.0
-    pause_ms: float = 96.0
+    pause_ms: float = 64.0
     verdicts: bool = False
     hold_ms: float = 1500.0
     complete_ms: float = 96.0

@@ -76,37 +76,48 @@ class TurnEnd:
 
     def wait_ms(self, text: str) -> tuple[str, float | None]:
         """(verdict, the silence in ms the grammar asks for before the turn ends, or None: the endpointer's own)."""
-        v, wording = self._judge(text)
+        v, wait, _acts = self.assess(text)
+        return v, wait
+
+    def assess(self, text: str) -> tuple[str, float | None, bool]:
+        """(verdict, wait in ms as `wait_ms`, whether the words are exactly one of the grammar's wordings, every word
+        its own, and the parser acts on them as they stand: a command that a wider search of the audio need not look
+        past; a word the grammar must stretch to explain, "smallest espresso", "medium-sized mocha", leaves it to
+        that search; never raises)."""
+        v, wording, outcome = self._judge(text)
+        wait = None
         if v == OPEN:
-            return v, self.hold_ms
-        if v == CONTINUABLE and (wording in self._slot_starts or (
+            wait = self.hold_ms
+        elif v == CONTINUABLE and (wording in self._slot_starts or (
                 wording not in self._wordings and " ".join(wording.split()[-3:]) in self._slot_start_ends)):
-            return v, self.continue_ms
-        return v, None
+            wait = self.continue_ms
+        return v, wait, outcome == "act" and wording in self._wordings
 
     def judge(self, text: str) -> str:
         """COMPLETE, CONTINUABLE, OPEN or UNKNOWN for the words heard so far (never raises)."""
         return self._judge(text)[0]
 
-    def _judge(self, text: str) -> tuple[str, str]:
+    def _judge(self, text: str) -> tuple[str, str, str]:
+        """(verdict, the wording heard, the parse's outcome or "")."""
         if not isinstance(text, str) or not text.strip() or len(text) > self.parser.settings.max_chars:
-            return UNKNOWN, ""
+            return UNKNOWN, "", ""
         try:
             toks = [w for w in self.parser.normalize(text) if w != ","]
         except Exception:  # a judgement is an optimisation: the endpointer's own rule is the fallback
-            return UNKNOWN, ""
+            return UNKNOWN, "", ""
         if not toks:
-            return UNKNOWN, ""
+            return UNKNOWN, "", ""
         if toks[-1] in self.joining:
-            return OPEN, ""
+            return OPEN, "", ""
         p = self.parser.parse(text, remember=False)
         wording = " ".join(self.parser._spot(self.parser._strip_seq(toks, self.parser.fillers))[0])
         if p.outcome in ("act", "confirm"):
             # a wording heard exactly that nothing follows: the end; else (or not heard exactly) it may go on
-            return (COMPLETE if wording in self._wordings and wording not in self._starts else CONTINUABLE), wording
+            return (COMPLETE if wording in self._wordings and wording not in self._starts else CONTINUABLE), wording, \
+                p.outcome
         # the start of a wording (one that begins with the command's own words: a lone value is an answer, "the blue
         # one", not the start of a command), or an intent that lacks a slot ("go ...")
         if (wording in self._starts and wording.split()[0] not in ("\u00a7", "#")) or \
                 (p.outcome == "clarify" and p.missing and not p.unknown and p.intent):
-            return OPEN, wording
-        return UNKNOWN, wording
+            return OPEN, wording, p.outcome
+        return UNKNOWN, wording, p.outcome
