@@ -64,6 +64,17 @@ def test_asr_alternatives_are_used(parser):
     assert r.outcome == "act" and r.slots == {"location": "kitchen"}
 
 
+def test_speech_that_means_nothing_is_never_acted_on_through_another_reading(parser):
+    # tiny.en's n-best for a remark at 12 dB (benchmarks/speech_eval.py): the second reading is a command, the heard one
+    # is none: the robot asks, it does not pick anything up
+    r = parser.parse("It's cold in the hallway.", alternatives=["It's golden in the hallway.", "It is holding the hallway."])
+    assert r.outcome == "confirm" and r.reply.startswith("Did you mean")
+    # one word that another reading of the sound hears as no command (a Speech Commands "house"): asked; a stop never
+    assert parser.parse("Pause.", alternatives=["House."]).outcome == "confirm"
+    assert parser.parse("Pause.", alternatives=["Pause"]).outcome == "act"
+    assert parser.parse("Stop.", alternatives=["Top."]).outcome == "act"
+
+
 def test_low_asr_confidence_asks_or_rejects(parser):
     assert parser.parse("go to the kitchen", asr_confidence=0.4).outcome == "confirm"
     assert parser.parse("go to the kitchen", asr_confidence=0.1).outcome == "reject"

@@ -27,16 +27,21 @@ def test_an_imported_grammar_judges_its_orders(coffee, heard, verdict, wait):
     assert coffee.wait_ms(heard) == (verdict, wait)
 
 
-@pytest.mark.parametrize("heard,verdict", [
-    ("go to the", OPEN), ("go", OPEN), ("go to the kitchen and", OPEN), ("pick up", OPEN),
-    ("turn around", COMPLETE), ("put the glass on the desk", COMPLETE),
-    ("go to the kitchen", CONTINUABLE),  # "... now", "... please" may follow: the hangover, as before
-    ("the blue one", UNKNOWN), ("kitchen", UNKNOWN), ("yes", UNKNOWN), ("tell me a story", UNKNOWN),  # (no command: a joke is one now)
+@pytest.mark.parametrize("heard,verdict,wait", [
+    ("go to the", OPEN, None), ("go", OPEN, None), ("go to the kitchen and", OPEN, None), ("pick up", OPEN, None),
+    ("turn around", COMPLETE, None), ("put the glass on the desk", COMPLETE, None),
+    ("go to the kitchen", CONTINUABLE, TurnEnd.SETTLE_MS),  # only "... now", "... please" may follow: ends soon
+    ("turn left", CONTINUABLE, None),  # "... by 90 degrees" may follow: the VAD's continue_ms (the hangover)
+    ("the blue one", UNKNOWN, None), ("kitchen", UNKNOWN, None), ("yes", UNKNOWN, None),
+    ("tell me a story", UNKNOWN, None),  # (no command: a joke is one now)
 ])
-def test_the_home_grammar_judges_commands_and_answers(parser, heard, verdict):
+def test_the_home_grammar_judges_commands_and_answers(parser, heard, verdict, wait):
     te = TurnEnd(parser)
     assert te.judge(heard) == verdict
-    assert te.wait_ms(heard)[1] is None  # the home domain asks for no waits of its own: the VAD's settings
+    # the home domain asks for no waits of its own (the VAD's settings), but a whole command nothing but words may
+    # follow ends after the settle time
+    assert te.wait_ms(heard) == (verdict, wait)
+    assert TurnEnd(parser, settle_ms=0).wait_ms(heard)[1] is None
 
 
 @pytest.mark.parametrize("heard,exact", [

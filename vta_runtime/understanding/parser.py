@@ -344,13 +344,21 @@ class Parser:
         except (TypeError, ValueError):
             asr = 0.0
         texts = [text] + self._usable_alternatives(text, alternatives)
-        best = None
+        best = first = None
         for k, tx in enumerate(texts):
             p = self._parse_one(tx, context, asr * (self.settings.alternative_penalty if k else 1.0))
+            first = first or p
             if best is None or (_RANK[p.outcome], -p.confidence) < (_RANK[best.outcome], -best.confidence):
                 best = p
             if k == 0 and p.outcome == "act" and p.quality >= 1.0:
                 break  # an exact match of the best transcript: a penalized alternative cannot rank higher
+        if best.outcome == "act" and ((best is not first and first.outcome == "reject") or
+                                      (best is first and self._lone_word_in_doubt(texts))):
+            # the best transcript means nothing to the grammar; that another reading of the same sound does is no
+            # reason to act ("It's cold in the hallway" -> n-best "It is holding the hallway" -> pick); or one word
+            # that another reading hears as no command ("Pause." / "House.", said "house"): ask
+            best.outcome = "confirm"
+            best.reply = _did_you_mean(best.act_reply or best.reply)
         if best.outcome != "act" and rescored:
             best = self._rescued(best, texts, context, asr, rescored)
         if best.outcome == "act" and len(texts) > 1 and any(self._negated(self.normalize(t)) for t in texts) \
@@ -406,6 +414,14 @@ class Parser:
         if p.outcome == best.outcome == "confirm" and margin >= s.rescore_replace_margin and p.confidence > best.confidence:
             return p  # two questions: the one the audio supports well enough
         return best
+
+    def _lone_word_in_doubt(self, texts: list) -> bool:
+        """One word heard (no stop word: a stop is never questioned), and an alternative reading of it that the
+        grammar rejects."""
+        toks = [w for w in self.normalize(texts[0]) if w != ","]
+        if len(toks) != 1 or any(toks[:len(w)] == w for w in self._stop_words):
+            return False
+        return any(self._parse_one(t, None, 1.0).outcome == "reject" for t in texts[1:])
 
     def _usable_alternatives(self, text, alternatives) -> list[str]:
         """The ASR's n-best alternatives that may stand in for the best transcript.

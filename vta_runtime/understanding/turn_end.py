@@ -22,8 +22,13 @@ class TurnEnd:
     a transcript the parser accepts is complete; one that names an intent but lacks a required slot is open.
     """
 
-    def __init__(self, parser):
+    #: silence (ms) after a command heard exactly that other wordings go on from only with words that change nothing
+    #: ("go to the kitchen" ... "now" / "please"): the turn ends this soon (a "please" after it is heard on its own)
+    SETTLE_MS = 128.0
+
+    def __init__(self, parser, settle_ms: float | None = None):
         self.parser = parser
+        self.settle_ms = self.SETTLE_MS if settle_ms is None else float(settle_ms)
         d = parser.domain
         final: set[str] = set()
         words: set[str] = set(ARTICLES)
@@ -82,8 +87,8 @@ class TurnEnd:
     def assess(self, text: str) -> tuple[str, float | None, bool]:
         """(verdict, wait in ms as `wait_ms`, whether the words are exactly one of the grammar's wordings, every word
         its own, and the parser acts on them as they stand: a command that a wider search of the audio need not look
-        past; a word the grammar must stretch to explain, "smallest espresso", "medium-sized mocha", leaves it to
-        that search; never raises)."""
+        past; a word the grammar must stretch to explain, "smallest espresso", "medium-sized mocha", or a lone word,
+        leaves it to that search; never raises)."""
         v, wording, outcome = self._judge(text)
         wait = None
         if v == OPEN:
@@ -91,7 +96,10 @@ class TurnEnd:
         elif v == CONTINUABLE and (wording in self._slot_starts or (
                 wording not in self._wordings and " ".join(wording.split()[-3:]) in self._slot_start_ends)):
             wait = self.continue_ms
-        return v, wait, outcome == "act" and wording in self._wordings
+        elif v == CONTINUABLE and wording in self._wordings and self.settle_ms > 0:
+            wait = self.settle_ms  # only words may follow, no slot: a whole command, heard exactly
+        # (one word is the least context: its n-best decides, as the parser asks of a lone word)
+        return v, wait, outcome == "act" and wording in self._wordings and len(text.split()) > 1
 
     def judge(self, text: str) -> str:
         """COMPLETE, CONTINUABLE, OPEN or UNKNOWN for the words heard so far (never raises)."""
