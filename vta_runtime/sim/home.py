@@ -1,4 +1,4 @@
-"""HomeSim: the MuJoCo home with the humanoid and its onboard skill controllers."""
+"""HomeSim: the MuJoCo home with the humanoid, its safety layer, and the body (`Body`) its onboard skills drive."""
 from __future__ import annotations
 
 import math
@@ -11,12 +11,15 @@ import numpy as np
 from ..messages.core import Furniture, Person, Place, Pose2D, UserState, WorldObject, WorldState
 from .arm import ArmIK
 from .event import SimEvent
+from .goals import make
 from .grid import OccupancyGrid
 from .layout import HOUSE_X, HOUSE_Y, Layout, body_name, room_of
+from .model import geom_extent, read_categories, set_weld
+from .names import describe, norm
 from .people import People
+from .safety import collision_ahead
 from .scene import ARM_JOINTS, ROBOT_GROUP, shipped_mjcf_path
 from .settings import SimSettings
-from . import skills
 
 
 def wrap(a: float) -> float:
@@ -63,9 +66,9 @@ class HomeSim:
         specs = s.people if s.people is not None else self.layout.people
         self.people = People(m, d, tuple(specs), self.layout.furniture)
         for p in self.people:
-            if not self._in_house(p.x, p.y):
+            if not self.in_house(p.x, p.y):
                 raise ValueError(f"{p.name} must be inside the house")
-        self.categories = self._read_categories()
+        self.categories = read_categories(m, self.objects)
         # commands
         self.cmd = np.zeros(3)  # desired body-frame (vx, vy, wz) from the running skill
         self.vel = np.zeros(3)  # limited body-frame command actually sent
@@ -123,7 +126,7 @@ class HomeSim:
         self.obj_body = {o.name: m.body(body_name(o.name)).id for o in self.layout.objects}
         self.obj_qadr = {o.name: int(m.jnt_qposadr[m.joint(body_name(o.name)).id])
                          for o in self.layout.objects}
-        self.obj_geom_size = {o.name: self._extent(self.obj_geom[o.name]) for o in self.layout.objects}
+        self.obj_geom_size = {o.name: geom_extent(m, self.obj_geom[o.name]) for o in self.layout.objects}
         self.user_mocap = int(m.body_mocapid[m.body("user").id])
         self.user_hand_body = m.body("user_hand").id
         self.eye_site = m.site("eye").id
@@ -187,14 +190,14 @@ class HomeSim:
         if not isinstance(args, dict):
             return self._reject(goal_id, action, "the arguments must be a mapping")
         try:
-            gen_or_reason = skills.make(self, action, args)
+            gen_or_reason = make(self, action, args)
         except (TypeError, ValueError, KeyError) as exc:  # malformed arguments: refuse, don't crash
             gen_or_reason = f"I can't {action} with those arguments ({exc})"
         if isinstance(gen_or_reason, str):
             return self._reject(goal_id, action, gen_or_reason)
         if action == "status":  # answers at once and never preempts the running goal
             self.pending.append(SimEvent(kind="accepted", goal_id=goal_id, action=action))
-            text = skills.describe(self)
+            text = describe(self)
             self.pending.append(SimEvent(kind="result", goal_id=goal_id, action=action,
                                          status="succeeded", reason=text, progress=1.0, text=text))
             return True, ""
@@ -301,7 +304,7 @@ class HomeSim:
         pts = []
         for p in points:
             x, y = float(p[0]), float(p[1])
-            if not (math.isfinite(x) and math.isfinite(y)) or not self._in_house(x, y):
+            if not (math.isfinite(x) and math.isfinite(y)) or not self.in_house(x, y):
                 raise ValueError(f"user path point {p!r} is outside the house")
             pts.append((x, y))
         speed = float(speed)
@@ -311,7 +314,7 @@ class HomeSim:
 
     def set_user_pose(self, x: float, y: float, yaw_deg: float = 0.0) -> None:
         """Put the user somewhere at once (tests, scripted scenes)."""
-        if not self._in_house(x, y):
+        if not self.in_house(x, y):
             raise ValueError("the user must stand inside the house")
         self.data.mocap_pos[self.user_mocap] = [x, y, 0.0]
         a = math.radians(yaw_deg)
@@ -322,7 +325,7 @@ class HomeSim:
                      posture: str | None = None, gesture: str | None = None) -> None:
         """Put someone of the household somewhere, and/or change their posture or gesture (tests, scenarios)."""
         px, py, _ = self.people.pose(name) if name in self.people else (0.0, 0.0, 0.0)
-        if not self._in_house(x if x is not None else px, y if y is not None else py):
+        if not self.in_house(x if x is not None else px, y if y is not None else py):
             raise ValueError(f"{name} must be inside the house")
         self.people.place(name, x, y, yaw_deg, posture, gesture)
         mujoco.mj_kinematics(self.model, self.data)
@@ -350,10 +353,10 @@ class HomeSim:
 
     def add_place(self, name: str, x: float, y: float, yaw: float = 0.0) -> None:
         """Add a named place (yaw degrees); it must be inside the house and free for the robot."""
-        name = skills.norm(name)
+        name = norm(name)
         if not name:
             raise ValueError("a place needs a name")
-        if not all(math.isfinite(v) for v in (x, y, yaw)) or not self._in_house(x, y):
+        if not all(math.isfinite(v) for v in (x, y, yaw)) or not self.in_house(x, y):
             raise ValueError(f"({x}, {y}) is outside the house")
         if self.grid.clearance_at(x, y) < self.inflation:
             raise ValueError(f"({x:.2f}, {y:.2f}) is too close to a wall or furniture")
@@ -442,51 +445,59 @@ class HomeSim:
                     b = True
         return a, b
 
-    def set_weld(self, hand: str, obj: str, on: bool) -> None:
-        """(De)activate the weld hand<->object, holding their current relative pose."""
-        m, d = self.model, self.data
-        eq = m.equality(f"{hand}:{body_name(obj)}").id
-        if on:
-            b1, b2 = m.eq_obj1id[eq], m.eq_obj2id[eq]
-            p1, q1 = d.xpos[b1], d.xquat[b1]
-            p2, q2 = d.xpos[b2], d.xquat[b2]
-            q1inv = np.zeros(4)
-            mujoco.mju_negQuat(q1inv, q1)
-            rel_p = np.zeros(3)
-            mujoco.mju_rotVecQuat(rel_p, p2 - p1, q1inv)
-            rel_q = np.zeros(4)
-            mujoco.mju_mulQuat(rel_q, q1inv, q2)
-            # eq_data for a weld: anchor(3), relpos(3), relquat(4), torquescale(1)
-            m.eq_data[eq, 0:3] = 0.0
-            m.eq_data[eq, 3:6] = rel_p
-            m.eq_data[eq, 6:10] = rel_q
-            m.eq_data[eq, 10] = 1.0
-        d.eq_active[eq] = 1 if on else 0
+    def yaw_rate(self) -> float:
+        """Base yaw rate (rad/s)."""
+        return float(self.data.qvel[self.vyaw_i])
 
-    def _read_categories(self) -> dict[str, str]:
-        """Object categories from the model's custom text (`category:<body>`)."""
-        m = self.model
-        out = {}
-        for i in range(m.ntext):
-            key = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_TEXT, i) or ""
-            if key.startswith("category:"):
-                adr, n = int(m.text_adr[i]), int(m.text_size[i])
-                body = key.removeprefix("category:")
-                name = next((o for o in self.objects if body_name(o) == body), None)
-                if name:
-                    out[name] = bytes(m.text_data[adr:adr + n - 1]).decode()
-        return out
+    def user_hand(self) -> np.ndarray:
+        """World position of the user's hand."""
+        return self.data.xpos[self.user_hand_body].copy()
 
-    def _extent(self, g: int) -> tuple[float, float, float]:
-        """Full size (x, y, z, metres) of a geom as modelled."""
-        t, sz = self.model.geom_type[g], self.model.geom_size[g]
-        if t == mujoco.mjtGeom.mjGEOM_BOX:
-            return float(2 * sz[0]), float(2 * sz[1]), float(2 * sz[2])
-        if t == mujoco.mjtGeom.mjGEOM_CYLINDER:
-            return float(2 * sz[0]), float(2 * sz[0]), float(2 * sz[1])
-        if t == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            return float(2 * sz[0]), float(2 * sz[0]), float(2 * (sz[1] + sz[0]))
-        return float(2 * sz[0]), float(2 * sz[0]), float(2 * sz[0])
+    def object_mass(self, name: str) -> float:
+        """An object's mass (kg) as modelled."""
+        return float(self.model.body_mass[self.obj_body[name]])
+
+    def joints(self) -> np.ndarray:
+        """The joint positions now (a copy: a start for the arm's IK)."""
+        return self.data.qpos.copy()
+
+    def joints_at(self, x: float, y: float, yaw: float) -> np.ndarray:
+        """The joint positions with the base at (x, y, yaw) and both arms straight down (for reach checks)."""
+        q = self.data.qpos.copy()
+        q[self.qx], q[self.qy], q[self.qyaw] = x, y, yaw
+        q[self.ik["r"].qadr] = 0.0
+        q[self.ik["l"].qadr] = 0.0
+        return q
+
+    def eye_position(self) -> np.ndarray:
+        """World position of the head's camera."""
+        return self.data.site_xpos[self.eye_site].copy()
+
+    def grasp_point(self, side: str) -> np.ndarray:
+        """World position of a hand's grasp site."""
+        return self.data.site_xpos[self.grasp_site[side]].copy()
+
+    def grasp(self, side: str, name: str) -> None:
+        """Hold `name` in the hand (weld it where it is) and close the fingers where they touch it."""
+        set_weld(self.model, self.data, f"{side}_hand", name, True)
+        self.fingers[side] = max(0.0, float(np.mean(self.data.qpos[self.q_finger[side]])) - 0.003)
+        self.held, self.held_side = name, side
+
+    def release(self, side: str, name: str) -> None:
+        """Let go of `name` and open the hand."""
+        set_weld(self.model, self.data, f"{side}_hand", name, False)
+        self.fingers[side] = 0.1
+        self.held = ""
+
+    def hand_over(self, side: str, name: str, who: str) -> None:
+        """The user's or a person's hand takes `name` from the robot's, which lets go."""
+        self.release(side, name)
+        if who == "user":
+            set_weld(self.model, self.data, "user_hand", name, True)
+            self.user_has.add(name)
+        else:
+            set_weld(self.model, self.data, self.people.hand_weld_body(who), name, True)
+            self.people.people[who].carrying.add(name)
 
     # ---- control internals -------------------------------------------------
     def _finish(self, goal: Goal, status: str, reason: str) -> None:
@@ -499,7 +510,8 @@ class HomeSim:
                                      status="rejected", reason=reason))
         return False, reason
 
-    def _in_house(self, x: float, y: float) -> bool:
+    def in_house(self, x: float, y: float) -> bool:
+        """Whether (x, y) is inside the house's outer walls."""
         return 0.0 < x < HOUSE_X and 0.0 < y < HOUSE_Y
 
     def _apply_base(self) -> None:
@@ -511,7 +523,11 @@ class HomeSim:
             want[:2] *= s.max_speed / sp
         want[2] = float(np.clip(want[2], -s.max_yaw_rate, s.max_yaw_rate))
         # Stop on a predicted collision (translation only: the round base can always turn).
-        self.blocked = self._predict_collision(want)
+        cx, cy, _ = self.user_pose()
+        # the user and everyone else: (x, y, the distance the robot's centre must keep)
+        bodies = [(cx, cy, s.robot_radius + s.user_radius)] + \
+            [(p.x, p.y, s.robot_radius + s.person_radius) for p in self.people]
+        self.blocked = collision_ahead(self.grid, s, self.pose(), self.vel, want, bodies)
         if self.blocked:
             want[:2] = 0.0
             if math.hypot(self.vel[0], self.vel[1]) > 0.05:
@@ -533,33 +549,6 @@ class HomeSim:
         ctrl[self.a_base[0]] = c * self.vel[0] - s_ * self.vel[1]
         ctrl[self.a_base[1]] = s_ * self.vel[0] + c * self.vel[1]
         ctrl[self.a_base[2]] = self.vel[2]
-
-    def _predict_collision(self, want: np.ndarray) -> bool:
-        s = self.settings
-        v = max(math.hypot(want[0], want[1]), math.hypot(self.vel[0], self.vel[1]))
-        if v < 1e-3 or math.hypot(want[0], want[1]) < 1e-3:
-            return False
-        x, y, yaw = self.pose()
-        c, s_ = math.cos(yaw), math.sin(yaw)
-        ux = (c * want[0] - s_ * want[1]) / math.hypot(want[0], want[1])
-        uy = (s_ * want[0] + c * want[1]) / math.hypot(want[0], want[1])
-        horizon = v * v / (2 * s.max_accel) + v * s.lookahead_time_s + 0.05
-        cx, cy, _ = self.user_pose()
-        # the user and everyone else: (x, y, the distance the robot's centre must keep)
-        bodies = [(cx, cy, s.robot_radius + s.user_radius)] + \
-            [(p.x, p.y, s.robot_radius + s.person_radius) for p in self.people]
-        c0 = self.grid.clearance_at(x, y)
-        d0 = [math.hypot(x - bx, y - by) for bx, by, _ in bodies]
-        for t in np.arange(0.04, horizon + 1e-9, 0.04):
-            px, py = x + ux * t, y + uy * t
-            c1 = self.grid.clearance_at(px, py)
-            if c1 < s.robot_radius + 0.01 and c1 < c0:
-                return True
-            for (bx, by, need), before in zip(bodies, d0):
-                d1 = math.hypot(px - bx, py - by)
-                if d1 < need and d1 < before:
-                    return True
-        return False
 
     def _apply_body(self) -> None:
         ctrl = self.data.ctrl

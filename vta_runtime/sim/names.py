@@ -1,0 +1,220 @@
+"""What the names and descriptions in a goal refer to in the home: the one place a name is resolved.
+
+`norm` makes a canonical name, `resolve_location` a location (place, furniture, object, the user, a person),
+`match_objects` the objects of a phrase, `select_objects` those a description fits ("the heaviest object on the
+desk"), `find_people` the people of one; the `describe*` functions say it back in words.
+"""
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .layout import room_of
+
+if TYPE_CHECKING:
+    from .body import Body
+
+ALIASES = {"home": "charging station", "base": "charging station", "charger": "charging station",
+           "dock": "charging station", "charging dock": "charging station", "living": "living room",
+           "lounge": "living room", "hall": "hallway", "bath": "bathroom", "counter": "kitchen counter",
+           "table": "kitchen table", "me": "user", "person": "user", "you": "user"}
+KIND_ALIASES = {"mug": "cup", "cups": "cup", "bottle": "water bottle", "water": "water bottle",
+                "books": "book", "cellphone": "phone", "mobile": "phone", "key": "keys",
+                "balls": "ball", "apples": "apple"}
+COLORS = {"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "brown", "pink"}
+
+
+def norm(s) -> str:
+    """Canonical name: lower case, no 'the', spaces for underscores."""
+    s = " ".join(str(s).replace("_", " ").lower().split())
+    for art in ("the ", "a ", "an ", "my "):
+        if s.startswith(art):
+            s = s[len(art):]
+    return s
+
+
+def resolve_location(sim: Body, name) -> tuple[str, str] | None:
+    """('place'|'furniture'|'object'|'user'|'person', canonical name) or None."""
+    n = norm(name)
+    if n in sim.people:
+        return "person", n
+    n = ALIASES.get(n, n)
+    if n == "user":
+        return "user", "user"
+    if n in sim.places:
+        return "place", n
+    if n in sim.furniture:
+        return "furniture", n
+    objs = match_objects(sim, n, "")
+    if len(objs) == 1:
+        return "object", objs[0]
+    return None
+
+
+def resolve_person(sim: Body, name) -> str:
+    """A person's name, "user" for the user ("me", "you", "person", none given), else the name as said."""
+    n = norm(name or "user")
+    return n if n in sim.people else ALIASES.get(n, n)
+
+
+def match_objects(sim: Body, obj, color="") -> list[str]:
+    """Objects matching a phrase ("red cup", "cup") and an optional colour."""
+    n = norm(obj)
+    color = norm(color or "")
+    if not color and n in sim.objects:
+        return [n]
+    words = n.split()
+    if words and words[0] in COLORS:
+        color = color or words[0]
+        words = words[1:]
+    kind = " ".join(words)
+    kind = KIND_ALIASES.get(kind, kind)
+    out = [o.name for o in sim.objects.values()
+           if (o.kind == kind or o.name == kind) and (not color or o.color == color)]
+    return out
+
+
+def where_is(sim: Body, name: str) -> str:
+    """Human description of where an object is."""
+    if name == sim.held:
+        return f"I'm holding the {name}"
+    on = sim.support_of(name)
+    if on == "user":
+        return f"you have the {name}"
+    if on in sim.people:
+        return f"{on.title()} has the {name}"
+    p = sim.object_pos(name)
+    room = room_of(p[0], p[1])
+    if on and on != "floor":
+        return f"the {name} is on the {on}"
+    if on == "floor":
+        return f"the {name} is on the floor in the {room}"
+    return f"the {name} is in the {room}"
+
+
+def describe(sim: Body) -> str:
+    """The status text: activity, room, held object."""
+    st = sim.robot_state()
+    act = st["activity"]
+    held = f"holding the {sim.held}" if sim.held else "holding nothing"
+    doing = "idle" if act == "idle" else f"busy ({act})" if act not in ("paused", "stopped") else act
+    return f"I am {doing} in the {st['room'] or 'house'}, {held}."
+
+
+_SUPERLATIVE_KEYS = {"heaviest": ("mass", True), "lightest": ("mass", False), "biggest": ("volume", True),
+                     "largest": ("volume", True), "smallest": ("volume", False), "thinnest": ("thin", False),
+                     "tallest": ("height", True), "leftmost": ("left", True), "rightmost": ("left", False)}
+
+
+def select_objects(sim: Body, args: dict):
+    """The objects a description fits, as the robot sees them now (best first), or why none does:
+    category, where (furniture or room), a superlative by mass or size or side (as the robot looks), a relation
+    to another object. `count` says how many are wanted (default 1)."""
+    src = norm(args.get("source") or "")
+    cat = norm(args.get("category") or "")
+    kind = norm(args.get("object") or "")
+    cands = []
+    for name, spec in sim.objects.items():
+        if name == sim.held or name in sim.user_has or sim.support_of(name) in sim.people:
+            continue
+        p = sim.object_pos(name)
+        if src and sim.support_of(name) != src and room_of(p[0], p[1]) != src:
+            continue
+        if cat and sim.categories.get(name, "") != cat:
+            continue
+        if kind and kind not in ("object", spec.kind, name):
+            continue
+        cands.append(name)
+    where = f" on the {src}" if src in sim.furniture else f" in the {src}" if src else ""
+    rel, ref = norm(args.get("relation") or ""), norm(args.get("reference") or "")
+    if rel and ref:
+        refs = match_objects(sim, ref)
+        if not refs:
+            return f"I can't see a {ref}"
+        cands = _related_objects(sim, [c for c in cands if c != refs[0]], refs[0], rel)
+        if not cands:
+            return f"I can't see anything {rel.replace('_', ' ')} the {ref}"
+    if not cands:
+        return f"I can't see any {cat or 'object'}{where}"
+    sup = norm(args.get("superlative") or "")
+    if sup in _SUPERLATIVE_KEYS:
+        what, most = _SUPERLATIVE_KEYS[sup]
+        x, y, yaw = sim.pose()
+        left = (-math.sin(yaw), math.cos(yaw))
+
+        def key(n):
+            if what == "mass":
+                return sim.object_mass(n)
+            size = sim.obj_geom_size[n]
+            if what == "volume":
+                return float(np.prod(size))
+            if what == "thin":
+                return float(min(size))
+            if what == "height":
+                return float(size[2])
+            p = sim.object_pos(n)
+            return float(left[0] * (p[0] - x) + left[1] * (p[1] - y))
+        cands.sort(key=key, reverse=most)
+    count = args.get("count") or 1
+    try:
+        count = max(1, int(count))
+    except (TypeError, ValueError):
+        count = 1
+    return cands[:count]
+
+
+def _related_objects(sim: Body, cands: list[str], ref: str, rel: str) -> list[str]:
+    x, y, yaw = sim.pose()
+    fwd = (math.cos(yaw), math.sin(yaw))
+    left = (-fwd[1], fwd[0])
+    r = sim.object_pos(ref)
+    out = []
+    for n in cands:
+        p = sim.object_pos(n)
+        d = p - r
+        ahead, side, flat = d[0] * fwd[0] + d[1] * fwd[1], d[0] * left[0] + d[1] * left[1], math.hypot(d[0], d[1])
+        same = sim.support_of(n) == sim.support_of(ref)
+        ok = {"on_top_of": flat < 0.12 and d[2] > 0.01, "above": flat < 0.12 and d[2] > 0.01,
+              "below": flat < 0.12 and d[2] < -0.01, "behind": same and ahead > 0.03 and abs(side) < 0.35,
+              "in_front_of": same and ahead < -0.03 and abs(side) < 0.35, "left_of": same and side > 0.03,
+              "right_of": same and side < -0.03, "next_to": same and flat < 0.7}.get(rel, False)
+        if ok:
+            out.append((flat, n))
+    return [n for _, n in sorted(out)]
+
+
+def find_people(sim: Body, name: str = "", room: str = "", location: str = "", posture: str = "",
+                gesture: str = "", gender: str = "") -> list[str]:
+    """The people who fit a description (every field that is given)."""
+    out = []
+    for p in sim.people:
+        if name and p.name != name:
+            continue
+        if room and room_of(p.x, p.y) != room:
+            continue
+        if location and sim.near(p.x, p.y) != location and room_of(p.x, p.y) != location:
+            continue
+        if (posture and p.posture != posture) or (gesture and p.gesture != gesture) or (gender and p.gender != gender):
+            continue
+        out.append(p.name)
+    return out
+
+
+def describe_person_query(desc: dict) -> str:
+    """ "called Robin, sitting, in the kitchen" for a find_person description."""
+    bits = [f"called {desc['name'].title()}" if desc.get("name") else "", desc.get("gender", ""),
+            desc.get("posture", ""), desc.get("gesture", ""),
+            f"in the {desc['room']}" if desc.get("room") else "",
+            f"at the {desc['location']}" if desc.get("location") else ""]
+    return ", ".join(b for b in bits if b) or "here"
+
+
+def describe_person(sim: Body, name: str) -> str:
+    """ "Robin is sitting at the sofa in the living room" """
+    p = sim.people.people[name]
+    near = sim.near(p.x, p.y)
+    where = (f"at the {near} " if near else "") + f"in the {room_of(p.x, p.y)}"
+    how = p.posture + (f" and {p.gesture}" if p.gesture else "")
+    return f"{name.title()} is {how} {where}"
