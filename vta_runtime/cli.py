@@ -79,8 +79,7 @@ def _check_audio_files(files: list[str]) -> None:
 
 
 async def _run(args: argparse.Namespace) -> int:
-    from vta_runtime.run import Script, run_embedded
-    from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
+    from vta_runtime.run import Assembly, Script, run_embedded
 
     config = _config(args.config)
     out = _human(args)
@@ -91,34 +90,11 @@ async def _run(args: argparse.Namespace) -> int:
     _check_audio_files(audio_files)
     if args.serve_web and args.no_record:
         raise _settings_error("--serve-web serves the recording: drop --no-record")
-    use_audio = bool(audio_files) or args.mic
-    names = [n for n in EMBEDDED_ORDER if use_audio or n not in ("asr", "vad", "mic")]
-    if args.no_record:
-        names.remove("recorder")
-    ros2: dict[str, Any] = {}
-    if args.ros2 is not None or args.ros2_mirror:
-        # as the body, the ROS 2 robot takes the simulation's place; mirrored, the simulation stays
-        body = not args.ros2_mirror
-        names.insert(names.index("humanoid") + 1, "ros2")
-        if body:
-            names.remove("humanoid")
-        ros2 = {"ros2": {"body": body, "mapping": args.ros2_mapping, "connect": [args.ros2] if args.ros2 else None}}
-        if body:
-            ros2["controller"] = {"watch": ["ros2", "intent", "recovery"]}
-    overrides: dict[str, dict[str, Any]] = {
-        "humanoid": {"fast": args.fast or None},
-        "mic": {"source": "mic" if args.mic else "none", "realtime": not args.fast, "device": args.device},
-        "intent": {"domain": args.domain},
-        "recovery": {"domain": args.domain},
-        "asr": {"model": args.model, "domain": args.domain},
-        "recorder": {"path": args.record, "viewer": args.viewer or None, "serve_web": args.serve_web or None,
-                     "web_port": args.web_port},
-        **ros2,
-    }
-    for body_side in ("controller", "humanoid"):  # they hold every step to the same domain's limits
-        overrides.setdefault(body_side, {})["domain"] = args.domain
-    rt = EmbeddedRuntime(names, config=config, overrides=overrides,
-                         robot=args.robot or config.get("robot", "robot1"))
+    assembly = Assembly(audio=bool(audio_files) or args.mic, mic=args.mic, device=args.device, fast=args.fast,
+                        record=not args.no_record, record_path=args.record, viewer=args.viewer,
+                        serve_web=args.serve_web, web_port=args.web_port, domain=args.domain, model=args.model,
+                        ros2=args.ros2, ros2_mirror=args.ros2_mirror, ros2_mapping=args.ros2_mapping)
+    rt = assembly.runtime(config, args.robot or config.get("robot", "robot1"))
     script = Script(texts=list(args.text or []), audio=audio_files, mic=args.mic,
                     interrupt_after_s=args.interrupt_after, timeout_s=args.timeout, progress=not args.fast, out=out)
     return await run_embedded(rt, script, lambda report: _write_report(args, report), capture=args.capture,

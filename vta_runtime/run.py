@@ -14,7 +14,7 @@ from vta_runtime.errors import SettingsError, Unreachable, is_user_error
 from vta_runtime.interrupts import Interrupts, until_stopped
 from vta_runtime.observer import RunObserver
 from vta_runtime.operator import DriveOptions, drive
-from vta_runtime.runtime import EmbeddedRuntime, wait_alive
+from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime, wait_alive
 
 
 @dataclass
@@ -38,6 +38,69 @@ class Script:
     def drive_options(self) -> DriveOptions:
         return DriveOptions(texts=list(self.texts), interrupt_after_s=self.interrupt_after_s,
                             settle_timeout_s=self.timeout_s)
+
+
+@dataclass
+class Assembly:
+    """Which actors an embedded run starts and the settings the command line gives them.
+
+    audio: hearing is needed (files or the microphone: mic, vad and asr start). mic: the live microphone, on
+    `device`. record: write the Rerun recording (to `record_path`; `viewer` spawns the viewer, `serve_web`
+    serves it on `web_port`). fast: simulate and play as fast as possible. domain, model: the domain and the
+    ASR model. ros2: a ROS 2 robot is the body instead of the simulation (None: no ROS 2), at that endpoint
+    ("": the mapping's); ros2_mirror: the simulation stays the body and ROS 2 only mirrors; ros2_mapping: the
+    mapping file.
+    """
+
+    audio: bool = False
+    mic: bool = False
+    device: str | None = None
+    fast: bool = False
+    record: bool = True
+    record_path: str | None = None
+    viewer: bool = False
+    serve_web: bool = False
+    web_port: int | None = None
+    domain: str | None = None
+    model: str | None = None
+    ros2: str | None = None
+    ros2_mirror: bool = False
+    ros2_mapping: str | None = None
+
+    def names(self) -> list[str]:
+        """The actors, in their start order."""
+        names = [n for n in EMBEDDED_ORDER if self.audio or n not in ("asr", "vad", "mic")]
+        if not self.record:
+            names.remove("recorder")
+        if self.ros2 is not None or self.ros2_mirror:
+            # as the body, the ROS 2 robot takes the simulation's place; mirrored, the simulation stays
+            names.insert(names.index("humanoid") + 1, "ros2")
+            if not self.ros2_mirror:
+                names.remove("humanoid")
+        return names
+
+    def overrides(self) -> dict[str, dict[str, Any]]:
+        """Each actor's settings from the command line (None: the config file's or the default)."""
+        out: dict[str, dict[str, Any]] = {
+            "humanoid": {"fast": self.fast or None, "domain": self.domain},
+            "mic": {"source": "mic" if self.mic else "none", "realtime": not self.fast, "device": self.device},
+            "intent": {"domain": self.domain},
+            "recovery": {"domain": self.domain},
+            "asr": {"model": self.model, "domain": self.domain},
+            "recorder": {"path": self.record_path, "viewer": self.viewer or None,
+                         "serve_web": self.serve_web or None, "web_port": self.web_port},
+            "controller": {"domain": self.domain},  # the controller and the body hold a step to the same limits
+        }
+        if self.ros2 is not None or self.ros2_mirror:
+            body = not self.ros2_mirror
+            out["ros2"] = {"body": body, "mapping": self.ros2_mapping, "connect": [self.ros2] if self.ros2 else None}
+            if body:
+                out["controller"]["watch"] = ["ros2", "intent", "recovery"]
+        return out
+
+    def runtime(self, config: dict[str, Any], robot: str) -> EmbeddedRuntime:
+        """The embedded runtime of these actors."""
+        return EmbeddedRuntime(self.names(), config=config, overrides=self.overrides(), robot=robot)
 
 
 async def stop_on_interrupt(bus: Bus, obs: RunObserver) -> None:
