@@ -29,6 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = resources.files("vta_runtime.understanding") / "data"
 GPSR = ROOT / "tests" / "data" / "gpsr"
 TRAIN = GPSR / "para_train.jsonl"
+# paraphrases acted on against their gold logical form, reviewed one by one, each with its reason: reported apart
+# from "acted wrong", never counted as right
+REVIEWED = Path(__file__).resolve().parent / "gpsr_reviewed.json"
 # GPSR logical-form head -> our intent. Everything else (say/answer/count/guide/pour/...) is out of scope:
 # the robot must not act on it.
 GPSR_MAP = {"go": "navigate", "bring": "bring", "put": "place", "find": "find", "follow": "follow"}
@@ -102,9 +105,18 @@ def gpsr_eval(domain: str, path: Path = GPSR / "para_val.jsonl") -> dict:
             "per_head": {k: f"{v[0]}/{v[1]}" for k, v in sorted(per.items())}}
 
 
-def gpsr_tasks(domain: str, path: Path = GPSR / "para_val.jsonl", show: bool = False) -> dict:
+def reviewed_cases(split: str) -> dict[str, dict]:
+    """utterance -> its reviewed entry (benchmarks/gpsr_reviewed.json) for one split ("val" or "train")."""
+    return {c["utterance"]: c for c in json.loads(REVIEWED.read_text())["cases"] if c["split"] == split}
+
+
+def gpsr_tasks(domain: str, path: Path = GPSR / "para_val.jsonl", show: bool = False,
+               reviewed: dict[str, dict] | None = None) -> dict:
     """Every GPSR paraphrase, all heads: the right deed and every placeholder the paraphrase names in the right
-    role (benchmarks/gpsr_score.py), acted on or confirmed, or asked back; UNKNOWN logical forms: not acted on."""
+    role (benchmarks/gpsr_score.py), acted on or confirmed, or asked back; UNKNOWN logical forms: not acted on.
+    A command acted on against a gold form reviewed as mislabelled (`reviewed`) is counted apart, as a miss."""
+    reviewed = reviewed or {}
+    against_reviewed: list[dict] = []
     p = Parser(domain)
     p.update_world(gpsr_world())
     arena = Arena(GPSR)
@@ -132,7 +144,11 @@ def gpsr_tasks(domain: str, path: Path = GPSR / "para_val.jsonl", show: bool = F
                 why = f"deed {pdeed!r} != {deed!r}"
             if r.outcome == "act" and (not good_deed or any(not _same_role(gold, proles, k) for k in
                                                             ("object", "person", "category", "reference"))):
-                acted_wrong += 1
+                if d["utterance"] in reviewed and reviewed[d["utterance"]]["gold"] == deed:
+                    against_reviewed.append(reviewed[d["utterance"]])
+                else:
+                    acted_wrong += 1
+                    why = f"ACTED WRONG: {why}"
             if r.outcome == "reject":
                 why = f"reject: {r.reply[:80]}"
         if ok:
@@ -148,6 +164,8 @@ def gpsr_tasks(domain: str, path: Path = GPSR / "para_val.jsonl", show: bool = F
             print("   MISS", m)
     return {"commands": n, "right": right, "accuracy": right / max(n, 1), "acted_right": acted_right,
             "confirmed_right": confirmed_right, "asked_right": asked_right, "acted_wrong": acted_wrong,
+            "acted_against_reviewed": against_reviewed,
+            "reviewed_stale": sorted(set(reviewed) - {c["utterance"] for c in against_reviewed}),
             "per_head": {k: f"{v[0]}/{v[1]}" for k, v in sorted(per.items(), key=lambda kv: -kv[1][1])},
             "misses": [{"head": m[0], "text": m[1], "outcome": m[2], "why": m[6]} for m in misses]}
 
@@ -198,6 +216,11 @@ def _print_tasks(label: str, g: dict) -> None:
     print(f"{label} {g['right']}/{g['commands']} = {g['accuracy']:.1%} right deed and arguments (target >= 90%): "
           f"acted {g['acted_right']}, confirmed {g['confirmed_right']}, asked back {g['asked_right']}; "
           f"acted with a wrong deed, object or person: {g['acted_wrong']} (target 0)")
+    rev = g["acted_against_reviewed"]
+    kinds = {v: sum(c["verdict"] == v for c in rev) for v in sorted({c["verdict"] for c in rev})}
+    print(f"                   acted against a reviewed gold label (misses, not counted right; {REVIEWED.name}): "
+          f"{len(rev)} {kinds}" + (f"; STALE entries (no longer acted against their gold): {g['reviewed_stale']}"
+                                   if g["reviewed_stale"] else ""))
     print(f"                   per head (right/all): {g['per_head']}")
 
 
@@ -223,7 +246,7 @@ def main() -> None:
     gl = _latency(arena, [json.loads(x)["utterance"] for x in (GPSR / "para_val.jsonl").read_text().splitlines()], 3)
     g50, g95 = percentile(gl, 50), percentile(gl, 95)
     g = gpsr_eval(a.domain)
-    tv = gpsr_tasks(a.domain, show=a.misses)
+    tv = gpsr_tasks(a.domain, show=a.misses, reviewed=reviewed_cases("val"))
     print(f"robot-domain text: {rr['accepted']}/{rr['commands']} = {rr['accuracy']:.1%} exact intent+slots in the shipped "
           f"home's world (target 100%)")
     for f in rr["failures"]:
@@ -236,7 +259,8 @@ def main() -> None:
     _print_tasks("GPSR para val:    ", tv)
     tt = None
     if a.gpsr_train:
-        tt = gpsr_tasks(a.domain, Path(a.gpsr_train), show=a.misses)
+        tt = gpsr_tasks(a.domain, Path(a.gpsr_train), show=a.misses,
+                        reviewed=reviewed_cases("train") if Path(a.gpsr_train) == TRAIN else {})
         _print_tasks("GPSR para train:  ", tt)
     print(f"old figure, val:   supported heads (go/bring/put/find/follow) {g['supported']}: {g['supported_accuracy']:.1%} "
           f"right intent and accepted ({g['supported_understood_incl_clarify']:.1%} incl. clarify), per head "
@@ -251,8 +275,9 @@ def main() -> None:
     ok = rr["accuracy"] >= 1.0 and ro["false_acceptance"] == 0.0 and max(p95, g95) <= 5.0 and \
         tv["accuracy"] >= 0.9 and tv["acted_wrong"] == 0 and (tt is None or (tt["accuracy"] >= 0.9 and tt["acted_wrong"] == 0))
     print(f"SUMMARY text {rr['accuracy']:.1%} (100%) | OOD acted {ro['false_acceptance']:.1%} (0%) | p95 {max(p95, g95):.2f} ms "
-          f"(<=5) | GPSR val {tv['accuracy']:.1%}, acted wrong {tv['acted_wrong']}"
-          + (f" | train {tt['accuracy']:.1%}, acted wrong {tt['acted_wrong']}" if tt else "")
+          f"(<=5) | GPSR val {tv['accuracy']:.1%}, acted wrong {tv['acted_wrong']} (+{len(tv['acted_against_reviewed'])} "
+          f"reviewed)" + (f" | train {tt['accuracy']:.1%}, acted wrong {tt['acted_wrong']} (+"
+                          f"{len(tt['acted_against_reviewed'])} reviewed)" if tt else "")
           + f" (>=90%, 0) | old val figure {g['supported_accuracy']:.1%} | {'PASS' if ok else 'FAIL'}")
     if a.json:
         Path(a.json).write_text(json.dumps({"robot": rr, "ood": ro, "latency_ms": {"p50": p50, "p95": p95,

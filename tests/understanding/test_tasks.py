@@ -238,3 +238,35 @@ def test_put_next_to_something_goes_onto_what_it_stands_on(home):
     assert home.parse("put the glass next to the red cup").plan[-1] == {"action": "place", "target": "kitchen table"}
     # a relation that picks the object is still one
     assert home.parse("pick up the cup next to the blue cup").plan[-1] == {"action": "pick", "object": "cup", "color": "red"}
+
+
+def test_an_object_said_alone_is_asked_about_and_the_answer_acts_on_it(home):
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("the smallest thing on the shelf", 0.0)
+    assert (t.action, t.reply, t.plan) == ("ask", "What should I do with the blue book?", [])
+    t = d.on_utterance("bring it to me", 1.0)
+    assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "book", "color": "blue"}
+    assert t.plan[-1] == {"action": "give", "recipient": "user"}
+    # a tie is asked about first; "the red one" settles it, then what to do
+    t = d.on_utterance("the heaviest object on the kitchen table", 2.0)
+    assert t.action == "ask" and "red cup" in t.reply and "blue cup" in t.reply and not t.plan
+    t = d.on_utterance("the red one", 3.0)
+    assert (t.action, t.reply) == ("ask", "What should I do with the red cup?")
+    t = d.on_utterance("put it on the sofa", 4.0)
+    assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "cup", "color": "red"}
+    assert t.plan[-1] == {"action": "place", "target": "sofa"}
+
+
+def test_no_clause_is_dropped_or_read_as_another_deed(home):
+    # a last clause with a verb of its own is a step not understood, never a garbled repeat to drop
+    r = home.parse("go to the kitchen and provide self fact")
+    assert r.outcome != "act"
+    # "let me have it": the object is wanted, not only looked at
+    r = home.parse("find the smallest thing on the coffee table and let me have it")
+    assert (r.outcome, r.intent, r.slots["object"]) == ("act", "bring", "phone")
+    assert r.plan[-1] == {"action": "give", "recipient": "user"}
+    # "get escort Robin": the second verb says the deed (lead Robin), not "meet and follow"
+    r = home.parse("get escort robin from the sofa and move to the kitchen")
+    assert (r.outcome, r.intent, r.slots.get("destination")) == ("act", "guide", "kitchen")

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .context import DialogContext
+from .context import DialogContext, Mention
 from .parser import ParseOutcome, Parser
 from .vocabulary import normalize_name
 
@@ -76,6 +76,8 @@ class DialogManager:
             merged = self._merge(text, now)
             if merged is not None:
                 return merged
+            if p.outcome == "clarify" and not p.intent and p.slots:
+                return self._handle_new(p, now)  # another object said alone: the question is about that one now
             return self._ask(self.pending, now, repeat=True)
         if norm in self._answers["yes"] or norm in self._answers["no"]:
             return DialogTurn("none", [], "", p)
@@ -129,6 +131,9 @@ class DialogManager:
 
     def _ask(self, p: ParseOutcome, now: float, repeat: bool = False) -> DialogTurn:
         self.pending, self.pending_since = p, now
+        if not p.intent and isinstance(p.slots.get("object"), str) and p.slots["object"]:
+            # "What should I do with the blue book?": in the answer ("bring it to me") "it" is that book
+            self.context.last_object = Mention(p.slots["object"], str(p.slots.get("color", "") or ""))
         reply = p.reply if not repeat else (p.reply if p.outcome == "clarify" else "Please say yes or no.")
         return DialogTurn("ask", [], reply, p, p)
 
@@ -141,6 +146,14 @@ class DialogManager:
             if idx is None:
                 return None
             part = pend.parts[idx]
+        if part.outcome == "clarify" and not part.intent and part.choices and not pend.parts:
+            # "Which one: the red cup or the blue cup?" about an object said alone: "the red one" picks the red cup,
+            # and the question becomes what to do with it
+            said = {w for w in norm_words(text)} - {"the", "a", "an", "one", "this", "that"}
+            hits = [c for c in part.choices if said and said <= set(str(c).split())]
+            if len(hits) != 1:
+                return None
+            return self._handle_new(self.parser.parse(f"the {hits[0]}", context=self.context, remember=False), now)
         if part.outcome != "clarify" or not part.missing or not part.intent:
             return None
         intent = self.parser.domain.intents[part.intent]
@@ -160,6 +173,10 @@ class DialogManager:
     def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
         self.pending = None
         return DialogTurn("reject", [], p.reply, p)
+
+
+def norm_words(text: str) -> list[str]:
+    return normalize_name(text if isinstance(text, str) else "").replace(",", " ").replace(".", " ").split()
 
 
 def failure_reply(domain, action: str, status: str, reason: str = "") -> str | None:

@@ -478,6 +478,8 @@ class Parser:
         if not task.task_like:
             # a plain command: the templates know it best, unless they could not act on it (or were unsure and the
             # task reading explains every word and acts)
+            if task.outcome == "clarify" and base.outcome == "reject" and not task.unknown:
+                return self._from_task(text, task, asr)  # "the red cup" alone: asking what to do beats refusing
             if task.outcome not in ("act", "confirm") or (base.outcome in ("act", "confirm") and (
                     task.unknown or not (base.quality < 1.0 and task.outcome == "act"))):
                 return base
@@ -612,7 +614,10 @@ class Parser:
         return self._combine(text, parts)
 
     def _echo(self, tail: list[str], before: list[str]) -> bool:
-        """tail sounds like the start of what came before (a garbled repeat at the end of a transcript)."""
+        """tail sounds like the start of what came before (a garbled repeat at the end of a transcript); a tail
+        with a command verb of its own ("..., and provide a fact") is a step not understood, never an echo."""
+        if any(self.tasks.is_verb(w) and w not in before for w in tail):
+            return False
         k_tail = _sound_key([w for w in tail if w not in _ARTICLES])
         k_head = _sound_key([w for w in before if w not in _ARTICLES])[:len(k_tail) + 1]
         return len(k_tail) >= 2 and fuzz.ratio(k_tail, k_head) >= self.settings.echo_cutoff

@@ -254,6 +254,10 @@ class TaskParser:
         self._fuzzy = sorted({w for k in lex for w in k if len(w) >= 4 and w.isalpha()})
         self._repair_cache: dict[str, tuple[str, ...]] = {}
 
+    def is_verb(self, word: str) -> bool:
+        """The word alone is a command verb of the domain ("provide", "bring")."""
+        return any(kind == "verb" for kind, _, _ in self.lex.get((word,), ()))
+
     def _repair(self, w: str) -> tuple[str, ...]:
         """A typo of a known word (5+ letters: "cabiinet", "prson"), or two words run together ("tellme")."""
         if w.endswith("'s") and w[:-2] in self._known:
@@ -685,8 +689,9 @@ class TaskParser:
         fetch = vclass == "fetch"
         vclass = "take" if fetch else vclass
         # "go find", "go get", "go tell", "find and follow": the second verb says what
-        if len(verbs) > 1 and (vclass in ("go", "meet", "find") or (clause.index(verbs[1]) - clause.index(verbs[0]) == 2
-                                                                    and clause[clause.index(verbs[0]) + 1].text == "and")) \
+        gap = clause.index(verbs[1]) - clause.index(verbs[0]) if len(verbs) > 1 else 0
+        if len(verbs) > 1 and (vclass in ("go", "meet", "find") or (gap == 1 and fetch) or
+                               (gap == 2 and clause[clause.index(verbs[0]) + 1].text == "and")) \
                 and verbs[1].value not in ("go",) and clause.index(verbs[1]) - clause.index(verbs[0]) <= 2:
             vclass = verbs[1].value
             fetch = vclass == "fetch"
@@ -1067,6 +1072,11 @@ class TaskParser:
                 r.reply = f"Sorry, I don't know what '{word}' is. What do you mean?"
                 r.missing = ["object"]
             return r
+        if len(steps) == 1 and steps[0].kind == "mention" and steps[0].obj is not None and steps[0].person is None \
+                and not steps[0].obj_ref:
+            r = self._what_to_do(steps[0].obj)  # "the smallest thing on the shelf" said alone
+            r.parts, r.unknown = [(r.intent, r.slots)], unknown
+            return r
         named = getattr(context, "last_person", None)
         last_person = PersonQuery(name=named) if named and named in self.world.people else None
         last_obj = self._it(context)
@@ -1094,6 +1104,23 @@ class TaskParser:
         phrase = ", then ".join(_phrase(i, sl, r) for (i, sl), r in zip(parts, replies))
         return TaskResult("act", intent, slots, plan, " ".join(r for r in replies if r), quality, parts=parts,
                           unknown=unknown, phrase=phrase)
+
+    def _what_to_do(self, q: ObjectQuery) -> TaskResult:
+        """An object said alone: which one it is in this world, and the question what to do with it (no intent:
+        the answer is a command, in which "it" is this object)."""
+        res = resolve_objects(self.world, q)
+        slots = _object_slots(q)
+        if res.ties:
+            return TaskResult("clarify", "", slots, reply=f"Which one: {_or([f'the {o.name}' for o in res.ties])}?",
+                              missing=["object"], choices=[o.name for o in res.ties])
+        if res.known and not res.items:
+            return TaskResult("reject", "", slots, reply=(res.reason or f"I don't see {q.describe()}") + ".",
+                              grounded=True)
+        obj = res.items[0] if res.items else None
+        if obj is not None:
+            slots.update({"object": obj.kind, "color": obj.color} if obj.color else {"object": obj.kind})
+        label = f"the {obj.name}" if obj is not None else q.describe(rooms=self.world.rooms)
+        return TaskResult("clarify", "", slots, reply=f"What should I do with {label}?", missing=["intent"])
 
     # each deed: (intent, slots, plan, reply) or a TaskResult that stops the task (ask, refuse)
     def _deed(self, s: Step):

@@ -113,7 +113,8 @@ tasks:
     take: [take, grab, pick up, pick, lift, remove, pick out, select, choose, carry, grasp, hold]
     fetch: [get, fetch, retrieve, obtain, acquire, collect, go get, go and get]
     bring: [bring, deliver, carry, bring back, give me, hand me, pass me, get me, fetch me, bring over, take back,
-            i want, i need, i would like, i'd like, id like, may i have, can i have, could i have, i will have]
+            i want, i need, i would like, i'd like, id like, may i have, can i have, could i have, i will have,
+             let me have]
     put: [put, place, set, drop, leave, lay, deposit, move, relocate, transfer, store, put down, set down,
           place down, position, arrange, dump]
     give: [give, hand, pass, offer, present, serve, provide, hand over, give over, have it over, hand it over]
