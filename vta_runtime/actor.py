@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 import collections
+import importlib
 import logging
 import os
 import time
@@ -23,6 +24,32 @@ from vta_runtime.bus import Bus, DecodeFailure, PayloadTooLarge
 from vta_runtime.errors import SettingsError, did_you_mean
 from vta_runtime.keys import QoS, Stream
 from vta_runtime import messages as m
+
+
+#: every actor by name: its module and class, imported only when it is built (so `vta actor asr` never loads
+#: MuJoCo and `vta actor humanoid` never loads Whisper); the actors themselves live in `vta_runtime/actors/`
+ACTORS: dict[str, str] = {
+    "mic": "vta_runtime.actors.mic:MicActor",
+    "vad": "vta_runtime.actors.vad:VadActor",
+    "asr": "vta_runtime.actors.asr:AsrActor",
+    "intent": "vta_runtime.actors.intent:IntentActor",
+    "recovery": "vta_runtime.actors.recovery:RecoveryActor",
+    "controller": "vta_runtime.actors.controller:ControllerActor",
+    "humanoid": "vta_runtime.actors.humanoid:HumanoidActor",
+    "recorder": "vta_runtime.actors.recorder:RecorderActor",
+    "gateway": "vta_runtime.actors.gateway:GatewayActor",
+    "ros2": "vta_runtime.actors.ros2:Ros2Actor",
+}
+
+
+def actor_class(name: str) -> type:
+    """The class of the actor called `name` (KeyError with the known names otherwise)."""
+    try:
+        target = ACTORS[name]
+    except KeyError:
+        raise KeyError(f"unknown actor {name!r}; known: {', '.join(ACTORS)}") from None
+    module, cls = target.split(":")
+    return getattr(importlib.import_module(module), cls)
 
 
 class NoSettings(msgspec.Struct, kw_only=True):

@@ -118,7 +118,7 @@ def check_settings(config: dict[str, Any], origin: str = "settings") -> Settings
     Every [actors.NAME] table is checked against that actor's settings record (importing an actor's
     class is cheap: its models and libraries load in its setup), and every actor name must exist.
     """
-    from vta_runtime.actors import ACTORS, actor_class
+    from vta_runtime.actor import ACTORS, actor_class
     from vta_runtime.actor import load_settings
 
     _check_keys(config, SettingsFile, origin)

@@ -39,7 +39,7 @@ from vta_runtime import operator
 from vta_runtime.actor import Actor
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.observer import RunObserver, UtteranceRecord
-from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
+from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime, actor_settings
 
 CHUNK = 512  # 32 ms at 16 kHz, as the mic actor publishes
 HEARING = ("asr", "vad")
@@ -407,13 +407,9 @@ class Robot:
         if asr is not None:
             return asr.tr
         if self._transcriber is None:
-            from vta_runtime.actors.asr import AsrActorSettings
-            from vta_runtime.actor import load_settings
             from vta_runtime.hearing import AsrSettings, Transcriber
 
-            table = dict(self.options.config.get("actors", {}).get("asr", {}))
-            table.update({k: v for k, v in self.options.overrides().get("asr", {}).items() if v is not None})
-            s = load_settings(AsrActorSettings, table, origin="[actors.asr]")
+            s = actor_settings("asr", self.options.config, self.options.overrides().get("asr"))
             self._transcriber = Transcriber(AsrSettings(model=s.model, language=s.language,
                                                         cpu_threads=s.cpu_threads, beam_size=s.beam_size))
             self._asr_settings = s

@@ -10,8 +10,7 @@ from collections.abc import Callable
 from typing import Any
 
 from vta_runtime import keys
-from vta_runtime.actor import Actor, load_settings
-from vta_runtime.actors import actor_class
+from vta_runtime.actor import Actor, actor_class, load_settings
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.observer import RunObserver
 
@@ -21,12 +20,17 @@ log = logging.getLogger("vta.runtime")
 EMBEDDED_ORDER = ("recorder", "humanoid", "controller", "recovery", "intent", "asr", "vad", "mic")
 
 
-def build_actor(name: str, bus: Bus, config: dict[str, Any], overrides: dict[str, Any] | None = None) -> Actor:
-    """An actor with its settings from the config's [actors.NAME] table, then overrides."""
-    cls = actor_class(name)
+def actor_settings(name: str, config: dict[str, Any], overrides: dict[str, Any] | None = None) -> Any:
+    """The settings the actor called `name` runs with: the config's [actors.NAME] table, then the overrides
+    (None: not given), checked as the actor checks them."""
     table = dict(config.get("actors", {}).get(name, {}))
     table.update({k: v for k, v in (overrides or {}).items() if v is not None})
-    return cls(bus, load_settings(cls.settings_type, table, origin=f"[actors.{name}]"))
+    return load_settings(actor_class(name).settings_type, table, origin=f"[actors.{name}]")
+
+
+def build_actor(name: str, bus: Bus, config: dict[str, Any], overrides: dict[str, Any] | None = None) -> Actor:
+    """An actor with its settings from the config's [actors.NAME] table, then overrides."""
+    return actor_class(name)(bus, actor_settings(name, config, overrides))
 
 
 class EmbeddedRuntime:

@@ -153,7 +153,7 @@ def reads_of(user: str) -> list[str]:
     if user == "recorder":
         return ["vta/<robot>/**"]
     from vta_runtime import keys
-    from vta_runtime.actors import ACTORS, actor_class
+    from vta_runtime.actor import ACTORS, actor_class
 
     streams: tuple[Any, ...] = ()
     if user in CONSOLES:
