@@ -363,6 +363,14 @@ def _add_net(p: argparse.ArgumentParser, timeout_help: str | None = None) -> Non
         p.add_argument("--timeout", type=float, metavar="S", help=timeout_help)
 
 
+def _add_parse_world(p: argparse.ArgumentParser) -> None:
+    """--domain and --world: what a parse without a robot understands, and the world it sees."""
+    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    p.add_argument("--world", default="home", metavar="home|none|FILE",
+                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
+                        "saved WorldState JSON")
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -487,22 +495,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("parse", "parse one command (or, with '-', one per line from stdin, one JSON per line out)")
     p.add_argument("text", help="the command text, or '-' to read one utterance per line from stdin")
-    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    _add_parse_world(p)
     p.add_argument("--json", action="store_true", help="print the parse result as JSON (always so with '-')")
-    p.add_argument("--world", default="home", metavar="home|none|FILE",
-                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
-                        "saved WorldState JSON")
     p.set_defaults(func=_parse)
 
     p = command("eval-text", "score the parser on labelled text cases")
-    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    _add_parse_world(p)
     p.add_argument("--cases", required=True, metavar="JSON",
                    help="labelled cases: {\"text\": {\"intent\", \"slots\"}} or [{\"text\", \"intent\", \"slots\"}]")
     p.add_argument("--out", metavar="DIR", help="also write the full report to DIR/eval_text.json")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--world", default="home", metavar="home|none|FILE",
-                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
-                        "saved WorldState JSON")
     p.set_defaults(func=_eval_text)
 
     p = command("eval", "score file -> VAD -> ASR -> parse on labelled audio")
