@@ -16,8 +16,8 @@ import xml.etree.ElementTree as ET
 from importlib import resources
 from pathlib import Path
 
-from vta_runtime.understanding import Parser, ParserSettings, evaluate_cases
-from vta_runtime.understanding.evaluation import load_cases, percentile
+from vta_runtime.evaluation import evaluate_cases, load_cases, percentile
+from vta_runtime.understanding import Parser, ParserSettings
 from vta_runtime.understanding.vocabulary import PersonView, WorldObjectView, WorldView, normalize_name
 
 try:

@@ -24,10 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vta_runtime.evaluation import EvalSettings, evaluate_audio, plot_report, print_table
+from vta_runtime.evaluation import EvalSettings, evaluate_audio, load_cases, plot_report, print_table
 from vta_runtime.hearing import SAMPLE_RATE, AsrSettings, Speaker
 from vta_runtime.hearing.commands import synthesize_command
-from vta_runtime.understanding.evaluation import load_cases
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = resources.files("vta_runtime.understanding") / "data"
@@ -119,7 +118,7 @@ def calibration_texts() -> tuple[list[str], list[str]]:
 def calibrate(out: Path, noise: str, snrs: list, model: str, asr, regenerate: bool) -> int:
     """Collect the rescored candidates on the calibration set once, then sweep the parser's rescore margins."""
     from vta_runtime.understanding import Parser, ParserSettings
-    from vta_runtime.understanding.evaluation import score_case
+    from vta_runtime.evaluation import score_case
 
     texts, ood_texts = calibration_texts()
     if regenerate or not (out / "robot" / "labels.json").is_file():

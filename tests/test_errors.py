@@ -8,7 +8,7 @@ from vta_runtime.hearing.models import ModelNotFound
 from vta_runtime.hearing.tts import TtsError
 from vta_runtime.replay import RecordingError
 from vta_runtime.understanding.domain import DomainError
-from vta_runtime.understanding.evaluation import CasesError
+from vta_runtime.evaluation import CasesError
 from vta_runtime.web.server import ServeError
 
 

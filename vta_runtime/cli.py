@@ -249,7 +249,7 @@ def _parse(args: argparse.Namespace) -> int:
 
 
 def _eval_text(args: argparse.Namespace) -> int:
-    from vta_runtime.understanding import eval_text
+    from vta_runtime.evaluation import eval_text
 
     report = eval_text(args.domain, args.cases, world_state=_world(args.world))
     if args.out:

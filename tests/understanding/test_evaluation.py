@@ -3,9 +3,9 @@ from importlib import resources
 
 import numpy as np
 
-from vta_runtime.understanding import ParseOutcome, eval_text, evaluate_cases, score_case
+from vta_runtime.evaluation import eval_text, evaluate_cases, load_cases, mix_at_snr, score_case
+from vta_runtime.understanding import ParseOutcome
 from vta_runtime.understanding.domain import domain_path
-from vta_runtime.understanding.evaluation import load_cases, mix_at_snr
 
 DATA = resources.files("vta_runtime.understanding") / "data"
 

@@ -2,10 +2,8 @@
 from .context import DialogContext, Mention
 from .dialog import DialogManager, DialogSettings, DialogTurn
 from .domain import Domain, DomainError, load_domain
-from .evaluation import eval_text, evaluate_cases, score_case
 from .parser import ParseOutcome, Parser, ParserSettings
 from .rhino import import_rhino
 
 __all__ = ["load_domain", "Domain", "DomainError", "Parser", "ParserSettings", "ParseOutcome", "DialogContext",
-           "Mention", "DialogManager", "DialogSettings", "DialogTurn", "import_rhino", "evaluate_cases",
-           "eval_text", "score_case"]
+           "Mention", "DialogManager", "DialogSettings", "DialogTurn", "import_rhino"]

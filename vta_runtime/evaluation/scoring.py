@@ -1,4 +1,5 @@
-"""Scoring: command acceptance per the speech-to-intent benchmark convention, on text cases or any parses."""
+"""Scoring: command acceptance per the speech-to-intent benchmark convention, on text cases (`vta eval-text`) or
+any parses; the labelled-cases format, percentiles, and noise mixed in at an SNR."""
 from __future__ import annotations
 
 import json
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["score_case", "evaluate_cases", "eval_text", "load_cases", "mix_at_snr", "percentile"]
+__all__ = ["score_case", "evaluate_cases", "eval_text", "load_cases", "mix_at_snr", "percentile", "CasesError"]
 
 
 def _same(a, b) -> bool:
@@ -77,7 +78,7 @@ def load_cases(path: str | Path) -> list[dict]:
 
 def evaluate_cases(parser, cases: list[dict], context_factory=None) -> dict:
     """Parse every case (fresh context each) and score it. Returns accuracy, false acceptance, latency, failures."""
-    from .context import DialogContext
+    from vta_runtime.understanding.context import DialogContext
 
     n_cmd = n_ok = n_ood = n_fa = 0
     lat, fails, per_intent = [], [], {}
@@ -110,7 +111,7 @@ def evaluate_cases(parser, cases: list[dict], context_factory=None) -> dict:
 
 def eval_text(domain_path, cases_path, world_state=None) -> dict:
     """`vta eval-text --domain FILE --cases CASES.json`: the evaluation report as a dict."""
-    from .parser import Parser
+    from vta_runtime.understanding import Parser
 
     parser = Parser(str(domain_path))
     if world_state is not None:

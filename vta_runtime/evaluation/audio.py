@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["EvalSettings", "load_labels", "parse_snrs", "evaluate_audio", "run_eval", "plot_report",
+__all__ = ["EvalError", "EvalSettings", "load_labels", "parse_snrs", "evaluate_audio", "run_eval", "plot_report",
            "bias_for", "utterance_audio", "is_benchmark_domain", "CLEAN", "LOSSES"]
 
 CLEAN = "clean"
@@ -269,7 +269,7 @@ def evaluate_audio(s: EvalSettings) -> dict:
     from vta_runtime.hearing import AsrSettings, Endpointer, Preprocessor, Transcriber, load_audio
     from vta_runtime.hearing.endpointer import EndpointerSettings
     from vta_runtime.understanding import Parser, load_domain
-    from vta_runtime.understanding.evaluation import mix_at_snr, percentile, score_case
+    from vta_runtime.evaluation.scoring import mix_at_snr, percentile, score_case
 
     audio_dir = Path(s.audio_dir)
     if not audio_dir.is_dir():
