@@ -294,7 +294,8 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
             heard.append((it, t_true, recs))
         clock.sub.close()
         for it, t_true, recs in heard:  # read at the end: a first command may come after the next recording began
-            row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": ""}
+            row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": "",
+                   "clip": Path(it["path"]).name}
             stop_at = [st.t_mono for st in obs.stops if t_true - 1.0 <= st.t_mono <= t_true + 5.0]
             if it["text"] == "stop" and stop_at:  # a real "stop" clip: end of the word -> the e-stop on the bus
                 row["estop"] = (stop_at[0] - t_true) * 1000.0
@@ -428,7 +429,21 @@ def _robot_figures(rows: list[dict]) -> dict[str, dict]:
             for rob, v in by.items()}
 
 
-def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_out: str | None, layout: str) -> int:
+def _all_stops() -> list[dict]:
+    """Every real "stop" clip there is (tests/data, and /work/shared's speech_commands when present)."""
+    from latency import DATA, true_end
+
+    from vta_runtime.hearing import load_audio
+
+    found = {p.name: p for p in sorted((DATA / "stop").glob("*.wav"))}
+    shared = Path("/work/shared/data/speech_commands/stop")
+    found.update({p.name: p for p in sorted(shared.glob("*.wav"))} if shared.is_dir() else {})
+    return [{"path": str(p), "kind": "real", "text": "stop", "speech_end_s": true_end(load_audio(p))}
+            for p in found.values()]
+
+
+def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_out: str | None, layout: str,
+                     all_stops: bool = False) -> int:
     """One full robot alone, then K full robots and n_total - K text robots at once; per-robot latency."""
     from latency import make_items
 
@@ -437,6 +452,9 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
         tmp = Path(tmp_s)
         items = [{"path": str(it.path), "kind": it.kind, "text": it.text, "speech_end_s": it.speech_end_s}
                  for it in make_items(tmp, quick)]
+        if all_stops:
+            have = {it["path"] for it in items}
+            items += [it for it in _all_stops() if it["path"] not in have]
         items_file = tmp / "items.json"
         items_file.write_text(json.dumps(items))
         print(f"{len(items)} recordings per full robot, in real time; load average before: "
@@ -463,6 +481,11 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
                           for r in rows if r["text"] == "stop"]
     print(f"end of a real 'stop' clip -> e-stop: alone {', '.join(stops(sp['rows']))} ms; together "
           f"{', '.join(stops(sf['rows']))} ms")
+    for tag, rows in (("alone", sp["rows"]), ("together", sf["rows"])):
+        st = [r for r in rows if r["text"] == "stop"]
+        missed = [f"{r['robot']}:{r['clip']} (heard {r['heard']!r})" for r in st if not isinstance(r.get("estop"), float)]
+        print(f"real 'stop' clips caught {tag}: {len(st) - len(missed)}/{len(st)}"
+              + (f"; missed: {', '.join(missed)}" if missed else ""))
     where = "one process" if layout == "shared" else f"{k} processes"
     print(f"full robots ({where}): alone {sp['rss_loaded_mb']:.0f} MB loaded / {sp['peak_mb']:.0f} MB peak, "
           f"{sp['cpu_pct']:.0f}% CPU; {k} robots {sf['rss_loaded_mb']:.0f} MB / {sf['peak_mb']:.0f} MB peak "
@@ -610,6 +633,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speech-robots", type=int, default=3, help="full robots with --actors (default 3)")
     ap.add_argument("--text-period", type=float, default=4.0, help="seconds between a text robot's commands (4)")
     ap.add_argument("--quick", action="store_true", help="--actors: fewer recordings")
+    ap.add_argument("--all-stops", action="store_true",
+                    help="--actors: every full robot also hears every real 'stop' clip there is (catch rate under load)")
     ap.add_argument("--asr", action="append", default=[], metavar="KEY=VALUE",
                     help="--actors: an ASR actor setting of every full robot (e.g. cpu_threads=1); repeatable")
     ap.add_argument("--layout", choices=["shared", "process"], default="shared",
@@ -657,7 +682,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.actors:
         if len(counts) != 1 or not 1 <= a.speech_robots <= counts[0] or a.text_period <= 0:
             ap.error("--actors takes one --robots count (the total, default 16) >= --speech-robots >= 1")
-        return actors_benchmark(a.speech_robots, counts[0], a.text_period, a.quick, a.json, a.layout)
+        return actors_benchmark(a.speech_robots, counts[0], a.text_period, a.quick, a.json, a.layout, a.all_stops)
     s = LoadSettings(robots=counts, duration_s=a.duration, secure=a.secure)
     rows = []
     with tempfile.TemporaryDirectory(prefix="vta-load-") as tmp:

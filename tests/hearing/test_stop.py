@@ -90,3 +90,27 @@ def test_stop_stream_checks_a_silence_once_and_again_when_sound_returns():
     assert st.active
     st.feed(loud())
     assert st.due(), "sound after the pause must be checked at once"
+
+
+def test_stop_stream_hears_a_stop_after_a_long_pause_inside_one_utterance():
+    """The VAD may hold an unfinished command open through more silence than the stream's own quiet end (and sends
+    no new start for what comes after): a 'stop' said then is still checked; after the VAD's end it waits for a
+    new start."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(1)
+    loud = lambda: (0.1 * rng.standard_normal(512)).astype(np.float32)  # noqa: E731
+    quiet = np.zeros(512, np.float32)
+    st = StopStream(every_s=0.064, quiet_end_s=0.6, reopen_s=2.0)
+    st.begin("u")
+    for c in [loud() for _ in range(10)] + [quiet] * 30:  # speech, then 960 ms of silence
+        st.feed(c)
+        if st.due():
+            st.take()
+    assert not st.active  # closed by its own quiet end
+    st.feed(loud())
+    assert st.active and st.utterance_id == "u" and st.due(), "the 'stop' after the pause went unchecked"
+    st.end()  # the VAD's end: no checks until its next start
+    for c in [quiet] * 5 + [loud()]:
+        st.feed(c)
+    assert not st.due()

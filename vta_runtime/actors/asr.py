@@ -11,8 +11,8 @@ speech end, that result is the final transcript (no second decode); if speech ca
 discarded and the final audio is transcribed as usual.
 
 Stop: the spotter listens to the microphone itself (hearing.StopStream): from the VAD's speech start
-to its end it checks the newest 1.5 s of audio every 64 ms of new audio, on its own worker (its own
-Transcriber, its own CTranslate2 worker of the shared weights), never waiting for the hangover, a
+to its end it checks the newest 1.5 s of audio every 64 ms of new audio, on its own thread and model
+(hearing.StopSpotter's own tiny.en, at the stop path's priority), never waiting for the hangover, a
 final utterance or the main decoder. The text of partial, speculative and final transcripts is
 checked too. A stop publishes on the e-stop key directly. An utterance in which a stop was heard
 yields the transcript "stop" only: nothing said around a stop may start a motion.
@@ -25,6 +25,7 @@ import asyncio
 import collections
 import concurrent.futures
 import functools
+import sys
 import time
 from typing import Any
 
@@ -34,6 +35,10 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+
+
+#: the process's GIL switch interval while a stop spotter runs in it (see AsrActor.setup)
+STOP_SWITCH_INTERVAL_S = 0.0005
 
 
 class AsrActorSettings(msgspec.Struct, kw_only=True):
@@ -94,14 +99,20 @@ class AsrActor(Actor):
         self.tr = Transcriber(AsrSettings(model=s.model, language=s.language, cpu_threads=s.cpu_threads,
                                           beam_size=s.beam_size))
         await asyncio.to_thread(self.tr.load)
-        # the spotter has its own Transcriber (its own worker of the shared tiny.en weights): it must
-        # answer while the main ASR is busy
-        spot_asr = AsrSettings(model="tiny.en", cpu_threads=s.cpu_threads)
-        self.spotter = StopSpotter(asr=spot_asr) if s.stop_spotter else None
+        # the spotter has its own Transcriber on its own tiny.en (one thread a check, its workers at the stop path's
+        # priority): it must answer while the main ASR decodes, and several robots' finals in one process
+        self.spotter = StopSpotter() if s.stop_spotter else None
         if self.spotter is not None:
             await asyncio.to_thread(self.spotter.load)
+            # a check takes the GIL back a dozen times (between its numpy and CTranslate2 calls); with several
+            # robots' actors busy on the event loop each wait lasted up to the 5 ms switch interval, and a check
+            # took 100-400 ms (3 robots in one process); at 0.5 ms it waits less, whatever holds the GIL
+            sys.setswitchinterval(min(sys.getswitchinterval(), STOP_SWITCH_INTERVAL_S))
         self._asr_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="asr")
-        self._stop_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="stop-spotter")
+        from vta_runtime.hearing.stop import prioritize_this_thread
+
+        self._stop_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="stop-spotter",
+                                                                initializer=prioritize_this_thread)
         self._busy = 0
         self._stopped_utts: dict[str, str] = {}  # utterance_id -> the stop phrase heard
         from vta_runtime.hearing import StopStream
@@ -224,7 +235,7 @@ class AsrActor(Actor):
             if judge is not None and not answered and not f.cancelled():
                 self._verdict(msg, "unknown", "")  # too short, or no speech at all: no words to judge
             if not f.cancelled() and f.exception() is None and f.result().is_speech:
-                self._check_text_stop(msg, f.result().text)
+                self._check_text_stop(msg, f.result().text, f.result().alternatives)
 
         fut.add_done_callback(done)
         old = self._spec.get(msg.utterance_id)
@@ -289,11 +300,18 @@ class AsrActor(Actor):
             self._stopped_utts.pop(next(iter(self._stopped_utts)))
         self.estop(reason, utterance_id, t_mono)
 
-    def _check_text_stop(self, msg: m.UtteranceAudio, text: str) -> None:
+    def _check_text_stop(self, msg: m.UtteranceAudio, text: str, alternatives: list[str] | tuple[str, ...] = ()
+                         ) -> None:
+        """A stop in the transcript, or in any of its n-best alternatives: tiny.en hears some speakers' "stop" as
+        "Start" or "Star" with "Stop." among the alternatives (3 of the 10 real Speech Commands "stop" clips), while
+        no alternative of the 290 other real words nor of 104 picovoice_dev orders held a stop word (beam 5, the
+        home_robot bias prompt, each whole clip)."""
         if self.spotter is not None:
-            phrase = self.spotter.find(text)
-            if phrase:
-                self._stop(msg, f"stop heard ({phrase!r})", "stop")
+            for t in (text, *alternatives):
+                phrase = self.spotter.find(t)
+                if phrase:
+                    self._stop(msg, f"stop heard ({phrase!r})", "stop")
+                    return
 
     # ---- finals -----------------------------------------------------------------------------------
     def _on_final(self, msg: m.UtteranceAudio) -> None:
@@ -338,7 +356,7 @@ class AsrActor(Actor):
                                                           audio_s=len(pcm) / 16000.0,
                                                           utterance_id=msg.utterance_id))
             return
-        self._check_text_stop(msg, res.text)
+        self._check_text_stop(msg, res.text, res.alternatives)
         out = self._transcript(msg, res, partial=False)
         phrase = self._stopped_utts.get(msg.utterance_id)
         if phrase:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import collections
+import os
 import re
 import threading
 
@@ -19,10 +20,32 @@ STOP_WORDS = ("stop", "halt", "freeze", "emergency stop")
 # sentence ("go to the kitchen... stop"). Safety wins ties: "stop, don't stop" still stops.
 _NEGATIONS = {"don't", "dont", "not", "never", "nor", "without"}
 _WORD = re.compile(r"[a-z']+")
-#: one audio check at a time in a process, whichever robot's spotter runs it (several robots in one process:
-#: benchmarks/load.py --actors). Checks of several robots at once only share the same cores more slowly, and
-#: each held a CTranslate2 worker of the shared weights that the robots' final transcripts wait for.
-_ONE_CHECK = threading.Lock()
+#: audio checks at a time in a process, whichever robots' spotters run them (several robots in one process:
+#: benchmarks/load.py --actors): as many as the spotter model has CTranslate2 workers (hearing.asr.MODEL_WORKERS),
+#: each on one thread of its own (StopSpotter's default Transcriber), so that checks never queue inside the model.
+_CHECKS = threading.BoundedSemaphore(2)
+#: the nice value of the stop path's threads (the spotter's checks and the model workers they run on): above
+#: every decode of the main ASR and anything else of normal priority, so that a check does not wait for a core while
+#: finals decode (`prioritize_this_thread`). Raising a priority needs CAP_SYS_NICE (root): without it the threads
+#: keep the normal priority and only their own model and budget.
+STOP_NICE = -10
+
+
+#: the spotter's own Transcriber: tiny.en on one thread a check, and no Silero pass over each tail (its 47 frames
+#: of 32 ms each took the GIL 47 times: under a busy event loop each wait cost up to a switch interval, and a check
+#: took 100-1100 ms with three robots in one process). The StopStream only opens on the VAD's speech start and
+#: lets the first check wait for `min_s` of it, the part of the gate that mattered (too little speech to hear).
+SPOTTER_ASR = AsrSettings(cpu_threads=1, vad_gate_s=0.0)
+
+
+def prioritize_this_thread() -> bool:
+    """Give the calling thread (and every thread it starts from now on) the stop path's priority; False if not
+    permitted (then nothing changes)."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), STOP_NICE)
+        return True
+    except (OSError, AttributeError):
+        return False
 
 
 class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
@@ -58,16 +81,17 @@ class StopSpotter:
 
     Owning one is what we recommend: the main ASR may be busy for hundreds of ms with a long
     utterance, and the spotter's own Transcriber answers while it is. `asr` are the settings of that
-    Transcriber (default tiny.en, 1 thread); with the main ASR's model and thread count it shares the
-    main ASR's weights in memory (a second CTranslate2 worker, see hearing.asr.MODEL_WORKERS) yet
-    decodes on its own.
+    Transcriber (default tiny.en, 1 thread: its own model, apart from a main ASR's 2-thread one, whose workers
+    run at the stop path's priority, STOP_NICE). Given the main ASR's model and thread count it shares the
+    main ASR's weights and workers instead (one of them is kept free of transcriptions for the checks, see
+    hearing.asr.MODEL_WORKERS) but competes with its decodes for the cores.
     """
 
     def __init__(self, transcriber: Transcriber | None = None, settings: StopSettings | None = None,
                  asr: AsrSettings | None = None):
         self.settings = s = settings or StopSettings()
         self._own = transcriber is None
-        self.transcriber = transcriber or Transcriber(asr or AsrSettings(cpu_threads=1))
+        self.transcriber = transcriber or Transcriber(asr or SPOTTER_ASR)
         singles = {w for w in s.words if " " not in w}
         self._singles = singles
         self._phrases = [tuple(w.split()) for w in s.words if " " in w]
@@ -76,6 +100,19 @@ class StopSpotter:
 
     def load(self) -> "StopSpotter":
         """Load the model now (else on the first check_audio)."""
+        if self._own and not self.transcriber.loaded:
+            # the model's worker threads (and Silero's) are started here and inherit this thread's priority: the
+            # stop path's, for as long as the load takes; this (borrowed) thread gets its own priority back
+            tid = threading.get_native_id()
+            before = os.getpriority(os.PRIO_PROCESS, tid)
+            prioritize_this_thread()
+            try:
+                self.transcriber.load()
+            finally:
+                try:
+                    os.setpriority(os.PRIO_PROCESS, tid, before)
+                except OSError:
+                    pass
         self.transcriber.load()
         if self._own:
             self.transcriber.set_bias(prompt=self.settings.prompt)
@@ -114,7 +151,7 @@ class StopSpotter:
         if x.ndim != 1 or x.size < int(0.2 * SAMPLE_RATE):
             return False
         x = x[-int(self.settings.tail_s * SAMPLE_RATE):]
-        with _ONE_CHECK, self._lock:
+        with _CHECKS, self._lock:
             if self._own and not self.transcriber.loaded:
                 self.load()
             res = self.transcriber.transcribe(x, partial=True, use_prompt=not self._own or bool(self.settings.prompt),
@@ -129,10 +166,12 @@ class StopStream:
     It does not wait for the endpointer's hangover or for a final utterance: from the VAD's speech
     start (`begin`) until its end (`end`), a check of the newest `tail_s` of audio is due whenever
     `every_s` of new audio has come since the previous check began, so a "stop" is scored on the
-    growing utterance from its first 100-200 ms on and every few tens of ms after. The checks are
+    growing utterance from its first 100-200 ms on (`min_s` after the start) and every few tens of ms
+    after. The checks are
     run by the caller on one worker of their own, one at a time (a slow check is never queued
     behind: the next one takes the newest audio). A start whose end never comes (the VAD dropped
-    it as too short) ends by itself after `quiet_end_s` of quiet.
+    it as too short) ends by itself after `quiet_end_s` of quiet; sound within `reopen_s` after that opens it
+    again (the VAD may still hold that utterance open: what follows belongs to it, and gets no start of its own).
 
     Once quiet (the energy gate's QuietDetector) has lasted `every_s` when a check takes its audio, that
     check has heard every word so far with silence after it, and checks on more of the same silence
@@ -141,13 +180,17 @@ class StopStream:
     """
 
     def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
-                 max_s: float = 20.0, once_in_quiet: bool = True):
+                 max_s: float = 20.0, once_in_quiet: bool = True, min_s: float = 0.1, reopen_s: float = 2.0):
         from .gate import QuietDetector
 
         self.tail_n = int(tail_s * SAMPLE_RATE)
         self.every_n = max(1, int(every_s * SAMPLE_RATE))
         self.quiet_end_n = int(quiet_end_s * SAMPLE_RATE)
         self.max_n = int(max_s * SAMPLE_RATE)
+        self.min_n = int(min_s * SAMPLE_RATE)
+        self.reopen_n = int(reopen_s * SAMPLE_RATE)
+        self._dormant = ""  # the utterance that quiet paused (not the VAD's end), and the audio since
+        self._dormant_n = 0
         self._quiet = QuietDetector()
         self._ring: collections.deque[np.ndarray] = collections.deque()
         self._ring_n = 0
@@ -167,12 +210,13 @@ class StopStream:
     def begin(self, utterance_id: str) -> None:
         """The VAD heard speech start: check from now on (the ring still holds the audio before it)."""
         self.utterance_id = utterance_id or "speech"
+        self._dormant = ""
         self._total = self._checked_at = self._quiet_n = 0
         self._quiet_checked = False
 
     def end(self) -> None:
         """The VAD's end of speech."""
-        self.utterance_id = ""
+        self.utterance_id = self._dormant = ""
 
     def feed(self, pcm: np.ndarray, t_mono: float = 0.0) -> None:
         """Append a chunk of 16 kHz mono float32 audio (any length)."""
@@ -189,13 +233,25 @@ class StopStream:
                 self._quiet_n += pcm.size
             else:
                 self._quiet_n, self._quiet_checked = 0, False
-            if self._quiet_n >= self.quiet_end_n or self._total >= self.max_n:
+            if self._total >= self.max_n:
                 self.end()
+            elif self._quiet_n >= self.quiet_end_n:
+                # quiet, but the VAD may hold the utterance open for longer (the start of a command waits up to
+                # 1.5 s, EndpointerSettings.hold_ms) and send no new start for what is said next: sound within
+                # reopen_s resumes the checks of the same utterance
+                self._dormant, self._dormant_n, self.utterance_id = self.utterance_id, 0, ""
+        elif self._dormant:
+            self._dormant_n += pcm.size
+            if self._dormant_n > self.reopen_n:
+                self._dormant = ""
+            elif not self._quiet(pcm):
+                self.utterance_id, self._dormant = self._dormant, ""
+                self._quiet_n, self._quiet_checked = 0, False
 
     def due(self) -> bool:
         """A check should start now."""
-        return (self.active and self._total - self._checked_at >= min(self.every_n, self._total) and self._total > 0
-                and not (self.once_in_quiet and self._quiet_checked))
+        return (self.active and self._total - self._checked_at >= min(self.every_n, self._total)
+                and self._total >= max(1, self.min_n) and not (self.once_in_quiet and self._quiet_checked))
 
     def take(self) -> np.ndarray:
         """The newest tail_s of audio for a check (marks the check as started)."""
