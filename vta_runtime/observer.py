@@ -250,12 +250,16 @@ class RunObserver:
         except asyncio.TimeoutError:
             return False
 
-    async def wait_all_settled(self, timeout: float, quiet_s: float = 0.5) -> bool:
-        """Wait until every known utterance settled and nothing new appeared for `quiet_s`."""
+    async def wait_all_settled(self, timeout: float, quiet_s: float = 0.5, at_least: int = 0) -> bool:
+        """Wait until every known utterance settled and nothing new appeared for `quiet_s`.
+
+        `at_least`: wait (within `timeout`) until that many utterances are known at all, e.g. the ones
+        a replayed recording holds: the end of a replayed turn can come well after its last frame.
+        """
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             pending = [r for r in self.utterances.values() if not r.settled.is_set()]
-            if not pending:
+            if not pending and len(self.utterances) >= at_least:
                 n = len(self.utterances)
                 await asyncio.sleep(quiet_s)
                 if len(self.utterances) == n and all(r.settled.is_set() for r in self.utterances.values()):

@@ -363,7 +363,12 @@ async def replay_embedded(rec: Recording, from_stage: str = "intent", speed: flo
             if "humanoid" in names:
                 await rt.wait_world(60)
             sent, skipped = await replay_frames(rt.bus, selected, speed, stop)
-            await rt.obs.wait_all_settled(settle_timeout_s, quiet_s=1.0)
+            # Under load the replayed VAD can end the turn seconds after the last frame (it holds an open
+            # command up to 1.5 s): wait for as many utterances as were recorded (bounded, in case this
+            # build hears fewer: that then shows in the diffs).
+            recorded_n = len({p.utterance_id for p in rec.messages(keys.PARSE)})
+            if not await rt.obs.wait_all_settled(min(settle_timeout_s, 30.0), quiet_s=1.0, at_least=recorded_n):
+                await rt.obs.wait_all_settled(settle_timeout_s, quiet_s=1.0)
             await asyncio.sleep(0.2)
             await rt.drain(2.0)
         finally:
