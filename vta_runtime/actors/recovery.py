@@ -24,6 +24,9 @@ MAX_SPOKEN = 300  # characters of one reply: ~20 s of voice
 #: reach nobody and never end)
 NO_CONTROLLER = "I can't move right now: my controller is not running."
 _ACTOR_NAME = re.compile(r"^[a-z][a-z0-9_-]{0,31}$")
+# how an actor is named when the robot says it lost contact with it ("the ros2" reads badly)
+_SPOKEN_NAME = {"ros2": "ROS 2 bridge", "asr": "speech recognizer", "vad": "voice detector",
+                "mic": "microphone", "humanoid": "body"}
 
 
 class RecoverySettings(msgspec.Struct, kw_only=True):
@@ -148,7 +151,8 @@ class RecoveryActor(Actor):
             src = keys.publisher_of_key(key)
             lost = [a for a in msg.lost if _ACTOR_NAME.match(a)][:3]
             if src in keys.WATCHDOGS and lost:
-                self._say(f"I stopped: I lost contact with the {' and the '.join(lost)}.", msg.utterance_id)
+                names = [_SPOKEN_NAME.get(a, a) for a in lost]
+                self._say(f"I stopped: I lost contact with the {' and the '.join(names)}.", msg.utterance_id)
             self.log.info("stop from %s: %s", src, msg.reason[:200])
 
     def _emit(self, parse: m.ParseResult, uid: str, text: str, t_ref: float = 0.0) -> None:
