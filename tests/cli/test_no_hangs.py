@@ -73,22 +73,31 @@ def test_ctrl_c_during_a_real_time_run_stops_the_robot_and_exits_130(tmp_path):
 
 
 def test_serve_web_keeps_serving_after_the_run_until_ctrl_c(tmp_path):
-    port = free_port()
-    proc = subprocess.Popen(vta_argv("run", "--text", "turn left", "--fast", "--serve-web", "--web-port", str(port),
-                                     "--record", str(tmp_path / "r.rrd")),
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    """Two served runs at once on one machine (two web ports): each keeps serving its own recording."""
+    procs = []
     try:
-        lines = _read_until(proc, "keeps serving")
-        assert any("turn: succeeded" in x for x in lines)  # the run is over...
-        url = lines[-1].split(" at ", 1)[1].split("; Ctrl-C", 1)[0]
-        assert urllib.request.urlopen(url, timeout=10).status == 200  # ...and the printed URL still works
-        grpc = urllib.parse.urlparse(urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["url"][0])
-        socket.create_connection((grpc.hostname, grpc.port), 5).close()  # so does the data it shows
-        assert proc.poll() is None
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(30) == 0  # Ctrl-C is how a served run ends
+        for i in range(2):
+            (tmp_path / str(i)).mkdir()
+            procs.append(subprocess.Popen(vta_argv("run", "--text", "turn left", "--fast", "--serve-web",
+                                                   "--web-port", str(free_port()), "--record", str(tmp_path / f"{i}.rrd")),
+                                          cwd=tmp_path / str(i), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+        grpc_ports = set()
+        for proc in procs:
+            lines = _read_until(proc, "keeps serving")
+            assert any("turn: succeeded" in x for x in lines)  # the run is over...
+            url = lines[-1].split(" at ", 1)[1].split("; Ctrl-C", 1)[0]
+            assert urllib.request.urlopen(url, timeout=10).status == 200  # ...and the printed URL still works
+            grpc = urllib.parse.urlparse(urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["url"][0])
+            socket.create_connection((grpc.hostname, grpc.port), 5).close()  # so does the data it shows
+            grpc_ports.add(grpc.port)
+        assert len(grpc_ports) == 2, "two runs on one machine must not share the recording's gRPC port"
+        for proc in procs:
+            assert proc.poll() is None
+            proc.send_signal(signal.SIGINT)
+            assert proc.wait(30) == 0  # Ctrl-C is how a served run ends
     finally:
-        terminate(proc)
+        for proc in procs:
+            terminate(proc)
 
 
 def test_serve_web_on_a_taken_port_is_one_clear_error(tmp_path):

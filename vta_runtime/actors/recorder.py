@@ -61,6 +61,13 @@ from vta_runtime.recording import (claim_recording_path, default_blueprint, defa
                                    geom_archetype, viewer_executable, wav_bytes)
 
 
+def _free_port() -> int:
+    """A TCP port free on this machine now (the OS picks it)."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
 class RecorderSettings(msgspec.Struct, kw_only=True):
     """Recording settings.
 
@@ -75,6 +82,8 @@ class RecorderSettings(msgspec.Struct, kw_only=True):
     viewer_executable: the viewer binary for `viewer` (default "": `rerun` on PATH or next to this Python).
     viewer_port: the gRPC port of the spawned viewer (default 9876, Rerun's own).
     web_port: the HTTP port of the web viewer for `serve_web` (default 9090).
+    grpc_port: the gRPC port the web viewer reads the recording from, for `serve_web` (default 0: any free
+        port, so two runs on one machine do not collide; Rerun's own default would be 9876).
     """
 
     path: str = ""
@@ -87,6 +96,7 @@ class RecorderSettings(msgspec.Struct, kw_only=True):
     viewer_executable: str = ""
     viewer_port: int = 9876
     web_port: int = 9090
+    grpc_port: int = 0
 
 
 class RecorderActor(Actor):
@@ -124,7 +134,7 @@ class RecorderActor(Actor):
         self.web_url = ""
         if s.serve_web:
             try:
-                uri = self.rec.serve_grpc()
+                uri = self.rec.serve_grpc(grpc_port=s.grpc_port or _free_port())
                 rr.serve_web_viewer(web_port=s.web_port, connect_to=uri, open_browser=False)
             except (RuntimeError, OSError) as exc:
                 # asked for a viewer and got none: a clear error (a busy port is the usual cause), not a log line
