@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import asyncio
 import collections
-import io
 import time
 from typing import Any
 
@@ -16,18 +15,10 @@ import msgspec
 import numpy as np
 
 from vta_runtime import messages as m
+from vta_runtime.recording import wav_bytes  # the robot's voice for the browser: the WAV a recording holds
 from vta_runtime.web import contract
 
 _JSON = msgspec.json.Encoder()
-
-
-def wav_bytes(pcm: np.ndarray, sample_rate: int) -> bytes:
-    """16-bit PCM WAV of float32 audio (the robot's voice for the browser)."""
-    import soundfile as sf
-
-    buf = io.BytesIO()
-    sf.write(buf, np.clip(np.asarray(pcm, np.float32), -1.0, 1.0), sample_rate, format="WAV", subtype="PCM_16")
-    return buf.getvalue()
 
 
 class EventHub:
