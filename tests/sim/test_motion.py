@@ -250,3 +250,21 @@ def test_the_body_and_the_controller_hold_a_step_to_the_same_limits(sim: HomeSim
         sim.cancel(f"g{i}")
         assert ok == within, (action, args, reason)
         assert (check_step(m.PlanStep(action=action, args=args), lim) == "") == within, (action, args)
+
+
+def test_the_body_knows_the_world_by_the_domains_synonyms(run):
+    from vta_runtime.sim import SimSettings
+    from vta_runtime.sim.names import aliases_from_synonyms
+    from vta_runtime.understanding import load_domain
+
+    plain = HomeSim(SimSettings())
+    ok, reason = plain.submit("c", "navigate", {"location": "the couch"})
+    assert not ok and "couch" in reason  # "couch" is the domain's word, not the body's own
+    sim = HomeSim(SimSettings(aliases=aliases_from_synonyms(load_domain("home_robot").get("synonyms"))))
+    ok, reason = sim.submit("m", "pick", {"object": "mug"})
+    assert not ok and "which cup" in reason, reason  # a mug is a cup: the home has two
+    _, _, res, _ = run(sim, "c", "navigate", {"location": "the couch"})
+    assert res.status == "succeeded", res.reason
+    x, y, _ = sim.pose()
+    sofa = sim.furniture["sofa"]
+    assert math.hypot(max(abs(x - sofa.x) - sofa.hx, 0.0), max(abs(y - sofa.y) - sofa.hy, 0.0)) < 0.8  # at the sofa

@@ -35,7 +35,7 @@ class HumanoidSettings(msgspec.Struct, kw_only=True):
         gesture ("" | waving | raising left arm | raising right arm | pointing left | pointing right),
         gender (female | male | "")} (default []: the shipped household, sim/layout.py PEOPLE).
     domain: the domain whose hard limits the skills hold a move, a turn and a following to, as the controller
-        does (default "home_robot").
+        does, and whose synonyms name the world's things for the body too (default "home_robot").
     """
 
     fast: bool = False
@@ -61,11 +61,15 @@ class HumanoidActor(Actor):
         from vta_runtime.messages.actions import ActionLimits
         from vta_runtime.sim import HomeSim, SimSettings
         from vta_runtime.sim.layout import PersonSpec
+        from vta_runtime.sim.names import aliases_from_synonyms
         from vta_runtime.understanding import load_domain
 
         people = tuple(PersonSpec(**p) for p in self.settings.people) if self.settings.people else None
-        limits = ActionLimits.from_domain(await asyncio.to_thread(load_domain, self.settings.domain))
-        self.sim = await asyncio.to_thread(HomeSim, SimSettings(people=people, limits=limits))
+        domain = await asyncio.to_thread(load_domain, self.settings.domain)
+        limits = ActionLimits.from_domain(domain)
+        # the body knows the world's names by the domain's synonyms too (a plan sent as is, not parsed, may use them)
+        aliases = aliases_from_synonyms(domain.get("synonyms") or {})
+        self.sim = await asyncio.to_thread(HomeSim, SimSettings(people=people, limits=limits, aliases=aliases))
         self._goal_utt: dict[str, tuple[str, str]] = {}  # goal_id -> (utterance_id, plan_id)
         self._say_until: dict[str, float] = {}
         self._last_world = -1e9

@@ -16,13 +16,12 @@ from .layout import room_of
 if TYPE_CHECKING:
     from .body import Body
 
-ALIASES = {"home": "charging station", "base": "charging station", "charger": "charging station",
-           "dock": "charging station", "charging dock": "charging station", "living": "living room",
-           "lounge": "living room", "hall": "hallway", "bath": "bathroom", "counter": "kitchen counter",
+#: the body's own words for places and people; the world's other names come from the settings' `aliases` (the
+#: domain's synonyms, which the humanoid actor passes on), tried first
+ALIASES = {"home": "charging station", "base": "charging station", "living": "living room", "bath": "bathroom",
            "table": "kitchen table", "me": "user", "person": "user", "you": "user"}
-KIND_ALIASES = {"mug": "cup", "cups": "cup", "bottle": "water bottle", "water": "water bottle",
-                "books": "book", "cellphone": "phone", "mobile": "phone", "key": "keys",
-                "balls": "ball", "apples": "apple"}
+KIND_ALIASES = {"cups": "cup", "books": "book", "cellphone": "phone", "mobile": "phone", "balls": "ball",
+                "apples": "apple"}
 COLORS = {"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "brown", "pink"}
 
 
@@ -35,12 +34,22 @@ def norm(s) -> str:
     return s
 
 
+def aliases_from_synonyms(synonyms: dict[str, list[str]]) -> dict[str, str]:
+    """`SimSettings.aliases` from a domain's synonyms ({canonical name: [other names]})."""
+    return {norm(alias): norm(name) for name, said in synonyms.items() for alias in (said or [])}
+
+
+def _alias(sim: Body, n: str, own: dict[str, str]) -> str:
+    """The canonical name of `n`: the settings' aliases first, then the body's own, else `n` itself."""
+    return sim.settings.aliases.get(n) or own.get(n, n)
+
+
 def resolve_location(sim: Body, name) -> tuple[str, str] | None:
     """('place'|'furniture'|'object'|'user'|'person', canonical name) or None."""
     n = norm(name)
     if n in sim.people:
         return "person", n
-    n = ALIASES.get(n, n)
+    n = _alias(sim, n, ALIASES)
     if n == "user":
         return "user", "user"
     if n in sim.places:
@@ -56,7 +65,7 @@ def resolve_location(sim: Body, name) -> tuple[str, str] | None:
 def resolve_person(sim: Body, name) -> str:
     """A person's name, "user" for the user ("me", "you", "person", none given), else the name as said."""
     n = norm(name or "user")
-    return n if n in sim.people else ALIASES.get(n, n)
+    return n if n in sim.people else _alias(sim, n, ALIASES)
 
 
 def match_objects(sim: Body, obj, color="") -> list[str]:
@@ -70,7 +79,7 @@ def match_objects(sim: Body, obj, color="") -> list[str]:
         color = color or words[0]
         words = words[1:]
     kind = " ".join(words)
-    kind = KIND_ALIASES.get(kind, kind)
+    kind = _alias(sim, kind, KIND_ALIASES)
     out = [o.name for o in sim.objects.values()
            if (o.kind == kind or o.name == kind) and (not color or o.color == color)]
     return out

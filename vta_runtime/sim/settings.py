@@ -40,6 +40,9 @@ class SimSettings:
     hfov_deg: float = 100.0
     vfov_deg: float = 75.0
     feedback_period_s: float = 0.5
+    # more names for the home's places, furniture and object kinds (alias -> canonical name, both as `names.norm`
+    # writes them): a domain's synonyms (the humanoid actor passes its domain's on); tried before the body's own few
+    aliases: dict[str, str] = field(default_factory=dict)
     # people besides the user: None = the layout's household (layout.PEOPLE); a scenario may place others
     people: tuple[PersonSpec, ...] | None = None
     person_radius: float = 0.25  # a person's footprint for planning and the collision stop
