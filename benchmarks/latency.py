@@ -248,6 +248,14 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
         real_estop(reason)
 
     hum.sim.estop = timed_estop
+    heard_at: list[tuple[float, str]] = []  # when and how the ASR published its e-stop (the spotter, or a transcript)
+    real_asr_estop = asr.estop
+
+    def timed_asr_estop(reason: str, *a, **kw) -> None:
+        heard_at.append((time.monotonic(), "spotter" if "spotter" in reason else "transcript"))
+        real_asr_estop(reason, *a, **kw)
+
+    asr.estop = timed_asr_estop
     out = []
     try:
         places = ["bedroom", "kitchen", "living room"]
@@ -262,21 +270,23 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
             operator.send_text(bus, f"go to the {target}", observer=obs)
             await asyncio.wait_for(obs.first_command_seen.wait(), 30)
             await asyncio.sleep(0.5)
-            n0 = len(zero_at)
+            n0, h0 = len(zero_at), len(heard_at)
             t0_stream = mic.t_stream
             path, end = paths[kind]
             speed = obs.robot.speed if obs.robot else 0.0
             await mic.play(str(path))
             t_true = clock.mono_of(t0_stream + LEAD_S + end)
             await obs.wait_all_settled(30)
+            heard = heard_at[h0] if len(heard_at) > h0 else (float("nan"), "none")
             if len(zero_at) > n0:
                 out.append({"kind": kind, "ms": (zero_at[n0] - t_true) * 1000.0, "asr_busy": busy_at[n0] > 0,
-                            "speed_before": speed})
+                            "speed_before": speed, "heard_ms": (heard[0] - t_true) * 1000.0, "by": heard[1]})
             else:
-                out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed})
+                out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed,
+                            "heard_ms": float("nan"), "by": heard[1]})
             await asyncio.sleep(0.3)
     finally:
-        hum.sim.estop = real_estop
+        hum.sim.estop, asr.estop = real_estop, real_asr_estop
         clock.sub.close()
         await rt.close()
     return out
@@ -584,8 +594,8 @@ def main() -> None:
         stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
         sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
         for s in stops:
-            print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
-                  f"robot speed before {s['speed_before']:.2f} m/s)")
+            print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (e-stop out at {s['heard_ms']:5.0f} ms, by the {s['by']}; "
+                  f"asr busy at the stop: {s['asr_busy']}, robot speed before {s['speed_before']:.2f} m/s)")
         print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
               f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
         summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "
