@@ -419,12 +419,14 @@ async def _memory_child(tmp: Path) -> None:
     import faster_whisper  # noqa: F401
     import onnxruntime  # noqa: F401
     mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
-    from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
+    from vta_runtime.hearing import AsrSettings, SileroVAD, StopSpotter, Transcriber
 
     SileroVAD()
     mark("Silero VAD (one session per process)")
     Transcriber(AsrSettings()).load()
-    mark("Whisper tiny.en weights (one copy: main ASR + stop spotter)")
+    mark("Whisper tiny.en weights (main ASR)")
+    StopSpotter().load()
+    mark("Whisper tiny.en weights (the stop spotter's own, at the stop path's priority)")
     over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
             "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
     rt = await EmbeddedRuntime(EMBEDDED_ORDER, overrides=over).start(on_started=lambda a: mark(f"actor {a.name}"))

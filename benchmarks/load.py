@@ -293,12 +293,17 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
                 await asyncio.sleep(0.05)
             heard.append((it, t_true, recs))
         clock.sub.close()
+        used_until, asr_stops = 0.0, [st for st in obs.stops if st.source == "asr"]  # the stop path's own
         for it, t_true, recs in heard:  # read at the end: a first command may come after the next recording began
             row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": "",
                    "clip": Path(it["path"]).name}
-            stop_at = [st.t_mono for st in obs.stops if t_true - 1.0 <= st.t_mono <= t_true + 5.0]
-            if it["text"] == "stop" and stop_at:  # a real "stop" clip: end of the word -> the e-stop on the bus
+            # a real "stop" clip: end of the word -> the first e-stop on the bus that no earlier clip was stopped by
+            # (back-to-back stop clips: a late stop of one is not the next one's)
+            stop_at = [st.t_mono for st in asr_stops if t_true - 1.0 <= st.t_mono <= t_true + 5.0
+                       and st.t_mono > used_until]
+            if it["text"] == "stop" and stop_at:
                 row["estop"] = (stop_at[0] - t_true) * 1000.0
+                used_until = max(t for t in (st.t_mono for st in asr_stops) if t <= stop_at[0] + 1.0)
             if recs:
                 rec = max(recs, key=lambda r: bool(r.t_transcript))
                 row["heard"] = rec.transcript
@@ -453,8 +458,8 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
         items = [{"path": str(it.path), "kind": it.kind, "text": it.text, "speech_end_s": it.speech_end_s}
                  for it in make_items(tmp, quick)]
         if all_stops:
-            have = {it["path"] for it in items}
-            items += [it for it in _all_stops() if it["path"] not in have]
+            have = {Path(it["path"]).name for it in items}
+            items += [it for it in _all_stops() if Path(it["path"]).name not in have]
         items_file = tmp / "items.json"
         items_file.write_text(json.dumps(items))
         print(f"{len(items)} recordings per full robot, in real time; load average before: "
