@@ -25,8 +25,8 @@ import numpy as np
 from rapidfuzz import fuzz, process
 
 from .numbers import digits_as_words
-from .parser import _ARTICLES
-from .parser import _ENT as _SLOT
+from .matching import ENT as _SLOT
+from .values import ARTICLES
 
 __all__ = ["CandidateSettings", "GrammarCandidates"]
 
@@ -109,14 +109,14 @@ class GrammarCandidates:
                     toks = tuple(toks)
                     if toks not in seen:
                         seen.add(toks)
-                        lits = tuple(t for t in toks if isinstance(t, str) and t not in _ARTICLES)
+                        lits = tuple(t for t in toks if isinstance(t, str) and t not in ARTICLES)
                         # literal pairs next to each other (may be heard as one word): "back up"
                         joins = tuple((a, b, a + b) for a, b in zip(toks, toks[1:]) if isinstance(a, str) and
-                                      isinstance(b, str) and a not in _ARTICLES and b not in _ARTICLES)
+                                      isinstance(b, str) and a not in ARTICLES and b not in ARTICLES)
                         self._wordings.append((toks, lits, sum(1 for t in toks if not isinstance(t, str)), joins))
         self._bound_tables()
         # the most content words one sentence of the grammar can have
-        longest_value = {t: max((len([w for w in p.split() if w not in _ARTICLES]) for p in by), default=1)
+        longest_value = {t: max((len([w for w in p.split() if w not in ARTICLES]) for p in by), default=1)
                          for t, by in parser.vocab.by_type.items()}
         longest = max((len(lits) + sum(longest_value.get(t[1], 1) for t in toks if not isinstance(t, str))
                        for toks, lits, _n, _j in self._wordings), default=7)
@@ -218,7 +218,7 @@ class GrammarCandidates:
             if not isinstance(h, str) or not h.strip() or len(h) > self.parser.settings.max_chars:
                 continue
             words = [w for w in self.parser.normalize(h) if w != ","]
-            content = [w for w in words if w not in _ARTICLES]
+            content = [w for w in words if w not in ARTICLES]
             if not content or len(content) > self._max_words or tuple(words) in heard:
                 continue  # "Kitchen go to." and "Kitchen go to" are one hypothesis
             heard.add(tuple(words))
@@ -235,7 +235,7 @@ class GrammarCandidates:
     def _for_words(self, words: list[str]) -> list[str]:
         """Candidates for one hypothesis' words (articles included: they decide "take a bow" vs "take bow")."""
         s = self.settings
-        content = [w for w in words if w not in _ARTICLES]
+        content = [w for w in words if w not in ARTICLES]
         n = len(content)
         span_cost = {}
 
@@ -243,10 +243,10 @@ class GrammarCandidates:
             """Cost and values of a slot holding words[i:j] (its articles aside; none but articles: no fill)."""
             k = (tname, i, j)
             if k not in span_cost:
-                inner = [w for w in words[i:j] if w not in _ARTICLES]
-                span_cost[k] = self._slot_values(tname, " ".join(inner)) if inner and words[j - 1] not in _ARTICLES \
+                inner = [w for w in words[i:j] if w not in ARTICLES]
+                span_cost[k] = self._slot_values(tname, " ".join(inner)) if inner and words[j - 1] not in ARTICLES \
                     else (float("inf"), ())
-                if inner and words[i] in _ARTICLES and span_cost[k][0] < float("inf"):
+                if inner and words[i] in ARTICLES and span_cost[k][0] < float("inf"):
                     # the article said first may be the value's own ("with some soy milk": some soy milk, a value
                     # apart from soy milk): the span as heard, when it is as near a value
                     heard = self._slot_values(tname, " ".join(words[i:j]))
@@ -290,7 +290,7 @@ class GrammarCandidates:
         scored.sort(key=lambda x: x[0])
         kept, seen = [], set()
         for _c, toks, fills in scored:
-            bare = tuple(t for t in toks if t not in _ARTICLES)
+            bare = tuple(t for t in toks if t not in ARTICLES)
             if bare not in seen:  # "rotate the right" after "rotate right": an article is no new reading
                 seen.add(bare)
                 kept.append((toks, fills))
@@ -308,7 +308,7 @@ class GrammarCandidates:
         inf = float("inf")
         # dp[j] = (cost, fills) after aligning the wording so far with words[:j]
         art = s.article_cost
-        extra = [art if w in _ARTICLES else 1.0 for w in words]  # cost of a heard word the wording lacks
+        extra = [art if w in ARTICLES else 1.0 for w in words]  # cost of a heard word the wording lacks
         first = [0.0]
         for c in extra:
             first.append(first[-1] + c)
@@ -317,22 +317,22 @@ class GrammarCandidates:
         for t in toks:
             cur = [(inf, ())] * (n + 1)
             if isinstance(t, str):
-                is_art = t in _ARTICLES
+                is_art = t in ARTICLES
                 # two grammar words heard as one ("back up" -> "macup")
-                joined = last + t if before is not None and isinstance(last, str) and last not in _ARTICLES \
+                joined = last + t if before is not None and isinstance(last, str) and last not in ARTICLES \
                     and not is_art else None
                 cur[0] = (prev[0][0] + (art if is_art else 1.0), prev[0][1])
                 for j in range(1, n + 1):
                     w = words[j - 1]
                     if is_art:
-                        sub = 0.0 if w == t else (0.1 if w in _ARTICLES else inf)
+                        sub = 0.0 if w == t else (0.1 if w in ARTICLES else inf)
                     else:
-                        sub = inf if w in _ARTICLES else 1.0 - _word_sim(t, w)
+                        sub = inf if w in ARTICLES else 1.0 - _word_sim(t, w)
                     best = min((prev[j - 1][0] + sub, prev[j - 1][1]),
                                (prev[j][0] + (art if is_art else 1.0), prev[j][1]),  # the wording's word was not heard
                                (cur[j - 1][0] + extra[j - 1], cur[j - 1][1]),  # an extra word was heard
                                key=lambda x: x[0])
-                    if joined and w not in _ARTICLES:
+                    if joined and w not in ARTICLES:
                         c = before[j - 1][0] + 1.0 - _word_sim(joined, w) + s.join_cost
                         if c < best[0]:
                             best = (c, before[j - 1][1])
