@@ -55,7 +55,7 @@ class ObjectQuery:
         noun = f"{self.color} {noun}".strip()
         if many:
             noun = _plural(noun)
-        head = f"the {_NUMBER_WORDS.get(self.rank, str(self.rank)) + ' ' if self.rank > 1 else ''}" \
+        head = f"the {NUMBER_NAMES.get(self.rank, str(self.rank)) + ' ' if self.rank > 1 else ''}" \
                f"{self.superlative + ' ' if self.superlative else ''}{noun}"
         if self.relation and self.reference is not None:
             head += f" {self.relation.replace('_', ' ')} {self.reference.describe(rooms=rooms)}"
@@ -111,7 +111,7 @@ def _plural(noun: str) -> str:
     return noun if noun.endswith("s") else noun + ("es" if noun.endswith(("sh", "ch", "x")) else "s")
 
 
-_NUMBER_WORDS = {2: "two", 3: "three", 4: "four", 5: "five"}
+NUMBER_NAMES = {2: "two", 3: "three", 4: "four", 5: "five"}
 
 
 def at_place(world: WorldView, o: WorldObjectView, place: str) -> bool:
