@@ -5,6 +5,7 @@ Run: .venv/bin/python benchmarks/asr.py   (prints numbers and a one-line summary
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 import time
 from pathlib import Path
@@ -13,6 +14,9 @@ import numpy as np
 
 from vta_runtime.hearing import (AsrSettings, Endpointer, Speaker, StopSpotter, Transcriber, load_audio)
 from vta_runtime.hearing.commands import DEMO_COMMANDS, synthesize_command
+from vta_runtime.understanding.evaluation import percentile
+
+pct = functools.partial(percentile, empty=float("nan"))  # NaN, not 0, for an empty list: nothing measured
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "speech_commands"
 ROBOT_WORDS = ["stop", "go", "left", "right", "yes", "no"]
@@ -42,8 +46,6 @@ def mix(x, noise, snr_db, rng):
     return (x + n * np.sqrt(np.mean(loud ** 2) / ((np.mean(n ** 2) + 1e-12) * 10 ** (snr_db / 10)))).astype(np.float32)
 
 
-def pct(a, q):
-    return float(np.percentile(a, q)) if len(a) else float("nan")
 
 
 def main() -> None:

@@ -31,16 +31,13 @@ import time
 
 import httpx
 
+from vta_runtime.understanding.evaluation import percentile
+
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND = ROOT / "vta_runtime" / "assets" / "commands" / "go_to_the_kitchen.wav"  # 1.92 s
 TEXTS = ["go to the kitchen", "bring me the blue book", "turn left 90 degrees", "pick up the red cup",
          "um could you head over to the kitchin", "what is the weather like", "move forward two meters",
          "put the cup on the kitchen table"]
-
-
-def pct(xs: list[float], q: float) -> float:
-    xs = sorted(xs)
-    return xs[min(len(xs) - 1, int(round(q / 100.0 * (len(xs) - 1))))]
 
 
 def free_port() -> int:
@@ -81,8 +78,8 @@ def bench_extract(url: str, n: int) -> dict:
             if i >= 20:  # warm-up
                 rtt.append(dt)
                 server.append(r.json()["processing_time"] * 1000.0)
-    return {"n": n, "round_trip_p50_ms": round(pct(rtt, 50), 2), "round_trip_p95_ms": round(pct(rtt, 95), 2),
-            "parse_p50_ms": round(pct(server, 50), 2), "parse_p95_ms": round(pct(server, 95), 2)}
+    return {"n": n, "round_trip_p50_ms": round(percentile(rtt, 50), 2), "round_trip_p95_ms": round(percentile(rtt, 95), 2),
+            "parse_p50_ms": round(percentile(server, 50), 2), "parse_p95_ms": round(percentile(server, 95), 2)}
 
 
 def bench_transcribe(url: str, n: int) -> dict:
@@ -155,8 +152,8 @@ async def bench_load(url: str, clients: int, seconds: float) -> dict:
         await asyncio.gather(*(client(i, c) for i in range(clients)))
         wall = time.monotonic() - t0
     return {"clients": clients, "seconds": round(wall, 1), "sent": sent, "answered": answered, "errors": errors,
-            "lost": sent - answered, "rps": round(answered / wall, 1), "p50_ms": round(pct(lat, 50), 1),
-            "p95_ms": round(pct(lat, 95), 1), "p99_ms": round(pct(lat, 99), 1), "problems": problems[:5]}
+            "lost": sent - answered, "rps": round(answered / wall, 1), "p50_ms": round(percentile(lat, 50), 1),
+            "p95_ms": round(percentile(lat, 95), 1), "p99_ms": round(percentile(lat, 99), 1), "problems": problems[:5]}
 
 
 def main() -> int:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import functools
 import json
 import os
 import signal
@@ -28,6 +29,10 @@ from pathlib import Path
 
 import numpy as np
 import soundfile as sf
+
+from vta_runtime.understanding.evaluation import percentile
+
+pct = functools.partial(percentile, empty=float("nan"))  # NaN, not 0, for an empty list: nothing measured
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "speech_commands"
@@ -64,8 +69,6 @@ def true_end(x: np.ndarray, rel_db: float = -35.0) -> float:
     return speech_bounds(x, rel_db)[1]
 
 
-def pct(a, q) -> float:
-    return float(np.percentile(a, q)) if len(a) else float("nan")
 
 
 def make_items(tmp: Path, quick: bool) -> list[Item]:

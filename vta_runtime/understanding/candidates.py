@@ -26,13 +26,13 @@ from rapidfuzz import fuzz, process
 
 from .numbers import digits_as_words
 from .matching import ENT as _SLOT
-from .values import ARTICLES
+from .values import ARTICLES, BARE_ARTICLES
 
 __all__ = ["CandidateSettings", "GrammarCandidates"]
 
 _NEEDS_ARTICLE = frozenset({"location", "surface", "object", "thing"})
 _COLOR = "\u00a7color"
-_COLOR_OR_DET = frozenset({_COLOR, "your", "my", "the", "a", "an", "our", "this", "that"})
+_COLOR_OR_DET = frozenset({_COLOR, "your", "my", "our", "this", "that"}) | BARE_ARTICLES
 
 
 @dataclass

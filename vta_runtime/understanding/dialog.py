@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 from .context import DialogContext, Mention
 from .parser import ParseOutcome, Parser
+from .values import BARE_ARTICLES
 from .vocabulary import normalize_name
 
 __all__ = ["DialogManager", "DialogSettings", "DialogTurn", "failure_reply", "TIMEOUT_REPLY"]
@@ -149,7 +150,7 @@ class DialogManager:
         if part.outcome == "clarify" and not part.intent and part.choices and not pend.parts:
             # "Which one: the red cup or the blue cup?" about an object said alone: "the red one" picks the red cup,
             # and the question becomes what to do with it
-            said = {w for w in norm_words(text)} - {"the", "a", "an", "one", "this", "that"}
+            said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
             hits = [c for c in part.choices if said and said <= set(str(c).split())]
             if len(hits) != 1:
                 return None

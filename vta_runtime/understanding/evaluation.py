@@ -44,8 +44,9 @@ def score_case(parse, label: dict) -> tuple[bool, str]:
     return True, ""
 
 
-def percentile(values, q: float) -> float:
-    return float(np.percentile(np.asarray(values, dtype=float), q)) if len(values) else 0.0
+def percentile(values, q: float, empty: float = 0.0) -> float:
+    """The q-th percentile (0-100) of the values; `empty` when there are none."""
+    return float(np.percentile(np.asarray(values, dtype=float), q)) if len(values) else empty
 
 
 class CasesError(ValueError):

@@ -5,9 +5,10 @@ import itertools
 import re
 from dataclasses import dataclass, field
 
+from .values import BARE_ARTICLES
+
 __all__ = ["TemplateError", "Word", "Choice", "SlotRef", "Template", "parse_template"]
 
-_ARTICLES = frozenset({"the", "a", "an"})
 _SLOT_RE = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)(?::([A-Za-z_][A-Za-z0-9_]*))?$")
 
 
@@ -124,7 +125,7 @@ def _phrase(text: str, keep_articles: bool = False) -> tuple:
             if not m:
                 raise TemplateError(f"bad slot reference {w!r} (use $type:name)")
             out.append(SlotRef(m.group(1), m.group(2) or m.group(1)))
-        elif keep_articles or w.lower() not in _ARTICLES:
+        elif keep_articles or w.lower() not in BARE_ARTICLES:
             out.append(w.lower())
     return tuple(out)
 

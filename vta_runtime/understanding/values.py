@@ -2,11 +2,12 @@
 a value is found by (its words as the parser normalizes them, then the same without articles)."""
 from __future__ import annotations
 
-__all__ = ["ARTICLES", "canonical_value", "without_articles", "value_keys"]
+__all__ = ["ARTICLES", "BARE_ARTICLES", "canonical_value", "without_articles", "value_keys"]
 
 # determiners that may stand before any slot value in speech ("pick up the cup", "with some milk"); they belong
 # to a value only where the grammar's value itself begins with one ("a lot of milk", "some milk")
-ARTICLES = frozenset({"the", "a", "an", "my", "our", "some"})
+BARE_ARTICLES = frozenset({"the", "a", "an"})  # the articles proper: never part of a name ("the kitchen")
+ARTICLES = BARE_ARTICLES | {"my", "our", "some"}
 
 
 def canonical_value(raw) -> str:

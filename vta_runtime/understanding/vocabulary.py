@@ -5,18 +5,17 @@ import re
 import unicodedata
 from dataclasses import dataclass, field
 
-from .values import canonical_value, value_keys
+from .values import BARE_ARTICLES, canonical_value, value_keys
 
 __all__ = ["WorldView", "WorldObjectView", "PersonView", "Entity", "Vocabulary", "normalize_name"]
 
-_ARTICLES = frozenset({"the", "a", "an"})
 
 
 def normalize_name(text: str) -> str:
     """A name as the parser sees it: lower case, ascii words, no articles ("Living_Room" -> "living room")."""
     t = unicodedata.normalize("NFKC", str(text)).lower().replace("_", " ").replace("-", " ")
     t = re.sub(r"[^a-z0-9' ]+", " ", t)
-    return " ".join(w for w in t.split() if w not in _ARTICLES)
+    return " ".join(w for w in t.split() if w not in BARE_ARTICLES)
 
 
 @dataclass
