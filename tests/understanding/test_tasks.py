@@ -257,6 +257,11 @@ def test_an_object_said_alone_is_asked_about_and_the_answer_acts_on_it(home):
     t = d.on_utterance("put it on the sofa", 4.0)
     assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "cup", "color": "red"}
     assert t.plan[-1] == {"action": "place", "target": "sofa"}
+    # "give it to me" with nothing in the hand: the apple asked about is fetched first, not an empty hand held out
+    assert d.on_utterance("the apple", 5.0).reply == "What should I do with the apple?"
+    t = d.on_utterance("give it to me", 6.0)
+    assert t.action == "execute" and {"action": "pick", "object": "apple", "color": "red"} in t.plan
+    assert t.plan[-1] == {"action": "give", "recipient": "user"}
 
 
 def test_no_clause_is_dropped_or_read_as_another_deed(home):

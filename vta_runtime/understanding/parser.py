@@ -289,6 +289,9 @@ class Parser(TextReading, Matching, Decision):
         if not task.task_like:
             # a plain command: the templates know it best, unless they could not act on it (or were unsure and the
             # task reading explains every word and acts)
+            if base.intent == "give" and not self.world.held_object and task.outcome == "act" and \
+                    task.intent == "bring" and not task.unknown:
+                return self._from_task(text, task, asr)  # "give it to me" with nothing in hand: fetch "it" first
             if task.outcome == "clarify" and base.outcome == "reject" and not task.unknown:
                 return self._from_task(text, task, asr)  # "the red cup" alone: asking what to do beats refusing
             if task.outcome not in ("act", "confirm") or (base.outcome in ("act", "confirm") and (
