@@ -275,3 +275,9 @@ def test_no_clause_is_dropped_or_read_as_another_deed(home):
     # "get escort Robin": the second verb says the deed (lead Robin), not "meet and follow"
     r = home.parse("get escort robin from the sofa and move to the kitchen")
     assert (r.outcome, r.intent, r.slots.get("destination")) == ("act", "guide", "kitchen")
+
+
+def test_an_unknown_name_is_asked_about_as_a_person(home):
+    r = home.parse("escort michael from the sofa to the kitchen")
+    assert r.outcome == "clarify" and not r.plan
+    assert r.reply.startswith("I don't know a person called 'michael'.")

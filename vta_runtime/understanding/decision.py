@@ -15,7 +15,8 @@ from .vocabulary import Entity
 __all__ = ["Decision"]
 
 TYPE_WORDS = {"location": "place", "surface": "place", "object": "object", "thing": "thing", "person": "person",
-               "color": "color", "gesture": "gesture", "linear_direction": "direction", "turn_direction": "direction"}
+              "someone": "person", "color": "color", "gesture": "gesture", "linear_direction": "direction",
+              "turn_direction": "direction"}
 
 
 class Decision:
