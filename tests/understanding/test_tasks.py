@@ -278,6 +278,6 @@ def test_no_clause_is_dropped_or_read_as_another_deed(home):
 
 
 def test_an_unknown_name_is_asked_about_as_a_person(home):
-    r = home.parse("escort michael from the sofa to the kitchen")
+    r = home.parse("escort michael from the baby chair to the kitchen")  # neither is in this home
     assert r.outcome == "clarify" and not r.plan
     assert r.reply.startswith("I don't know a person called 'michael'.")
