@@ -13,9 +13,9 @@ from .steps import Phrase, Step, Tok
 __all__ = ["ClauseReading"]
 
 SEPARATORS = [("and", "then"), ("and", "after", "that"), ("after", "that"), ("and", "also"), ("then",), ("and",),
-               (",",), ("afterwards",), ("next",), ("also",), ("plus",), ("so",)]
+              (",",), ("afterwards",), ("next",), ("also",), ("plus",), ("so",)]
 SUBORDINATE = [("when", "you", "find"), ("once", "you", "find"), ("after", "you", "find"), ("as", "you"),
-                ("while", "you"), ("when", "you"), ("once", "you"), ("after",), ("before",)]
+               ("while", "you"), ("when", "you"), ("once", "you"), ("after",), ("before",)]
 CUT_WORDS = frozenset(s[0] for s in SUBORDINATE + SEPARATORS)
 
 

@@ -441,11 +441,11 @@ class Deeds:
 
 
 INTENTS = frozenset({"navigate", "pick", "place", "bring", "give", "find", "follow", "guide", "tell", "answer",
-                      "find_person"})
+                     "find_person"})
 TOLD = {"time": "the time", "day": "what day it is", "tomorrow": "what day tomorrow is", "date": "the date",
-         "joke": "a joke", "yourself": "about myself", "count": "how many there are", "which": "which one it is",
-         "holding": "what I'm holding", "name": "who it is", "pose": "how they are", "gender": "who it is",
-         "gesture": "what they are doing", "where": "where it is"}
+        "joke": "a joke", "yourself": "about myself", "count": "how many there are", "which": "which one it is",
+        "holding": "what I'm holding", "name": "who it is", "pose": "how they are", "gender": "who it is",
+        "gesture": "what they are doing", "where": "where it is"}
 
 
 def deed_phrase(intent: str, slots: dict, reply: str) -> str:

@@ -16,22 +16,23 @@ __all__ = ["Lexicon", "DETERMINERS", "TO_PREPS", "FROM_PREPS", "AT_PREPS", "COLO
 
 # determiners: the one article set and the demonstratives and possessives
 DETERMINERS = ARTICLES | frozenset({"any", "this", "that", "these", "those", "your", "their"})
-TO_PREPS = frozenset({"to", "into", "onto", "towards", "toward", "over to", "up to", "down to", "back to", "on to", "in to",
-                 "for", "to the top of", "onto the top of", "on to the top of"})
+TO_PREPS = frozenset({"to", "into", "onto", "towards", "toward", "over to", "up to", "down to", "back to", "on to",
+                      "in to", "for", "to the top of", "onto the top of", "on to the top of"})
 FROM_PREPS = frozenset({"from", "off", "out of", "off of", "away from", "out from"})
-AT_PREPS = frozenset({"in", "on", "at", "inside", "near", "by", "beside", "next to", "close to", "within", "of", "around",
-                 "on top of", "in front of", "inside of", "located in", "located at", "located on", "over at",
-                 "placed on", "placed in", "sitting on", "lying on", "there in", "over by", "is in", "is at", "is on",
-                 "are in", "are on", "are at", "standing in", "sitting in", "beside the", "nearby"})
+AT_PREPS = frozenset({"in", "on", "at", "inside", "near", "by", "beside", "next to", "close to", "within", "of",
+                      "around", "on top of", "in front of", "inside of", "located in", "located at", "located on",
+                      "over at", "placed on", "placed in", "sitting on", "lying on", "there in", "over by", "is in",
+                      "is at", "is on", "are in", "are on", "are at", "standing in", "sitting in", "beside the",
+                      "nearby"})
 COLORS = frozenset({"red", "blue", "green", "yellow", "black", "white", "orange", "purple", "pink", "brown", "gray",
-                     "grey"})
+                    "grey"})
 BARE_PEOPLE = frozenset({"someone", "somebody", "anyone", "anybody", "people", "everyone", "everybody"})
 POSSESSIVES = frozenset({"their", "his", "her", "my", "your", "its", "our"})
 PERSON_PRONOUNS = frozenset({"their", "his", "her", "they", "he", "she", "him", "them"})
 ROLE_PREPS = frozenset({"to", "for", "from", "at", "in", "on", "into", "onto", "with", "by", "near", "of"})
 LEADING = frozenset({"please", "then", "also", "robot", "you", "can", "could", "would", "will", "and", "try", "to",
-                      "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",
-                      "lastly", "next", "ok", "okay", "so"})
+                     "i", "need", "want", "go", "now", "first", "finally", "after", "that", "also", "just", "kindly",
+                     "lastly", "next", "ok", "okay", "so"})
 FUNCTION_WORDS = frozenset("""
 a an the some any this that these those my your our their his her its me us you i it them they he she him we
 to into onto in on at of from for with by near inside off out over up down around about behind above below under
