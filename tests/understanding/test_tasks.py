@@ -262,6 +262,11 @@ def test_an_object_said_alone_is_asked_about_and_the_answer_acts_on_it(home):
     t = d.on_utterance("give it to me", 6.0)
     assert t.action == "execute" and {"action": "pick", "object": "apple", "color": "red"} in t.plan
     assert t.plan[-1] == {"action": "give", "recipient": "user"}
+    # asked for an object, an object said alone answers: the pending deed is done with it
+    assert d.on_utterance("bring me", 7.0).reply == "What should I bring?"
+    t = d.on_utterance("the smallest thing on the shelf", 8.0)
+    assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "book", "color": "blue"}
+    assert t.plan[-1] == {"action": "give", "recipient": "user"}
 
 
 def test_no_clause_is_dropped_or_read_as_another_deed(home):

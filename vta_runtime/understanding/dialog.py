@@ -78,7 +78,9 @@ class DialogManager:
             if merged is not None:
                 return merged
             if p.outcome == "clarify" and not p.intent and p.slots:
-                return self._handle_new(p, now)  # another object said alone: the question is about that one now
+                # an object said alone: the object the pending command asked for ("What should I bring?" "The
+                # smallest thing on the shelf."), else the question is about that one now
+                return self._merge(text, now, said=p) or self._handle_new(p, now)
             return self._ask(self.pending, now, repeat=True)
         if norm in self._answers["yes"] or norm in self._answers["no"]:
             return DialogTurn("none", [], "", p)
@@ -138,8 +140,9 @@ class DialogManager:
         reply = p.reply if not repeat else (p.reply if p.outcome == "clarify" else "Please say yes or no.")
         return DialogTurn("ask", [], reply, p, p)
 
-    def _merge(self, text: str, now: float) -> DialogTurn | None:
-        """Fill the pending parse's missing slot from a short answer ("the blue one", "kitchen", "two meters")."""
+    def _merge(self, text: str, now: float, said: ParseOutcome | None = None) -> DialogTurn | None:
+        """Fill the pending parse's missing slot from a short answer ("the blue one", "kitchen", "two meters"), or
+        its missing object from an object said alone (`said`, already found in the world)."""
         pend = self.pending
         part, idx = pend, None
         if pend.parts:
@@ -158,7 +161,12 @@ class DialogManager:
         if part.outcome != "clarify" or not part.missing or not part.intent:
             return None
         intent = self.parser.domain.intents[part.intent]
-        values = self.parser.fill_slots(text, intent, part.missing)
+        if said is not None:
+            obj = said.slots.get("object")
+            values = {k: said.slots[k] for k in ("object", "color") if said.slots.get(k) and k in intent.slots} \
+                if obj and "object" in part.missing and "object" in intent.slots else {}
+        else:
+            values = self.parser.fill_slots(text, intent, part.missing)
         if not values:
             return None
         slots = {k: v for k, v in part.slots.items() if k not in part.missing or k in values}
