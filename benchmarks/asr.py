@@ -14,7 +14,7 @@ import numpy as np
 
 from vta_runtime.hearing import (AsrSettings, Endpointer, Speaker, StopSpotter, Transcriber, load_audio)
 from vta_runtime.hearing.commands import DEMO_COMMANDS, synthesize_command
-from vta_runtime.understanding.evaluation import percentile
+from vta_runtime.evaluation import percentile
 
 pct = functools.partial(percentile, empty=float("nan"))  # NaN, not 0, for an empty list: nothing measured
 

@@ -31,7 +31,7 @@ import time
 
 import httpx
 
-from vta_runtime.understanding.evaluation import percentile
+from vta_runtime.evaluation import percentile
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND = ROOT / "vta_runtime" / "assets" / "commands" / "go_to_the_kitchen.wav"  # 1.92 s

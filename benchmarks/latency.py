@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from vta_runtime.understanding.evaluation import percentile
+from vta_runtime.evaluation import percentile
 
 pct = functools.partial(percentile, empty=float("nan"))  # NaN, not 0, for an empty list: nothing measured
 
