@@ -257,6 +257,16 @@ def test_an_object_said_alone_is_asked_about_and_the_answer_acts_on_it(home):
     t = d.on_utterance("put it on the sofa", 4.0)
     assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "cup", "color": "red"}
     assert t.plan[-1] == {"action": "place", "target": "sofa"}
+    # "give it to me" with nothing in the hand: the apple asked about is fetched first, not an empty hand held out
+    assert d.on_utterance("the apple", 5.0).reply == "What should I do with the apple?"
+    t = d.on_utterance("give it to me", 6.0)
+    assert t.action == "execute" and {"action": "pick", "object": "apple", "color": "red"} in t.plan
+    assert t.plan[-1] == {"action": "give", "recipient": "user"}
+    # asked for an object, an object said alone answers: the pending deed is done with it
+    assert d.on_utterance("bring me", 7.0).reply == "What should I bring?"
+    t = d.on_utterance("the smallest thing on the shelf", 8.0)
+    assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "book", "color": "blue"}
+    assert t.plan[-1] == {"action": "give", "recipient": "user"}
 
 
 def test_no_clause_is_dropped_or_read_as_another_deed(home):
@@ -270,3 +280,9 @@ def test_no_clause_is_dropped_or_read_as_another_deed(home):
     # "get escort Robin": the second verb says the deed (lead Robin), not "meet and follow"
     r = home.parse("get escort robin from the sofa and move to the kitchen")
     assert (r.outcome, r.intent, r.slots.get("destination")) == ("act", "guide", "kitchen")
+
+
+def test_an_unknown_name_is_asked_about_as_a_person(home):
+    r = home.parse("escort michael from the baby chair to the kitchen")  # neither is in this home
+    assert r.outcome == "clarify" and not r.plan
+    assert r.reply.startswith("I don't know a person called 'michael'.")
