@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import functools
 import json
 import os
 import signal
@@ -28,6 +29,10 @@ from pathlib import Path
 
 import numpy as np
 import soundfile as sf
+
+from vta_runtime.evaluation import percentile
+
+pct = functools.partial(percentile, empty=float("nan"))  # NaN, not 0, for an empty list: nothing measured
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "speech_commands"
@@ -64,8 +69,6 @@ def true_end(x: np.ndarray, rel_db: float = -35.0) -> float:
     return speech_bounds(x, rel_db)[1]
 
 
-def pct(a, q) -> float:
-    return float(np.percentile(a, q)) if len(a) else float("nan")
 
 
 def make_items(tmp: Path, quick: bool) -> list[Item]:
@@ -248,6 +251,14 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
         real_estop(reason)
 
     hum.sim.estop = timed_estop
+    heard_at: list[tuple[float, str]] = []  # when and how the ASR published its e-stop (the spotter, or a transcript)
+    real_asr_estop = asr.estop
+
+    def timed_asr_estop(reason: str, *a, **kw) -> None:
+        heard_at.append((time.monotonic(), "spotter" if "spotter" in reason else "transcript"))
+        real_asr_estop(reason, *a, **kw)
+
+    asr.estop = timed_asr_estop
     out = []
     try:
         places = ["bedroom", "kitchen", "living room"]
@@ -262,21 +273,23 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
             operator.send_text(bus, f"go to the {target}", observer=obs)
             await asyncio.wait_for(obs.first_command_seen.wait(), 30)
             await asyncio.sleep(0.5)
-            n0 = len(zero_at)
+            n0, h0 = len(zero_at), len(heard_at)
             t0_stream = mic.t_stream
             path, end = paths[kind]
             speed = obs.robot.speed if obs.robot else 0.0
             await mic.play(str(path))
             t_true = clock.mono_of(t0_stream + LEAD_S + end)
             await obs.wait_all_settled(30)
+            heard = heard_at[h0] if len(heard_at) > h0 else (float("nan"), "none")
             if len(zero_at) > n0:
                 out.append({"kind": kind, "ms": (zero_at[n0] - t_true) * 1000.0, "asr_busy": busy_at[n0] > 0,
-                            "speed_before": speed})
+                            "speed_before": speed, "heard_ms": (heard[0] - t_true) * 1000.0, "by": heard[1]})
             else:
-                out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed})
+                out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed,
+                            "heard_ms": float("nan"), "by": heard[1]})
             await asyncio.sleep(0.3)
     finally:
-        hum.sim.estop = real_estop
+        hum.sim.estop, asr.estop = real_estop, real_asr_estop
         clock.sub.close()
         await rt.close()
     return out
@@ -409,12 +422,14 @@ async def _memory_child(tmp: Path) -> None:
     import faster_whisper  # noqa: F401
     import onnxruntime  # noqa: F401
     mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
-    from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
+    from vta_runtime.hearing import AsrSettings, SileroVAD, StopSpotter, Transcriber
 
     SileroVAD()
     mark("Silero VAD (one session per process)")
     Transcriber(AsrSettings()).load()
-    mark("Whisper tiny.en weights (one copy: main ASR + stop spotter)")
+    mark("Whisper tiny.en weights (main ASR)")
+    StopSpotter().load()
+    mark("Whisper tiny.en weights (the stop spotter's own, at the stop path's priority)")
     over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
             "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
     rt = await EmbeddedRuntime(EMBEDDED_ORDER, overrides=over).start(on_started=lambda a: mark(f"actor {a.name}"))
@@ -584,8 +599,8 @@ def main() -> None:
         stops = asyncio.run(run_stops(tmp, 4 if args.quick else 8))
         sms = [s["ms"] for s in stops if s["ms"] == s["ms"]]
         for s in stops:
-            print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (asr busy at the stop: {s['asr_busy']}, "
-                  f"robot speed before {s['speed_before']:.2f} m/s)")
+            print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (e-stop out at {s['heard_ms']:5.0f} ms, by the {s['by']}; "
+                  f"asr busy at the stop: {s['asr_busy']}, robot speed before {s['speed_before']:.2f} m/s)")
         print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
               f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
         summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "

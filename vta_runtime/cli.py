@@ -79,8 +79,7 @@ def _check_audio_files(files: list[str]) -> None:
 
 
 async def _run(args: argparse.Namespace) -> int:
-    from vta_runtime.run import Script, run_embedded
-    from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
+    from vta_runtime.run import Assembly, Script, run_embedded
 
     config = _config(args.config)
     out = _human(args)
@@ -91,34 +90,11 @@ async def _run(args: argparse.Namespace) -> int:
     _check_audio_files(audio_files)
     if args.serve_web and args.no_record:
         raise _settings_error("--serve-web serves the recording: drop --no-record")
-    use_audio = bool(audio_files) or args.mic
-    names = [n for n in EMBEDDED_ORDER if use_audio or n not in ("asr", "vad", "mic")]
-    if args.no_record:
-        names.remove("recorder")
-    ros2: dict[str, Any] = {}
-    if args.ros2 is not None or args.ros2_mirror:
-        # as the body, the ROS 2 robot takes the simulation's place; mirrored, the simulation stays
-        body = not args.ros2_mirror
-        names.insert(names.index("humanoid") + 1, "ros2")
-        if body:
-            names.remove("humanoid")
-        ros2 = {"ros2": {"body": body, "mapping": args.ros2_mapping, "connect": [args.ros2] if args.ros2 else None}}
-        if body:
-            ros2["controller"] = {"watch": ["ros2", "intent", "recovery"]}
-    overrides: dict[str, dict[str, Any]] = {
-        "humanoid": {"fast": args.fast or None},
-        "mic": {"source": "mic" if args.mic else "none", "realtime": not args.fast, "device": args.device},
-        "intent": {"domain": args.domain},
-        "recovery": {"domain": args.domain},
-        "asr": {"model": args.model, "domain": args.domain},
-        "recorder": {"path": args.record, "viewer": args.viewer or None, "serve_web": args.serve_web or None,
-                     "web_port": args.web_port},
-        **ros2,
-    }
-    for body_side in ("controller", "humanoid"):  # they hold every step to the same domain's limits
-        overrides.setdefault(body_side, {})["domain"] = args.domain
-    rt = EmbeddedRuntime(names, config=config, overrides=overrides,
-                         robot=args.robot or config.get("robot", "robot1"))
+    assembly = Assembly(audio=bool(audio_files) or args.mic, mic=args.mic, device=args.device, fast=args.fast,
+                        record=not args.no_record, record_path=args.record, viewer=args.viewer,
+                        serve_web=args.serve_web, web_port=args.web_port, domain=args.domain, model=args.model,
+                        ros2=args.ros2, ros2_mirror=args.ros2_mirror, ros2_mapping=args.ros2_mapping)
+    rt = assembly.runtime(config, args.robot or config.get("robot", "robot1"))
     script = Script(texts=list(args.text or []), audio=audio_files, mic=args.mic,
                     interrupt_after_s=args.interrupt_after, timeout_s=args.timeout, progress=not args.fast, out=out)
     return await run_embedded(rt, script, lambda report: _write_report(args, report), capture=args.capture,
@@ -273,7 +249,7 @@ def _parse(args: argparse.Namespace) -> int:
 
 
 def _eval_text(args: argparse.Namespace) -> int:
-    from vta_runtime.understanding import eval_text
+    from vta_runtime.evaluation import eval_text
 
     report = eval_text(args.domain, args.cases, world_state=_world(args.world))
     if args.out:
@@ -385,6 +361,14 @@ def _add_net(p: argparse.ArgumentParser, timeout_help: str | None = None) -> Non
     p.add_argument("--zenoh-config", metavar="JSON5", help="a zenoh JSON5 config file (TLS, auth)")
     if timeout_help:
         p.add_argument("--timeout", type=float, metavar="S", help=timeout_help)
+
+
+def _add_parse_world(p: argparse.ArgumentParser) -> None:
+    """--domain and --world: what a parse without a robot understands, and the world it sees."""
+    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    p.add_argument("--world", default="home", metavar="home|none|FILE",
+                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
+                        "saved WorldState JSON")
 
 
 def _version() -> str:
@@ -511,22 +495,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("parse", "parse one command (or, with '-', one per line from stdin, one JSON per line out)")
     p.add_argument("text", help="the command text, or '-' to read one utterance per line from stdin")
-    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    _add_parse_world(p)
     p.add_argument("--json", action="store_true", help="print the parse result as JSON (always so with '-')")
-    p.add_argument("--world", default="home", metavar="home|none|FILE",
-                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
-                        "saved WorldState JSON")
     p.set_defaults(func=_parse)
 
     p = command("eval-text", "score the parser on labelled text cases")
-    p.add_argument("--domain", default="home_robot", help="domain name or YAML file (default home_robot)")
+    _add_parse_world(p)
     p.add_argument("--cases", required=True, metavar="JSON",
                    help="labelled cases: {\"text\": {\"intent\", \"slots\"}} or [{\"text\", \"intent\", \"slots\"}]")
     p.add_argument("--out", metavar="DIR", help="also write the full report to DIR/eval_text.json")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--world", default="home", metavar="home|none|FILE",
-                   help="the world it sees: the shipped home (default, as `vta run`), none (the domain's defaults) or a "
-                        "saved WorldState JSON")
     p.set_defaults(func=_eval_text)
 
     p = command("eval", "score file -> VAD -> ASR -> parse on labelled audio")

@@ -3,8 +3,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .context import DialogContext
+from .context import DialogContext, Mention
 from .parser import ParseOutcome, Parser
+from .values import BARE_ARTICLES
 from .vocabulary import normalize_name
 
 __all__ = ["DialogManager", "DialogSettings", "DialogTurn", "failure_reply", "TIMEOUT_REPLY"]
@@ -76,6 +77,10 @@ class DialogManager:
             merged = self._merge(text, now)
             if merged is not None:
                 return merged
+            if p.outcome == "clarify" and not p.intent and p.slots:
+                # an object said alone: the object the pending command asked for ("What should I bring?" "The
+                # smallest thing on the shelf."), else the question is about that one now
+                return self._merge(text, now, said=p) or self._handle_new(p, now)
             return self._ask(self.pending, now, repeat=True)
         if norm in self._answers["yes"] or norm in self._answers["no"]:
             return DialogTurn("none", [], "", p)
@@ -129,11 +134,15 @@ class DialogManager:
 
     def _ask(self, p: ParseOutcome, now: float, repeat: bool = False) -> DialogTurn:
         self.pending, self.pending_since = p, now
+        if not p.intent and isinstance(p.slots.get("object"), str) and p.slots["object"]:
+            # "What should I do with the blue book?": in the answer ("bring it to me") "it" is that book
+            self.context.last_object = Mention(p.slots["object"], str(p.slots.get("color", "") or ""))
         reply = p.reply if not repeat else (p.reply if p.outcome == "clarify" else "Please say yes or no.")
         return DialogTurn("ask", [], reply, p, p)
 
-    def _merge(self, text: str, now: float) -> DialogTurn | None:
-        """Fill the pending parse's missing slot from a short answer ("the blue one", "kitchen", "two meters")."""
+    def _merge(self, text: str, now: float, said: ParseOutcome | None = None) -> DialogTurn | None:
+        """Fill the pending parse's missing slot from a short answer ("the blue one", "kitchen", "two meters"), or
+        its missing object from an object said alone (`said`, already found in the world)."""
         pend = self.pending
         part, idx = pend, None
         if pend.parts:
@@ -141,10 +150,23 @@ class DialogManager:
             if idx is None:
                 return None
             part = pend.parts[idx]
+        if part.outcome == "clarify" and not part.intent and part.choices and not pend.parts:
+            # "Which one: the red cup or the blue cup?" about an object said alone: "the red one" picks the red cup,
+            # and the question becomes what to do with it
+            said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
+            hits = [c for c in part.choices if said and said <= set(str(c).split())]
+            if len(hits) != 1:
+                return None
+            return self._handle_new(self.parser.parse(f"the {hits[0]}", context=self.context, remember=False), now)
         if part.outcome != "clarify" or not part.missing or not part.intent:
             return None
         intent = self.parser.domain.intents[part.intent]
-        values = self.parser.fill_slots(text, intent, part.missing)
+        if said is not None:
+            obj = said.slots.get("object")
+            values = {k: said.slots[k] for k in ("object", "color") if said.slots.get(k) and k in intent.slots} \
+                if obj and "object" in part.missing and "object" in intent.slots else {}
+        else:
+            values = self.parser.fill_slots(text, intent, part.missing)
         if not values:
             return None
         slots = {k: v for k, v in part.slots.items() if k not in part.missing or k in values}
@@ -160,6 +182,10 @@ class DialogManager:
     def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
         self.pending = None
         return DialogTurn("reject", [], p.reply, p)
+
+
+def norm_words(text: str) -> list[str]:
+    return normalize_name(text if isinstance(text, str) else "").replace(",", " ").replace(".", " ").split()
 
 
 def failure_reply(domain, action: str, status: str, reason: str = "") -> str | None:
