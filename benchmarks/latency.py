@@ -529,9 +529,74 @@ def write_chart(items: list[Item], path: Path) -> Path:
     return path
 
 
+def endpointing(items: list[Item], rounds: int = 2) -> dict[str, dict[str, list[float]]]:
+    """Where the time from the true speech end goes, stage by stage, offline (no actors): each recording through the
+    preprocessor and endpointer in 32 ms chunks, the pause candidates transcribed and judged as the ASR actor does.
+    Stream-time stages do not depend on the machine's load: 'pause' (true end -> the pause candidate that became the
+    final) and 'silence' (true end -> the silence the verdict asks for is over). 'decode' is the ASR time of that
+    pause's transcript and verdict (wall and CPU ms, this machine now); 'end' = max(pause + decode, silence): the
+    VAD's end when nothing else competes for the cores. Two configurations, interleaved per recording so that both
+    see the same load: 'now' (the defaults) and 'before' (beam-5 verdicts, pauses at 96 ms, no settle time: the
+    endpointing before greedy-first)."""
+    from vta_runtime.actors.asr import AsrActorSettings
+    from vta_runtime.hearing import AsrSettings, Endpointer, Preprocessor, Transcriber, load_audio
+    from vta_runtime.hearing.endpointer import EndpointerSettings
+    from vta_runtime.understanding import Parser, load_domain
+    from vta_runtime.understanding.bias import bias_prompt
+    from vta_runtime.understanding.turn_end import TurnEnd
+
+    a = AsrActorSettings()
+    parser = Parser(load_domain(a.domain))
+    tr = Transcriber(AsrSettings(beam_size=a.beam_size, cpu_threads=a.cpu_threads)).load()
+    tr.set_bias(prompt=bias_prompt(parser))
+    configs = {"now": (EndpointerSettings(verdicts=True), TurnEnd(parser), True),
+               "before": (EndpointerSettings(verdicts=True, pause_ms=96.0), TurnEnd(parser, settle_ms=0), False)}
+    out: dict[str, dict[str, list[float]]] = {k: {} for k in configs}
+    for _ in range(rounds):
+        for it in items:
+            x = np.concatenate([np.zeros(int(LEAD_S * SR), np.float32), load_audio(it.path), np.zeros(SR, np.float32)])
+            t_true = LEAD_S + it.speech_end_s
+            for name, (eps, turn, greedy) in configs.items():
+                ep, pre = Endpointer(eps), Preprocessor()
+                last = None  # (pause t_detect, decode wall ms, decode cpu ms, t_end)
+                end = None
+                for i in range(0, x.size + 512, 512):
+                    evs = ep.feed(pre.process(x[i:i + 512])[0]) if i < x.size else ep.flush()
+                    while evs:
+                        e = evs.pop(0)
+                        if e.kind == "pause":
+                            verdict = ["unknown", None]
+
+                            def on_text(res, turn=turn, verdict=verdict):
+                                if res.is_speech:
+                                    verdict[:] = turn.wait_ms(res.text)
+
+                            keep = (lambda res, turn=turn: turn.assess(res.text)[2] or
+                                    turn.judge(res.text) == "open") if greedy else None
+                            w0, c0 = time.perf_counter(), time.process_time()
+                            tr.transcribe(e.audio, on_text=on_text, keep_greedy=keep)
+                            last = (e.t_detect, (time.perf_counter() - w0) * 1000, (time.process_time() - c0) * 1000,
+                                    e.t_end)
+                            evs += ep.verdict(e.t_end, verdict[0], verdict[1])
+                        elif e.kind == "wait":
+                            evs += ep.give_up()
+                        elif e.kind == "end" and end is None:
+                            end = e
+                    if end is not None:
+                        break
+                if end is None or last is None or abs(last[3] - end.t_end) > 1e-6:
+                    continue  # no utterance, or its final was no pause candidate (decoded at the end)
+                st = out[name]
+                pause, silence = (last[0] - t_true) * 1000, (end.t_detect - t_true) * 1000
+                for k, v in (("pause", pause), ("silence", silence), ("decode", last[1]), ("decode_cpu", last[2]),
+                             ("end", max(pause + last[1], silence))):
+                    st.setdefault(k, []).append(v)
+    return out
+
+
 #: [actors.asr] settings for the run (--asr key=value)
 ASR_OVERRIDES: dict[str, object] = {}
-SECTIONS = ("latency", "distributed", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
+SECTIONS = ("latency", "endpointing", "distributed", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
 
 
 def main() -> None:
@@ -561,7 +626,7 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix="vta-latency-"))
     ok = lambda c: "ok" if c else "MISS"  # noqa: E731
     summary: list[str] = []
-    items = make_items(tmp, args.quick) if only & {"latency", "distributed", "baseline", "rtf"} else []
+    items = make_items(tmp, args.quick) if only & {"latency", "endpointing", "distributed", "baseline", "rtf"} else []
     series: dict[str, list[float]] = {}
     if "latency" in only:
         print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
@@ -579,6 +644,15 @@ def main() -> None:
         f = series["first_command"]
         summary.append(f"first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
                        f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]")
+    if "endpointing" in only:
+        print(f"uptime: {os.getloadavg()[0]:.1f} load; stages from the true speech end, offline (ms, p50 / p95):")
+        stages = endpointing(items)
+        for name, st in stages.items():
+            print(f"  {name:6s} " + "  ".join(f"{k} {pct(v, 50):.0f} / {pct(v, 95):.0f}" for k, v in st.items())
+                  + f"  (n={len(st.get('end', []))})")
+        now, before = stages["now"].get("end", []), stages["before"].get("end", [])
+        summary.append(f"endpointing (offline, no competition) end p50 {pct(now, 50):.0f} ms p95 {pct(now, 95):.0f} ms "
+                       f"(before: {pct(before, 50):.0f} / {pct(before, 95):.0f} ms)")
     if "distributed" in only:
         asyncio.run(run_latency(items, tmp, distributed=True))
         print("the same recordings through `vta up` (router + one process per actor), a remote microphone:")
