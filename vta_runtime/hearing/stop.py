@@ -62,7 +62,11 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
         Measured with both rules on the growing utterance (offline, a check per 64 ms of new audio):
         13/14 stops caught (9/10 real Speech Commands "stop" clips, 4/4 synthesized, two of them at the
         end of a sentence), 0/352 false stops (290 other real words, 22 synthesized commands, 40 real
-        picovoice orders); with 0.2 and any word: 14/352 false stops.
+        picovoice orders); with 0.2 and any word: 14/352 false stops. Again on 2026-12-16 (this own 1-thread model,
+        no Silero pass, StopStream.min_s, every due check): real stops 9/10 (563aa4e6_nohash_2 heard "Start" on
+        most looks), synthesized 8/8, false stops 2/347 (the 290 other real words, 2 noise clips, 31 picovoice
+        orders, 24 synthesized commands): "seven" of speaker 51055bda heard "Stop him.", one order "Can I get a
+        stop?"; the settings before (2 threads, a Silero pass) stop on the same two.
     prompt: bias prompt of the light audio check. A short command list measured best on the real
         Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
         demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
