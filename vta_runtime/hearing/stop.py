@@ -21,9 +21,10 @@ STOP_WORDS = ("stop", "halt", "freeze", "emergency stop")
 _NEGATIONS = {"don't", "dont", "not", "never", "nor", "without"}
 _WORD = re.compile(r"[a-z']+")
 #: audio checks at a time in a process, whichever robots' spotters run them (several robots in one process:
-#: benchmarks/load.py --actors): as many as the spotter model has CTranslate2 workers (hearing.asr.MODEL_WORKERS),
-#: each on one thread of its own (StopSpotter's default Transcriber), so that checks never queue inside the model.
-_CHECKS = threading.BoundedSemaphore(2)
+#: benchmarks/load.py --actors): one, on one thread (StopSpotter's default Transcriber): the stop path's budget is
+#: one core at its raised priority, the other stays to everything else (with two at once, the text robots' process
+#: beside 3 full robots had a watchdog lose its peers and stop a robot at load 15: starved, likely)
+_CHECKS = threading.BoundedSemaphore(1)
 #: the nice value of the stop path's threads (the spotter's checks and the model workers they run on): above
 #: every decode of the main ASR and anything else of normal priority, so that a check does not wait for a core while
 #: finals decode (`prioritize_this_thread`). Raising a priority needs CAP_SYS_NICE (root): without it the threads
