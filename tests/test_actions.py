@@ -79,6 +79,12 @@ def test_the_limits_are_the_domains_hard_limits(domain, tmp_path):
     (step("navigate", location=5), "bad arguments"),
     (step("navigate", location="kitchen", destination=None), ""),  # None: not given
     (step("fly", to="the moon"), "can't do 'fly'"),
+    # the names the body also reads are held to the same limits (the body would move 15 m for 'distance')
+    (step("move", direction="forward", distance=15.0), ""),
+    (step("move", direction="forward", distance=25.0), "beyond my limit of 20 m"),
+    (step("turn", direction="left", angle=800), "beyond my limit of 720"),
+    (step("follow", target="user", duration=-1.0), "follow for up to"),
+    (step("move", direction="forward", distance_m=1.0, distance=15.0), "distance_m twice"),
 ])
 def test_controller_step_checks(s, refused, domain):
     reason = check_step(s, ActionLimits.from_domain(domain))

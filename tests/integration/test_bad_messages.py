@@ -5,6 +5,7 @@ import asyncio
 import math
 
 from vta_runtime import bus as busmod
+from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.keys import AnyPublisherStream
 from vta_runtime.operator import DriveOptions, drive
@@ -49,3 +50,37 @@ async def test_garbage_on_every_key_crashes_nothing(tmp_path):
         assert ok
         k = obs.world.places["kitchen"]
         assert math.hypot(obs.robot.x - k.x, obs.robot.y - k.y) < 0.3
+
+
+async def test_a_plan_step_under_another_name_is_held_to_the_same_limits():
+    """{"distance": 5} is a 5 m move to the controller as it is to the body: beyond a 2 m cap it is refused and
+    nothing moves; within it, the body moves what was checked."""
+    over = {"humanoid": {"fast": True}, "controller": {"max_move_m": 2.0}}
+    async with EmbeddedRuntime(["humanoid", "controller"], overrides=over) as rt:
+        bus, obs = rt.bus, rt.obs
+        assert await rt.wait_world(60)
+        results: dict[str, m.PlanResult] = {}
+        bus.subscribe(keys.PLAN_RESULT, on_message=lambda _k, msg: results.__setitem__(msg.plan_id, msg)
+                      if isinstance(msg, m.PlanResult) else None)
+
+        async def run(plan_id: str, **args) -> m.PlanResult:
+            bus.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=[m.PlanStep(action="move", args=args)]))
+            for _ in range(600):
+                if plan_id in results:
+                    return results[plan_id]
+                await asyncio.sleep(0.05)
+            raise AssertionError(f"plan {plan_id} never ended")
+
+        for _ in range(200):
+            if obs.robot is not None:
+                break
+            await asyncio.sleep(0.05)
+        home = (obs.robot.x, obs.robot.y)
+        far = await run("far", direction="forward", distance=5.0)
+        assert far.status == "rejected" and "limit of 2 m" in far.results[0]["reason"], far
+        await asyncio.sleep(0.3)
+        assert math.hypot(obs.robot.x - home[0], obs.robot.y - home[1]) < 0.02, "a refused move moved the robot"
+        near = await run("near", direction="forward", distance=1.5)
+        assert near.status == "succeeded", near
+        await asyncio.sleep(0.3)
+        assert 1.2 < math.hypot(obs.robot.x - home[0], obs.robot.y - home[1]) < 1.8, (obs.robot, home)

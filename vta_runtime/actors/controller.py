@@ -20,7 +20,7 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
-from vta_runtime.messages.actions import ActionError, ActionLimits, as_action, check_action
+from vta_runtime.messages.actions import ActionError, ActionLimits, as_action, canonical_args, check_action
 
 log = logging.getLogger("vta.controller")
 
@@ -302,7 +302,8 @@ class ControllerActor(Actor):
 
     async def _run_goal(self, plan: m.Plan, step: m.PlanStep) -> m.ActionResult:
         loop = asyncio.get_running_loop()
-        goal = m.ActionGoal(goal_id=m.new_id(), plan_id=plan.plan_id, action=step.action, args=dict(step.args),
+        # the body gets the values the step check read (a `distance` under its checked name, `distance_m`)
+        goal = m.ActionGoal(goal_id=m.new_id(), plan_id=plan.plan_id, action=step.action, args=canonical_args(step),
                             utterance_id=plan.utterance_id)
         accepted = self._accepts[goal.goal_id] = loop.create_future()
         done = self._waiters[goal.goal_id] = loop.create_future()

@@ -21,7 +21,7 @@ import msgspec
 
 from vta_runtime.messages.core import PlanStep
 
-__all__ = ["ActionLimits", "ActionError", "Action", "ACTIONS", "as_action", "action_step", "check_action",
+__all__ = ["ActionLimits", "ActionError", "Action", "ACTIONS", "ARG_ALIASES", "as_action", "canonical_args", "action_step", "check_action",
            "Navigate", "ReturnHome", "Status", "Move", "Turn", "Pick", "Place", "Give", "Find", "FindPerson",
            "LookAt", "Follow", "Guide", "Gesture", "Say", "Pour"]
 
@@ -164,11 +164,32 @@ class ActionError(ValueError):
     """A step that is no action of the contract, or whose arguments do not fit it."""
 
 
+# Other names of the limited quantities that senders (and the body) accept: checked under their canonical
+# name, so a step written {"distance": 15} is held to the move limit like {"distance_m": 15}, never read as
+# the 1 m default while the body moves 15 m.
+ARG_ALIASES: dict[str, dict[str, str]] = {"move": {"distance": "distance_m"}, "turn": {"angle": "angle_deg"},
+                                          "follow": {"duration": "duration_s"}}
+
+
+def canonical_args(step: PlanStep) -> dict[str, Any]:
+    """A step's arguments with the aliases of `ARG_ALIASES` under their canonical names: what the controller
+    checks and what it sends the body are the same values. ActionError when one is given twice, differently."""
+    args = {k: v for k, v in step.args.items() if k != "action"}
+    for alias, canon in ARG_ALIASES.get(step.action, {}).items():
+        if alias in args:
+            value = args.pop(alias)
+            if args.get(canon) is not None and value is not None and args[canon] != value:
+                raise ActionError(f"'{step.action}' gives {canon} twice: {args[canon]!r} and {alias}={value!r}")
+            if args.get(canon) is None:
+                args[canon] = value
+    return args
+
+
 def as_action(step: PlanStep) -> Action:
     """The typed action of a plan step (its dict form); ActionError names what does not fit."""
     if step.action not in ACTIONS:
         raise ActionError(f"I can't do '{step.action}'")
-    args = {k: v for k, v in step.args.items() if v is not None and k != "action"}
+    args = {k: v for k, v in canonical_args(step).items() if v is not None}  # None: not given
     try:
         return msgspec.convert({"action": step.action, **args}, Action)
     except msgspec.ValidationError as exc:
