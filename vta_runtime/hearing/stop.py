@@ -21,9 +21,10 @@ STOP_WORDS = ("stop", "halt", "freeze", "emergency stop")
 _NEGATIONS = {"don't", "dont", "not", "never", "nor", "without"}
 _WORD = re.compile(r"[a-z']+")
 #: audio checks at a time in a process, whichever robots' spotters run them (several robots in one process:
-#: benchmarks/load.py --actors): as many as the spotter model has CTranslate2 workers (hearing.asr.MODEL_WORKERS),
-#: each on one thread of its own (StopSpotter's default Transcriber), so that checks never queue inside the model.
-_CHECKS = threading.BoundedSemaphore(2)
+#: benchmarks/load.py --actors): one, on one thread (StopSpotter's default Transcriber): the stop path's budget is
+#: one core at its raised priority, the other stays to everything else (with two at once, the text robots' process
+#: beside 3 full robots had a watchdog lose its peers and stop a robot at load 15: starved, likely)
+_CHECKS = threading.BoundedSemaphore(1)
 #: the nice value of the stop path's threads (the spotter's checks and the model workers they run on): above
 #: every decode of the main ASR and anything else of normal priority, so that a check does not wait for a core while
 #: finals decode (`prioritize_this_thread`). Raising a priority needs CAP_SYS_NICE (root): without it the threads
@@ -62,7 +63,11 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
         Measured with both rules on the growing utterance (offline, a check per 64 ms of new audio):
         13/14 stops caught (9/10 real Speech Commands "stop" clips, 4/4 synthesized, two of them at the
         end of a sentence), 0/352 false stops (290 other real words, 22 synthesized commands, 40 real
-        picovoice orders); with 0.2 and any word: 14/352 false stops.
+        picovoice orders); with 0.2 and any word: 14/352 false stops. Again on 2026-12-16 (this own 1-thread model,
+        no Silero pass, StopStream.min_s, every due check): real stops 9/10 (563aa4e6_nohash_2 heard "Start" on
+        most looks), synthesized 8/8, false stops 2/347 (the 290 other real words, 2 noise clips, 31 picovoice
+        orders, 24 synthesized commands): "seven" of speaker 51055bda heard "Stop him.", one order "Can I get a
+        stop?"; the settings before (2 threads, a Silero pass) stop on the same two.
     prompt: bias prompt of the light audio check. A short command list measured best on the real
         Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
         demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
