@@ -96,6 +96,11 @@ class EmbeddedRuntime:
                 if on_started is not None:
                     on_started(a)
             self.failed = ""
+            if self.obs is not None and "humanoid" in self.actors:
+                # the body's first world can go out before the actors started after it subscribed: the intent
+                # would parse the first command against its defaults ("What should I do with ...?" once in a few
+                # runs). Ready means a world published once every actor listens (the body sends one twice a second).
+                self.obs.world_ready.clear()
         except BaseException:
             await self.close()
             raise
