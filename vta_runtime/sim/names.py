@@ -85,6 +85,12 @@ def match_objects(sim: Body, obj, color="") -> list[str]:
     return out
 
 
+def _is(name: str) -> str:
+    """'is' or 'are' for an object's name ("the keys are", "the glass is")."""
+    last = name.split()[-1] if name.split() else name
+    return "are" if last.endswith("s") and not last.endswith(("ss", "us")) else "is"
+
+
 def where_is(sim: Body, name: str) -> str:
     """Human description of where an object is."""
     if name == sim.held:
@@ -97,10 +103,10 @@ def where_is(sim: Body, name: str) -> str:
     p = sim.object_pos(name)
     room = room_of(p[0], p[1])
     if on and on != "floor":
-        return f"the {name} is on the {on}"
+        return f"the {name} {_is(name)} on the {on}"
     if on == "floor":
-        return f"the {name} is on the floor in the {room}"
-    return f"the {name} is in the {room}"
+        return f"the {name} {_is(name)} on the floor in the {room}"
+    return f"the {name} {_is(name)} in the {room}"
 
 
 def describe(sim: Body) -> str:

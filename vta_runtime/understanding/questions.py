@@ -10,7 +10,7 @@ from rapidfuzz import fuzz
 
 from .references import (ObjectQuery, PersonQuery, Resolved, count_objects, count_people, resolve_objects,
                          resolve_people)
-from .vocabulary import WorldView, normalize_name
+from .vocabulary import WorldView, is_are, normalize_name
 
 __all__ = ["Answers"]
 
@@ -126,9 +126,9 @@ class Answers:
             elif o.on in world.people:
                 out.append(f"{o.on.title()} has the {o.name}")
             elif o.on and o.on != "floor":
-                out.append(f"the {o.name} is on the {o.on}" + (f" in the {o.room}" if o.room and o.room != o.on else ""))
+                out.append(f"the {o.name} {is_are(o.name)} on the {o.on}" + (f" in the {o.room}" if o.room and o.room != o.on else ""))
             elif o.room:
-                out.append(f"the {o.name} is in the {o.room}")
+                out.append(f"the {o.name} {is_are(o.name)} in the {o.room}")
         if not out:
             return f"I don't know where {q.describe()} is."
         s = "; ".join(out)

@@ -11,6 +11,13 @@ __all__ = ["WorldView", "WorldObjectView", "PersonView", "Entity", "Vocabulary",
 
 
 
+def is_are(name: str) -> str:
+    """'is' or 'are' for an object's name ("the keys are", "the glass is")."""
+    words = name.split()
+    last = words[-1] if words else name
+    return "are" if last.endswith("s") and not last.endswith(("ss", "us")) else "is"
+
+
 def normalize_name(text: str) -> str:
     """A name as the parser sees it: lower case, ascii words, no articles ("Living_Room" -> "living room")."""
     t = unicodedata.normalize("NFKC", str(text)).lower().replace("_", " ").replace("-", " ")
