@@ -267,6 +267,13 @@ def test_an_object_said_alone_is_asked_about_and_the_answer_acts_on_it(home):
     t = d.on_utterance("the smallest thing on the shelf", 8.0)
     assert t.action == "execute" and t.plan[1] == {"action": "pick", "object": "book", "color": "blue"}
     assert t.plan[-1] == {"action": "give", "recipient": "user"}
+    # ... and when that object is a tie, "which one?" is asked and its answer still does the pending deed
+    assert d.on_utterance("bring me", 9.0).reply == "What should I bring?"
+    t = d.on_utterance("the heaviest object on the kitchen table", 10.0)
+    assert t.action == "ask" and "red cup" in t.reply and "blue cup" in t.reply, t.reply
+    t = d.on_utterance("the red one", 11.0)
+    assert t.action == "execute" and {"action": "pick", "object": "cup", "color": "red"} in t.plan, (t.reply, t.plan)
+    assert t.plan[-1] == {"action": "give", "recipient": "user"}
 
 
 def test_no_clause_is_dropped_or_read_as_another_deed(home):

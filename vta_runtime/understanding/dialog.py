@@ -45,6 +45,10 @@ class DialogManager:
         self.context = context or DialogContext()
         self.pending: ParseOutcome | None = None
         self.pending_since = 0.0
+        # (a "Which one?" asked about an object said alone, the command that asked for that object): while the
+        # first is pending, the object it settles on goes to the command ("What should I bring?" "The heaviest
+        # object on the table." "Which one: the red cup or the blue cup?" "The red one." -> bring the red cup)
+        self._tie_for: tuple[ParseOutcome, ParseOutcome] | None = None
         self.failures = 0
         self.last_help = float("-inf")
         ans = parser.domain.get("answers") or {}
@@ -80,7 +84,14 @@ class DialogManager:
             if p.outcome == "clarify" and not p.intent and p.slots:
                 # an object said alone: the object the pending command asked for ("What should I bring?" "The
                 # smallest thing on the shelf."), else the question is about that one now
-                return self._merge(text, now, said=p) or self._handle_new(p, now)
+                deed = self._tie_for[1] if self._tie_for and self._tie_for[0] is self.pending else self.pending
+                merged = self._merge(text, now, said=p, into=deed)
+                if merged is not None:
+                    return merged
+                turn = self._handle_new(p, now)
+                if deed.intent and "object" in deed.missing and "object" in p.missing and self.pending is p:
+                    self._tie_for = (p, deed)  # a tie among the objects that answer it: which one, for the deed
+                return turn
             return self._ask(self.pending, now, repeat=True)
         if norm in self._answers["yes"] or norm in self._answers["no"]:
             return DialogTurn("none", [], "", p)
@@ -140,10 +151,11 @@ class DialogManager:
         reply = p.reply if not repeat else (p.reply if p.outcome == "clarify" else "Please say yes or no.")
         return DialogTurn("ask", [], reply, p, p)
 
-    def _merge(self, text: str, now: float, said: ParseOutcome | None = None) -> DialogTurn | None:
+    def _merge(self, text: str, now: float, said: ParseOutcome | None = None,
+               into: ParseOutcome | None = None) -> DialogTurn | None:
         """Fill the pending parse's missing slot from a short answer ("the blue one", "kitchen", "two meters"), or
         its missing object from an object said alone (`said`, already found in the world)."""
-        pend = self.pending
+        pend = into or self.pending
         part, idx = pend, None
         if pend.parts:
             idx = next((k for k, q in enumerate(pend.parts) if q.outcome == "clarify"), None)
@@ -157,7 +169,12 @@ class DialogManager:
             hits = [c for c in part.choices if said and said <= set(str(c).split())]
             if len(hits) != 1:
                 return None
-            return self._handle_new(self.parser.parse(f"the {hits[0]}", context=self.context, remember=False), now)
+            picked = self.parser.parse(f"the {hits[0]}", context=self.context, remember=False)
+            if self._tie_for is not None and self._tie_for[0] is pend:
+                done = self._merge(text, now, said=picked, into=self._tie_for[1])
+                if done is not None:
+                    return done
+            return self._handle_new(picked, now)
         if part.outcome != "clarify" or not part.missing or not part.intent:
             return None
         intent = self.parser.domain.intents[part.intent]
