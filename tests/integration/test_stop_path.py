@@ -42,10 +42,12 @@ async def test_real_stops_halt_a_navigating_robot_before_the_utterance_ends(tmp_
                 # nothing of that utterance may move the robot again
                 assert not [g for _, g in new if isinstance(g, m.ActionGoal)], clip.name
         p.assert_healthy()
-    # measured offline (a check per 64 ms of new audio): 9 of the 10 real clips of the shared set
-    assert caught >= 6, f"only {caught}/{len(clips)} real stops heard"
-    # heard from the audio itself, not from a transcript after the end of the utterance (how soon: the benchmark)
-    assert spotted >= caught - 1, (spotted, caught)
+    # measured offline (a check per 64 ms of new audio): 9 of the 10 real clips of the shared set by the spotter; the
+    # n-best alternatives of the transcripts catch some it misses (tiny.en hears "Start"): 8/8 here at load 6-12
+    assert caught >= 7, f"only {caught}/{len(clips)} real stops heard"
+    # most heard from the audio itself, not from a transcript after the end of the utterance (how soon: the
+    # benchmark); the transcripts' share grew with their alternatives (spotted 6 of 8 once at load 6-12)
+    assert spotted >= caught - 2, (spotted, caught)
 
 
 async def test_ordinary_speech_never_stops_the_robot(tmp_path):
