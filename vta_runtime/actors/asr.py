@@ -70,9 +70,9 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
     verdicts: answer each of the VAD's pause candidates with a TurnVerdict (understanding.TurnEnd on the
         speculative transcript, published as soon as it is decoded: before rescoring), so the VAD holds a
         started command open and ends a whole one sooner (default True).
-    greedy_first: decode each pause candidate and final greedily first and keep that when the parser acts on its
-        words as they stand (or they are the start of a command, or speech came back: no final then); the beam, its
-        n-best and the rescoring only for the rest (default True: the verdict, and the final of a clear command, in
+    greedy_first: decode each pause candidate and final greedily first and keep that when its words are exactly a
+        wording of the grammar that the parser acts on (understanding.TurnEnd.assess); the beam, its n-best (which the
+        stop check reads too) and the rescoring for the rest (default True: the verdict, and the final of a clear command, in
         about a fifth of a beam's decoding time; hearing.Transcriber.transcribe keep_greedy).
     """
 
@@ -245,10 +245,11 @@ class AsrActor(Actor):
                 loop.call_soon_threadsafe(self._verdict, msg, verdict, res.text, wait)
 
         def keep_greedy(res: Any) -> bool:
-            # a command the parser acts on needs no wider search; the start of one, or audio that speech came back
-            # after, is no final (should the start be the final after all, the final decodes it again in full)
-            verdict, _wait, act = assess(res.text)
-            return act or (verdict == "open" and judge is not None) or came_back()
+            # only a command the parser acts on, heard exactly, needs no wider search; everything else gets the beam:
+            # its n-best is what the stop check reads too ("Start" / "Stop."; keeping the greedy transcript of a
+            # started command or of audio that speech came back after cost real stops: test_stop_path 6/8)
+            _verdict, _wait, act = assess(res.text)
+            return act
 
         rescorer = self._rescorer()
 

@@ -96,10 +96,16 @@ class TurnEnd:
         elif v == CONTINUABLE and (wording in self._slot_starts or (
                 wording not in self._wordings and " ".join(wording.split()[-3:]) in self._slot_start_ends)):
             wait = self.continue_ms
-        elif v == CONTINUABLE and wording in self._wordings and self.settle_ms > 0:
-            wait = self.settle_ms  # only words may follow, no slot: a whole command, heard exactly
+        elif v == CONTINUABLE and wording in self._wordings and self.settle_ms > 0 and not self._is_stop(text):
+            # only words may follow, no slot: a whole command, heard exactly (not a stop: its turn keeps the hangover,
+            # so that the stop spotter, which listens until the turn ends, gets its looks at the whole word)
+            wait = self.settle_ms
         # (one word is the least context: its n-best decides, as the parser asks of a lone word)
         return v, wait, outcome == "act" and wording in self._wordings and len(text.split()) > 1
+
+    def _is_stop(self, text: str) -> bool:
+        toks = [w for w in self.parser.normalize(text) if w != ","]
+        return any(toks[:len(w)] == w for w in getattr(self.parser, "_stop_words", ()))
 
     def judge(self, text: str) -> str:
         """COMPLETE, CONTINUABLE, OPEN or UNKNOWN for the words heard so far (never raises)."""
