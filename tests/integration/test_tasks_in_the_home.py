@@ -61,6 +61,7 @@ def test_meet_alex_and_follow_them_to_the_office(tmp_path):
     w = r["world"]
     assert w["people"]["alex"]["room"] == "office"  # Alex walked there
     assert dist(w["robot"], w["people"]["alex"]) < 2.0  # and the robot came along
+    assert w["robot"]["room"] == "office", w["robot"]  # into the office, not left in the doorway
     assert w["robot"]["wall_contacts"] == 0
 
 

@@ -298,6 +298,7 @@ def follow(sim: Body, duration: float, who: str = "user", goal: tuple[float, flo
     plan_t = -1e9
     pts = None
     arrived_t = None
+    keep = s.follow_distance  # how far behind; closed up once they arrived, so the robot ends in their room too
     while sim.time < t_end:
         x, y, yaw = sim.pose()
         ux, uy, _ = sim.user_pose() if who == "user" else sim.people.pose(who)
@@ -313,19 +314,23 @@ def follow(sim: Body, duration: float, who: str = "user", goal: tuple[float, flo
                 route = []
             if not person.walking and not route:
                 arrived_t = sim.time if arrived_t is None else arrived_t
-                if d < s.follow_distance + 0.5 or sim.time - arrived_t > 15.0:
+                # "follow them to the office" ends with the robot in the office, behind them
+                there = room_of(x, y) == room_of(ux, uy)
+                if not there:
+                    keep = min(s.follow_distance, s.person_radius + s.robot_radius + 0.25)
+                if (there and d < s.follow_distance + 0.5) or sim.time - arrived_t > 15.0:
                     sim.cmd[:] = 0.0
                     if d < s.follow_distance + 0.5:
                         return "succeeded", "", f"I followed {label}"
                     return "failed", f"I lost {label}", ""
         face = math.atan2(uy - y, ux - x)
-        if d < s.follow_distance + 0.2:
+        if d < keep + 0.2:
             sim.cmd[:] = (0.0, 0.0, float(np.clip(2.0 * math.atan2(math.sin(face - yaw), math.cos(face - yaw)), -1, 1)))
             pts = None
         else:
             if pts is None or sim.time - plan_t > 0.5:
-                gx = ux - (ux - x) / d * s.follow_distance
-                gy = uy - (uy - y) / d * s.follow_distance
+                gx = ux - (ux - x) / d * keep
+                gy = uy - (uy - y) / d * keep
                 new = plan_to(sim, gx, gy)
                 plan_t = sim.time
                 if new is not None:
@@ -341,7 +346,7 @@ def follow(sim: Body, duration: float, who: str = "user", goal: tuple[float, flo
                 dx, dy = tgt[0] - x, tgt[1] - y
                 c, sn = math.cos(yaw), math.sin(yaw)
                 alpha = math.atan2(-sn * dx + c * dy, c * dx + sn * dy)
-                v = 0.0 if abs(alpha) > 0.7 else min(s.max_speed, 0.8 * (d - s.follow_distance)) * math.cos(alpha)
+                v = 0.0 if abs(alpha) > 0.7 else min(s.max_speed, 0.8 * (d - keep)) * math.cos(alpha)
                 sim.cmd[:] = (max(v, 0.0), 0.0, float(np.clip(2.5 * alpha, -s.max_yaw_rate, s.max_yaw_rate)))
             else:
                 sim.cmd[:] = 0.0
