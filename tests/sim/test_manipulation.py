@@ -23,6 +23,9 @@ def test_pick_red_cup_lifts_it_and_it_moves_with_the_hand(sim, run):
     assert all(sim.finger_contacts("red cup", "r"))
     off0 = sim.object_pos("red cup") - _hand(sim)
     c0 = sim.object_pos("red cup")
+    # asked again for what it holds: done at once (a plan made from an older world may ask), still held
+    _, _, res, _ = run(sim, "p2", "pick", {"object": "cup", "color": "red"})
+    assert res.status == "succeeded" and sim.world_state().held_object == "red cup", res.reason
     _, _, res, _ = run(sim, "m", "move", {"direction": "backward", "distance_m": 1.0})
     assert res.status == "succeeded"
     c1 = sim.object_pos("red cup")

@@ -106,6 +106,12 @@ def _turn(sim: Body, args: dict):
     return turn(sim, math.radians(ang) * (1 if d == "left" else -1))
 
 
+def _done(detail: str):
+    """A skill that has nothing left to do: it succeeds at once, saying why."""
+    return "succeeded", "", detail
+    yield  # a generator, like every skill
+
+
 def _pick(sim: Body, args: dict):
     obj = args.get("object", "")
     if not _phrase(obj) and described(args):
@@ -125,7 +131,9 @@ def _pick(sim: Body, args: dict):
         return f"I can't find a {label or norm(obj)}"
     if sim.held:
         if sim.held in names:
-            return f"I'm already holding the {sim.held}"
+            # nothing to do, and not a failure: "give it to me" right after a pick may plan the pick again (its
+            # world was older than the grasp), and the hand-over after it must still happen
+            return _done(f"I'm already holding the {sim.held}")
         return f"my hand is full, I'm holding the {sim.held}"
     if len(names) > 1:
         k = sim.objects[names[0]].kind
