@@ -55,8 +55,8 @@ class EvalSettings:
     verdicts: the endpointer holds a started command open and ends a whole one sooner, by the grammar's verdict
         on each pause's speculative transcript, as the VAD and ASR actors do (False: the hangover alone).
     endpointer: hearing.EndpointerSettings fields to change (the VAD actor's settings), e.g. {"hold_ms": 1200}.
-    greedy_first: a greedy decode first, kept when the parser acts on it (or, at a pause, it is the start of a
-        command), the beam for the rest, as the ASR actor does (None: the ASR actor's default).
+    greedy_first: a greedy decode first, kept for a command heard exactly (understanding.TurnEnd.assess), the beam
+        for the rest, as the ASR actor does (None: the ASR actor's default).
     """
 
     domain: str = "home_robot"
@@ -324,7 +324,7 @@ def evaluate_audio(s: EvalSettings) -> dict:
 
     def transcribe(pcm, judge=None):
         """As the ASR actor does: a pause's words (judge given) or a final's judged before rescoring; the start of a
-        command not rescored; greedy kept where the parser acts on it (or for the start of a command)."""
+        command not rescored; greedy kept for a command heard exactly."""
         verdict = ["unknown", None]
         assessed = {}
 
@@ -341,8 +341,7 @@ def evaluate_audio(s: EvalSettings) -> dict:
             return [] if verdict[0] == OPEN else grammar.for_rescoring(hyps)
 
         def keep_greedy(res):
-            v, _wait, acts = assess(res.text)
-            return acts or (v == OPEN and judge is not None)
+            return assess(res.text)[2]  # a command heard exactly, as the ASR actor keeps
 
         r = tr.transcribe(pcm, rescore=rescore if grammar else None, on_text=on_text if turn_end is not None else None,
                           keep_greedy=keep_greedy if greedy_first else None)
