@@ -13,7 +13,7 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
 from vta_runtime.testing import until
-from vta_runtime.operator import DriveOptions, drive
+from vta_runtime.operator import DriveOptions, drive, send_text
 from vta_runtime.observer import RunObserver
 
 ACTORS = ["humanoid", "controller", "recovery", "intent"]
@@ -130,13 +130,19 @@ async def test_asr_killed_mid_utterance_is_restarted_and_nothing_else_crashes(tm
         # the pipeline works again: a spoken command moves the robot
         await asyncio.sleep(2.0)  # the new asr loads its model before it listens
         kitchen_wav = ROOT / "vta_runtime" / "assets" / "commands" / "go_to_the_kitchen.wav"
-        for _attempt in range(3):
-            await _stream(bus, load_audio(kitchen_wav), seq0=100_000)
-            ok = await until(lambda: obs.world and obs.robot and math.hypot(
-                obs.robot.x - obs.world.places["kitchen"].x, obs.robot.y - obs.world.places["kitchen"].y) < 0.3, 60)
+        in_kitchen = lambda: obs.world and obs.robot and math.hypot(  # noqa: E731
+            obs.robot.x - obs.world.places["kitchen"].x, obs.robot.y - obs.world.places["kitchen"].y) < 0.3
+        for attempt in range(3):
+            # each try is new audio (its own sequence numbers: a repeat of the same ones is not new sound)
+            await _stream(bus, load_audio(kitchen_wav), seq0=100_000 * (attempt + 1))
+            ok = await until(lambda: in_kitchen() or any(u.dialog == "ask" for u in obs.utterances.values()
+                                                         if u.source == "audio" and u.transcript), 30)
+            if not in_kitchen() and any(u.dialog == "ask" and u.outcome == "confirm" for u in obs.utterances.values()):
+                send_text(bus, "yes", observer=obs)  # unsure of what it heard, it asked: a person says yes
+            ok = await until(in_kitchen, 60)
             if ok:
                 break
-        assert ok, [u.to_json() for u in obs.utterances.values()]
+        assert ok, ([{k: v for k, v in u.to_json().items() if k in ("transcript", "confidence", "dialog", "outcome", "plan_status", "reply")} for u in obs.utterances.values()], obs.replies)
         obs.close()
     finally:
         if bus is not None:
