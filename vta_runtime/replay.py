@@ -355,6 +355,7 @@ async def replay_embedded(rec: Recording, from_stage: str = "intent", speed: flo
     for k, v in (overrides or {}).items():
         over.setdefault(k, {}).update(v)
     parses: list[m.ParseResult] = []
+    recorded = parse_summary(rec.messages(keys.PARSE))
     async with EmbeddedRuntime(names, config=config, overrides=over, robot=robot) as rt:
         assert rt.bus is not None and rt.obs is not None
         sub = rt.bus.subscribe(keys.PARSE, on_message=lambda _k, msg: parses.append(msg)
@@ -366,7 +367,7 @@ async def replay_embedded(rec: Recording, from_stage: str = "intent", speed: flo
             # Under load the replayed VAD can end the turn seconds after the last frame (it holds an open
             # command up to 1.5 s): wait for as many utterances as were recorded (bounded, in case this
             # build hears fewer: that then shows in the diffs).
-            recorded_n = len({p.utterance_id for p in rec.messages(keys.PARSE)})
+            recorded_n = len({r["utterance_id"] for r in recorded})
             if not await rt.obs.wait_all_settled(min(settle_timeout_s, 30.0), quiet_s=1.0, at_least=recorded_n):
                 await rt.obs.wait_all_settled(settle_timeout_s, quiet_s=1.0)
             await asyncio.sleep(0.2)
@@ -374,7 +375,6 @@ async def replay_embedded(rec: Recording, from_stage: str = "intent", speed: flo
         finally:
             sub.close()
             report = rt.obs.report()
-    recorded = parse_summary(rec.messages(keys.PARSE))
     replayed = parse_summary(parses)
     return {"report": report, "recorded": recorded, "replayed": replayed,
             "diffs": compare_parses(recorded, replayed), "published": sent, "skipped": skipped,

@@ -21,7 +21,8 @@ import msgspec
 
 from vta_runtime.messages.core import PlanStep
 
-__all__ = ["ActionLimits", "ActionError", "Action", "ACTIONS", "ARG_ALIASES", "as_action", "canonical_args", "action_step", "check_action",
+__all__ = ["ActionLimits", "ActionError", "Action", "ACTIONS", "ARG_ALIASES", "as_action", "canonical_args",
+           "action_step", "check_action",
            "Navigate", "ReturnHome", "Status", "Move", "Turn", "Pick", "Place", "Give", "Find", "FindPerson",
            "LookAt", "Follow", "Guide", "Gesture", "Say", "Pour"]
 
