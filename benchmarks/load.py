@@ -98,6 +98,7 @@ async def run_sources(endpoint: str, n: int, duration: float, creds: dict[str, s
 
     from vta_runtime import keys
     from vta_runtime import messages as m
+    from vta_runtime.messages.actions import Turn
 
     robots = _robot_ids(n)
     # one session per role and robot: a Bus is bound to one robot id
@@ -126,7 +127,7 @@ async def run_sources(endpoint: str, n: int, duration: float, creds: dict[str, s
 
     def goal(r: str) -> None:
         c = sent[r]
-        ctl[r].publish(keys.GOAL, m.ActionGoal(robot=r, goal_id=str(c["goals"]), action="turn", args={"degrees": 1.0}))
+        ctl[r].publish(keys.GOAL, m.ActionGoal(robot=r, goal_id=str(c["goals"]), step=Turn(angle_deg=1.0)))
         c["goals"] += 1
 
     def estop(r: str) -> None:

@@ -1,5 +1,6 @@
-"""The action contract: every step the parser plans is an action of it, its limits are the domain's, and
-the controller's step checks refuse what is beyond them or malformed (and nothing else)."""
+"""The action contract: every step the parser plans is an action of it, its limits are the domain's, the
+controller's step checks refuse what is beyond them or malformed (and nothing else), and a step on the wire is
+its typed action: a stray key is refused, an older recording's dict-form step keeps its values."""
 from __future__ import annotations
 
 import json
@@ -12,7 +13,10 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actors.controller import check_step
 from vta_runtime.bus import decode
-from vta_runtime.messages.actions import ActionLimits, Move, Turn, action_step, as_action
+from vta_runtime.bus import encode as busmod_encode
+from vta_runtime.messages.actions import (ActionError, ActionLimits, DomainStep, Move, Stop, Turn, as_action, plan_step,
+                                         step_json)
+from vta_runtime.replay import decode_recorded
 from vta_runtime.understanding import Parser, load_domain
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -26,7 +30,8 @@ def domain():
 
 
 def step(action: str, **args) -> m.PlanStep:
-    return m.PlanStep(action=action, args=args)
+    """A dict-form step as a sender writes it, read as a plan carries it (a DomainStep where it does not fit)."""
+    return plan_step(action, args)
 
 
 def test_every_step_the_parser_plans_is_an_action_of_the_contract(domain):
@@ -40,11 +45,12 @@ def test_every_step_the_parser_plans_is_an_action_of_the_contract(domain):
         for st in parser.parse(text, remember=False).plan:
             if st["action"] in CONTROL:
                 continue
-            s = step(st["action"], **{k: v for k, v in st.items() if k != "action"})
-            action = as_action(s)  # raises ActionError when the contract lacks it
+            action = as_action(st["action"], st)  # raises ActionError when the contract lacks it
             seen.add(st["action"])
-            assert check_step(s, ActionLimits.from_domain(domain)) == "", (text, st)
-            assert as_action(action_step(action)) == action
+            assert check_step(action, ActionLimits.from_domain(domain)) == "", (text, st)
+            assert decode(keys.PLAN, busmod_encode(m.Plan(steps=[action]))).steps == [action]
+            # what a report shows of it holds every value the parser planned (and the defaults it acts on)
+            assert {k: v for k, v in st.items() if v not in ("", None)}.items() <= step_json(action).items(), st
     # the examples and commands cover the common actions (a test that parses nothing proves nothing)
     assert {"navigate", "pick", "give", "move", "turn", "find", "say", "follow"} <= seen, seen
 
@@ -92,10 +98,30 @@ def test_controller_step_checks(s, refused, domain):
 
 
 def test_a_recorded_plan_in_the_dict_form_decodes_into_typed_actions():
-    # what recordings hold: a plan whose steps are {action, args}, as every sender wrote them
-    old = msgspec.msgpack.encode({"type": "plan", "plan_id": "p1", "steps": [
-        {"action": "move", "args": {"direction": "left", "distance_m": 1.5}},
-        {"action": "turn", "args": {"direction": "right"}}]})
-    plan = decode(keys.PLAN, old)
-    assert [as_action(s) for s in plan.steps] == [Move(direction="left", distance_m=1.5),
-                                                   Turn(direction="right", angle_deg=90.0)]
+    # what schema-1 recordings hold: a plan whose steps are {action, args}, as every sender wrote them
+    old = msgspec.msgpack.encode({"type": "plan", "plan_id": "p1", "schema_version": 1, "steps": [
+        {"action": "move", "args": {"direction": "left", "distance": 5.0}},
+        {"action": "turn", "args": {"direction": "right"}},
+        {"action": "orderBeverage", "args": {"size": "large"}}]})
+    with pytest.raises(msgspec.ValidationError):  # the bus takes only today's form
+        decode(keys.PLAN, old)
+    plan = decode_recorded(keys.PLAN, old)
+    assert plan.steps == [Move(direction="left", distance_m=5.0), Turn(direction="right", angle_deg=90.0),
+                          DomainStep(name="orderBeverage", args={"size": "large"})]
+    goal = decode_recorded(keys.GOAL, msgspec.msgpack.encode({"type": "action_goal", "schema_version": 1,
+                                                              "action": "move", "args": {"distance_m": 2.5}}))
+    assert goal.step == Move(distance_m=2.5) and goal.action == "move"
+
+
+def test_a_step_with_a_stray_key_never_decodes():
+    """{"distance": 5} beside the typed fields would be dropped by a lenient decoder, and the move read as the
+    1 m default: it is refused, on the bus and at the dict door alike."""
+    forged = msgspec.msgpack.encode({"type": "plan", "plan_id": "p1", "schema_version": m.SCHEMA_VERSION,
+                                     "steps": [{"action": "move", "direction": "forward", "distance": 5.0}]})
+    with pytest.raises(msgspec.ValidationError, match="unknown field `distance`"):
+        decode(keys.PLAN, forged)
+    with pytest.raises(msgspec.ValidationError):
+        decode_recorded(keys.PLAN, forged)  # not an older message either
+    with pytest.raises(ActionError, match="unknown field `distanc`"):
+        as_action("move", {"distanc": 5.0})
+    assert as_action("stop") == Stop() and check_step(Stop(), ActionLimits()) != ""

@@ -16,6 +16,7 @@ from typing import Any
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, DecodeFailure
+from vta_runtime.messages.actions import step_json
 
 
 @dataclass
@@ -184,7 +185,7 @@ class RunObserver:
                 rec = self.record(uid)
                 rec.t_turn = now
                 rec.dialog, rec.outcome, rec.intent, rec.slots = msg.action, msg.outcome, msg.intent, dict(msg.slots)
-                rec.plan = [{"action": s.action, **s.args} for s in msg.plan]
+                rec.plan = [step_json(s) for s in msg.plan]
                 rec.reply, rec.plan_id = msg.reply, msg.plan_id
                 rec.decided.set()
                 if msg.action != "execute":

@@ -15,6 +15,7 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus
+from vta_runtime.messages.actions import step_json
 from vta_runtime.observer import RunObserver
 
 #: the key chunk (and the secure profile's user) an operator's commands and stops go out under
@@ -44,7 +45,7 @@ def send_plan(bus: Bus, steps: list[m.PlanStep], *, text: str = "", observer: Ru
         rec = observer.record(uid, "plan", time.monotonic())
         rec.transcript, rec.plan_id, rec.dialog = text, plan_id, "execute"
         rec.parse_confidence = 1.0  # the caller's own plan: nothing was guessed
-        rec.plan = [{"action": s.action, **s.args} for s in steps]
+        rec.plan = [step_json(s) for s in steps]
     bus.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=list(steps), text=text, utterance_id=uid,
                                   robot=bus.robot, t_speech_end_mono=time.monotonic()))
     return uid

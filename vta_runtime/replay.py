@@ -74,10 +74,25 @@ class Recording:
         for f in self.frames:
             if keys.stream_of_key(f.key) is stream:
                 try:
-                    out.append(decode(stream, f.payload))
+                    out.append(decode_recorded(stream, f.payload))
                 except (msgspec.DecodeError, msgspec.ValidationError):
                     continue
         return out
+
+
+def decode_recorded(stream: keys.Stream, payload: bytes) -> Any:
+    """A recorded payload as one of the stream's messages: as the bus decodes it, else, for a message of an
+    older schema (1: plan steps as {action, args} dicts), in today's form (messages/legacy.py). Raises
+    msgspec.DecodeError/ValidationError for what is neither."""
+    from vta_runtime.messages.legacy import upgrade
+
+    try:
+        return decode(stream, payload)
+    except msgspec.ValidationError:
+        new = upgrade(msgspec.msgpack.decode(payload))
+        if new is None:
+            raise
+        return decode(stream, msgspec.msgpack.encode(new))
 
 
 class RecordWriter:
@@ -237,7 +252,7 @@ def _republish(bus: Bus, f: Frame) -> bool:
     if stream is None:
         return False
     try:
-        msg = decode(stream, f.payload)
+        msg = decode_recorded(stream, f.payload)
     except (msgspec.DecodeError, msgspec.ValidationError):
         return False
     msg.robot = bus.robot  # replay into whichever robot this bus serves

@@ -1,5 +1,5 @@
 """JSON Schemas exported into schemas/ (`vta schemas --write`): every message, the action contract (what a
-plan step's action and args may be), and the domain file format.
+plan step may be: one typed action, tagged by its name), and the domain file format.
 
 The messages' schema is generated from the msgspec Structs; the domain schema is the one the package
 ships and validates with (vta_runtime/understanding/domain.schema.json), copied out for readers.
@@ -28,11 +28,12 @@ def messages_schema() -> dict:
 
 
 def actions_schema() -> dict:
-    """One schema document with a definition per action: a PlanStep's {"action": name, **args}."""
+    """One schema document with a definition per action: a plan step is {"action": name, **its fields}."""
     types = list(actions.Action.__args__)
     _, components = msgspec.json.schema_components(types, ref_template="#/$defs/{name}")
     return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "vta_runtime actions",
-            "description": "a plan step's action and its args, tagged by 'action' (messages/actions.py)",
+            "description": f"schema_version {m.SCHEMA_VERSION}; a plan step: one action, tagged by 'action', no other "
+                           "field than its own (messages/actions.py)",
             "oneOf": [{"$ref": f"#/$defs/{t.__name__}"} for t in types], "$defs": components}
 
 

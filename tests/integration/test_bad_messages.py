@@ -4,10 +4,13 @@ from __future__ import annotations
 import asyncio
 import math
 
+import msgspec
+
 from vta_runtime import bus as busmod
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.keys import AnyPublisherStream
+from vta_runtime.messages.actions import Move, plan_step
 from vta_runtime.operator import DriveOptions, drive
 from vta_runtime.runtime import EmbeddedRuntime
 
@@ -53,18 +56,20 @@ async def test_garbage_on_every_key_crashes_nothing(tmp_path):
 
 
 async def test_a_plan_step_under_another_name_is_held_to_the_same_limits():
-    """{"distance": 5} is a 5 m move to the controller as it is to the body: beyond a 2 m cap it is refused and
-    nothing moves; within it, the body moves what was checked."""
+    """{"distance": 5} is a 5 m move wherever a step is read: on the bus a stray key is refused at decoding (never
+    read as the 1 m default), a 5 m move beyond a 2 m cap is refused by the controller, and nothing moves; the
+    dict form that senders write reads it under its checked name, and within the cap the body moves what was
+    checked."""
     over = {"humanoid": {"fast": True}, "controller": {"max_move_m": 2.0}}
     async with EmbeddedRuntime(["humanoid", "controller"], overrides=over) as rt:
-        bus, obs = rt.bus, rt.obs
+        bus, obs, controller = rt.bus, rt.obs, rt["controller"]
         assert await rt.wait_world(60)
         results: dict[str, m.PlanResult] = {}
         bus.subscribe(keys.PLAN_RESULT, on_message=lambda _k, msg: results.__setitem__(msg.plan_id, msg)
                       if isinstance(msg, m.PlanResult) else None)
 
-        async def run(plan_id: str, **args) -> m.PlanResult:
-            bus.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=[m.PlanStep(action="move", args=args)]))
+        async def run(plan_id: str, step) -> m.PlanResult:
+            bus.publish(keys.PLAN, m.Plan(plan_id=plan_id, steps=[step]))
             for _ in range(600):
                 if plan_id in results:
                     return results[plan_id]
@@ -76,11 +81,22 @@ async def test_a_plan_step_under_another_name_is_held_to_the_same_limits():
                 break
             await asyncio.sleep(0.05)
         home = (obs.robot.x, obs.robot.y)
-        far = await run("far", direction="forward", distance=5.0)
+        # a forged plan whose step has a key its action lacks: refused, counted, nothing runs
+        errors = controller.counters["decode_errors"]
+        forged = {"type": "plan", "plan_id": "stray", "schema_version": m.SCHEMA_VERSION,
+                  "steps": [{"action": "move", "direction": "forward", "distance": 5.0}]}
+        bus.put_raw(keys.PLAN.key(bus.robot), msgspec.msgpack.encode(forged))
+        for _ in range(200):
+            if controller.counters["decode_errors"] > errors:
+                break
+            await asyncio.sleep(0.05)
+        assert controller.counters["decode_errors"] == errors + 1 and controller.counters["handler_errors"] == 0
+        far = await run("far", Move(direction="forward", distance_m=5.0))
         assert far.status == "rejected" and "limit of 2 m" in far.results[0]["reason"], far
         await asyncio.sleep(0.3)
+        assert "stray" not in results and controller.state == "running"
         assert math.hypot(obs.robot.x - home[0], obs.robot.y - home[1]) < 0.02, "a refused move moved the robot"
-        near = await run("near", direction="forward", distance=1.5)
+        near = await run("near", plan_step("move", {"direction": "forward", "distance": 1.5}))
         assert near.status == "succeeded", near
         await asyncio.sleep(0.3)
         assert 1.2 < math.hypot(obs.robot.x - home[0], obs.robot.y - home[1]) < 1.8, (obs.robot, home)

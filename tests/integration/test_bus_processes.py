@@ -7,6 +7,7 @@ import math
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.messages.actions import Navigate
 
 
 async def _next(sub, typ, timeout=60.0, pred=lambda msg: True):
@@ -26,7 +27,7 @@ async def test_world_state_and_goal_cross_processes(router, spawn):
         action_sub = bus.subscribe(keys.ACTION)
         world = await _next(world_sub, m.WorldState, timeout=90)
         assert "kitchen" in world.places and "red cup" in world.objects
-        goal = m.ActionGoal(goal_id=m.new_id(), action="navigate", args={"location": "kitchen"})
+        goal = m.ActionGoal(goal_id=m.new_id(), step=Navigate(location="kitchen"))
         bus.publish(keys.GOAL, goal, actor="controller")
         res = await _next(action_sub, m.ActionResult, timeout=120, pred=lambda r: r.goal_id == goal.goal_id)
         assert res.status == "succeeded", res.reason

@@ -14,6 +14,7 @@ import pytest
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.cli import DEMO_DIR
+from vta_runtime.messages.actions import Move
 from vta_runtime.replay import (FORMAT, Capture, RecordingError, RecordWriter, frames_from_stage, parse_summary,
                                 read_recording, replay_embedded)
 from vta_runtime.operator import DriveOptions, drive
@@ -91,6 +92,35 @@ async def test_record_then_replay_spoken_session_from_asr_and_from_vad(tmp_path)
         k = out["report"]["world"]["places"]["kitchen"]
         robot = out["report"]["world"]["robot"]
         assert math.hypot(robot["x"] - k["x"], robot["y"] - k["y"]) < 0.3, (stage, robot)
+
+
+async def test_a_schema_1_recording_replays_with_its_values(tmp_path):
+    """A recording of schema 1 (plan steps as {action, args} dicts, a `distance` alias among them) replays into
+    fresh actors of this build: the recorded 2.5 m move is a 2.5 m move, never the 1 m default."""
+    path = tmp_path / "v1.vtarec"
+    w = RecordWriter(path, "robot1")
+    w.f.seek(0)
+    w.f.truncate()
+    w._write(msgspec.msgpack.encode({"format": FORMAT, "version": 1, "schema_version": 1, "robot": "robot1",
+                                     "t_wall": 0.0}))
+    v1 = [{"action": "move", "args": {"direction": "forward", "distance": 2.5}}]
+    base = {"robot": "robot1", "t_mono": 0.0, "t_wall": 0.0, "utterance_id": "u1", "schema_version": 1}
+    for stream, msg in [
+            (keys.PARSE, {"type": "parse_result", "text": "move forward 2.5 metres", "outcome": "act", "intent": "move",
+                          "slots": {"direction": "forward", "distance_m": 2.5}, "plan": v1, "action": "execute"}),
+            (keys.TURN, {"type": "dialog_turn", "action": "execute", "outcome": "act", "intent": "move",
+                         "plan_id": "p1", "plan": v1, "text": "move forward 2.5 metres"}),
+            (keys.PLAN, {"type": "plan", "plan_id": "p1", "steps": v1, "text": "move forward 2.5 metres"})]:
+        w.add(stream.key("robot1"), msgspec.msgpack.encode({**base, **msg}))
+    w.close()
+    rec = read_recording(path)
+    assert [p.steps for p in rec.messages(keys.PLAN)] == [[Move(direction="forward", distance_m=2.5)]]
+    out = await replay_embedded(rec, "controller", speed=0, overrides={"humanoid": {"fast": True}})
+    assert out["skipped"] == 0 and out["diffs"] == [], out
+    (u,) = out["report"]["utterances"]
+    assert u["plan"] == [{"action": "move", "direction": "forward", "distance_m": 2.5}], u
+    assert u["results"] and u["results"][0]["status"] == "succeeded", u
+    assert 2.2 < out["report"]["world"]["robot"]["distance_travelled"] < 2.8, out["report"]["world"]["robot"]
 
 
 def test_stage_filter_keeps_only_what_feeds_the_stage(tmp_path):

@@ -11,6 +11,7 @@ import zenoh
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.messages.actions import Navigate, Turn
 
 CONNECT_TIMEOUT_MS = 1500
 
@@ -69,12 +70,12 @@ async def test_only_the_owner_publishes_goals_and_plans_and_denials_are_logged(s
     mic, controller, recovery = (_bus(endpoint, d, u) for u in ("mic", "controller", "recovery"))
     try:
         await asyncio.sleep(1.0)  # subscriptions reach the router
-        goal = m.ActionGoal(goal_id="evil", action="navigate", args={"location": "kitchen"})
-        plan = m.Plan(plan_id="evil-plan", steps=[m.PlanStep(action="navigate", args={"location": "kitchen"})])
+        goal = m.ActionGoal(goal_id="evil", step=Navigate(location="kitchen"))
+        plan = m.Plan(plan_id="evil-plan", steps=[Navigate(location="kitchen")])
         mic.publish(keys.GOAL, goal)            # authenticated, but no permission on controller/goal
         mic.publish(keys.PLAN, plan)            # nor on recovery/plan
         controller.publish(keys.PLAN, plan)     # the controller may not invent plans either
-        controller.publish(keys.GOAL, m.ActionGoal(goal_id="legit", action="turn", args={"degrees": 10}))
+        controller.publish(keys.GOAL, m.ActionGoal(goal_id="legit", step=Turn(angle_deg=10)))
         recovery.publish(keys.PLAN, m.Plan(plan_id="legit-plan"))
         deadline = time.monotonic() + 5
         while time.monotonic() < deadline and len(got) < 2:

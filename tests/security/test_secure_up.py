@@ -13,6 +13,7 @@ from tests.conftest import ROOT, free_port, vta_argv, write_deployment
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.bus import Bus, BusConfig
+from vta_runtime.messages.actions import Navigate
 from vta_runtime.testing import until
 from vta_runtime.security import init_deployment
 from vta_runtime.observer import RunObserver
@@ -61,9 +62,8 @@ async def test_unpermitted_goal_does_not_move_the_robot_and_anyones_stop_works(t
         x0, y0 = obs.robot.x, obs.robot.y
 
         # an authenticated actor without the permission sends the body a goal and the controller a plan
-        mic.publish(keys.GOAL, m.ActionGoal(goal_id="evil", action="navigate", args={"location": "kitchen"}))
-        mic.publish(keys.PLAN, m.Plan(plan_id="evil", steps=[m.PlanStep(action="navigate",
-                                                                         args={"location": "kitchen"})]))
+        mic.publish(keys.GOAL, m.ActionGoal(goal_id="evil", step=Navigate(location="kitchen")))
+        mic.publish(keys.PLAN, m.Plan(plan_id="evil", steps=[Navigate(location="kitchen")]))
         await asyncio.sleep(3.0)
         assert math.hypot(obs.robot.x - x0, obs.robot.y - y0) < 0.05, "the robot moved on an unpermitted goal"
         assert obs.robot.speed < 0.05

@@ -236,8 +236,8 @@ def test_sim_event_is_a_msgspec_struct():
 
 
 def test_the_body_and_the_controller_hold_a_step_to_the_same_limits(sim: HomeSim):
-    from vta_runtime import messages as m
     from vta_runtime.actors.controller import check_step
+    from vta_runtime.messages.actions import as_action
 
     lim = sim.settings.limits
     cases = [("move", {"direction": "forward", "distance_m": lim.max_move_m + 0.5}, False),
@@ -249,7 +249,7 @@ def test_the_body_and_the_controller_hold_a_step_to_the_same_limits(sim: HomeSim
         ok, reason = sim.submit(f"g{i}", action, args)
         sim.cancel(f"g{i}")
         assert ok == within, (action, args, reason)
-        assert (check_step(m.PlanStep(action=action, args=args), lim) == "") == within, (action, args)
+        assert (check_step(as_action(action, args), lim) == "") == within, (action, args)
 
 
 def test_the_body_knows_the_world_by_the_domains_synonyms(run):

@@ -174,6 +174,9 @@ BAD = [
     ("/api/v1/robot/execute", {"command": "go to the kitchen", "plan": []}, 400, "ROBOT_001"),
     ("/api/v1/robot/execute", {}, 400, "ROBOT_001"),
     ("/api/v1/robot/execute", {"plan": [{"action": "turn", "parameters": {"angle_deg": [1]}}]}, 400, "REQ_001"),
+    # a parameter the action does not have is refused, never dropped (the move read as the 1 m default)
+    ("/api/v1/robot/execute", {"plan": [{"action": "move", "parameters": {"distanc": 5}}]}, 400, "ROBOT_001"),
+    ("/api/v1/robot/execute", {"plan": [{"action": "move", "parameters": {"direction": "up"}}]}, 400, "ROBOT_001"),
     ("/api/v1/robot/execute", {"command": "x" * 1000}, 413, "NLP_002"),
 ]
 

@@ -20,7 +20,7 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
-from vta_runtime.messages.actions import ActionError, ActionLimits, as_action, canonical_args, check_action
+from vta_runtime.messages.actions import ActionLimits, check_action
 
 log = logging.getLogger("vta.controller")
 
@@ -95,11 +95,9 @@ def abandoned_result(rec: dict[str, Any], reason: str) -> m.PlanResult:
 
 
 def check_step(step: m.PlanStep, limits: ActionLimits) -> str:
-    """'' if the step is an action of the contract within the limits, else the reason to refuse it."""
-    try:
-        return check_action(as_action(step), limits)
-    except ActionError as exc:
-        return str(exc)
+    """'' if the step is an action for the body within the limits, else the reason to refuse it (a control
+    step, an imported domain's action, one beyond a limit)."""
+    return check_action(step, limits)
 
 
 class ControllerActor(Actor):
@@ -302,9 +300,8 @@ class ControllerActor(Actor):
 
     async def _run_goal(self, plan: m.Plan, step: m.PlanStep) -> m.ActionResult:
         loop = asyncio.get_running_loop()
-        # the body gets the values the step check read (a `distance` under its checked name, `distance_m`)
-        goal = m.ActionGoal(goal_id=m.new_id(), plan_id=plan.plan_id, action=step.action, args=canonical_args(step),
-                            utterance_id=plan.utterance_id)
+        # the body gets the typed step the check read, as it is
+        goal = m.ActionGoal(goal_id=m.new_id(), plan_id=plan.plan_id, step=step, utterance_id=plan.utterance_id)
         accepted = self._accepts[goal.goal_id] = loop.create_future()
         done = self._waiters[goal.goal_id] = loop.create_future()
         self.publish(keys.GOAL, goal)

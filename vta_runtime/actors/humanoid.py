@@ -16,6 +16,7 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.messages.actions import Say
 
 
 class HumanoidSettings(msgspec.Struct, kw_only=True):
@@ -99,9 +100,8 @@ class HumanoidActor(Actor):
         match msg:
             case m.Health():
                 pass  # the peer watch took it on arrival
-            case m.ActionGoal(action="say"):
+            case m.ActionGoal(step=Say(text=text)):
                 self._accept(msg, True, "")
-                text = str(msg.args.get("text", ""))
                 self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
                 self._say_until[msg.goal_id] = self.sim.robot_state()["sim_time"] + 0.4 + 0.06 * len(text)
             case m.ActionGoal():
@@ -109,7 +109,7 @@ class HumanoidActor(Actor):
                 # stepping paused by the lock; a stop that arrives meanwhile wins over the new goal
                 async with self._sim_lock:
                     epoch = self.estops
-                    ok, reason = await asyncio.to_thread(self.sim.submit, msg.goal_id, msg.action, dict(msg.args))
+                    ok, reason = await asyncio.to_thread(self.sim.submit, msg.goal_id, msg.step)
                     if ok and self.estops != epoch:
                         self.sim.cancel(msg.goal_id)
                 self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)

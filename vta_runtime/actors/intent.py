@@ -14,6 +14,7 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor, SeenIds
+from vta_runtime.messages.actions import plan_step
 
 
 class IntentSettings(msgspec.Struct, kw_only=True):
@@ -186,6 +187,6 @@ class IntentActor(Actor):
         plan = turn.plan if turn.action in ("execute", "stop") else j["plan"]
         self.publish(keys.PARSE, m.ParseResult(
             text=text, outcome=j["outcome"], intent=j["intent"] or "", slots=dict(j["slots"]),
-            plan=[m.PlanStep(action=s["action"], args={k: v for k, v in s.items() if k != "action"}) for s in plan],
+            plan=[plan_step(s["action"], s) for s in plan],
             confidence=float(j["confidence"]), reply=j["reply"] or "", missing=list(getattr(p, "missing", []) or []),
             parse_ms=ms, t_speech_end_mono=t_ref, utterance_id=uid, action=turn.action, say=turn.reply or ""))

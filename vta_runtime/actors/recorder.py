@@ -56,6 +56,7 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
+from vta_runtime.messages.actions import step_json
 from vta_runtime.errors import UserError
 from vta_runtime.recording import (claim_recording_path, default_blueprint, default_recording_path, envelope,
                                    geom_archetype, viewer_executable, wav_bytes)
@@ -294,12 +295,12 @@ class RecorderActor(Actor):
                 self._log("dialog/reply/audio", rr.AssetAudio(
                     contents=wav_bytes(np.frombuffer(msg.pcm, np.float32), msg.sample_rate), media_type="audio/wav"))
             case m.Plan():
-                steps = ", ".join(f"{s.action} {dict(s.args)}" for s in msg.steps)
+                steps = ", ".join(str(step_json(s)) for s in msg.steps)
                 self._log("actions/plan", rr.TextLog(f"plan {msg.plan_id}: {steps}"))
             case m.ControlCommand():
                 self._log("actions/plan", rr.TextLog(f"control: {msg.command}"))
             case m.ActionGoal():
-                self._log("actions/events", rr.TextLog(f"goal {msg.action} {dict(msg.args)}"))
+                self._log("actions/events", rr.TextLog(f"goal {step_json(msg.step)}"))
             case m.ActionCancel():
                 self._log("actions/events", rr.TextLog(f"{msg.mode} {msg.goal_id or 'all'}"))
             case m.ActionAccepted():

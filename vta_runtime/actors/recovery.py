@@ -17,6 +17,7 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor, SeenIds
+from vta_runtime.messages.actions import CONTROL, Say, Stop
 
 
 MAX_SPOKEN = 300  # characters of one reply: ~20 s of voice
@@ -101,9 +102,8 @@ class RecoveryActor(Actor):
 
     async def handle(self, key: str, msg: Any) -> None:
         match msg:
-            case m.ActionGoal(action="say"):
+            case m.ActionGoal(step=Say(text=text)):
                 # a plan's words are spoken when the controller gets to them: after going to whom they are for
-                text = str(msg.args.get("text", "") or "")
                 if text:
                     self._say(text, msg.utterance_id)
             case m.ActionGoal() | m.ActionCancel():
@@ -159,14 +159,14 @@ class RecoveryActor(Actor):
         action = parse.action or _legacy_action(parse)
         plan_steps = list(parse.plan) if action in ("execute", "stop") else []
         plan_id = ""
-        control = [s for s in plan_steps if s.action in ("stop", "pause", "resume", "cancel")]
-        if action == "stop" or (action == "execute" and control and control[0].action == "stop"):
+        control = [s for s in plan_steps if isinstance(s, CONTROL)]
+        if action == "stop" or (action == "execute" and control and isinstance(control[0], Stop)):
             self.estop("stop command", uid, t_ref)
             action = "stop"
             plan_steps = []
         elif action == "execute" and control:
             self.publish(keys.PLAN, m.ControlCommand(command=control[0].action, utterance_id=uid))
-            plan_steps = [s for s in plan_steps if s.action not in ("stop", "pause", "resume", "cancel")]
+            plan_steps = [s for s in plan_steps if not isinstance(s, CONTROL)]
             if not plan_steps:
                 action = control[0].action
         refused = action == "execute" and bool(plan_steps) and "controller" not in self._alive

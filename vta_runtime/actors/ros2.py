@@ -29,6 +29,7 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor, PeerWatch, SettingsError
 from vta_runtime.bus import BusConfig
+from vta_runtime.messages.actions import Move, Navigate, Say, Turn, step_json
 from vta_runtime.ros2 import (ActionClient, CdrError, Interfaces, Mapping, MappingError, Node, load_mapping,
                               parse_token, pose_stamped, yaw_deg)
 from vta_runtime.ros2.action import ALL_GOALS, new_goal_id
@@ -206,7 +207,9 @@ class Ros2Actor(Actor):
             case m.ParseResult():
                 self._say_out("intent", json.dumps({
                     "utterance_id": msg.utterance_id, "text": msg.text, "outcome": msg.outcome, "intent": msg.intent,
-                    "slots": msg.slots, "plan": [{"action": s.action, "args": s.args} for s in msg.plan],
+                    "slots": msg.slots,
+                    "plan": [{"action": s.action, "args": {k: v for k, v in step_json(s).items() if k != "action"}}
+                             for s in msg.plan],
                     "confidence": round(msg.confidence, 3), "reply": msg.reply, "ignored": msg.ignored}))
             case m.SpokenReply() if msg.text:
                 self._say_out("robot_says", msg.text)
@@ -325,7 +328,7 @@ class Ros2Actor(Actor):
             return self._accept(goal, False, f"this ROS 2 robot has no interface for '{goal.action}' "
                                              "(see [actions] in the ROS 2 mapping)")
         if iface == "robot_says":
-            text = str(goal.args.get("text", ""))
+            text = goal.step.text if isinstance(goal.step, Say) else ""
             self._say_out("robot_says", text)
             mo = self.motion = Motion(goal, iface)
             self._accept(goal, True, "")
@@ -346,8 +349,9 @@ class Ros2Actor(Actor):
             mo.task = self.spawn(self._drive(mo), f"drive:{goal.goal_id}")
 
     def _target(self, goal: m.ActionGoal) -> tuple[float, float, float] | str:
-        name = self.map.home if goal.action == "return_home" else goal.args.get("location", goal.args.get("target"))
-        if not isinstance(name, str) or not name.strip():
+        name = self.map.home if goal.action == "return_home" else \
+            goal.step.location if isinstance(goal.step, Navigate) else ""
+        if not name.strip():
             return "where should I go?"
         name = name.strip().lower()
         if name == "user":
@@ -425,24 +429,20 @@ class Ros2Actor(Actor):
         self._result(mo.goal, status, reason.strip())
 
     def _velocity_plan(self, goal: m.ActionGoal) -> tuple[dict, float] | str:
-        v, a = self.map.velocity, goal.args
+        v = self.map.velocity
         if self.cmd_vel is None:
             return "this ROS 2 robot has no velocity topic (topics.cmd_vel in the mapping)"
-        try:
-            if goal.action == "turn":
-                ang = float(a.get("angle_deg", a.get("angle", 90.0)))
-                sign = {"left": 1, "right": -1}.get(str(a.get("direction", "left")))
-                if sign is None or not 0 < ang <= 720:
-                    return f"I can't turn {ang:g} degrees {a.get('direction')}"
-                return {"angular": {"z": sign * math.radians(v.angular_dps)}}, ang / v.angular_dps
-            dist = float(a.get("distance_m", a.get("distance", 1.0)))
-            d = {"forward": (1, 0), "backward": (-1, 0), "left": (0, 1), "right": (0, -1)}.get(
-                str(a.get("direction", "forward")))
-            if d is None or not 0 < dist <= 10:
-                return f"I can't move {dist:g} m {a.get('direction')}"
-            return {"linear": {"x": d[0] * v.linear_mps, "y": d[1] * v.linear_mps}}, dist / v.linear_mps
-        except (TypeError, ValueError):
-            return f"bad arguments for {goal.action}: {dict(a)}"
+        match goal.step:
+            case Turn(direction=d, angle_deg=ang):
+                if not (math.isfinite(ang) and 0 < ang <= 720):
+                    return f"I can't turn {ang:g} degrees {d}"
+                return {"angular": {"z": (1 if d == "left" else -1) * math.radians(v.angular_dps)}}, ang / v.angular_dps
+            case Move(direction=d, distance_m=dist):
+                if not (math.isfinite(dist) and 0 < dist <= 10):
+                    return f"I can't move {dist:g} m {d}"
+                x, y = {"forward": (1, 0), "backward": (-1, 0), "left": (0, 1), "right": (0, -1)}[d]
+                return {"linear": {"x": x * v.linear_mps, "y": y * v.linear_mps}}, dist / v.linear_mps
+        return f"this ROS 2 robot drives only moves and turns by velocity, not '{goal.action}'"
 
     async def _drive(self, mo: Motion) -> None:
         """A timed velocity command: the twist at the mapping's rate, then zero."""

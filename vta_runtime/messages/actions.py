@@ -1,31 +1,33 @@
 """The action contract: one tagged Struct per action a plan step may name, and the one table of limits that
 every checker of a step holds it to (pure data: stdlib + msgspec only).
 
-On the wire a step stays a `PlanStep` (its action's name and an args dict), so every recording decodes as
-before; `as_action` reads that dict form into its typed action (`Move(direction="left", distance_m=2.0)`),
-or says in one line what does not fit. Like msgspec's `Request = Get | Put | Del`:
+On the wire a plan step IS its typed action, tagged by its name, like msgspec's `Request = Get | Put | Del`:
+`{"action": "move", "direction": "left", "distance_m": 2.0}`. A key no Struct has is refused at decoding
+(`forbid_unknown_fields`), so a recorded 5 m move can never be read as the 1 m default. Besides the body's
+actions a plan may hold control steps (`Stop`, `Pause`, `Resume`, `Cancel`: the dialog sends them as control
+commands) and the actions of imported domains that no Struct covers (`DomainStep(name, args)`).
 
-    match as_action(step):
+    match step:
         case Move(distance_m=d) if d > limits.max_move_m: ...
         case Turn(angle_deg=a): ...
 
-Fields not named here (a described object's `superlative`, a search's `count`) stay in the step's args for
-the body's skills; here they are ignored. An argument given as None counts as not given.
+The dict form (`{action, **args}`: what the parser plans, what the HTTP API and older recordings carry) is
+read into a typed action in one place, `as_action`, with the other names senders use (`ARG_ALIASES`).
+Every step's `.action` is its name (a DomainStep's own name). An argument given as None counts as not given.
 """
 from __future__ import annotations
 
 import math
+import re
+from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
 import msgspec
 
-from vta_runtime.messages.core import PlanStep
-
-__all__ = ["ActionLimits", "ActionError", "Action", "ACTIONS", "ARG_ALIASES", "as_action", "canonical_args",
-           "action_step", "check_action",
+__all__ = ["ActionLimits", "ActionError", "Action", "ACTIONS", "CONTROL", "ARG_ALIASES", "ACTION_ALIASES",
+           "as_action", "canonical_args", "plan_step", "step_json", "check_action",
            "Navigate", "ReturnHome", "Status", "Move", "Turn", "Pick", "Place", "Give", "Find", "FindPerson",
-           "LookAt", "Follow", "Guide", "Gesture", "Say", "Pour"]
-
+           "LookAt", "Follow", "Guide", "Gesture", "Say", "Pour", "Stop", "Pause", "Resume", "Cancel", "DomainStep"]
 MoveDirection = Literal["forward", "backward", "left", "right"]
 TurnDirection = Literal["left", "right"]
 
@@ -65,8 +67,13 @@ class ActionLimits(msgspec.Struct, frozen=True, kw_only=True):
                                                 for k, v in caps.items() if v is not None})
 
 
-class _Action(msgspec.Struct, tag_field="action", kw_only=True, frozen=True):
+class _Action(msgspec.Struct, tag_field="action", kw_only=True, frozen=True, forbid_unknown_fields=True):
     """Base of every action (the tag is the plan step's action name)."""
+
+    @property
+    def action(self) -> str:
+        """The step's action name (its tag)."""
+        return self.__struct_config__.tag
 
 
 class Navigate(_Action, tag="navigate"):
@@ -92,9 +99,17 @@ class Turn(_Action, tag="turn"):
 
 
 class Pick(_Action, tag="pick"):
+    """An object by its name and colour, or described for the body to pick out when it sees it ("the
+    heaviest object on the desk": category, source, superlative, relation to a reference, count-th)."""
+
     object: str = ""
     color: str = ""
     source: str = ""
+    category: str = ""
+    superlative: str = ""
+    relation: str = ""
+    reference: str = ""
+    count: int | None = None
 
 
 class Place(_Action, tag="place"):
@@ -110,9 +125,16 @@ class Give(_Action, tag="give"):
 
 
 class Find(_Action, tag="find"):
+    """Like Pick's object; `count`: how many to look for (0: every one there)."""
+
     object: str = ""
     color: str = ""
     source: str = ""
+    category: str = ""
+    superlative: str = ""
+    relation: str = ""
+    reference: str = ""
+    count: int | None = None
 
 
 class FindPerson(_Action, tag="find_person"):
@@ -155,56 +177,113 @@ class Pour(_Action, tag="pour"):
     target: str = ""
 
 
+# ---- control steps: the dialog turns them into control commands, never into goals -------------------
+class Stop(_Action, tag="stop"):
+    pass
+
+
+class Pause(_Action, tag="pause"):
+    pass
+
+
+class Resume(_Action, tag="resume"):
+    pass
+
+
+class Cancel(_Action, tag="cancel"):
+    pass
+
+
+class DomainStep(_Action, tag="domain"):
+    """An action of an imported domain that no Struct here covers (a coffee maker's `orderBeverage`), or a
+    dict-form step whose arguments do not fit its action's Struct: carried as it was planned, refused by the
+    controller (no body here knows it) with the reason."""
+
+    name: str
+    args: dict[str, str | float | int | bool | None] = {}
+
+    @property
+    def action(self) -> str:
+        return self.name
+
+
 Action = (Navigate | ReturnHome | Status | Move | Turn | Pick | Place | Give | Find | FindPerson | LookAt | Follow
-          | Guide | Gesture | Say | Pour)
-#: every action by its name
-ACTIONS: dict[str, type] = {t.__struct_config__.tag: t for t in Action.__args__}
+          | Guide | Gesture | Say | Pour | Stop | Pause | Resume | Cancel | DomainStep)
+#: every action of the dict form by its name (a DomainStep is any other name)
+ACTIONS: dict[str, type] = {t.__struct_config__.tag: t for t in Action.__args__ if t is not DomainStep}
+#: the control steps
+CONTROL = (Stop, Pause, Resume, Cancel)
 
 
 class ActionError(ValueError):
     """A step that is no action of the contract, or whose arguments do not fit it."""
 
 
-# Other names of the limited quantities that senders (and the body) accept: checked under their canonical
-# name, so a step written {"distance": 15} is held to the move limit like {"distance_m": 15}, never read as
-# the 1 m default while the body moves 15 m.
+# Other names that senders (and older plans) use, read under their canonical name: a step written
+# {"distance": 15} is held to the move limit like {"distance_m": 15}, never read as the 1 m default.
 ARG_ALIASES: dict[str, dict[str, str]] = {"move": {"distance": "distance_m"}, "turn": {"angle": "angle_deg"},
-                                          "follow": {"duration": "duration_s"}}
+                                          "follow": {"duration": "duration_s"}, "navigate": {"target": "location"},
+                                          "place": {"location": "target"},
+                                          "guide": {"person": "target", "location": "destination"}}
+ACTION_ALIASES: dict[str, str] = {"go": "navigate", "go_to": "navigate", "put": "place"}
 
 
-def canonical_args(step: PlanStep) -> dict[str, Any]:
-    """A step's arguments with the aliases of `ARG_ALIASES` under their canonical names: what the controller
-    checks and what it sends the body are the same values. ActionError when one is given twice, differently."""
-    args = {k: v for k, v in step.args.items() if k != "action"}
-    for alias, canon in ARG_ALIASES.get(step.action, {}).items():
-        if alias in args:
-            value = args.pop(alias)
-            if args.get(canon) is not None and value is not None and args[canon] != value:
-                raise ActionError(f"'{step.action}' gives {canon} twice: {args[canon]!r} and {alias}={value!r}")
-            if args.get(canon) is None:
-                args[canon] = value
-    return args
+def canonical_args(action: str, args: Mapping[str, Any] | None) -> dict[str, Any]:
+    """A dict-form step's arguments with the aliases of `ARG_ALIASES` under their canonical names (the
+    action's own name first through `ACTION_ALIASES`). ActionError when one is given twice, differently."""
+    action = ACTION_ALIASES.get(action, action)
+    out = {k: v for k, v in (args or {}).items() if k != "action"}
+    for alias, canon in ARG_ALIASES.get(action, {}).items():
+        if alias in out:
+            value = out.pop(alias)
+            if out.get(canon) is not None and value is not None and out[canon] != value:
+                raise ActionError(f"'{action}' gives {canon} twice: {out[canon]!r} and {alias}={value!r}")
+            if out.get(canon) is None:
+                out[canon] = value
+    return out
 
 
-def as_action(step: PlanStep) -> Action:
-    """The typed action of a plan step (its dict form); ActionError names what does not fit."""
-    if step.action not in ACTIONS:
-        raise ActionError(f"I can't do '{step.action}'")
-    args = {k: v for k, v in canonical_args(step).items() if v is not None}  # None: not given
+_AT = re.compile(r"at `\$\.(\w+)`")
+
+
+def as_action(action: str, args: Mapping[str, Any] | None = None) -> Action:
+    """The typed action of a dict-form step `{"action": action, **args}`; ActionError names what does not fit
+    (an unknown action, an unknown argument, a value of the wrong kind)."""
+    name = ACTION_ALIASES.get(str(action), str(action))
+    cls = ACTIONS.get(name)
+    if cls is None:
+        raise ActionError(f"I can't do '{action}'")
+    given = {k: v for k, v in canonical_args(name, args).items() if v is not None}  # None: not given
     try:
-        return msgspec.convert({"action": step.action, **args}, Action)
+        return msgspec.convert({**given, "action": name}, cls)
     except msgspec.ValidationError as exc:
-        raise ActionError(f"'{step.action}' with bad arguments: {exc}") from None
+        at = _AT.search(str(exc))
+        value = f" ({at.group(1)}={given[at.group(1)]!r})" if at and at.group(1) in given else ""
+        raise ActionError(f"'{name}' with bad arguments: {exc}{value}") from None
 
 
-def action_step(action: Action) -> PlanStep:
-    """The dict form of a typed action, as a plan carries it."""
-    args = msgspec.structs.asdict(action)
-    return PlanStep(action=type(action).__struct_config__.tag, args=args)
+def plan_step(action: str, args: Mapping[str, Any] | None = None) -> Action:
+    """The step a planner's dict-form step travels as: its typed action, else (an imported domain's own
+    action, or arguments that do not fit) a DomainStep that keeps it as it was."""
+    try:
+        return as_action(action, args)
+    except ActionError:
+        kept = {str(k): v for k, v in (args or {}).items() if k != "action"
+                and (v is None or isinstance(v, (str, int, float, bool)))}
+        return DomainStep(name=str(action), args=kept)
+
+
+def step_json(step: Action) -> dict[str, Any]:
+    """The dict form of a step for people and reports: its action and the arguments it gives (empty strings and
+    unset values left out), `{"action": "pick", "object": "cup", "color": "red"}`."""
+    if isinstance(step, DomainStep):
+        return {"action": step.name, **step.args}
+    fields = msgspec.structs.asdict(step)
+    return {"action": step.action, **{k: v for k, v in fields.items() if v != "" and v is not None}}
 
 
 def check_action(action: Action, limits: ActionLimits) -> str:
-    """'' if the action is within the limits, else the reason to refuse it."""
+    """'' if the action is one for the body and within the limits, else the reason to refuse it."""
     match action:
         case Move(distance_m=d) if not (math.isfinite(d) and 0 < d <= limits.max_move_m):
             return f"a move of {d:g} m is beyond my limit of {limits.max_move_m:g} m"
@@ -212,4 +291,12 @@ def check_action(action: Action, limits: ActionLimits) -> str:
             return f"a turn of {a:g} degrees is beyond my limit of {limits.max_turn_deg:g}"
         case Follow(duration_s=s) if not (math.isfinite(s) and 0 < s <= limits.max_follow_s):
             return f"I can follow for up to {limits.max_follow_s:g} s"
+        case Stop() | Pause() | Resume() | Cancel():
+            return f"I can't do '{action.action}' as a step of a plan"
+        case DomainStep(name=name, args=args):
+            try:
+                as_action(name, args)
+            except ActionError as exc:
+                return str(exc)
+            return f"'{name}' must come as its typed step"
     return ""

@@ -1,4 +1,8 @@
-"""Message definitions. Tagged msgspec Structs with one base; msgpack on the wire."""
+"""Message definitions. Tagged msgspec Structs with one base; msgpack on the wire.
+
+Schema 2: a plan step is its typed action (messages/actions.py), in plans, parse results, dialog turns and goals;
+schema 1 carried `{"action", "args"}` dicts (messages/legacy.py reads those).
+"""
 from __future__ import annotations
 
 import time
@@ -6,7 +10,9 @@ import uuid
 
 import msgspec
 
-SCHEMA_VERSION = 1
+from vta_runtime.messages.actions import Action, DomainStep
+
+SCHEMA_VERSION = 2
 
 __all__ = [
     "SCHEMA_VERSION", "Message", "new_id", "stamp",
@@ -126,11 +132,8 @@ class TextCommand(Message, tag="text_command"):
 
 # ---- understanding / dialog ---------------------------------------------
 
-class PlanStep(msgspec.Struct, kw_only=True):
-    """One action of a plan with its arguments (canonical strings, floats)."""
-
-    action: str
-    args: dict[str, str | float | int | bool | None] = {}
+#: one step of a plan: its typed action (`Move(direction="left", distance_m=2.0)`; messages/actions.py)
+PlanStep = Action
 
 
 class ParseResult(Message, tag="parse_result"):
@@ -212,13 +215,21 @@ class PlanResult(Message, tag="plan_result"):
 
 # ---- actions -------------------------------------------------------------
 
-class ActionGoal(Message, tag="action_goal"):
-    """A skill for the humanoid: navigate, move, turn, pick, place, give, ..."""
+class ActionGoal(Message, tag="action_goal", forbid_unknown_fields=True):
+    """A skill for the humanoid: one typed plan step (navigate, move, turn, pick, place, give, ...).
+
+    No field but its own: a stray `args` beside the step (a schema-1 goal) is refused, never dropped.
+    """
 
     goal_id: str = ""
     plan_id: str = ""
-    action: str = ""
-    args: dict[str, str | float | int | bool | None] = {}
+    # the plan step this goal carries out (none given: an empty DomainStep, which every body refuses)
+    step: Action = msgspec.field(default_factory=lambda: DomainStep(name=""))
+
+    @property
+    def action(self) -> str:
+        """The step's action name."""
+        return self.step.action
 
 
 class ActionAccepted(Message, tag="action_accepted"):

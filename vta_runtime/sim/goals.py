@@ -1,17 +1,20 @@
-"""Goals: a goal's action and arguments checked against the home, then planned, into the skill that runs it.
+"""Goals: a goal's typed action (messages/actions.py) checked against the home, then planned, into the skill
+that runs it.
 
-`make()` looks the action up in `GOALS`, one function per action: it returns the skill's generator, or the
-reason (str) to refuse the goal; nothing moves on a refused goal. Bad arguments may also raise TypeError,
-ValueError or KeyError, which HomeSim turns into a refusal.
+`make()` is one `match` on the action, one function per action: it returns the skill's generator, or the
+reason (str) to refuse the goal; nothing moves on a refused goal. The step's limits are the action contract's
+(`check_action` with the settings' limits, the table the controller checks too). Bad arguments may also raise
+TypeError, ValueError or KeyError, which HomeSim turns into a refusal.
 """
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..messages.actions import (Action, Find, FindPerson, Follow, Gesture, Give, Guide, LookAt, Move, Navigate, Pick,
+                                Place, Pour, ReturnHome, Status, Turn, check_action)
 from .layout import room_of
 from .names import (describe_person_query, find_people, match_objects, norm, resolve_location, resolve_person,
                     select_objects)
@@ -22,27 +25,16 @@ if TYPE_CHECKING:
     from .body import Body
 
 GESTURES = {"wave", "nod", "bow", "point"}
-DIRS = {"forward": (1, 0), "ahead": (1, 0), "backward": (-1, 0), "backwards": (-1, 0),
-        "back": (-1, 0), "left": (0, 1), "right": (0, -1)}
-
-
-def number(v, what: str) -> float:
-    """A finite number, or ValueError naming `what`."""
-    if isinstance(v, bool) or v is None:
-        raise ValueError(f"{what} must be a number")
-    x = float(v)
-    if not math.isfinite(x):
-        raise ValueError(f"{what} must be finite")
-    return x
+DIRS = {"forward": (1, 0), "backward": (-1, 0), "left": (0, 1), "right": (0, -1)}
 
 
 def _phrase(v) -> bool:
     return isinstance(v, str) and bool(v.strip())
 
 
-def described(args: dict) -> bool:
+def described(want: Pick | Find) -> bool:
     """Whether the goal describes its object instead of naming it ("the heaviest object on the desk")."""
-    return any(args.get(k) for k in ("superlative", "category", "source", "relation"))
+    return any((want.superlative, want.category, want.source, want.relation))
 
 
 def _nearest_first(sim: Body, names: list[str]) -> list[str]:
@@ -55,8 +47,7 @@ def _or_reason(plan, start):
     return plan if isinstance(plan, str) else start(plan)
 
 
-def _navigate(sim: Body, args: dict):
-    loc = args.get("location", args.get("target"))
+def _navigate(sim: Body, loc: str):
     if not _phrase(loc):
         return "where should I go?"
     r = resolve_location(sim, loc)
@@ -68,42 +59,28 @@ def _navigate(sim: Body, args: dict):
     return _or_reason(nav_target(sim, *r), lambda target: navigate(sim, r, target))
 
 
-def _return_home(sim: Body, args: dict):
+def _return_home(sim: Body):
     home = ("place", "charging station")
     return _or_reason(nav_target(sim, *home), lambda target: navigate(sim, home, target))
 
 
-def _move(sim: Body, args: dict):
+def _move(sim: Body, a: Move):
     s = sim.settings
-    d = norm(args.get("direction", "forward"))
-    if d not in DIRS:
-        return f"I can only move forward, backward, left or right, not '{d}'"
-    dist = number(args.get("distance_m", args.get("distance", 1.0)), "distance_m")
-    if dist <= 0:
-        return "the distance must be positive"
-    if dist > s.limits.max_move_m:
-        return f"I can move at most {s.limits.max_move_m:g} m at a time"
     x, y, yaw = sim.pose()
-    ex, ey = DIRS[d]
+    ex, ey = DIRS[a.direction]
     c, sn = math.cos(yaw), math.sin(yaw)
+    dist = a.distance_m
     tx, ty = x + dist * (c * ex - sn * ey), y + dist * (sn * ex + c * ey)
     if not sim.in_house(tx, ty):
         return "that would take me outside the house"
     if sim.grid.segment_min_clearance((x, y), (tx, ty)) < s.robot_radius + 0.01 and \
             sim.grid.clearance_at(tx, ty) < sim.grid.clearance_at(x, y) + 0.5:
-        return f"something is in the way, I can't move {dist:g} m {d}"
-    return move(sim, (tx, ty), yaw, d, dist)
+        return f"something is in the way, I can't move {dist:g} m {a.direction}"
+    return move(sim, (tx, ty), yaw, a.direction, dist)
 
 
-def _turn(sim: Body, args: dict):
-    limit = sim.settings.limits.max_turn_deg
-    d = norm(args.get("direction", "left"))
-    if d not in ("left", "right"):
-        return "I can turn left or right"
-    ang = number(args.get("angle_deg", args.get("angle", 90.0)), "angle_deg")
-    if ang <= 0 or ang > limit:
-        return f"the angle must be between 0 and {limit:g} degrees"
-    return turn(sim, math.radians(ang) * (1 if d == "left" else -1))
+def _turn(sim: Body, a: Turn):
+    return turn(sim, math.radians(a.angle_deg) * (1 if a.direction == "left" else -1))
 
 
 def _done(detail: str):
@@ -112,19 +89,16 @@ def _done(detail: str):
     yield  # a generator, like every skill
 
 
-def _pick(sim: Body, args: dict):
-    obj = args.get("object", "")
-    if not _phrase(obj) and described(args):
+def _pick(sim: Body, a: Pick):
+    obj, color = a.object, a.color
+    if not _phrase(obj) and described(a):
         # "the heaviest object on the desk": the one the robot sees fits the description
-        chosen = select_objects(sim, args)
+        chosen = select_objects(sim, a)
         if isinstance(chosen, str):
             return chosen
-        obj, args = chosen[0], {**args, "color": ""}
+        obj, color = chosen[0], ""
     if not _phrase(obj):
         return "what should I pick up?"
-    color = args.get("color") or ""
-    if not isinstance(color, str):
-        return "the colour must be a word"
     names = match_objects(sim, obj, color)
     label = " ".join(w for w in (norm(color), norm(obj)) if w and not norm(obj).startswith(norm(color)))
     if not names:
@@ -144,10 +118,9 @@ def _pick(sim: Body, args: dict):
     return _or_reason(pick_plan(sim, name), lambda plan: pick(sim, name, *plan))
 
 
-def _place(sim: Body, args: dict):
+def _place(sim: Body, tgt: str):
     if not sim.held:
         return "I'm not holding anything"
-    tgt = args.get("target", args.get("location", ""))
     if not _phrase(tgt):
         return "where should I put it?"
     r = resolve_location(sim, tgt)
@@ -168,8 +141,8 @@ def _place(sim: Body, args: dict):
     return _or_reason(place_plan(sim, name), lambda plan: place(sim, name, *plan))
 
 
-def _give(sim: Body, args: dict):
-    rec = resolve_person(sim, args.get("recipient", "user"))
+def _give(sim: Body, recipient: str):
+    rec = resolve_person(sim, recipient)
     if rec != "user" and rec not in sim.people:
         return f"I don't know anyone called '{rec}'"
     if not sim.held:
@@ -177,15 +150,14 @@ def _give(sim: Body, args: dict):
     return give(sim, rec)
 
 
-def _gesture(sim: Body, args: dict):
-    name = norm(args.get("name", ""))
+def _gesture(sim: Body, name: str):
+    name = norm(name)
     if name not in GESTURES:
         return f"I don't know the gesture '{name}'"
     return gesture(sim, name)
 
 
-def _look_at(sim: Body, args: dict):
-    tgt = args.get("target", "")
+def _look_at(sim: Body, tgt: str):
     if not _phrase(tgt):
         return "what should I look at?"
     r = resolve_location(sim, tgt)
@@ -194,25 +166,21 @@ def _look_at(sim: Body, args: dict):
     return look_at(sim, r)
 
 
-def _follow(sim: Body, args: dict):
+def _follow(sim: Body, a: Follow):
     limit = sim.settings.limits.max_follow_s
-    tgt = resolve_person(sim, args.get("target", "user"))
+    tgt = resolve_person(sim, a.target)
     if tgt != "user" and tgt not in sim.people:
         return f"I don't know anyone called '{tgt}'"
-    dur = number(args.get("duration_s", 10.0) if args.get("duration_s") is not None else 10.0, "duration_s")
-    if dur <= 0 or dur > limit:
-        return f"I can follow for up to {limit:g} s"
-    dest = args.get("destination") or ""
-    if tgt == "user" or not dest:
-        return follow(sim, dur, tgt)
-    return _or_reason(walk_goal(sim, dest, tgt), lambda goal: follow(sim, limit, tgt, goal))
+    if tgt == "user" or not a.destination:
+        return follow(sim, a.duration_s, tgt)
+    return _or_reason(walk_goal(sim, a.destination, tgt), lambda goal: follow(sim, limit, tgt, goal))
 
 
-def _guide(sim: Body, args: dict):
-    who = norm(args.get("target", args.get("person", "")) or "")
+def _guide(sim: Body, a: Guide):
+    who = norm(a.target)
     if who not in sim.people:
         return f"I don't know anyone called '{who}'" if who else "whom should I guide?"
-    dest = args.get("destination", args.get("location", ""))
+    dest = a.destination
     if not _phrase(dest):
         return "where should I take them?"
     r = resolve_location(sim, dest)
@@ -223,8 +191,8 @@ def _guide(sim: Body, args: dict):
     return _or_reason(nav_target(sim, *r), lambda target: guide(sim, who, r, target))
 
 
-def _find_person(sim: Body, args: dict):
-    desc = {k: norm(args.get(k) or "") for k in ("name", "room", "location", "posture", "gesture", "gender")}
+def _find_person(sim: Body, a: FindPerson):
+    desc = {k: norm(getattr(a, k)) for k in ("name", "room", "location", "posture", "gesture", "gender")}
     found = find_people(sim, **desc)
     if not found:
         return f"I don't know of anyone {describe_person_query(desc)}"
@@ -234,27 +202,25 @@ def _find_person(sim: Body, args: dict):
     return _or_reason(nav_target(sim, *who), lambda target: navigate(sim, who, target, found_person=True))
 
 
-def _find(sim: Body, args: dict):
-    obj = args.get("object", "")
-    if (not _phrase(obj) or obj == "object") and described(args):
-        chosen = select_objects(sim, args)
+def _find(sim: Body, a: Find):
+    obj = a.object
+    if (not _phrase(obj) or obj == "object") and described(a):
+        chosen = select_objects(sim, a)
         if isinstance(chosen, str):
             return chosen
-        return see_objects(sim, chosen, args)
+        return see_objects(sim, chosen, a.superlative)
     if not _phrase(obj):
         return "what should I look for?"
-    color = args.get("color") or ""
-    names = match_objects(sim, obj, color if isinstance(color, str) else "")
+    names = match_objects(sim, obj, a.color)
     if not names:
-        label = " ".join(w for w in (norm(color) if isinstance(color, str) else "", norm(obj)) if w)
+        label = " ".join(w for w in (norm(a.color), norm(obj)) if w)
         return f"I can't find a {label}"
     return find(sim, _nearest_first(sim, names)[0])
 
 
-def _pour(sim: Body, args: dict):
+def _pour(sim: Body, tgt: str):
     if not sim.held:
         return "I'm not holding anything to pour"
-    tgt = args.get("target", "")
     if not _phrase(tgt):
         return "what should I pour it into?"
     names = [n for n in match_objects(sim, tgt) if n != sim.held]
@@ -264,23 +230,45 @@ def _pour(sim: Body, args: dict):
     return _or_reason(pour_plan(sim, target), lambda plan: pour(sim, target, *plan))
 
 
-def _status(sim: Body, args: dict):
+def _status():
     return
     yield  # pragma: no cover  (a generator that ends at once: HomeSim answers a status itself)
 
 
-#: every action the body does, by name (with the names older plans used): its check-and-plan function
-GOALS: dict[str, Callable] = {
-    "navigate": _navigate, "go": _navigate, "go_to": _navigate, "return_home": _return_home,
-    "move": _move, "turn": _turn, "pick": _pick, "place": _place, "put": _place, "give": _give,
-    "gesture": _gesture, "look_at": _look_at, "follow": _follow, "guide": _guide, "find_person": _find_person,
-    "find": _find, "pour": _pour, "status": _status,
-}
-
-
-def make(sim: Body, action: str, args: dict):
+def make(sim: Body, step: Action):
     """Validate a goal: the skill's generator, or the refusal reason (str)."""
-    check = GOALS.get(action)
-    if check is None:
-        return f"I don't know how to {action or 'do that'}"
-    return check(sim, args)
+    beyond = check_action(step, sim.settings.limits)  # the contract's limits, as the controller's
+    if beyond:
+        return beyond
+    match step:
+        case Navigate(location=loc):
+            return _navigate(sim, loc)
+        case ReturnHome():
+            return _return_home(sim)
+        case Move():
+            return _move(sim, step)
+        case Turn():
+            return _turn(sim, step)
+        case Pick():
+            return _pick(sim, step)
+        case Place(target=tgt):
+            return _place(sim, tgt)
+        case Give(recipient=rec):
+            return _give(sim, rec)
+        case Gesture(name=name):
+            return _gesture(sim, name)
+        case LookAt(target=tgt):
+            return _look_at(sim, tgt)
+        case Follow():
+            return _follow(sim, step)
+        case Guide():
+            return _guide(sim, step)
+        case FindPerson():
+            return _find_person(sim, step)
+        case Find():
+            return _find(sim, step)
+        case Pour(target=tgt):
+            return _pour(sim, tgt)
+        case Status():
+            return _status()
+    return f"I don't know how to {step.action or 'do that'}"

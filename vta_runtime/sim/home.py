@@ -8,6 +8,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ..messages.actions import Action, ActionError, as_action
 from ..messages.core import Furniture, Person, Place, Pose2D, UserState, WorldObject, WorldState
 from .arm import ArmIK
 from .event import SimEvent
@@ -28,10 +29,10 @@ def wrap(a: float) -> float:
 
 
 class Goal:
-    """A running skill: its id, action, args and the generator that drives it tick by tick."""
+    """A running skill: its id, action name, typed step and the generator that drives it tick by tick."""
 
-    def __init__(self, goal_id: str, action: str, args: dict, gen: Generator) -> None:
-        self.goal_id, self.action, self.args, self.gen = goal_id, action, args, gen
+    def __init__(self, goal_id: str, action: str, step: Action, gen: Generator) -> None:
+        self.goal_id, self.action, self.step, self.gen = goal_id, action, step, gen
         self.last_feedback = -1e9
 
 
@@ -181,16 +182,23 @@ class HomeSim:
         self._last_xy = xy
         return events
 
-    def submit(self, goal_id: str, action: str, args: dict | None = None) -> tuple[bool, str]:
-        """Validate and start a goal; a running goal is preempted (cancelled). -> (ok, reason)."""
+    def submit(self, goal_id: str, action: Action | str, args: dict | None = None) -> tuple[bool, str]:
+        """Validate and start a goal: a typed action, or its dict form (an action's name and its arguments, read
+        through the action contract); a running goal is preempted (cancelled). -> (ok, reason)."""
         goal_id = str(goal_id or "")
-        action = str(action or "").strip().lower()
-        if args is None:
-            args = {}
-        if not isinstance(args, dict):
-            return self._reject(goal_id, action, "the arguments must be a mapping")
+        if isinstance(action, str):
+            name = action.strip().lower()
+            if args is None:
+                args = {}
+            if not isinstance(args, dict):
+                return self._reject(goal_id, name, "the arguments must be a mapping")
+            try:
+                action = as_action(name, args)
+            except ActionError as exc:
+                return self._reject(goal_id, name, str(exc))
+        step, action = action, action.action
         try:
-            gen_or_reason = make(self, action, args)
+            gen_or_reason = make(self, step)
         except (TypeError, ValueError, KeyError) as exc:  # malformed arguments: refuse, don't crash
             gen_or_reason = f"I can't {action} with those arguments ({exc})"
         if isinstance(gen_or_reason, str):
@@ -205,7 +213,7 @@ class HomeSim:
             self._finish(self.goal, "cancelled", f"preempted by a new goal ({action})")
         self.stopped = False
         self.paused = False
-        self.goal = Goal(goal_id, action, args, gen_or_reason)
+        self.goal = Goal(goal_id, action, step, gen_or_reason)
         self.stats["goals"] += 1
         self.pending.append(SimEvent(kind="accepted", goal_id=goal_id, action=action))
         return True, ""

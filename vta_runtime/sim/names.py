@@ -14,6 +14,7 @@ import numpy as np
 from .layout import room_of
 
 if TYPE_CHECKING:
+    from ..messages.actions import Find, Pick
     from .body import Body
 
 #: the body's own words for places and people; the world's other names come from the settings' `aliases` (the
@@ -123,13 +124,13 @@ _SUPERLATIVE_KEYS = {"heaviest": ("mass", True), "lightest": ("mass", False), "b
                      "tallest": ("height", True), "leftmost": ("left", True), "rightmost": ("left", False)}
 
 
-def select_objects(sim: Body, args: dict):
-    """The objects a description fits, as the robot sees them now (best first), or why none does:
-    category, where (furniture or room), a superlative by mass or size or side (as the robot looks), a relation
-    to another object. `count` says how many are wanted (default 1)."""
-    src = norm(args.get("source") or "")
-    cat = norm(args.get("category") or "")
-    kind = norm(args.get("object") or "")
+def select_objects(sim: Body, want: Pick | Find):
+    """The objects a description (a pick's or a find's) fits, as the robot sees them now (best first), or why
+    none does: category, where (furniture or room), a superlative by mass or size or side (as the robot looks),
+    a relation to another object. `count` says how many are wanted (default 1)."""
+    src = norm(want.source)
+    cat = norm(want.category)
+    kind = norm(want.object)
     cands = []
     for name, spec in sim.objects.items():
         if name == sim.held or name in sim.user_has or sim.support_of(name) in sim.people:
@@ -143,7 +144,7 @@ def select_objects(sim: Body, args: dict):
             continue
         cands.append(name)
     where = f" on the {src}" if src in sim.furniture else f" in the {src}" if src else ""
-    rel, ref = norm(args.get("relation") or ""), norm(args.get("reference") or "")
+    rel, ref = norm(want.relation), norm(want.reference)
     if rel and ref:
         refs = match_objects(sim, ref)
         if not refs:
@@ -153,7 +154,7 @@ def select_objects(sim: Body, args: dict):
             return f"I can't see anything {rel.replace('_', ' ')} the {ref}"
     if not cands:
         return f"I can't see any {cat or 'object'}{where}"
-    sup = norm(args.get("superlative") or "")
+    sup = norm(want.superlative)
     if sup in _SUPERLATIVE_KEYS:
         what, most = _SUPERLATIVE_KEYS[sup]
         x, y, yaw = sim.pose()
@@ -172,12 +173,7 @@ def select_objects(sim: Body, args: dict):
             p = sim.object_pos(n)
             return float(left[0] * (p[0] - x) + left[1] * (p[1] - y))
         cands.sort(key=key, reverse=most)
-    count = args.get("count") or 1
-    try:
-        count = max(1, int(count))
-    except (TypeError, ValueError):
-        count = 1
-    return cands[:count]
+    return cands[:max(1, want.count or 1)]
 
 
 def _related_objects(sim: Body, cands: list[str], ref: str, rel: str) -> list[str]:

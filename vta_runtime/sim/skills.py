@@ -477,14 +477,14 @@ def find(sim: Body, name: str):
     return "succeeded", where, f"I see it: {where}"
 
 
-def see_objects(sim: Body, names: list[str], args: dict):
-    """Look at the objects a description picked out and say which they are."""
+def see_objects(sim: Body, names: list[str], superlative: str = ""):
+    """Look at the objects a description picked out and say which they are (the `superlative` it named)."""
     for n in names:
         seen = yield from scan(sim, n)
         if not seen:
             return "failed", f"I couldn't see the {n}", ""
     what = " and ".join(f"the {n}" for n in names)
-    sup = norm(args.get("superlative") or "")
+    sup = norm(superlative)
     if sup:
         said = f"The {sup} {'one is' if len(names) == 1 else 'ones are'} {what}."
     else:

@@ -250,7 +250,7 @@ def create_app(robot: Any, opts: ServeOptions | None = None) -> Any:
     @post("/api/v1/robot/execute", status_code=200, tags=["robot"])
     async def robot_execute(data: s.ExecuteRequest) -> s.CommandResponse:
         """A typed command (understood and decided as if it were said) or a plan (checked by the controller)."""
-        from vta_runtime import messages as m
+        from vta_runtime.messages.actions import ACTIONS, DomainStep, as_action, plan_step
 
         if (data.command is None) == (data.plan is None):
             raise ApiError("ROBOT_001", "give exactly one of 'command' and 'plan'")
@@ -261,9 +261,15 @@ def create_app(robot: Any, opts: ServeOptions | None = None) -> Any:
                 raise ApiError("ROBOT_002", "plans are refused here: send a typed command")
             if not 1 <= len(data.plan or []) <= 20:
                 raise ApiError("ROBOT_001", "a plan needs 1 to 20 steps")
-            steps = [m.PlanStep(action=st.action, args={contract.INV_PARAMETER_NAMES.get(k, k): v
-                                                        for k, v in st.parameters.items()})
-                     for st in data.plan or []]
+            steps = []
+            for i, st in enumerate(data.plan or []):
+                step = plan_step(st.action, {contract.INV_PARAMETER_NAMES.get(k, k): v for k, v in st.parameters.items()})
+                if isinstance(step, DomainStep) and step.name in ACTIONS:  # an action of ours that does not fit
+                    try:
+                        as_action(step.name, step.args)
+                    except ValueError as exc:
+                        raise ApiError("ROBOT_001", f"step {i + 1}: {exc}") from None
+                steps.append(step)  # an action no body here knows: the controller refuses it, saying so
             uid = await robot.execute(steps, text=f"plan: {', '.join(st.action for st in steps)}")
         return await settle([uid], data.timeout, data.wait)
 

@@ -15,6 +15,7 @@ import msgspec
 import numpy as np
 
 from vta_runtime import messages as m
+from vta_runtime.messages.actions import step_json
 from vta_runtime.recording import wav_bytes  # the robot's voice for the browser: the WAV a recording holds
 from vta_runtime.web import contract
 
@@ -85,11 +86,11 @@ class EventHub:
             case m.ParseResult():
                 return {"type": "parse", "utterance_id": uid, "text": msg.text, "outcome": msg.outcome,
                         "intent": msg.intent, "slots": msg.slots, "reply": msg.reply,
-                        "plan": [{"action": st.action, **st.args} for st in msg.plan]}
+                        "plan": [step_json(st) for st in msg.plan]}
             case m.DialogTurn():
                 return {"type": "turn", "utterance_id": uid, "action": msg.action, "outcome": msg.outcome,
                         "intent": msg.intent, "reply": msg.reply, "plan_id": msg.plan_id,
-                        "plan": [{"action": st.action, **st.args} for st in msg.plan]}
+                        "plan": [step_json(st) for st in msg.plan]}
             case m.DialogPrompt():
                 return {"type": "prompt", "utterance_id": uid, "kind": msg.kind, "text": msg.text,
                         "expects": msg.expects, "timeout_s": msg.timeout_s}
