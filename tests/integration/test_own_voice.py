@@ -2,9 +2,7 @@
 from __future__ import annotations
 
 import asyncio
-import os
-import subprocess
-import sys
+import collections
 
 import numpy as np
 import pytest
@@ -16,62 +14,80 @@ from vta_runtime.hearing import to_mono_16k
 from vta_runtime.testing import AUDIO_ACTORS, EmbeddedRobot
 
 
-async def play_into_mic(robot: EmbeddedRobot, pcm16k: np.ndarray, seq0: int = 0) -> None:
-    """The room: sound reaching the microphone, streamed in real time as 32 ms chunks."""
-    audio = np.concatenate([np.zeros(4800, np.float32), pcm16k.astype(np.float32), np.zeros(16000, np.float32)])
-    for i, start in enumerate(range(0, len(audio), 512)):
-        robot.bus.publish(keys.AUDIO, m.AudioChunk(seq=seq0 + i, pcm=audio[start:start + 512].tobytes(),
-                                                   t_audio=start / 16000.0, robot=robot.bus.robot), actor="mic")
-        await asyncio.sleep(0.032)
+class Room:
+    """The room's sound reaching the microphone: 32 ms chunks in real time, silence between the sounds played,
+    as a real microphone never stops (an utterance held open for the rest of a command ends on the silence
+    that follows; a test that stopped streaming 1 s after the words left it open for ever)."""
+
+    def __init__(self, robot: EmbeddedRobot) -> None:
+        self.robot, self.seq, self.queue = robot, 0, collections.deque()
+        self.task = asyncio.get_running_loop().create_task(self._stream())
+
+    def play(self, pcm16k: np.ndarray) -> None:
+        audio = np.concatenate([np.zeros(4800, np.float32), pcm16k.astype(np.float32)])
+        self.queue.extend(audio[i:i + 512] for i in range(0, len(audio), 512))
+
+    async def _stream(self) -> None:
+        silence = np.zeros(512, np.float32)
+        t0 = asyncio.get_running_loop().time()
+        while True:
+            chunk = self.queue.popleft() if self.queue else silence
+            chunk = np.pad(chunk, (0, 512 - chunk.size))
+            self.robot.bus.publish(keys.AUDIO, m.AudioChunk(seq=self.seq, pcm=chunk.tobytes(), t_audio=self.seq * 0.032,
+                                                            robot=self.robot.bus.robot), actor="mic")
+            self.seq += 1
+            await asyncio.sleep(max(0.0, t0 + self.seq * 0.032 - asyncio.get_running_loop().time()))
+
+    def close(self) -> None:
+        self.task.cancel()
 
 
-def test_robot_voice_in_the_mic_is_not_a_command():
-    """Runs the loopback test below in a Python process of its own. In one process after any other pipeline
-    test, the person's repeat of the robot's words came back as 'Go to the kitchen.' at confidence 0.246 and
-    was asked about ('What should I put there?') instead of confirmed; alone it passes. That order dependence
-    is a known open defect (state shared across runs in one process, not found yet): the test keeps checking
-    the behaviour while it is found."""
-    env = {**os.environ, "VTA_OWN_VOICE_ISOLATED": "1"}
-    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                        f"{__file__}::test_robot_voice_in_the_mic_is_not_a_command_isolated"],
-                       env=env, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0 and " passed" in r.stdout, r.stdout[-4000:] + r.stderr[-2000:]
-
-
-@pytest.mark.skipif(not os.environ.get("VTA_OWN_VOICE_ISOLATED"),
-                    reason="run in a process of its own by test_robot_voice_in_the_mic_is_not_a_command")
-async def test_robot_voice_in_the_mic_is_not_a_command_isolated(tmp_path):
+async def test_robot_voice_in_the_mic_is_not_a_command(tmp_path):
     settings = {"recovery": {"speak": True}, "humanoid": {"fast": True}}
     async with EmbeddedRobot(AUDIO_ACTORS, fast=True, workdir=tmp_path, settings=settings) as robot:
         voices: list[m.ReplyAudio] = []
         sub = robot.bus.subscribe(keys.REPLY_AUDIO, on_message=lambda k, msg: voices.append(msg))
-        start = robot.state
-        rec = await robot.say("say go to the kitchen")
-        assert rec.dialog == "execute"
-        assert await robot.wait_for(lambda: voices, timeout=30), "the robot did not speak"
-        voice = to_mono_16k(np.frombuffer(voices[0].pcm, np.float32)[:, None], voices[0].sample_rate)
-        # acoustic loopback: the robot's speaker is heard by its own microphone ("kitchen": a word tiny.en hears
-        # reliably in espeak's voice; "bedroom" came out as "mad room" once under load)
-        await play_into_mic(robot, voice)
-        heard = lambda: [u for u in robot.obs.utterances.values() if u.source == "audio" and u.settled.is_set()]
-        assert await robot.wait_for(lambda: heard(), timeout=60), "the loopback audio was not transcribed"
-        echo = heard()[0]
-        assert "kitchen" in echo.transcript.lower(), echo.transcript
-        assert echo.dialog == "none" and not echo.plan, echo.to_json()
-        await asyncio.sleep(1.0)
-        assert robot.moved_from(start) < 0.02, "the robot obeyed its own voice"
+        room = Room(robot)
+        try:
+            start = robot.state
+            rec = await robot.say("say go to the kitchen")
+            assert rec.dialog == "execute"
+            assert await robot.wait_for(lambda: voices, timeout=30), "the robot did not speak"
+            voice = to_mono_16k(np.frombuffer(voices[0].pcm, np.float32)[:, None], voices[0].sample_rate)
+            # acoustic loopback: the robot's speaker is heard by its own microphone ("kitchen": a word tiny.en hears
+            # reliably in espeak's voice; "bedroom" came out as "mad room" once under load)
+            room.play(voice)
+            heard = lambda: [u for u in robot.obs.utterances.values() if u.source == "audio" and u.decided.is_set()]
+            assert await robot.wait_for(lambda: heard(), timeout=60), "the loopback audio was not transcribed"
+            echo = heard()[0]
+            assert "kitchen" in echo.transcript.lower(), echo.transcript
+            assert echo.dialog == "none" and not echo.plan, echo.to_json()
+            assert robot.actors["intent"].counters["own_voice"] == 1
+            await asyncio.sleep(1.0)
+            assert robot.moved_from(start) < 0.02, "the robot obeyed its own voice"
 
-        # the same sound from the person (long after the robot spoke) is a command: the guard is specific
-        robot.actors["intent"].settings.own_voice_window_s = 0.0
-        robot.actors["intent"]._said.clear()
-        await play_into_mic(robot, voice, seq0=10_000)
-        person = lambda: [u for u in heard() if u is not echo and u.dialog]
-        assert await robot.wait_for(lambda: person(), timeout=60), "the person's command was not decided"
-        if person()[0].dialog == "ask":  # the recognizer was unsure of the robot's voice: "did you mean ...?"
-            assert person()[0].outcome == "confirm", person()[0].to_json()
-            await robot.say("yes")
-        assert await robot.wait_for(lambda: robot.distance_to("kitchen") < 0.3, timeout=120)
-        sub.close()
+            # the same sound from the person (long after the robot spoke) is a command: the guard is specific.
+            # tiny.en hears espeak's "go to the kitchen" at confidence 0.25-0.65 (espeak-ng's output differs a little
+            # from one synthesis to the next in a process), so the robot may ask, or not catch it: the person
+            # answers "yes" to "did you mean ...?" and says it again when the robot did not catch it
+            robot.actors["intent"].settings.own_voice_window_s = 0.0
+            robot.actors["intent"]._said.clear()
+            tries = []
+            for _ in range(3):
+                room.play(voice)
+                assert await robot.wait_for(lambda: len(heard()) > 1 + len(tries), timeout=60), \
+                    f"the person's command was not decided: {[u.to_json() for u in robot.obs.utterances.values()]}"
+                tries.append(heard()[-1])
+                if tries[-1].outcome == "confirm":
+                    await robot.say("yes")
+                if tries[-1].outcome in ("act", "confirm"):
+                    break
+            assert robot.actors["intent"].counters["own_voice"] == 1, "the person was taken for the robot"
+            assert await robot.wait_for(lambda: robot.distance_to("kitchen") < 0.3, timeout=120), \
+                [u.to_json() for u in tries]
+        finally:
+            room.close()
+            sub.close()
 
 
 async def test_one_utterance_heard_twice_moves_the_robot_once(tmp_path):

@@ -75,6 +75,17 @@ def test_speech_that_means_nothing_is_never_acted_on_through_another_reading(par
     assert parser.parse("Stop.", alternatives=["Top."]).outcome == "act"
 
 
+def test_an_unsure_reading_of_another_sound_asks_no_question_of_its_own(parser):
+    # seen on the robot's own espeak voice saying "go to the kitchen" (tiny.en, confidence 0.25): refused as unsure, the
+    # n-best's "Built on the kitchen." asked "What should I put there?", a question about something nobody said
+    heard = dict(asr_confidence=0.246, alternatives=["Built on the kitchen.", "Note on the kitchen."])
+    r = parser.parse("Go to the kitchen.", **heard)
+    assert r.outcome == "reject" and r.intent == "navigate", (r.outcome, r.intent, r.reply)
+    assert parser.parse("Go to the kitchen.", **{**heard, "asr_confidence": 0.5}).outcome == "confirm"
+    # the transcript's own open question is still asked
+    assert parser.parse("put the cup", asr_confidence=0.9).outcome == "clarify"
+
+
 def test_low_asr_confidence_asks_or_rejects(parser):
     assert parser.parse("go to the kitchen", asr_confidence=0.4).outcome == "confirm"
     assert parser.parse("go to the kitchen", asr_confidence=0.1).outcome == "reject"

@@ -190,6 +190,10 @@ class Parser(TextReading, Matching, Decision):
         for k, tx in enumerate(texts):
             p = self._parse_one(tx, context, asr * (self.settings.alternative_penalty if k else 1.0))
             first = first or p
+            if k and p.outcome == "clarify" and p.confidence < self.confirm_threshold:
+                # another reading too unsure for "did you mean ...?" asks no question of its own: "Go to the kitchen."
+                # refused as unsure must not become "What should I put there?" (n-best "Built on the kitchen.")
+                continue
             if best is None or (RANK[p.outcome], -p.confidence) < (RANK[best.outcome], -best.confidence):
                 best = p
             if k == 0 and p.outcome == "act" and p.quality >= 1.0:
