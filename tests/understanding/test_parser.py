@@ -252,3 +252,21 @@ def test_a_described_object_is_looked_for_when_the_world_cannot_tell(parser):
     r = parser.parse("bring me the heaviest object")
     assert r.outcome == "act" and r.slots["superlative"] == "heaviest"
     assert {"action": "pick", "superlative": "heaviest"} in r.plan and r.plan[-1]["action"] == "give"
+
+
+def test_a_question_about_what_the_robot_did_is_no_command_to_do_it(parser):
+    # seen through `vta parse`: "where did you put the red cup" asked "Where should I put it?"; "did you bring the
+    # cup" asked which cup to bring
+    r = parser.parse("where did you put the red cup")
+    assert (r.outcome, r.intent, r.slots) == ("act", "find", {"object": "cup", "color": "red"})  # as "where is"
+    assert parser.parse("where have you left my keys").slots == {"object": "keys"}
+    for text in ("did you bring the cup", "what did you take", "why did you stop"):
+        r = parser.parse(text)
+        assert r.outcome == "reject" and not r.plan and "what I did" in r.reply, (text, r.outcome, r.reply)
+    assert parser.parse("could you bring me the red cup").outcome == "act"  # a polite command is still one
+
+
+def test_one_unit_is_said_in_the_singular(parser):
+    assert parser.parse("go forward 1 meter").reply == "Moving forward 1 meter."
+    assert parser.parse("turn left one degree").reply == "Turning left 1 degree."
+    assert parser.parse("go forward 2 meters").reply == "Moving forward 2 meters."

@@ -22,6 +22,9 @@ from .vocabulary import Vocabulary, WorldView, normalize_name
 __all__ = ["Parser", "ParserSettings", "ParseOutcome", "OUTCOMES"]
 
 
+_QUESTION_WORDS = ("where", "what", "which", "why", "when", "how")
+
+
 @dataclass
 class ParserSettings:
     """Parser tuning. None means: take the value from the domain's `decision` section."""
@@ -294,6 +297,9 @@ class Parser(TextReading, Matching, Decision):
             return self._corrected(text, fix, context, asr)
         if self._negated(tokens):
             return self._parse_templates(text, context, asr)
+        past = self._past_question(text, tokens, context, asr)
+        if past is not None:
+            return past
         try:
             task = self.tasks.parse(tokens, context)
         except (ValueError, KeyError, IndexError, AttributeError, TypeError) as exc:  # a reading gone wrong is none
@@ -323,6 +329,23 @@ class Parser(TextReading, Matching, Decision):
         elif base.outcome in ("act", "confirm") and task.unknown:
             return base  # the task reading left words out; the templates explained them
         return self._from_task(text, task, asr)
+
+    def _past_question(self, text: str, tokens: list[str], context, asr: float) -> ParseOutcome | None:
+        """A question about what the robot did is no command to do it: "where did you put the red cup" is where the
+        cup is now (read as "where is the red cup"); "did you bring the cup?" / "what did you take" are refused
+        (was: "Where should I put it?", "The red cup or the blue cup?")."""
+        words = [w for w in tokens if w != ","]
+        k = 1 if words and words[0] in _QUESTION_WORDS else 0
+        if len(words) < k + 3 or words[k + 1] != "you" or words[k] not in (("did", "have", "had") if k else ("did",)):
+            return None
+        if k and words[0] == "where" and len(words) > k + 3:
+            out = self._parse_one("where is " + " ".join(words[k + 3:]), context, asr)
+            out.text = text
+            return out
+        if k == 0 and words[k] != "did":
+            return None
+        return ParseOutcome(text=text, outcome="reject", confidence=0.0, quality=0.0,
+                            reply=f"Sorry, I can't answer questions about what I did. {self.examples_reply()}")
 
     def _corrected(self, text: str, fix: tuple[list[str], list[str]], context, asr: float) -> ParseOutcome:
         """ "go to the kitchen, no wait, the bedroom": the part after the correction replaces what it corrects; a

@@ -1,6 +1,8 @@
 """What the robot says: reply templates filled with slot values, "did you mean" questions, lists and articles."""
 from __future__ import annotations
 
+import re
+
 __all__ = ["fmt", "render", "did_you_mean", "with_article", "or_list", "plan_phrase"]
 
 
@@ -24,9 +26,14 @@ def render(people, tpl: str, slots: dict, resolved: dict | None = None, **extra)
     vals.setdefault("the_object", "it")
     vals.update(extra)
     try:
-        return tpl.format_map(_Missing(vals))
+        return _ONE_UNIT.sub(r"\1", tpl.format_map(_Missing(vals)))
     except (ValueError, IndexError):
         return tpl
+
+
+#: "Moving forward 1 meters." -> "1 meter" (a template says its unit in the plural)
+_ONE_UNIT = re.compile(r"(?<![\d.])(1 (?:meter|metre|centimeter|centimetre|millimeter|degree|second|minute|hour|"
+                       r"ounce|step|time))s\b")
 
 
 class _Missing(dict):
