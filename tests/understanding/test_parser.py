@@ -270,3 +270,14 @@ def test_one_unit_is_said_in_the_singular(parser):
     assert parser.parse("go forward 1 meter").reply == "Moving forward 1 meter."
     assert parser.parse("turn left one degree").reply == "Turning left 1 degree."
     assert parser.parse("go forward 2 meters").reply == "Moving forward 2 meters."
+
+
+def test_a_count_is_heard_one_hand_carries_one_thing(parser):
+    # seen through `vta parse`: "bring me 3 apples" with one apple in the home fetched it without a word
+    r = parser.parse("give me 2 books")  # one book in this world
+    assert r.outcome == "confirm" and "I see only one book" in r.reply, r.reply
+    assert r.plan and r.act_reply == "Bringing the blue book to you."  # what "yes" says and does
+    r = parser.parse("pick up two cups")
+    assert r.outcome == "clarify" and r.reply.startswith("I can carry one thing at a time"), r.reply
+    assert set(r.choices) == {"red", "blue"} and not r.plan
+    assert parser.parse("bring me the blue book").outcome == "act"  # no count: as before

@@ -358,7 +358,7 @@ class ClauseReading:
             if len(objs) > 1 and o.pronoun and step.kind == "give":
                 o = objs[1]
             step.obj, step.obj_ref = (o.obj or ObjectQuery()), o.pronoun
-            if o.quantity and step.kind in ("find", "take", "bring"):
+            if o.quantity and step.kind in ("find", "take", "bring", "put", "give"):
                 step.quantity = o.quantity
         if people:
             p = next((x for x in people if not x.pronoun), people[0])

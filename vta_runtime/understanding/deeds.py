@@ -210,6 +210,8 @@ class Deeds:
             return "find", slots, plan, f"Looking for {q.describe(rooms=w.rooms)}."
         # take / bring / put / give: which object
         deed_intent = {"take": "pick", "put": "place"}.get(kind, "bring") if not (kind == "take" and s.fetch) else "bring"
+        if s.quantity > 1 and res.known and (res.ties or res.items):
+            return self._counted(s, q, res, deed_intent, slots)
         if res.ties:
             names = [f"the {o.name}" for o in res.ties]
             kind_word = q.name or "one"
@@ -253,6 +255,26 @@ class Deeds:
             return "place", slots, fetch + [{"action": "place", "target": dest_place}], \
                 f"Putting {label} {'in' if dest_place in w.rooms and dest_place not in w.furniture else 'on'} the {dest_place}."
         return self._deliver(s, slots, fetch, label, obj)
+
+    def _counted(self, s: Step, q: ObjectQuery, res, deed_intent: str, slots: dict) -> TaskResult:
+        """ "bring me three apples", "pick up two cups": one hand carries one thing. With fewer there than asked for,
+        the robot says how many it sees and asks before doing it with those; with enough, it asks which first (was:
+        one of them fetched without a word, or "The red cup or the blue cup?")."""
+        there = list(res.ties or res.items)
+        said = NUMBER_NAMES.get(s.quantity, str(s.quantity))
+        noun = q.name or "thing"
+        if len(there) < s.quantity:
+            one = self._object_deed(replace(s, quantity=0, obj=replace(q, rank=0)))
+            if isinstance(one, TaskResult):
+                return one
+            intent, slots1, plan, _reply = one
+            seen = f"only one {noun}" if len(there) == 1 else f"only {NUMBER_NAMES.get(len(there), len(there))} {noun}s"
+            return TaskResult("confirm", intent, slots1, plan=plan, phrase=_reply.rstrip(".").lower(), act_reply=_reply,
+                              reply=f"You asked for {said}, and I see {seen}. {_reply.rstrip('.')}? Say yes or no.")
+        names = [f"the {o.name}" for o in there]
+        return TaskResult("clarify", deed_intent, slots, missing=["color"] if q.name else ["object"],
+                          choices=[o.color for o in there],
+                          reply=f"I can carry one thing at a time. Which one first: {or_list(names, 'or')}?")
 
     def _deliver(self, s: Step, slots: dict, fetch: list[dict], label: str, obj) -> tuple | TaskResult:
         if s.person is not None:

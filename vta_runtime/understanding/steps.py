@@ -89,6 +89,7 @@ class TaskResult:
     task_like: bool = True  # people, descriptions, questions, compositions: more than a plain command
     grounded: bool = False  # a refusal because of what the world says ("I don't see a girl in the kitchen")
     phrase: str = ""  # what it would do, for "did you mean ...?" ("tell you the time")
+    act_reply: str = ""  # for a question asked before acting: what is said on "yes" (else `reply`)
 
 
 def merge_person(a: PersonQuery, b: PersonQuery | None) -> PersonQuery:
