@@ -75,6 +75,17 @@ def test_speech_that_means_nothing_is_never_acted_on_through_another_reading(par
     assert parser.parse("Stop.", alternatives=["Top."]).outcome == "act"
 
 
+def test_an_unsure_reading_of_another_sound_asks_no_question_of_its_own(parser):
+    # seen on the robot's own espeak voice saying "go to the kitchen" (tiny.en, confidence 0.25): refused as unsure, the
+    # n-best's "Built on the kitchen." asked "What should I put there?", a question about something nobody said
+    heard = dict(asr_confidence=0.246, alternatives=["Built on the kitchen.", "Note on the kitchen."])
+    r = parser.parse("Go to the kitchen.", **heard)
+    assert r.outcome == "reject" and r.intent == "navigate", (r.outcome, r.intent, r.reply)
+    assert parser.parse("Go to the kitchen.", **{**heard, "asr_confidence": 0.5}).outcome == "confirm"
+    # the transcript's own open question is still asked
+    assert parser.parse("put the cup", asr_confidence=0.9).outcome == "clarify"
+
+
 def test_low_asr_confidence_asks_or_rejects(parser):
     assert parser.parse("go to the kitchen", asr_confidence=0.4).outcome == "confirm"
     assert parser.parse("go to the kitchen", asr_confidence=0.1).outcome == "reject"
@@ -241,3 +252,32 @@ def test_a_described_object_is_looked_for_when_the_world_cannot_tell(parser):
     r = parser.parse("bring me the heaviest object")
     assert r.outcome == "act" and r.slots["superlative"] == "heaviest"
     assert {"action": "pick", "superlative": "heaviest"} in r.plan and r.plan[-1]["action"] == "give"
+
+
+def test_a_question_about_what_the_robot_did_is_no_command_to_do_it(parser):
+    # seen through `vta parse`: "where did you put the red cup" asked "Where should I put it?"; "did you bring the
+    # cup" asked which cup to bring
+    r = parser.parse("where did you put the red cup")
+    assert (r.outcome, r.intent, r.slots) == ("act", "find", {"object": "cup", "color": "red"})  # as "where is"
+    assert parser.parse("where have you left my keys").slots == {"object": "keys"}
+    for text in ("did you bring the cup", "what did you take", "why did you stop"):
+        r = parser.parse(text)
+        assert r.outcome == "reject" and not r.plan and "what I did" in r.reply, (text, r.outcome, r.reply)
+    assert parser.parse("could you bring me the red cup").outcome == "act"  # a polite command is still one
+
+
+def test_one_unit_is_said_in_the_singular(parser):
+    assert parser.parse("go forward 1 meter").reply == "Moving forward 1 meter."
+    assert parser.parse("turn left one degree").reply == "Turning left 1 degree."
+    assert parser.parse("go forward 2 meters").reply == "Moving forward 2 meters."
+
+
+def test_a_count_is_heard_one_hand_carries_one_thing(parser):
+    # seen through `vta parse`: "bring me 3 apples" with one apple in the home fetched it without a word
+    r = parser.parse("give me 2 books")  # one book in this world
+    assert r.outcome == "confirm" and "I see only one book" in r.reply, r.reply
+    assert r.plan and r.act_reply == "Bringing the blue book to you."  # what "yes" says and does
+    r = parser.parse("pick up two cups")
+    assert r.outcome == "clarify" and r.reply.startswith("I can carry one thing at a time"), r.reply
+    assert set(r.choices) == {"red", "blue"} and not r.plan
+    assert parser.parse("bring me the blue book").outcome == "act"  # no count: as before
