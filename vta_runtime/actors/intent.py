@@ -14,7 +14,7 @@ import msgspec
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor, SeenIds
-from vta_runtime.messages.actions import plan_step
+from vta_runtime.messages.actions import ACTIONS, ActionLimits, DomainStep, check_action, plan_step
 
 
 class IntentSettings(msgspec.Struct, kw_only=True):
@@ -184,9 +184,12 @@ class IntentActor(Actor):
         j = p.to_json() if p is not None else {"outcome": "reject", "intent": None, "slots": {}, "plan": [],
                                                 "confidence": 0.0, "reply": ""}
         # the plan that runs now (execute), else the one the parse proposes (a confirmation's)
-        plan = turn.plan if turn.action in ("execute", "stop") else j["plan"]
+        plan = [plan_step(s["action"], s) for s in (turn.plan if turn.action in ("execute", "stop") else j["plan"])]
+        for s in plan:  # a step the parser planned for one of the body's actions but that does not fit it
+            if isinstance(s, DomainStep) and s.name in ACTIONS:
+                self.log.warning("planned step does not fit the action contract (the controller will refuse it): %s",
+                                 check_action(s, ActionLimits()))
         self.publish(keys.PARSE, m.ParseResult(
-            text=text, outcome=j["outcome"], intent=j["intent"] or "", slots=dict(j["slots"]),
-            plan=[plan_step(s["action"], s) for s in plan],
+            text=text, outcome=j["outcome"], intent=j["intent"] or "", slots=dict(j["slots"]), plan=plan,
             confidence=float(j["confidence"]), reply=j["reply"] or "", missing=list(getattr(p, "missing", []) or []),
             parse_ms=ms, t_speech_end_mono=t_ref, utterance_id=uid, action=turn.action, say=turn.reply or ""))
