@@ -98,6 +98,22 @@ def test_go_to_the_kitchen_is_a_nav2_goal_that_succeeds(nav2_robot, tmp_path):
     assert math.hypot(bot["x"] - KITCHEN[0], bot["y"] - KITCHEN[1]) < 0.1
 
 
+def test_turn_left_is_a_timed_velocity_command(nav2_robot, tmp_path):
+    """A turn goes to the ROS 2 robot as the typed step the controller checked: a quarter turn to the left at
+    the mapping's angular speed (30 deg/s for 3 s), then zero."""
+    endpoint, robot_events = nav2_robot
+    r = run_report(tmp_path, "--ros2", endpoint, "--text", "turn left", "--fast", timeout=240)
+    utt = r["utterances"][0]
+    assert utt["plan"] == [{"action": "turn", "direction": "left", "angle_deg": 90.0}], utt
+    assert utt["results"] == [{"action": "turn", "status": "succeeded", "reason": ""}], utt
+    twists = [(e["t_mono"], Twist.deserialize(bytes.fromhex(e["cdr"]))) for e in events(robot_events)
+              if e["event"] == "cmd_vel"]
+    turning = [t for t, tw in twists if tw.angular.z > 0]
+    assert turning and all(tw.angular.z == pytest.approx(math.radians(30.0)) for _t, tw in twists if tw.angular.z)
+    assert 2.0 < turning[-1] - turning[0] < 3.5, (turning[0], turning[-1])
+    assert twists[-1][1] == Twist(Vector3(0.0, 0.0, 0.0), Vector3(0.0, 0.0, 0.0))
+
+
 def test_stop_during_navigation_zeroes_cmd_vel_and_cancels_the_goal(nav2_robot, tmp_path):
     endpoint, robot_events = nav2_robot
     r = run_report(tmp_path, "--ros2", endpoint, "--text", "go to the bedroom", "--text", "stop",

@@ -29,7 +29,7 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor, PeerWatch, SettingsError
 from vta_runtime.bus import BusConfig
-from vta_runtime.messages.actions import Move, Navigate, Say, Turn, step_json
+from vta_runtime.messages.actions import ActionLimits, Move, Navigate, Say, Turn, check_action, step_json
 from vta_runtime.ros2 import (ActionClient, CdrError, Interfaces, Mapping, MappingError, Node, load_mapping,
                               parse_token, pose_stamped, yaw_deg)
 from vta_runtime.ros2.action import ALL_GOALS, new_goal_id
@@ -54,6 +54,9 @@ class Ros2Settings(msgspec.Struct, kw_only=True):
     state_hz: robot state publications per second as the body (default 20).
     watch / watchdog_s: as the body's dead-man, the controller's heartbeat silent this long (wall s)
         stops the robot (default controller, 3 s).
+    domain: the domain whose hard limits every goal is held to as the body (messages/actions.py ActionLimits,
+        the table the controller checks); max_move_m / max_turn_deg: this robot's lower caps on a timed velocity
+        move (default 10 m) or turn (default none beyond the domain's).
     """
 
     mapping: str = ""
@@ -63,6 +66,9 @@ class Ros2Settings(msgspec.Struct, kw_only=True):
     state_hz: float = 20.0
     watch: list[str] = msgspec.field(default_factory=lambda: ["controller"])
     watchdog_s: float = 3.0
+    domain: str = "home_robot"
+    max_move_m: float | None = 10.0
+    max_turn_deg: float | None = None
 
 
 @dataclass
@@ -97,6 +103,11 @@ class Ros2Actor(Actor):
             raise SettingsError(str(exc)) from None
         self.loop = asyncio.get_running_loop()
         self.body = self.settings.body
+        from vta_runtime.understanding import load_domain
+
+        domain = await asyncio.to_thread(load_domain, self.settings.domain)
+        self.limits = ActionLimits.from_domain(domain).tightened(max_move_m=self.settings.max_move_m,
+                                                                 max_turn_deg=self.settings.max_turn_deg)
         self.interfaces = await asyncio.to_thread(Interfaces, self.map.interface_dirs)
         self.session = await asyncio.to_thread(zenoh.open, self._ros2_config())
         self.node = Node(self.session, self.interfaces, self.map.node_name, namespace=self.map.namespace,
@@ -432,29 +443,29 @@ class Ros2Actor(Actor):
         v = self.map.velocity
         if self.cmd_vel is None:
             return "this ROS 2 robot has no velocity topic (topics.cmd_vel in the mapping)"
+        beyond = check_action(goal.step, self.limits)  # the contract's limits, as the controller's
+        if beyond:
+            return beyond
         match goal.step:
             case Turn(direction=d, angle_deg=ang):
-                if not (math.isfinite(ang) and 0 < ang <= 720):
-                    return f"I can't turn {ang:g} degrees {d}"
                 return {"angular": {"z": (1 if d == "left" else -1) * math.radians(v.angular_dps)}}, ang / v.angular_dps
             case Move(direction=d, distance_m=dist):
-                if not (math.isfinite(dist) and 0 < dist <= 10):
-                    return f"I can't move {dist:g} m {d}"
                 x, y = {"forward": (1, 0), "backward": (-1, 0), "left": (0, 1), "right": (0, -1)}[d]
                 return {"linear": {"x": x * v.linear_mps, "y": y * v.linear_mps}}, dist / v.linear_mps
         return f"this ROS 2 robot drives only moves and turns by velocity, not '{goal.action}'"
 
     async def _drive(self, mo: Motion) -> None:
-        """A timed velocity command: the twist at the mapping's rate, then zero."""
+        """A timed velocity command: the twist at the mapping's rate, then zero. The time it runs is wall time (a
+        late wake-up under load counts as driven: a quarter turn never grows into a third)."""
         period = 1.0 / self.map.velocity.rate_hz
         try:
             while mo.remaining_s > 0 and self.motion is mo:
                 if not mo.paused:
                     self.cmd_vel.publish(mo.twist)
-                step = min(period, mo.remaining_s)
-                await asyncio.sleep(step)
+                t = time.monotonic()
+                await asyncio.sleep(min(period, mo.remaining_s))
                 if not mo.paused:
-                    mo.remaining_s -= step
+                    mo.remaining_s -= time.monotonic() - t
         finally:
             self.cmd_vel.publish(ZERO_TWIST)
         if self.motion is mo:
