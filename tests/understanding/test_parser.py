@@ -280,4 +280,5 @@ def test_a_count_is_heard_one_hand_carries_one_thing(parser):
     r = parser.parse("pick up two cups")
     assert r.outcome == "clarify" and r.reply.startswith("I can carry one thing at a time"), r.reply
     assert set(r.choices) == {"red", "blue"} and not r.plan
+    assert parser.parse("bring me both cups").reply.startswith("I can carry one thing at a time")
     assert parser.parse("bring me the blue book").outcome == "act"  # no count: as before

@@ -218,7 +218,10 @@ class Lexicon:
                     kind, value, extra = self.lex[(base,)][0]
                     out.append(Tok(kind, value, (w,), dict(extra)))
                 else:
-                    out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
+                    if w == "both":  # "bring me both cups": two
+                        out.append(Tok("number", "2", (w,)))
+                    else:
+                        out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
                 i += 1
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in POSSESSIVES:
