@@ -106,6 +106,10 @@ class RunObserver:
         self.prompts: list[m.DialogPrompt] = []
         self.replies: list[str] = []
         self.audio_done = asyncio.Event()
+        #: audio streams the VAD has taken in to their end (m.StreamEnded): what it heard of them is published
+        self.streams_ended = 0
+        #: the utterance the VAD hears now (speech started, not yet ended): it is still to come
+        self.speech_open = ""
         self.world_ready = asyncio.Event()
         self.decode_errors = 0
         self._subs: list[Any] = []
@@ -159,6 +163,14 @@ class RunObserver:
                 self.decode_errors += 1
             case m.AudioChunk(end_of_stream=True):
                 self.audio_done.set()
+            case m.SpeechStarted():
+                self.speech_open = uid
+            case m.SpeechEnded():
+                if self.speech_open == uid:
+                    self.speech_open = ""
+            case m.StreamEnded():
+                self.streams_ended += 1
+                self.speech_open = ""
             case m.AudioChunk():
                 pass
             case m.TextCommand():
@@ -250,6 +262,16 @@ class RunObserver:
         except asyncio.TimeoutError:
             return False
 
+    async def wait_stream_heard(self, before: int, timeout: float) -> bool:
+        """Wait until the VAD took in the end of one more audio stream than `before` (streams_ended then): every
+        utterance of a file played since is known. False after `timeout` (no VAD, or an older one)."""
+        deadline = time.monotonic() + timeout
+        while self.streams_ended <= before:
+            if time.monotonic() >= deadline:
+                return False
+            await asyncio.sleep(0.02)
+        return True
+
     async def wait_all_settled(self, timeout: float, quiet_s: float = 0.5, at_least: int = 0) -> bool:
         """Wait until every known utterance settled and nothing new appeared for `quiet_s`.
 
@@ -259,10 +281,11 @@ class RunObserver:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             pending = [r for r in self.utterances.values() if not r.settled.is_set()]
-            if not pending and len(self.utterances) >= at_least:
+            if not pending and not self.speech_open and len(self.utterances) >= at_least:
                 n = len(self.utterances)
                 await asyncio.sleep(quiet_s)
-                if len(self.utterances) == n and all(r.settled.is_set() for r in self.utterances.values()):
+                if len(self.utterances) == n and not self.speech_open and \
+                        all(r.settled.is_set() for r in self.utterances.values()):
                     return True
                 continue
             await asyncio.sleep(0.05)

@@ -127,10 +127,14 @@ async def _play(mic: Any, obs: RunObserver, files: list[str], timeout: float) ->
     """Play each file into the mic; say so for a file in which nothing was heard. False: unreadable audio."""
     readable = True
     for f in files:
-        before = set(obs.order)
+        before, streams = set(obs.order), obs.streams_ended
         if not await mic.play(f):
             readable = False
             continue
+        # each file ends its own utterances, and what the VAD heard of it is known before the next one plays
+        # (under load its inbox may hold seconds of audio when the last chunk has been sent)
+        mic.end_of_stream()
+        await obs.wait_stream_heard(streams, timeout)
         await obs.wait_all_settled(timeout)
         new = [obs.utterances[u] for u in obs.order if u not in before]
         if not any(r.transcript and not r.dropped for r in new):

@@ -117,8 +117,10 @@ async def _hear_clips(p: Pipeline, clips: list[np.ndarray]) -> list[str]:
     """Play clips through the mic actor (fast), one at a time; the final transcripts of each."""
     out = []
     for i, x in enumerate(clips):
-        n0 = len(p.of(m.Transcript))
+        n0, streams = len(p.of(m.Transcript)), p.obs.streams_ended
         await p.by["mic"].play(write(p.tmp, f"clip{i}.wav", x))
+        p.by["mic"].end_of_stream()  # a clip's words are its own (under load, the next clip took them)
+        assert await p.obs.wait_stream_heard(streams, 20), "the VAD never took in the clip's end"
         await p.obs.wait_all_settled(20, quiet_s=0.3)
         out.append(" ".join(t.text.lower() for t in p.of(m.Transcript)[n0:] if not t.partial))
     return out

@@ -116,6 +116,8 @@ class VadActor(Actor):
         if self._flush_due and not self.endpointer.waiting:
             self._flush_due = False
             self._emit(self.endpointer.flush())
+            # whoever played the stream (vta run --audio, a test) knows that all it held has been heard
+            self.publish(keys.SPEECH, m.StreamEnded(t_audio=self.endpointer.t_stream))
 
     async def _wait_verdict(self, t_end: float) -> None:
         await asyncio.sleep(self.settings.verdict_wait_s)
@@ -145,7 +147,10 @@ class VadActor(Actor):
                                                         utterance_id=self.utterance_id))
                 self.handoff.submit(self._audio(ev, partial=False, now=now))
                 self.utterance_id = ""
-            elif ev.kind == "discard":
+            elif ev.kind == "discard" and self.utterance_id:
+                # a start too short to be speech: its end is said too (nothing else follows it)
+                self.publish(keys.SPEECH, m.SpeechEnded(t_audio=ev.t_end, duration_s=ev.speech_s,
+                                                        utterance_id=self.utterance_id))
                 self.utterance_id = ""
 
     def _audio(self, ev: Any, partial: bool, now: float) -> m.UtteranceAudio:

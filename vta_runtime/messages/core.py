@@ -10,7 +10,7 @@ SCHEMA_VERSION = 1
 
 __all__ = [
     "SCHEMA_VERSION", "Message", "new_id", "stamp",
-    "AudioChunk", "SpeechStarted", "SpeechEnded", "UtteranceAudio",
+    "AudioChunk", "SpeechStarted", "SpeechEnded", "StreamEnded", "UtteranceAudio",
     "Transcript", "TurnVerdict", "UtteranceDropped", "TextCommand", "DialogTurn", "ParseResult", "PlanStep",
     "DialogPrompt", "SpokenReply", "ReplyAudio",
     "ActionGoal", "ActionAccepted", "ActionFeedback", "ActionResult", "ActionCancel",
@@ -60,10 +60,17 @@ class SpeechStarted(Message, tag="speech_started"):
 
 
 class SpeechEnded(Message, tag="speech_ended"):
-    """The VAD's end-of-speech decision."""
+    """The VAD's end-of-speech decision (also for a start it discarded as too short: then no utterance follows)."""
 
     t_audio: float = 0.0
     duration_s: float = 0.0
+
+
+class StreamEnded(Message, tag="stream_ended"):
+    """The VAD took in an audio stream's end (a played file's `end_of_stream` chunk) and decided every utterance
+    in it: what it heard of that stream has been published. t_audio: the stream time of the end."""
+
+    t_audio: float = 0.0
 
 
 class UtteranceAudio(Message, tag="utterance_audio"):
@@ -426,8 +433,8 @@ class Health(Message, tag="health"):
 
 
 ALL_MESSAGES = (
-    AudioChunk, SpeechStarted, SpeechEnded, UtteranceAudio, Transcript, TurnVerdict, UtteranceDropped, TextCommand,
-    ParseResult, DialogTurn, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
+    AudioChunk, SpeechStarted, SpeechEnded, StreamEnded, UtteranceAudio, Transcript, TurnVerdict, UtteranceDropped,
+    TextCommand, ParseResult, DialogTurn, DialogPrompt, SpokenReply, ReplyAudio, Plan, PlanResult,
     ActionGoal, ActionAccepted, ActionFeedback, ActionResult, ActionCancel, ControlCommand,
     EStop, RobotState, WorldState, SceneGeometry, GeomPoses, Health,
 )
