@@ -15,7 +15,7 @@ from .event import SimEvent
 from .goals import make
 from .grid import OccupancyGrid
 from .layout import HOUSE_X, HOUSE_Y, Layout, body_name, room_of
-from .model import geom_extent, read_categories, set_weld
+from .model import geom_extent, geom_table, read_categories, set_weld
 from .names import describe, norm
 from .people import People
 from .safety import collision_ahead
@@ -290,15 +290,7 @@ class HomeSim:
 
     def scene_geoms(self) -> list[dict]:
         """Static description of every geom (for 3D logging): name, body, type, size, rgba, group."""
-        m = self.model
-        out = []
-        for g in range(m.ngeom):
-            out.append({"name": m.geom(g).name or f"geom{g}",
-                        "body": m.body(m.geom_bodyid[g]).name,
-                        "type": mujoco.mjtGeom(m.geom_type[g]).name.removeprefix("mjGEOM_").lower(),
-                        "size": m.geom_size[g].tolist(), "rgba": m.geom_rgba[g].tolist(),
-                        "group": int(m.geom_group[g])})
-        return out
+        return geom_table(self.model)
 
     def geom_poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
         """(names, positions Nx3, rotation matrices Nx3x3) of all geoms, in scene_geoms order."""

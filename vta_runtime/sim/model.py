@@ -56,3 +56,11 @@ def geom_extent(m: mujoco.MjModel, g: int) -> tuple[float, float, float]:
     if t == mujoco.mjtGeom.mjGEOM_CAPSULE:
         return float(2 * sz[0]), float(2 * sz[0]), float(2 * (sz[1] + sz[0]))
     return float(2 * sz[0]), float(2 * sz[0]), float(2 * sz[0])
+
+
+def geom_table(m: mujoco.MjModel) -> list[dict]:
+    """Static description of every geom (for 3D logging): name, body, type, size, rgba, group."""
+    return [{"name": m.geom(g).name or f"geom{g}", "body": m.body(m.geom_bodyid[g]).name,
+             "type": mujoco.mjtGeom(m.geom_type[g]).name.removeprefix("mjGEOM_").lower(),
+             "size": m.geom_size[g].tolist(), "rgba": m.geom_rgba[g].tolist(), "group": int(m.geom_group[g])}
+            for g in range(m.ngeom)]
