@@ -1,13 +1,15 @@
 import json
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
 from vta_runtime.evaluation import eval_text, evaluate_cases, load_cases, mix_at_snr, score_case
-from vta_runtime.understanding import ParseOutcome
+from vta_runtime.understanding import ParseOutcome, Parser
 from vta_runtime.understanding.domain import domain_path
 
 DATA = resources.files("vta_runtime.understanding") / "data"
+COFFEE = Path(__file__).resolve().parents[1] / "data" / "picovoice" / "coffee_maker.yaml"
 
 
 def test_scoring_rules():
@@ -78,3 +80,14 @@ def test_eval_with_n_best_asr_settings_understands_the_commands(tmp_path):
     with pytest.raises(EvalError, match="AsrSettings"):
         evaluate_audio(EvalSettings(audio_dir=str(eval_dir), labels=str(eval_dir / "labels.json"),
                                     asr={"beam_size": 5}, progress=False))
+
+
+def test_a_failure_is_put_down_to_the_ears_when_a_value_was_never_heard_in_words_of_its_own(tmp_path):
+    from vta_runtime.evaluation.audio import _holds_values
+    from vta_runtime.understanding import import_rhino, load_domain
+
+    coffee = Parser(load_domain(str(import_rhino(COFFEE, tmp_path / "coffee.yaml"))))
+    label = {"intent": "orderDrink", "slots": {"size": "medium", "roast": "medium roast", "coffeeDrink": "latte"}}
+    # "medium" once: the roast's, no word was left for the size (misheard, not misunderstood)
+    assert not _holds_values(coffee, label, ["Can I have a medium roast latte?"])
+    assert _holds_values(coffee, label, ["Can I have a medium, medium roast latte?"])

@@ -75,6 +75,30 @@ def test_speech_that_means_nothing_is_never_acted_on_through_another_reading(par
     assert parser.parse("Stop.", alternatives=["Top."]).outcome == "act"
 
 
+@pytest.mark.parametrize("alternatives,outcome", [
+    (["Pause", "pause!", "PAUSE."], "act"),            # every reading hears the same word: done
+    (["Pause.", "Pouse", "Pause. Hose."], "confirm"),  # another spelling, or more words, in the n-best: asked
+    (["Paws."], "confirm"),
+])
+def test_one_word_is_acted_on_only_when_every_reading_hears_it(parser, alternatives, outcome):
+    assert parser.parse("Pause.", asr_confidence=0.9, alternatives=alternatives).outcome == outcome
+
+
+@pytest.mark.parametrize("alternatives", [["Top.", "Stomp.", "Stop it now."], ["Duff.", "Up."], []])
+def test_a_stop_is_never_questioned_whatever_the_other_readings(parser, alternatives):
+    for said in ("Stop.", "Halt!", "Hold."):  # ("hold" is no stop word: it reads as a stop)
+        r = parser.parse(said, asr_confidence=0.9, alternatives=alternatives + ["Pause."])
+        assert (r.outcome, r.intent) == ("act", "stop")
+
+
+def test_a_word_in_doubt_is_asked_about_as_heard_not_replaced_by_a_rescored_sentence(parser):
+    r = parser.parse("Wave.", asr_confidence=0.8, alternatives=["Wave", "Wait."], rescored=[("Take a bow.", 0.5)])
+    assert (r.outcome, r.intent, r.slots) == ("confirm", "gesture", {"name": "wave"})
+    # but a stop the sound backs is done at once: a stop is never weakened
+    r = parser.parse("Pause.", asr_confidence=0.8, alternatives=["Hold.", "Palt."], rescored=[("Halt.", 0.5)])
+    assert (r.outcome, r.intent) == ("act", "stop")
+
+
 def test_an_unsure_reading_of_another_sound_asks_no_question_of_its_own(parser):
     # seen on the robot's own espeak voice saying "go to the kitchen" (tiny.en, confidence 0.25): refused as unsure, the
     # n-best's "Built on the kitchen." asked "What should I put there?", a question about something nobody said

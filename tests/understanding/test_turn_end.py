@@ -22,6 +22,9 @@ def coffee(tmp_path_factory):
     ("Mm I have a double shot, large ice coffee.", CONTINUABLE, 1000.0),  # the same with a misheard head
     ("make me a latte with milk and sugar", COMPLETE, None),          # nothing can follow
     ("hello there", UNKNOWN, None),
+    ("Gimme a small americano.", CONTINUABLE, 1000.0),  # "gimme" is "give me"
+    ("Can I have a hog roast cappuccino?", UNKNOWN, 1000.0),  # the grammar's words, that the text alone cannot place:
+    # the silence of a command that may go on (the audio's rescoring may place them), not the bare hangover
 ])
 def test_an_imported_grammar_judges_its_orders(coffee, heard, verdict, wait):
     assert coffee.wait_ms(heard) == (verdict, wait)

@@ -83,3 +83,34 @@ def test_grammar_candidates_keep_a_value_whole_and_its_own_article(coffee):
     assert g.candidates(["Brew a moca with a little bit of almond milk"])[0] == \
         "Brew a mocha with a little bit of almond milk."
     assert g.candidates(["Brew a moka with some almond milk."])[0] == "Brew a mocha with some almond milk."
+
+
+def test_a_value_that_runs_past_three_words_is_repaired_whole(coffee):
+    # "lots of almonds milk": a four-word near miss of one value, not "a bit of almond milk" and a stray "lots"
+    r = coffee.parse("Make me a medium latte with lots of almonds milk.")
+    assert (r.outcome, r.slots) == ("act", {"size": "medium", "coffeeDrink": "latte", "milkAmount": "lots of almond milk"})
+
+
+REPAIRED = "Make me a large priced coffee with some milk and sugar."  # "priced coffee" is repaired as iced coffee
+
+
+def test_a_repaired_reading_the_sound_contradicts_is_asked_about_not_acted_on(coffee):
+    assert coffee.parse(REPAIRED, asr_confidence=0.85).slots["coffeeDrink"] == "iced coffee"
+    r = coffee.parse(REPAIRED, asr_confidence=0.85,
+                     rescored=[("Make me a large drip coffee with some milk and sugar.", -0.2)])
+    assert (r.outcome, r.slots["coffeeDrink"]) == ("confirm", "drip coffee")
+
+
+def test_a_repaired_reading_the_sound_backs_nearly_as_well_is_kept(coffee):
+    r = coffee.parse(REPAIRED, asr_confidence=0.85,
+                     rescored=[("Make me a large drip coffee with some milk and sugar.", -0.2),
+                               ("Make me a large iced coffee with some milk and sugar.", -0.4)])
+    assert (r.outcome, r.slots["coffeeDrink"]) == ("act", "iced coffee")
+
+
+@pytest.mark.parametrize("sentence", ["Make me a large drip coffee with milk and sugar.",  # "some milk" cut short
+                                      "Make me a large drip coffee with some milk."])  # the sugar left out
+def test_a_sentence_that_leaves_out_what_was_heard_never_stands_in(coffee, sentence):
+    r = coffee.parse(REPAIRED, asr_confidence=0.85, rescored=[(sentence, 0.3)])
+    assert (r.outcome, r.slots) == ("act", {"size": "large", "coffeeDrink": "iced coffee", "milkAmount": "some milk",
+                                            "sugarAmount": "sugar"})

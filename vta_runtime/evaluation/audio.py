@@ -241,11 +241,24 @@ def _holds_values(parser, label: dict, texts: list[str]) -> bool:
         table = parser.vocab.by_type.get(spec.type) or {}
         keys = {k for k, e in table.items() if e.value == want} or {" ".join(parser._phrase_words(want))}
         wanted.append(keys)
+    # each value in words of its own: "medium roast" heard holds the roast, not also a size "medium"
+    wanted.sort(key=lambda keys: -max((len(k.split()) for k in keys), default=0))
     for text in texts:
         if not isinstance(text, str) or not text.strip():
             continue
-        heard = " " + " ".join(parser._phrase_words(text)) + " "
-        if all(any(f" {k} " in heard for k in keys) for keys in wanted):
+        heard = parser._phrase_words(text)
+        free = [True] * len(heard)
+
+        def take(keys) -> bool:
+            for k in sorted(keys, key=lambda k: -len(k.split())):
+                kw = k.split()
+                for i in range(len(heard) - len(kw) + 1):
+                    if heard[i:i + len(kw)] == kw and all(free[i:i + len(kw)]):
+                        free[i:i + len(kw)] = [False] * len(kw)
+                        return True
+            return False
+
+        if all(take(keys) for keys in wanted):
             return True
     return False
 

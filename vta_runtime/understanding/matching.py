@@ -398,10 +398,27 @@ class Matching:
             value_words = r[0].split()
             if len(value_words) > n and max(word_similarity(value_words[-1], b) for b in words[i:i + n]) \
                     < st.loose_cutoff:
-                continue  # a value's opening words without its last one name none ("a little bit of" ... no sugar)
+                # a value's opening words without its last one name none ("a little bit of" ... no sugar); the
+                # value may run on past the window ("lots of almonds" milk: lots of almond milk)
+                longer = self._longer_value(words, i, r[0])
+                if longer is not None:
+                    return longer
+                continue
             if r[1] >= st.entity_cutoff or key_ok:
                 return n, self.vocab.phrases[r[0]], r[0], max(r[1], st.entity_cutoff) / 100.0
         return None
+
+    def _longer_value(self, words, i, value: str):
+        """The words from i as long as `value`, when they are a near miss of it word by word."""
+        st = self.settings
+        vw = value.split()
+        heard = words[i:i + len(vw)]
+        if len(heard) < len(vw) or any(x in self.literals and x not in self.vocab.phrases for x in heard[1:]):
+            return None
+        score = fuzz.ratio(" ".join(heard), value)
+        if score < st.entity_cutoff or min(word_similarity(a, b) for a, b in zip(heard, vw)) < st.loose_cutoff:
+            return None
+        return len(vw), self.vocab.phrases[value], value, score / 100.0
 
     def _match_fuzzy(self, words: list[str]) -> Match | None:
         if not words:

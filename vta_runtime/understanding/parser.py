@@ -201,15 +201,21 @@ class Parser(TextReading, Matching, Decision):
                 best = p
             if k == 0 and p.outcome == "act" and p.quality >= 1.0:
                 break  # an exact match of the best transcript: a penalized alternative cannot rank higher
-        if best.outcome == "act" and ((best is not first and first.outcome == "reject") or
-                                      (best is first and self._lone_word_in_doubt(texts))):
+        lone = best.outcome == "act" and best is first and best.intent != "stop" and \
+            self._lone_word_in_doubt(texts, alternatives)
+        if best.outcome == "act" and ((best is not first and first.outcome == "reject") or lone):
             # the best transcript means nothing to the grammar; that another reading of the same sound does is no
             # reason to act ("It's cold in the hallway" -> n-best "It is holding the hallway" -> pick); or one word
-            # that another reading hears as no command ("Pause." / "House.", said "house"): ask
+            # that another reading hears otherwise ("Pause." / "House.", said "house"): ask (a stop, "Hold.", never)
             best.outcome = "confirm"
             best.reply = did_you_mean(best.act_reply or best.reply)
         if best.outcome != "act" and rescored:
-            best = self._rescued(best, texts, context, asr, rescored)
+            rescued = self._rescued(best, texts, context, asr, rescored)
+            # the question about one word in doubt is about that word; only a stop that the sound backs stands in
+            # for it (said "hold", heard "Pause." / "Hold."): a stop is never weakened
+            best = rescued if not lone or (rescued.intent, rescued.outcome) == ("stop", "act") else best
+        elif best.outcome == "act" and best.quality < 1.0 and rescored:
+            best = self._checked_by_sound(best, texts, context, asr, rescored)
         if best.outcome == "act" and len(texts) > 1 and any(self._negated(self.normalize(t)) for t in texts) \
                 and not self._negated(self.normalize(best.text)):
             # the recognizer is unsure whether "don't" was said: never act on the reading without it
@@ -220,45 +226,90 @@ class Parser(TextReading, Matching, Decision):
             context.remember(best)
         return best
 
-    def _lone_word_in_doubt(self, texts: list) -> bool:
-        """One word heard (no stop word: a stop is never questioned), and an alternative reading of it that the
-        grammar rejects."""
+    def _lone_word_in_doubt(self, texts: list, alternatives=None) -> bool:
+        """One word heard (no stop word: a stop is never questioned), and a reading of the same sound that is not that
+        word: one the grammar rejects, or any other word at all in the n-best ("Pause." / "Pouse", said "house"). One
+        word is the least evidence there is (no other words to agree with it, and the bias prompt pulls a short sound
+        towards the grammar's words): it is acted on only when every reading hears it alike."""
         toks = [w for w in self.normalize(texts[0]) if w != ","]
         if len(toks) != 1 or any(toks[:len(w)] == w for w in self._stop_words):
             return False
+        raw = [a for a in (alternatives or []) if isinstance(a, str) and a.strip()][:self.settings.max_alternatives]
+        # (the same word said again, "Pause. Pause.", agrees)
+        if any(set(w for w in self.normalize(a) if w != ",") - set(toks) for a in raw if len(a) <= self.settings.max_chars):
+            return True
         return any(self._parse_one(t, None, 1.0).outcome == "reject" for t in texts[1:])
 
-    def _rescued(self, best: ParseOutcome, texts: list, context, asr: float, rescored) -> ParseOutcome:
-        """The best grammar sentence that sounds like what was said, if it beats the transcript's reading."""
+    def _checked_by_sound(self, best: ParseOutcome, texts: list, context, asr: float, rescored) -> ParseOutcome:
+        """An act on a repaired reading (near misses, a stray word left out) that the audio does not back: when the
+        grammar sentence that explains the sound best means something else, that one is asked about instead
+        ("a small laced coffee" read as "a small coffee"; the sound says "a small iced coffee")."""
+        readings = self._readings(best, texts, context, asr, rescored)
+        if not readings:
+            return best
+        margin, p = readings[0]
+        if (p.intent, p.slots) == (best.intent, best.slots) or margin < self.settings.rescore_replace_margin:
+            return best
+        # did the audio back the transcript's own reading at all, nearly as well?
+        own = next((m for m, q in readings if (q.intent, q.slots) == (best.intent, best.slots)), None)
+        if own is not None and margin - own < self.settings.rescore_act_gap:
+            return best
+        p.outcome = "confirm"
+        p.reply = did_you_mean(p.act_reply or p.reply)
+        return p
+
+    def _readings(self, best: ParseOutcome, texts: list, context, asr: float, rescored) -> list:
+        """(margin, parse) of the rescored grammar sentences that read as a command, best first; a sentence that
+        leaves out a value the transcript's reading holds is not what was said (the decoder's per-token mean
+        favours a sentence without the hard part), and one shorter than what was heard pays for the words it
+        drops."""
         s = self.settings
         if any(isinstance(t, str) and self._negated(self.normalize(t)) for t in texts):
-            return best  # "don't ..." was heard: no sentence without the "don't" may stand in
+            return []  # "don't ..." was heard: no sentence without the "don't" may stand in
         try:
             pairs = [(str(c), float(m)) for c, m in rescored][:s.max_alternatives * 4]
         except (TypeError, ValueError):
-            return best
+            return []
+
         def content(text: str) -> int:  # words that carry the command: no articles, fillers or politeness
             toks = self._strip_edges(self._strip_seq(self.normalize(text), self.fillers))
             return len([w for w in toks if w not in ARTICLES and w != ","])
 
         heard = content(texts[0]) if isinstance(texts[0], str) else 0
-        readings = []  # (margin, parse) of the sentences that read as a command, best first
+        held = {k for k, v in best.slots.items() if v not in (None, "")} \
+            if best.intent and best.understood and not best.parts else set()
+        readings = []
         for cand, margin in pairs:
             if not (margin == margin) or len(cand) > s.max_chars:
                 continue  # NaN
-            # the decoder's per-token mean favours a sentence that leaves the hard part out ("Turn left." for
-            # "turn left forty-five degrees"): a sentence shorter than what was heard pays for the words it drops
             words = content(cand)
             if heard:
                 margin -= s.rescore_short_penalty * max(0.0, 1.0 - words / heard)
             if margin < s.rescore_confirm_margin:
                 continue
             p = self._parse_one(cand, context, asr)
-            if p.outcome in ("act", "confirm"):
-                readings.append((margin, p))
+            if p.outcome not in ("act", "confirm"):
+                continue
+            if held and p.intent == best.intent and (not held <= set(p.slots) or any(
+                    self._shortened(best.slots[k], p.slots[k]) for k in held)):
+                continue
+            readings.append((margin, p))
+        readings.sort(key=lambda r: -r[0])
+        return readings
+
+    def _shortened(self, heard, said) -> bool:
+        """Whether a value is a heard value with words left out ("skim milk" -> "milk")."""
+        if not isinstance(heard, str) or not isinstance(said, str) or heard == said:
+            return False
+        a, b = set(self._phrase_words(said)), set(self._phrase_words(heard))
+        return a < b
+
+    def _rescued(self, best: ParseOutcome, texts: list, context, asr: float, rescored) -> ParseOutcome:
+        """The best grammar sentence that sounds like what was said, if it beats the transcript's reading."""
+        s = self.settings
+        readings = self._readings(best, texts, context, asr, rescored)
         if not readings:
             return best
-        readings.sort(key=lambda r: -r[0])
         margin, p = readings[0]
         # the next best sentence that means something else: a near tie between two commands is no answer
         rival = next((m for m, q in readings[1:] if (q.intent, q.slots) != (p.intent, p.slots)), None)

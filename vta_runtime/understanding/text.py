@@ -30,7 +30,7 @@ class TextReading:
         t = re.sub(r"[,;:!?]+", " , ", t)
         t = re.sub(r"(?<!\d)\.|\.(?!\d)", " , ", t)
         t = re.sub(r"[^a-z0-9'., ]+", " ", t)
-        toks = [w.strip("'") for w in t.split()]
+        toks = [x for w in t.split() for x in _INFORMAL.get(w.strip("'"), (w.strip("'"),))]
         toks = [w for w in toks if w]
         return canonical_units(normalize_numbers(self._misheard_units(toks), self._number_units), self._value_units)
 
@@ -139,6 +139,8 @@ class TextReading:
 
 
 # words after a number that are real words, not misheard units ("five minutes" is no "five meters")
+# how recognizers write some spoken contractions: the words the grammar knows them by
+_INFORMAL = {"gimme": ("give", "me"), "lemme": ("let", "me")}
 _NOT_UNITS = frozenset({"minute", "minutes", "second", "seconds", "hour", "hours", "times", "percent", "people",
                         "persons", "more", "less", "items", "things", "objects", "steps"})
 _VOICING = str.maketrans("BDGVZM", "PTKFSP")  # b/p, d/t, g/k, v/f, z/s, m/b: what a recognizer confuses most

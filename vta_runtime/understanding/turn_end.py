@@ -56,6 +56,7 @@ class TurnEnd:
                     if not (st.number or st.free):  # ("say ..." ends in anything: it decides nothing)
                         final.update(ph.split()[-1] for ph in by_type.get(st.name, {}) if ph)
         joining = words - final
+        self._grammar_words = frozenset(words - set(ARTICLES))
         for sep in parser.separators:
             joining.update(sep)
         self.joining = frozenset(joining)
@@ -89,12 +90,18 @@ class TurnEnd:
         its own, and the parser acts on them as they stand: a command that a wider search of the audio need not look
         past; a word the grammar must stretch to explain, "smallest espresso", "medium-sized mocha", or a lone word,
         leaves it to that search; never raises)."""
-        v, wording, outcome = self._judge(text)
+        v, wording, outcome, more = self._judge(text)
         wait = None
         if v == OPEN:
             wait = self.hold_ms
-        elif v == CONTINUABLE and (wording in self._slot_starts or (
-                wording not in self._wordings and " ".join(wording.split()[-3:]) in self._slot_start_ends)):
+        elif v == CONTINUABLE and (wording in self._slot_starts or (wording not in self._wordings and (
+                " ".join(wording.split()[-3:]) in self._slot_start_ends or more))):
+            # a command that another slot may follow; one not heard word for word ("gimme a large drip coffee",
+            # "a dog roast cappuccino") by what it reads as: an optional slot of its intent still open
+            wait = self.continue_ms
+        elif v == UNKNOWN and self.continue_ms and any(w in self._grammar_words for w in wording.split()):
+            # words of the grammar the text alone cannot place ("gimme a dog roast cappuccino": the audio's rescoring
+            # may): as long a silence as for a command that may go on, not the bare hangover
             wait = self.continue_ms
         elif v == CONTINUABLE and wording in self._wordings and self.settle_ms > 0 and not self._is_stop(text):
             # only words may follow, no slot: a whole command, heard exactly (not a stop: its turn keeps the hangover,
@@ -111,27 +118,34 @@ class TurnEnd:
         """COMPLETE, CONTINUABLE, OPEN or UNKNOWN for the words heard so far (never raises)."""
         return self._judge(text)[0]
 
+    def _more_may_follow(self, p) -> bool:
+        """Whether a reading leaves a slot of its intent that a wording may still add ("... with sugar")."""
+        it = self.parser.domain.intents.get(p.intent or "")
+        if it is None or p.parts or p.intent == "stop":
+            return False
+        return any(name not in p.slots and not spec.required for name, spec in it.slots.items())
+
     def _judge(self, text: str) -> tuple[str, str, str]:
-        """(verdict, the wording heard, the parse's outcome or "")."""
+        """(verdict, the wording heard, the parse's outcome or "", whether an optional slot of its reading is open)."""
         if not isinstance(text, str) or not text.strip() or len(text) > self.parser.settings.max_chars:
-            return UNKNOWN, "", ""
+            return UNKNOWN, "", "", False
         try:
             toks = [w for w in self.parser.normalize(text) if w != ","]
         except Exception:  # a judgement is an optimisation: the endpointer's own rule is the fallback
-            return UNKNOWN, "", ""
+            return UNKNOWN, "", "", False
         if not toks:
-            return UNKNOWN, "", ""
+            return UNKNOWN, "", "", False
         if toks[-1] in self.joining:
-            return OPEN, "", ""
+            return OPEN, "", "", False
         p = self.parser.parse(text, remember=False)
         wording = " ".join(self.parser._spot(self.parser._strip_seq(toks, self.parser.fillers))[0])
         if p.outcome in ("act", "confirm"):
             # a wording heard exactly that nothing follows: the end; else (or not heard exactly) it may go on
             return (COMPLETE if wording in self._wordings and wording not in self._starts else CONTINUABLE), wording, \
-                p.outcome
+                p.outcome, self._more_may_follow(p)
         # the start of a wording (one that begins with the command's own words: a lone value is an answer, "the blue
         # one", not the start of a command), or an intent that lacks a slot ("go ...")
         if (wording in self._starts and wording.split()[0] not in ("\u00a7", "#")) or \
                 (p.outcome == "clarify" and p.missing and not p.unknown and p.intent):
-            return OPEN, wording, p.outcome
-        return UNKNOWN, wording, p.outcome
+            return OPEN, wording, p.outcome, False
+        return UNKNOWN, wording, p.outcome, False
