@@ -296,25 +296,17 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
 
 
 def spot_stream(spot, x: np.ndarray) -> tuple[bool, int]:
-    """The stop path offline, as the ASR actor runs it: the VAD's starts and ends open and close a
-    StopStream, and the spotter checks the newest audio every time 64 ms of new audio is due (every
-    due check is run: as many looks as a fast machine gets). (stop heard, checks run)."""
-    from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD, StopStream
-    from vta_runtime.hearing.gate import GatedVAD
+    """The stop path offline, as the spotter process runs it (hearing.spotter.StopListener: its own VAD opens and
+    closes a StopStream), but every due check is run: as many looks as a fast machine gets. (stop heard, checks run)."""
+    from vta_runtime.hearing.spotter import StopListener
 
-    ep, pre, st = Endpointer(vad=GatedVAD(SileroVAD())), Preprocessor(), StopStream()
+    ls = StopListener()
     n = 0
     for i in range(0, x.size, 512):
-        chunk = x[i:i + 512]
-        st.feed(chunk)
-        for e in ep.feed(pre.process(chunk)[0]):
-            if e.kind == "start":
-                st.begin("u")
-            elif e.kind in ("end", "discard"):
-                st.end()
-        if st.due():
+        ls.feed(x[i:i + 512])
+        if ls.due():
             n += 1
-            if spot.check_audio(st.take()):
+            if spot.check_audio(ls.take()):
                 return True, n
     return False, n
 
@@ -370,10 +362,18 @@ def baseline(items: list[Item]) -> dict:
 
 def _proc_mb(field_name: str) -> float:
     """VmRSS / VmHWM of this process in MB (Linux)."""
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith(field_name + ":"):
-                return int(line.split()[1]) / 1024.0
+    return _pid_mb("self", field_name)
+
+
+def _pid_mb(pid: int | str | None, field_name: str) -> float:
+    """VmRSS / VmHWM of a process in MB (Linux); NaN when it is not there."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith(field_name + ":"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
     return float("nan")
 
 
@@ -391,17 +391,20 @@ _PEAK_RUNNER = (
     "sys.exit(rc)\n")
 
 
-def peak_rss_mb(tmp: Path, *extra: str) -> float:
-    """Peak RSS (MB) of `vta run --fast` on the bundled demo, recording on unless extra says otherwise."""
+def peak_rss_mb(tmp: Path, *extra: str) -> tuple[float, float]:
+    """Peak RSS (MB) of `vta run --fast` on the bundled demo, recording on unless extra says otherwise: (the main
+    process, the stop spotter's own process)."""
     proc = subprocess.run([sys.executable, "-c", _PEAK_RUNNER, "run", "--fast", "--report", str(tmp / "rss.json"),
                            "--record", str(tmp / "rss.rrd"), *extra], cwd=tmp, capture_output=True, text=True,
-                          timeout=300)
+                          timeout=300, env=dict(os.environ, VTA_SPOTTER_PEAK="1"))
     if proc.returncode != 0:
         print(proc.stderr[-2000:], file=sys.stderr)
+    got = {}
     for line in proc.stderr.splitlines():
-        if line.startswith("VTA_PEAK_KB"):
-            return int(line.split()[1]) / 1024.0
-    return float("nan")
+        if line.startswith(("VTA_PEAK_KB", "VTA_SPOTTER_PEAK_KB")):
+            name, kb = line.split()[:2]
+            got[name] = int(kb) / 1024.0 if kb.isdigit() else float("nan")
+    return got.get("VTA_PEAK_KB", float("nan")), got.get("VTA_SPOTTER_PEAK_KB", float("nan"))
 
 
 async def _memory_child(tmp: Path) -> None:
@@ -422,14 +425,12 @@ async def _memory_child(tmp: Path) -> None:
     import faster_whisper  # noqa: F401
     import onnxruntime  # noqa: F401
     mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
-    from vta_runtime.hearing import AsrSettings, SileroVAD, StopSpotter, Transcriber
+    from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
 
     SileroVAD()
     mark("Silero VAD (one session per process)")
     Transcriber(AsrSettings()).load()
     mark("Whisper tiny.en weights (main ASR)")
-    StopSpotter().load()
-    mark("Whisper tiny.en weights (the stop spotter's own, at the stop path's priority)")
     over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
             "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
     rt = await EmbeddedRuntime(EMBEDDED_ORDER, overrides=over).start(on_started=lambda a: mark(f"actor {a.name}"))
@@ -441,19 +442,21 @@ async def _memory_child(tmp: Path) -> None:
         await obs.wait_all_settled(120)
     mark("growth while running the demo (decoder buffers, recording, caches)")
     peak = _proc_mb("VmHWM")
+    spotter = _pid_mb(rt["asr"].spotter_pid, "VmHWM")
     await rt.close()
-    print(json.dumps({"rows": rows, "peak_mb": peak}))
+    print(json.dumps({"rows": rows, "peak_mb": peak, "spotter_mb": spotter}))
 
 
-def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float]:
+def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float, float]:
+    """(rows of the main process, its peak, the spotter process's peak)."""
     proc = subprocess.run([sys.executable, __file__, "--memory-child", str(tmp)], capture_output=True, text=True,
                           timeout=300)
     try:
         out = json.loads(proc.stdout.strip().splitlines()[-1])
-        return [tuple(r) for r in out["rows"]], out["peak_mb"]
+        return [tuple(r) for r in out["rows"]], out["peak_mb"], out.get("spotter_mb", float("nan"))
     except (IndexError, ValueError, KeyError):
         print(proc.stderr[-2000:], file=sys.stderr)
-        return [], float("nan")
+        return [], float("nan"), float("nan")
 
 
 async def _idle_child(seconds: float) -> None:
@@ -710,15 +713,17 @@ def main() -> None:
         print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
         summary.append(f"RTF {rtf:.3f}")
     if "memory" in only:
-        rows, peak = memory_table(tmp)
+        rows, peak, spot_peak = memory_table(tmp)
         print("memory of the embedded runtime, RSS added by each part as it loads (MB):")
         for name, mb in rows:
             print(f"  {mb:7.1f}  {name}")
-        print(f"  {peak:7.1f}  peak (the demo, recorder on)")
-        rss = peak_rss_mb(tmp)
-        rss_nr = peak_rss_mb(tmp, "--no-record")
-        print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB; with --no-record: {rss_nr:.0f} MB")
-        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]")
+        print(f"  {peak:7.1f}  peak of the main process (the demo, recorder on)")
+        print(f"  {spot_peak:7.1f}  peak of the stop spotter's own process (its VAD and tiny.en; not in the above)")
+        rss, spot = peak_rss_mb(tmp)
+        rss_nr, spot_nr = peak_rss_mb(tmp, "--no-record")
+        print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB (+ the spotter process {spot:.0f} MB = {rss + spot:.0f}"
+              f" MB); with --no-record: {rss_nr:.0f} MB (+ {spot_nr:.0f} = {rss_nr + spot_nr:.0f} MB)")
+        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}] (+ spotter process {spot:.0f} MB)")
     if "idle" in only:
         cpu = idle_cpu()
         print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")

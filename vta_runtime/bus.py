@@ -275,6 +275,31 @@ class Bus:
         sub.handle = self.session.declare_subscriber(stream.key_expr(self.robot), on_sample)
         return sub
 
+    def subscribe_in_thread(self, stream: Stream, on_message: Callable[[str, Any], None]) -> Subscription:
+        """Subscribe with `on_message(key, message)` called in zenoh's own thread, decoded there, never queued on
+        the event loop: for the stop path only (the spotter's audio), whose callback must be quick and never
+        block. A payload that is too large or does not decode is dropped (counted, logged once per burst)."""
+        sub = Subscription()
+        limit = stream.max_bytes
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            key = str(sample.key_expr)
+            if len(sample.payload) > limit:
+                self.counters["oversized_in"] += 1
+                return
+            try:
+                msg = decode(stream, sample.payload.to_bytes())
+            except (msgspec.DecodeError, msgspec.ValidationError):
+                self.counters["decode_errors_in_thread"] += 1
+                return
+            try:
+                on_message(key, msg)
+            except Exception as exc:  # the subscriber's fault: never zenoh's thread's
+                self.burst.warning(f"in-thread:{key}", f"a handler of {key} failed: {exc!r}")
+
+        sub.handle = self.session.declare_subscriber(stream.key_expr(self.robot), on_sample)
+        return sub
+
     def _oversized(self, stream: Stream, key: str, size: int) -> Any:
         """What an oversized payload becomes: a DecodeFailure, except on an urgent stream, where any payload
         on a stop key is still a stop (a stop is always safe; its content is not needed to obey it)."""

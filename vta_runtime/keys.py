@@ -123,8 +123,9 @@ ESTOP = AnyPublisherStream("*", "estop", (m.EStop,), S.URGENT, "stop everything 
                            max_bytes=4 * KB, claims="source")
 
 
-#: the actors that keep a dead-man watchdog (their stops name the actors they lost: EStop.lost)
-WATCHDOGS = ("controller", "humanoid")
+#: the actors that keep a dead-man watchdog (their stops name the actors they lost: EStop.lost); the ASR's is
+#: over its stop spotter process
+WATCHDOGS = ("controller", "humanoid", "asr")
 
 
 def health_key(robot: str, actor: str) -> str:

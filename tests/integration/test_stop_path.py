@@ -63,3 +63,41 @@ async def test_ordinary_speech_never_stops_the_robot(tmp_path):
         assert p.by["asr"].stop_checks >= 3 * len(files), p.by["asr"].stop_checks
         assert not p.of(m.EStop), [s.reason for s in p.of(m.EStop)]
         p.assert_healthy()
+
+
+async def test_a_killed_spotter_process_stops_the_robot_says_so_and_comes_back(tmp_path):
+    """kill -9 of the stop spotter's own process while the robot navigates: the robot stops, says why, does not
+    move again by itself, and a new spotter process hears the next real "stop"."""
+    import os
+    import signal
+
+    from vta_runtime import keys
+
+    async with Pipeline(tmp_path, humanoid_fast=False) as p:
+        said: list[str] = []
+        sub = p.bus.subscribe(keys.REPLY, on_message=lambda k, msg: said.append(msg.text))
+        asr = p.by["asr"]
+        old = asr.spotter_pid
+        uid = await navigate(p, "bedroom")
+        assert await until(lambda: p.obs.robot.speed > 0.1, 5), "the robot is not navigating"
+        os.kill(old, signal.SIGKILL)
+        assert await until(lambda: p.obs.robot.speed < 0.05, 3), "still moving after the spotter was killed"
+        assert await until(lambda: p.obs.utterances[uid].plan_status in ("cancelled", "aborted"), 3)
+        assert await until(lambda: any("stop word listener" in t for t in said), 3), said
+        stops = p.of(m.EStop)
+        assert stops and stops[-1].source == "asr" and stops[-1].lost == ["spotter"], stops
+        # hearing comes back by itself (a new process), motion does not
+        assert await until(lambda: asr.spotter_pid != old and asr._spotter_proc.checks == 0
+                           and asr._spotter_proc._ready.is_set(), 60)
+        x0 = p.robot_xy()
+        await asyncio.sleep(1.0)
+        assert p.obs.robot.speed < 0.05 and abs(p.robot_xy()[0] - x0[0]) < 0.05, "moved again by itself"
+        n0 = len(p.of(m.EStop))
+        p.obs.first_command_seen.clear()
+        await navigate(p, "kitchen")
+        await asyncio.sleep(0.3)
+        await p.by["mic"].play(str(sorted((DATA / "stop").glob("*.wav"))[1]))
+        assert await until(lambda: any(s.reason == "stop heard (spotter)" for s in p.of(m.EStop)[n0:]), 10), \
+            [s.reason for s in p.of(m.EStop)[n0:]]
+        sub.close()
+        p.assert_healthy()

@@ -10,12 +10,15 @@ speculatively, while the end-of-speech hangover runs. If the utterance then ends
 speech end, that result is the final transcript (no second decode); if speech came back, it is
 discarded and the final audio is transcribed as usual.
 
-Stop: the spotter listens to the microphone itself (hearing.StopStream): from the VAD's speech start
-to its end it checks the newest 1.5 s of audio every 64 ms of new audio, on its own thread and model
-(hearing.StopSpotter's own tiny.en, at the stop path's priority), never waiting for the hangover, a
-final utterance or the main decoder. The text of partial, speculative and final transcripts is
-checked too. A stop publishes on the e-stop key directly. An utterance in which a stop was heard
-yields the transcript "stop" only: nothing said around a stop may start a motion.
+Stop: the spotter is a process of its own (hearing.SpotterProcess: its own VAD, StopStream and tiny.en, every
+thread at the stop path's priority), fed the microphone's audio straight from the bus's thread, so neither this
+process's event loop, nor its GIL, nor the main decoder is on the way: from its own VAD's speech start it checks
+the newest 1.5 s of audio every 64 ms of new audio, never waiting for the hangover or a final utterance. A stop it
+hears is published on this actor's e-stop key from the thread that reads the child's answer. If the child dies
+(kill -9, a crash) the robot is stopped, the stop names the lost "spotter" (the robot says so), and a new child
+is started: hearing comes back, motion does not. The text of partial, speculative and final transcripts is
+checked too. An utterance in which a stop was heard yields the transcript "stop" only: nothing said around a
+stop may start a motion.
 
 Non-speech (silence, noise, music) yields no transcript at all, only an `UtteranceDropped` notice.
 """
@@ -25,7 +28,7 @@ import asyncio
 import collections
 import concurrent.futures
 import functools
-import sys
+import threading
 import time
 from typing import Any
 
@@ -35,10 +38,6 @@ import numpy as np
 from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
-
-
-#: the process's GIL switch interval while a stop spotter runs in it (see AsrActor.setup)
-STOP_SWITCH_INTERVAL_S = 0.0005
 
 
 class AsrActorSettings(msgspec.Struct, kw_only=True):
@@ -56,7 +55,7 @@ class AsrActorSettings(msgspec.Struct, kw_only=True):
         by then, and a partial still decoding when its pause comes delays the turn verdict and the final by up to its
         own decoding time (benchmarks/latency.py: speech end -> first command p50 451 -> 325 ms without partials).
     speculative: transcribe at the VAD's pause events so the final is ready at the end (default True).
-    stop_spotter: run the dedicated stop check on the growing utterance (default True).
+    stop_spotter: run the dedicated stop check on the growing utterance, in a process of its own (default True).
     stop_tail_s: seconds of the newest audio the spotter looks at (default 1.5).
     stop_every_ms: a spotter check is due after this much new audio (default 64; checks never queue up:
         one at a time, each on the newest audio).
@@ -98,38 +97,39 @@ class AsrActor(Actor):
 
     name = "asr"
     settings_type = AsrActorSettings
-    subscribes = (keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.WORLD, keys.AUDIO, keys.SPEECH)
+    subscribes = (keys.UTTERANCE, keys.PARTIAL_AUDIO, keys.WORLD)
+    #: read in zenoh's thread, never queued on the loop: the microphone's audio for the spotter process, and the
+    #: VAD's speech starts and ends (which utterance a stop the spotter heard belongs to)
+    reads = (keys.AUDIO, keys.SPEECH)
     publishes = (keys.TRANSCRIPT, keys.TURN_VERDICT, keys.DROPPED, keys.ESTOP)
 
     async def setup(self) -> None:
         from vta_runtime.hearing import AsrSettings, StopSpotter, Transcriber
 
         s = self.settings
+        self._stopped_utts: dict[str, str] = {}  # utterance_id -> the stop phrase heard
+        self._stop_lock = threading.Lock()  # _stopped_utts: the spotter's reader thread marks it too
+        self._speech_open = ""  # the VAD's open utterance (from zenoh's thread), and the latest one with its end
+        self._speech_last, self._speech_last_end = "", 0.0
+        self._stop_unplaced = 0.0  # when the spotter heard a stop with no utterance of the VAD's to put it in
+        self._loop = asyncio.get_running_loop()
+        self.spotter_restarts = 0
+        self._spot_subs: list[Any] = []
+        # the spotter (a process of its own, see the module's docstring) loads its model while the main one loads;
+        # self.spotter is its word list, for the stop check of transcripts (it loads no model here)
+        self.spotter = StopSpotter() if s.stop_spotter else None
+        self._spotter_proc = self._start_spotter() if s.stop_spotter else None
         self.tr = Transcriber(AsrSettings(model=s.model, language=s.language, cpu_threads=s.cpu_threads,
                                           beam_size=s.beam_size))
         await asyncio.to_thread(self.tr.load)
-        # the spotter has its own Transcriber on its own tiny.en (one thread a check, its workers at the stop path's
-        # priority): it must answer while the main ASR decodes, and several robots' finals in one process
-        self.spotter = StopSpotter() if s.stop_spotter else None
-        if self.spotter is not None:
-            await asyncio.to_thread(self.spotter.load)
-            # a check takes the GIL back a dozen times (between its numpy and CTranslate2 calls); with several
-            # robots' actors busy on the event loop each wait lasted up to the 5 ms switch interval, and a check
-            # took 100-400 ms (3 robots in one process); at 0.5 ms it waits less, whatever holds the GIL
-            sys.setswitchinterval(min(sys.getswitchinterval(), STOP_SWITCH_INTERVAL_S))
+        if self._spotter_proc is not None:
+            if not await asyncio.to_thread(self._spotter_proc.wait_ready, 120.0):
+                self._spotter_proc.close()
+                raise RuntimeError("the stop spotter process did not start within 120 s")
+            self._spot_subs = [self.bus.subscribe_in_thread(keys.AUDIO, self._on_audio_thread),
+                               self.bus.subscribe_in_thread(keys.SPEECH, self._on_speech_thread)]
         self._asr_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="asr")
-        from vta_runtime.hearing.stop import prioritize_this_thread
-
-        self._stop_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="stop-spotter",
-                                                                initializer=prioritize_this_thread)
         self._busy = 0
-        self._stopped_utts: dict[str, str] = {}  # utterance_id -> the stop phrase heard
-        from vta_runtime.hearing import StopStream
-
-        self.inbox.lossy_limit = 8192  # the microphone's audio (the spotter's) must not push out pause candidates
-        self._stop_stream = StopStream(tail_s=s.stop_tail_s, every_s=s.stop_every_ms / 1000.0)
-        self._spot_task: asyncio.Task[Any] | None = None
-        self.stop_checks = 0
         self._partial_n = 0
         # utterance_id -> (t_start, t_end, future of the speculative result)
         # ... and the verdict on its words (a list, filled in the ASR thread)
@@ -188,13 +188,6 @@ class AsrActor(Actor):
                 if names != self._names:
                     self._names = names
                     await asyncio.to_thread(self._build_grammar, msg)
-            case m.AudioChunk() if self.spotter is not None:
-                self._on_audio(msg)
-            case m.SpeechStarted() if self.spotter is not None:
-                self._stop_stream.begin(msg.utterance_id)
-                self._spot_if_due()
-            case m.SpeechEnded():
-                self._stop_stream.end()
             case m.UtteranceAudio(partial=True):
                 self._on_partial(msg)
             case m.UtteranceAudio():
@@ -283,35 +276,80 @@ class AsrActor(Actor):
         self.publish(keys.TURN_VERDICT, m.TurnVerdict(t_end=msg.t_end, verdict=verdict, text=text,
                                                       wait_ms=float(wait_ms or 0.0), utterance_id=msg.utterance_id))
 
-    # ---- the stop path: the spotter on the microphone's audio ------------------------------------
-    def _on_audio(self, msg: m.AudioChunk) -> None:
+    # ---- the stop path: the spotter process on the microphone's audio ----------------------------------
+    @property
+    def stop_checks(self) -> int:
+        """Checks the spotter process has run (as of its latest end of speech)."""
+        return self._spotter_proc.checks if self._spotter_proc is not None else 0
+
+    @property
+    def spotter_pid(self) -> int | None:
+        return self._spotter_proc.pid if self._spotter_proc is not None else None
+
+    def _start_spotter(self) -> Any:
+        from vta_runtime.hearing.spotter import SpotterProcess
+
+        s = self.settings
+        return SpotterProcess(self._on_spotter_stop, self._on_spotter_exit, tail_s=s.stop_tail_s,
+                              every_s=s.stop_every_ms / 1000.0).start()
+
+    def _on_audio_thread(self, key: str, msg: Any) -> None:
+        """zenoh's thread: the microphone's audio straight to the spotter process (never blocks)."""
+        proc = self._spotter_proc
+        if proc is None or not isinstance(msg, m.AudioChunk) or msg.sample_rate != 16000 or msg.end_of_stream:
+            return
+        if msg.dtype == "float32":
+            if len(msg.pcm) % 4 == 0:
+                proc.feed(msg.pcm, msg.t_mono)
+            return
         from vta_runtime.hearing import AudioError, pcm_from_bytes
 
-        if msg.sample_rate != 16000 or msg.end_of_stream:
-            return
         try:
-            pcm = pcm_from_bytes(msg.pcm, msg.dtype)
+            proc.feed(pcm_from_bytes(msg.pcm, msg.dtype), msg.t_mono)
         except AudioError:
-            return  # the VAD refuses and counts bad chunks
-        self._stop_stream.feed(np.nan_to_num(pcm, nan=0.0, posinf=0.0, neginf=0.0), msg.t_mono)
-        self._spot_if_due()
+            pass  # the VAD refuses and counts bad chunks
 
-    def _spot_if_due(self) -> None:
-        if self._stop_stream.due() and self._stop_stream.utterance_id not in self._stopped_utts \
-                and (self._spot_task is None or self._spot_task.done()):
-            self._spot_task = self.spawn(self._spot_worker(), "spot")
+    def _on_speech_thread(self, key: str, msg: Any) -> None:
+        """zenoh's thread: which utterance is open, for the stops the spotter hears."""
+        if isinstance(msg, m.SpeechStarted):
+            self._speech_open = msg.utterance_id
+            if time.monotonic() - self._stop_unplaced < 1.0:
+                # the spotter heard a stop before this process's VAD said the speech began (a busy loop): it is
+                # this utterance's (its e-stop is out already)
+                self._stop_unplaced = 0.0
+                with self._stop_lock:
+                    self._stopped_utts[msg.utterance_id] = "stop"
+        elif isinstance(msg, m.SpeechEnded):
+            self._speech_last, self._speech_last_end = msg.utterance_id or self._speech_open, time.monotonic()
+            self._speech_open = ""
 
-    async def _spot_worker(self) -> None:
-        """One check at a time, each on the newest audio, until none is due."""
-        loop = asyncio.get_running_loop()
-        st = self._stop_stream
-        while st.due() and st.utterance_id not in self._stopped_utts:
-            uid, t_mono = st.utterance_id, st.t_mono
-            tail = st.take()
-            hit = await loop.run_in_executor(self._stop_pool, self.spotter.check_audio, tail)
-            self.stop_checks += 1
-            if hit:
-                self._stop_utterance(uid, "stop heard (spotter)", "stop", t_mono)
+    def _on_spotter_stop(self, t_mono: float, text: str, confidence: float) -> None:
+        """The spotter's reader thread: a stop heard. Out at once, from this thread; the loop is not waited for.
+        Its utterance: the VAD's open one, else the one that ended in the last 2 s, else the next to start."""
+        uid = self._speech_open
+        if not uid and time.monotonic() - self._speech_last_end < 2.0:
+            uid = self._speech_last
+        if not uid:
+            self._stop_unplaced = time.monotonic()
+        self._stop_utterance(uid, "stop heard (spotter)", "stop", t_mono)
+
+    def _on_spotter_exit(self, rc: int) -> None:
+        """The spotter's reader thread: the child ended unasked. The robot stops and says why; hearing restarts."""
+        self.counters["spotter_lost"] += 1
+        self.estop(f"the stop spotter process ended (exit {rc}); stopping until it is back", lost=["spotter"])
+        if not self.stopping.is_set() and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(lambda: self.spawn(self._restart_spotter(), "spotter-restart"))
+
+    async def _restart_spotter(self) -> None:
+        await asyncio.sleep(0.5)
+        if self.stopping.is_set():
+            return
+        proc = self._spotter_proc = self._start_spotter()
+        self.spotter_restarts += 1
+        if await asyncio.to_thread(proc.wait_ready, 120.0):
+            self.log.warning("the stop spotter process is back (pid %s)", proc.pid)
+        else:
+            self.log.error("the stop spotter process did not come back")
 
     async def _partial(self, msg: m.UtteranceAudio, pcm: np.ndarray) -> None:
         self._busy += 1
@@ -328,11 +366,13 @@ class AsrActor(Actor):
         self._stop_utterance(msg.utterance_id, reason, phrase, msg.t_speech_end_mono)
 
     def _stop_utterance(self, utterance_id: str, reason: str, phrase: str, t_mono: float) -> None:
-        if utterance_id in self._stopped_utts:
-            return
-        self._stopped_utts[utterance_id] = phrase
-        while len(self._stopped_utts) > 256:  # bounded: old utterances are long finished
-            self._stopped_utts.pop(next(iter(self._stopped_utts)))
+        """(the loop, or the spotter's reader thread)"""
+        with self._stop_lock:
+            if utterance_id and utterance_id in self._stopped_utts:
+                return
+            self._stopped_utts[utterance_id] = phrase
+            while len(self._stopped_utts) > 256:  # bounded: old utterances are long finished
+                self._stopped_utts.pop(next(iter(self._stopped_utts)))
         self.estop(reason, utterance_id, t_mono)
 
     def _check_text_stop(self, msg: m.UtteranceAudio, text: str, alternatives: list[str] | tuple[str, ...] = ()
@@ -412,8 +452,11 @@ class AsrActor(Actor):
                             utterance_id=msg.utterance_id, source="asr")
 
     async def cleanup(self) -> None:
+        for sub in self._spot_subs:
+            sub.close()
+        if self._spotter_proc is not None:
+            await asyncio.to_thread(self._spotter_proc.close)
         self._asr_pool.shutdown(wait=False, cancel_futures=True)
-        self._stop_pool.shutdown(wait=False, cancel_futures=True)
 
 
 def is_pause_candidate(msg: m.UtteranceAudio) -> bool:

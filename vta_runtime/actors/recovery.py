@@ -26,7 +26,7 @@ NO_CONTROLLER = "I can't move right now: my controller is not running."
 _ACTOR_NAME = re.compile(r"^[a-z][a-z0-9_-]{0,31}$")
 # how an actor is named when the robot says it lost contact with it ("the ros2" reads badly)
 _SPOKEN_NAME = {"ros2": "ROS 2 bridge", "asr": "speech recognizer", "vad": "voice detector",
-                "mic": "microphone", "humanoid": "body"}
+                "mic": "microphone", "humanoid": "body", "spotter": "stop word listener"}
 
 
 class RecoverySettings(msgspec.Struct, kw_only=True):
