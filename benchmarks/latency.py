@@ -6,8 +6,8 @@ clip) - are streamed in real time through mic -> vad -> asr -> intent -> recover
 humanoid on the embedded bus. Reported, p50/p95 from the true speech end:
 final transcript, parse result, first actuator command at the humanoid (ActionAccepted).
 Also: stop latency (end of "stop" -> zero velocity commanded by the body) during navigation and
-while another utterance is being transcribed; ASR real-time factor; peak RSS of `vta run`; idle CPU
-with only mic + VAD listening; and the tutorials' baseline (fixed 5 s windows, then faster-whisper's
+while another utterance is being transcribed; ASR real-time factor; peak RSS of `vta run` (the main process and
+the stop spotter's own process, each); idle CPU with only mic + VAD (and the spotter's process) listening; and the tutorials' baseline (fixed 5 s windows, then faster-whisper's
 transcribe() on each whole window) on the same audio, with the ratio.
 
 Run: .venv/bin/python benchmarks/latency.py [--quick]   (about 4 minutes; --quick about 2)
@@ -466,26 +466,43 @@ async def _idle_child(seconds: float) -> None:
     tmp = Path(tempfile.mkdtemp())
     x = (0.002 * np.random.default_rng(0).standard_normal(int((seconds + 2) * SR))).astype(np.float32)
     sf.write(tmp / "hiss.wav", x, SR)
+    from vta_runtime import keys
+    from vta_runtime.hearing.spotter import SpotterProcess
+
     rt = await EmbeddedRuntime(["vad", "mic"], overrides={"mic": {"source": "none", "lead_silence_s": 0.0,
                                                                   "tail_silence_s": 0.0}}).start()
+    # the stop spotter's own process listens too (as the ASR actor feeds it: from the bus's thread)
+    spot = SpotterProcess(lambda *a: None, lambda rc: None).start()
+    await asyncio.to_thread(spot.wait_ready, 120)
+    sub = rt.bus.subscribe_in_thread(keys.AUDIO, lambda k, msg: spot.feed(msg.pcm, msg.t_mono))
+
+    def spot_cpu() -> float:
+        with open(f"/proc/{spot.pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
     play = asyncio.ensure_future(rt["mic"].play(str(tmp / "hiss.wav")))
     await asyncio.sleep(1.0)  # settle
-    c0, w0 = time.process_time(), time.monotonic()
+    c0, w0, s0 = time.process_time(), time.monotonic(), spot_cpu()
     await asyncio.sleep(seconds)
-    c1, w1 = time.process_time(), time.monotonic()
+    c1, w1, s1 = time.process_time(), time.monotonic(), spot_cpu()
     play.cancel()
+    sub.close()
+    spot.close()
     await rt.close()
-    print(json.dumps({"cpu_pct": 100.0 * (c1 - c0) / (w1 - w0)}))
+    print(json.dumps({"cpu_pct": 100.0 * (c1 - c0) / (w1 - w0), "spotter_pct": 100.0 * (s1 - s0) / (w1 - w0)}))
 
 
-def idle_cpu(seconds: float = 10.0) -> float:
+def idle_cpu(seconds: float = 10.0) -> tuple[float, float]:
+    """(% of one core of the process with mic + VAD, % of the stop spotter's own process)."""
     proc = subprocess.run([sys.executable, __file__, "--idle-child", str(seconds)], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=180)
     try:
-        return json.loads(proc.stdout.strip().splitlines()[-1])["cpu_pct"]
+        out = json.loads(proc.stdout.strip().splitlines()[-1])
+        return out["cpu_pct"], out["spotter_pct"]
     except (IndexError, ValueError, KeyError):
         print(proc.stderr[-2000:], file=sys.stderr)
-        return float("nan")
+        return float("nan"), float("nan")
 
 
 STAGES = (("vad_end", (90, 140, 210)), ("transcript", (230, 150, 40)), ("parse", (120, 180, 90)),
@@ -725,9 +742,10 @@ def main() -> None:
               f" MB); with --no-record: {rss_nr:.0f} MB (+ {spot_nr:.0f} = {rss_nr + spot_nr:.0f} MB)")
         summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}] (+ spotter process {spot:.0f} MB)")
     if "idle" in only:
-        cpu = idle_cpu()
-        print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
-        summary.append(f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+        cpu, spot = idle_cpu()
+        print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core; the stop spotter's process listening too: "
+              f"{spot:.1f}% (together {cpu + spot:.1f}%)")
+        summary.append(f"idle CPU {cpu:.1f}% + spotter {spot:.1f}% [{ok(cpu + spot <= TARGETS['idle_cpu'])}]")
     print("SUMMARY " + "; ".join(summary))
 
 

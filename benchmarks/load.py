@@ -291,19 +291,21 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
                 if recs and all(r.t_first_command or r.settled.is_set() for r in recs):
                     break
                 await asyncio.sleep(0.05)
-            heard.append((it, t_true, recs))
+            heard.append((it, t_true, recs, clock.mono_of(t0_stream)))
         clock.sub.close()
-        used_until, asr_stops = 0.0, [st for st in obs.stops if st.source == "asr"]  # the stop path's own
-        for it, t_true, recs in heard:  # read at the end: a first command may come after the next recording began
+        asr_stops = [st for st in obs.stops if st.source == "asr"]  # the stop path's own
+        starts = [h[3] for h in heard[1:]] + [float("inf")]
+        for (it, t_true, recs, t_begin), t_next in zip(heard, starts):
+            # (read at the end: a first command may come after the next recording began)
             row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": "",
                    "clip": Path(it["path"]).name}
-            # a real "stop" clip: end of the word -> the first e-stop on the bus that no earlier clip was stopped by
-            # (back-to-back stop clips: a late stop of one is not the next one's)
-            stop_at = [st.t_mono for st in asr_stops if t_true - 1.0 <= st.t_mono <= t_true + 5.0
-                       and st.t_mono > used_until]
+            # a real "stop" clip: end of the word -> the first e-stop on the bus from the moment its audio began
+            # until the next recording's began (the spotter may hear a stop before the word's true end; back-to-back
+            # stop clips: the earlier rule, "no stop within 1 s after the previous clip's", took b87bdb22_nohash_1's
+            # stop, heard early, for a second stop of the clip before it, heard late)
+            stop_at = [st.t_mono for st in asr_stops if t_begin <= st.t_mono < min(t_next, t_true + 5.0)]
             if it["text"] == "stop" and stop_at:
                 row["estop"] = (stop_at[0] - t_true) * 1000.0
-                used_until = max(t for t in (st.t_mono for st in asr_stops) if t <= stop_at[0] + 1.0)
             if recs:
                 rec = max(recs, key=lambda r: bool(r.t_transcript))
                 row["heard"] = rec.transcript

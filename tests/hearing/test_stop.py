@@ -110,7 +110,29 @@ def test_stop_stream_hears_a_stop_after_a_long_pause_inside_one_utterance():
     assert not st.active  # closed by its own quiet end
     st.feed(loud())
     assert st.active and st.utterance_id == "u" and st.due(), "the 'stop' after the pause went unchecked"
-    st.end()  # the VAD's end: no checks until its next start
+    st.end()  # the VAD's end: one last look at what came since the last check, then none until its next start
+    assert st.due()
+    st.take()
     for c in [quiet] * 5 + [loud()]:
         st.feed(c)
+    assert not st.due()
+
+
+def test_stop_stream_takes_a_last_look_when_speech_closes_before_a_slow_check_heard_the_end():
+    """On a loaded machine a check takes longer than the word: the one running as the word ended saw only its
+    start, and the VAD's end can come before the next is due. One last check is due then, on all of the word."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(2)
+    loud = lambda: (0.1 * rng.standard_normal(512)).astype(np.float32)  # noqa: E731
+    st = StopStream(every_s=0.064)
+    st.begin("u")
+    for c in [loud() for _ in range(4)]:
+        st.feed(c)
+    assert st.due()
+    st.take()  # a slow check on the first 128 ms of the word; the rest of it comes meanwhile
+    for c in [loud() for _ in range(6)] + [np.zeros(512, np.float32)] * 3:
+        st.feed(c)
+    st.end()  # ... and the VAD's end, before that check is back
+    assert st.due() and st.take().size >= 13 * 512
     assert not st.due()

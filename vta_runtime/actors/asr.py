@@ -121,11 +121,15 @@ class AsrActor(Actor):
         self._spotter_proc = self._start_spotter() if s.stop_spotter else None
         self.tr = Transcriber(AsrSettings(model=s.model, language=s.language, cpu_threads=s.cpu_threads,
                                           beam_size=s.beam_size))
-        await asyncio.to_thread(self.tr.load)
-        if self._spotter_proc is not None:
-            if not await asyncio.to_thread(self._spotter_proc.wait_ready, 120.0):
-                self._spotter_proc.close()
+        try:
+            await asyncio.to_thread(self.tr.load)
+            if self._spotter_proc is not None and not await asyncio.to_thread(self._spotter_proc.wait_ready, 120.0):
                 raise RuntimeError("the stop spotter process did not start within 120 s")
+        except BaseException:
+            if self._spotter_proc is not None:
+                await asyncio.to_thread(self._spotter_proc.close)
+            raise
+        if self._spotter_proc is not None:
             self._spot_subs = [self.bus.subscribe_in_thread(keys.AUDIO, self._on_audio_thread),
                                self.bus.subscribe_in_thread(keys.SPEECH, self._on_speech_thread)]
         self._asr_pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="asr")
@@ -341,7 +345,7 @@ class AsrActor(Actor):
             self._loop.call_soon_threadsafe(lambda: self.spawn(self._restart_spotter(), "spotter-restart"))
 
     async def _restart_spotter(self) -> None:
-        await asyncio.sleep(0.5)
+        await asyncio.sleep(min(10.0, 0.5 * 2 ** min(self.spotter_restarts, 5)))  # one that keeps dying: less often
         if self.stopping.is_set():
             return
         proc = self._spotter_proc = self._start_spotter()

@@ -24,6 +24,7 @@ import subprocess
 import sys
 import threading
 import time
+import types
 from collections.abc import Callable
 
 import numpy as np
@@ -85,7 +86,17 @@ def _child_main(argv: list[str]) -> int:
         os.setpriority(os.PRIO_PROCESS, 0, STOP_NICE)
     except OSError:
         pass  # without CAP_SYS_NICE: normal priority, still no GIL or loop of the parent's
+    try:
+        # with autogroup scheduling (Linux's default on desktops and on this machine) a nice value counts only within
+        # its session's group, and the groups share the CPU evenly: a nice -10 thread in a busy session got no more
+        # than its session's share (a check took 640-720 ms at load 10). This process is a session of its own
+        # (SpotterProcess starts it so); its group gets the stop path's nice against every other group.
+        with open("/proc/self/autogroup", "w") as f:
+            f.write(str(STOP_NICE))
+    except OSError:
+        pass  # no autogroup, or not permitted: the per-thread nice above is what there is
     opts = json.loads(argv[0]) if argv else {}
+    turn = opts.get("turn_fd", -1)  # one check at a time among the spotters of one parent (see _TURN)
     spot = StopSpotter(settings=StopSettings(**opts.get("stop", {}))).load()
     listener = StopListener(tail_s=opts.get("tail_s", 1.5), every_s=opts.get("every_s", 0.064))
     out = sys.stdout
@@ -134,7 +145,13 @@ def _child_main(argv: list[str]) -> int:
             if eof.is_set():
                 break
             n, t_mono, tail = listener.speech_n, st.t_mono, listener.take()
-        hit = spot.check_audio(tail)
+        if turn >= 0:
+            fcntl.lockf(turn, fcntl.LOCK_EX)
+        try:
+            hit = spot.check_audio(tail)
+        finally:
+            if turn >= 0:
+                fcntl.lockf(turn, fcntl.LOCK_UN)
         checks += 1
         if hit:
             stopped = n
@@ -146,6 +163,19 @@ def _child_main(argv: list[str]) -> int:
             hwm = [line.split()[1] for line in f if line.startswith("VmHWM:")]
         print("VTA_SPOTTER_PEAK_KB", hwm[0] if hwm else "nan", file=sys.stderr, flush=True)
     return 0
+
+
+#: the spotter processes one process starts (several robots in one process: benchmarks/load.py --actors) take turns,
+#: one check at a time, as the spotters did in one process before (hearing.stop._CHECKS): the stop path's budget is
+#: one core at its raised priority, the other stays to everything else (two at once once starved a text robots'
+#: process beside 3 full robots at load 15). A POSIX lock on one file they all inherit: it is per process.
+_TURN: list[int] = []
+
+
+def _turn_fd() -> int:
+    if not _TURN:
+        _TURN.append(os.memfd_create("vta-spotter-turn", 0))
+    return _TURN[0]
 
 
 class SpotterProcess:
@@ -181,8 +211,11 @@ class SpotterProcess:
         """Start the child (loading its model takes it a second or two: `wait_ready`)."""
         env = dict(os.environ, OMP_NUM_THREADS="1")
         self._ready.clear()
-        self.proc = subprocess.Popen([sys.executable, "-m", "vta_runtime.hearing.spotter", json.dumps(self.opts)],
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, close_fds=True)
+        turn = _turn_fd()
+        self.proc = subprocess.Popen([sys.executable, "-m", "vta_runtime.hearing.spotter",
+                                      json.dumps({**self.opts, "turn_fd": turn})],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, close_fds=True,
+                                     pass_fds=(turn,), start_new_session=True)
         fd = self.proc.stdin.fileno()
         try:
             fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, _PIPE_BYTES)
@@ -193,8 +226,12 @@ class SpotterProcess:
         return self
 
     def wait_ready(self, timeout: float = 60.0) -> bool:
-        """True once the child has loaded its model and listens."""
-        return self._ready.wait(timeout)
+        """True once the child has loaded its model and listens; False after the timeout or when it ended first."""
+        deadline = time.monotonic() + timeout
+        while not self._ready.wait(0.1):
+            if not self.alive or time.monotonic() > deadline:
+                return self._ready.is_set()
+        return True
 
     def feed(self, pcm: bytes | np.ndarray, t_mono: float) -> None:
         """Hand float32 pcm to the child; never blocks (a full pipe drops the frame, counted)."""
@@ -262,6 +299,17 @@ class SpotterProcess:
             proc.wait(timeout)
 
 
+class _NoPyAV(types.ModuleType):
+    """faster-whisper imports PyAV (17 MB resident) to decode files; this process decodes none."""
+
+    def __getattr__(self, name: str):
+        raise ImportError("PyAV is not loaded in the stop spotter's process: it decodes no audio files")
+
+
 if __name__ == "__main__":
     logging.basicConfig(level=logging.WARNING, stream=sys.stderr)
-    sys.exit(_child_main(sys.argv[1:]))
+    sys.modules.setdefault("av", _NoPyAV("av"))
+    try:
+        sys.exit(_child_main(sys.argv[1:]))
+    except (BrokenPipeError, KeyboardInterrupt):  # the parent went: nobody to tell
+        os._exit(0)

@@ -182,6 +182,11 @@ class StopStream:
     check has heard every word so far with silence after it, and checks on more of the same silence
     hear nothing new: none is due again until sound comes back (`once_in_quiet`). This spares the
     checks during a pause and the VAD's hangover, which run while the main ASR decodes the final.
+
+    When speech closes (the VAD's end, the stream's own quiet end, max_s) and no check has taken its audio in quiet
+    since the last sound, one last check is due (`last_look`), even though the stream is closed: on a loaded machine
+    a check takes 100-400 ms, so the one running while a short word ended saw only its start, and the VAD's end came
+    before the next (5 of 8 real "stop" clips heard in real time at load 9, with few looks each).
     """
 
     def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
@@ -206,6 +211,7 @@ class StopStream:
         self._quiet_n = 0
         self.once_in_quiet = once_in_quiet
         self._quiet_checked = False  # a check took its audio in the current stretch of quiet
+        self.last_look = False  # speech closed with audio no check has heard in quiet: one more check is due
 
     @property
     def active(self) -> bool:
@@ -215,13 +221,18 @@ class StopStream:
     def begin(self, utterance_id: str) -> None:
         """The VAD heard speech start: check from now on (the ring still holds the audio before it)."""
         self.utterance_id = utterance_id or "speech"
-        self._dormant = ""
+        self._dormant, self.last_look = "", False
         self._total = self._checked_at = self._quiet_n = 0
         self._quiet_checked = False
 
     def end(self) -> None:
         """The VAD's end of speech."""
+        self._closing()
         self.utterance_id = self._dormant = ""
+
+    def _closing(self) -> None:
+        if self.active and self._total > self._checked_at and not self._quiet_checked:
+            self.last_look = True
 
     def feed(self, pcm: np.ndarray, t_mono: float = 0.0) -> None:
         """Append a chunk of 16 kHz mono float32 audio (any length)."""
@@ -241,6 +252,7 @@ class StopStream:
             if self._total >= self.max_n:
                 self.end()
             elif self._quiet_n >= self.quiet_end_n:
+                self._closing()
                 # quiet, but the VAD may hold the utterance open for longer (the start of a command waits up to
                 # 1.5 s, EndpointerSettings.hold_ms) and send no new start for what is said next: sound within
                 # reopen_s resumes the checks of the same utterance
@@ -255,12 +267,14 @@ class StopStream:
 
     def due(self) -> bool:
         """A check should start now."""
-        return (self.active and self._total - self._checked_at >= min(self.every_n, self._total)
-                and self._total >= max(1, self.min_n) and not (self.once_in_quiet and self._quiet_checked))
+        return self.last_look or (
+            self.active and self._total - self._checked_at >= min(self.every_n, self._total)
+            and self._total >= max(1, self.min_n) and not (self.once_in_quiet and self._quiet_checked))
 
     def take(self) -> np.ndarray:
         """The newest tail_s of audio for a check (marks the check as started)."""
         self._checked_at = self._total
+        self.last_look = False
         if self._quiet_n >= self.every_n:
             self._quiet_checked = True
         x = np.concatenate(self._ring) if self._ring else np.zeros(0, np.float32)
