@@ -281,9 +281,14 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
             t_true = clock.mono_of(t0_stream + LEAD_S + end)
             await obs.wait_all_settled(30)
             heard = heard_at[h0] if len(heard_at) > h0 else (float("nan"), "none")
+            hits = asr._spotter_proc.hits if asr._spotter_proc is not None else []
+            hit = next((h for t, h in reversed(hits) if abs(t - heard[0]) < 0.05), {}) if heard[1] == "spotter" else {}
             if len(zero_at) > n0:
                 out.append({"kind": kind, "ms": (zero_at[n0] - t_true) * 1000.0, "asr_busy": busy_at[n0] > 0,
-                            "speed_before": speed, "heard_ms": (heard[0] - t_true) * 1000.0, "by": heard[1]})
+                            "speed_before": speed, "heard_ms": (heard[0] - t_true) * 1000.0, "by": heard[1],
+                            "checked_to_ms": (hit["t_mono"] - t_true) * 1000.0 if hit else float("nan"),
+                            "arrived_ms": hit.get("arrived_ms", float("nan")),
+                            "waited_ms": hit.get("waited_ms", float("nan")), "check_ms": hit.get("check_ms", float("nan"))})
             else:
                 out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed,
                             "heard_ms": float("nan"), "by": heard[1]})
@@ -695,6 +700,10 @@ def main() -> None:
         for s in stops:
             print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (e-stop out at {s['heard_ms']:5.0f} ms, by the {s['by']}; "
                   f"asr busy at the stop: {s['asr_busy']}, robot speed before {s['speed_before']:.2f} m/s)")
+            if s.get("check_ms", float("nan")) == s.get("check_ms"):
+                print(f"      the spotter's check: its audio up to {s['checked_to_ms']:5.0f} ms, which reached the "
+                      f"spotter {s['arrived_ms']:3.0f} ms after capture; began {s['waited_ms']:3.0f} ms after capture, "
+                      f"took {s['check_ms']:3.0f} ms")
         print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
               f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
         summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "

@@ -115,6 +115,7 @@ class AsrActor(Actor):
         self._loop = asyncio.get_running_loop()
         self.spotter_restarts = 0
         self._spot_subs: list[Any] = []
+        self._fed_from: set[int] = set()  # zenoh's threads that delivered audio to the spotter (raised priority)
         # the spotter (a process of its own, see the module's docstring) loads its model while the main one loads;
         # self.spotter is its word list, for the stop check of transcripts (it loads no model here)
         self.spotter = StopSpotter() if s.stop_spotter else None
@@ -299,6 +300,12 @@ class AsrActor(Actor):
 
     def _on_audio_thread(self, key: str, msg: Any) -> None:
         """zenoh's thread: the microphone's audio straight to the spotter process (never blocks)."""
+        tid = threading.get_native_id()
+        if tid not in self._fed_from:  # the thread that hands the stop path its audio runs at its priority
+            from vta_runtime.hearing.stop import prioritize_this_thread
+
+            self._fed_from.add(tid)
+            prioritize_this_thread()
         proc = self._spotter_proc
         if proc is None or not isinstance(msg, m.AudioChunk) or msg.sample_rate != 16000 or msg.end_of_stream:
             return
@@ -329,9 +336,11 @@ class AsrActor(Actor):
 
     def _on_spotter_stop(self, t_mono: float, text: str, confidence: float) -> None:
         """The spotter's reader thread: a stop heard. Out at once, from this thread; the loop is not waited for.
-        Its utterance: the VAD's open one, else the one that ended in the last 2 s, else the next to start."""
+        Its utterance: the VAD's open one; else the last one, if its end came after the audio checked was captured
+        (t_mono); else the next to start (the VAD has not said so yet: file playback faster than real time, a busy
+        loop)."""
         uid = self._speech_open
-        if not uid and time.monotonic() - self._speech_last_end < 2.0:
+        if not uid and self._speech_last_end >= t_mono:
             uid = self._speech_last
         if not uid:
             self._stop_unplaced = time.monotonic()

@@ -123,6 +123,7 @@ def _child_main(argv: list[str]) -> int:
                     break
                 pcm = np.frombuffer(body, np.float32)
                 with cond:
+                    arrived[0] = time.monotonic() - t_mono
                     listener.feed(pcm, t_mono)
                     cond.notify()
                     if listener.ended != ended:
@@ -134,6 +135,7 @@ def _child_main(argv: list[str]) -> int:
                 cond.notify()
 
     checks = 0
+    arrived = [0.0]  # how late the newest frame came (s after its capture): the parent's share of a delay
     stopped = 0  # the utterance number whose stop was said (no second stop for the same one)
     threading.Thread(target=read, name="spotter-intake", daemon=True).start()
     say({"ready": os.getpid()})
@@ -144,7 +146,8 @@ def _child_main(argv: list[str]) -> int:
                 cond.wait()
             if eof.is_set():
                 break
-            n, t_mono, tail = listener.speech_n, st.t_mono, listener.take()
+            n, t_mono, tail, lag_in = listener.speech_n, st.t_mono, listener.take(), arrived[0]
+        t_check = time.monotonic()
         if turn >= 0:
             fcntl.lockf(turn, fcntl.LOCK_EX)
         try:
@@ -157,7 +160,8 @@ def _child_main(argv: list[str]) -> int:
             stopped = n
             last = spot.last
             say({"stop": last.text if last else "stop", "confidence": float(last.confidence) if last else 1.0,
-                 "t_mono": t_mono})
+                 "t_mono": t_mono, "arrived_ms": lag_in * 1000.0, "waited_ms": (t_check - t_mono) * 1000.0,
+                 "check_ms": (time.monotonic() - t_check) * 1000.0})
     if os.environ.get("VTA_SPOTTER_PEAK"):  # benchmarks/latency.py: this process's peak memory, as it ends
         with open("/proc/self/status") as f:
             hwm = [line.split()[1] for line in f if line.startswith("VmHWM:")]
@@ -197,7 +201,9 @@ class SpotterProcess:
         self._lock = threading.Lock()
         self.checks = 0  # checks the child ran (as of its latest end of speech)
         self.dropped = 0  # frames the child's full pipe refused
-        self.hits: list[tuple[float, float, str]] = []  # (when the line came, t_mono, text), newest last
+        #: (when the line came, its JSON: t_mono, text, how late the newest audio arrived, how long after its capture
+        #: the check began, how long it took), newest last
+        self.hits: list[tuple[float, dict]] = []
 
     @property
     def pid(self) -> int | None:
@@ -263,7 +269,7 @@ class SpotterProcess:
             except ValueError:
                 continue
             if "stop" in msg:
-                self.hits.append((time.monotonic(), float(msg.get("t_mono", 0.0)), str(msg["stop"])))
+                self.hits.append((time.monotonic(), msg))
                 del self.hits[:-64]
                 try:
                     self.on_stop(float(msg.get("t_mono", 0.0)), str(msg["stop"]), float(msg.get("confidence", 0.0)))
