@@ -192,8 +192,11 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
             lat = it.dlat if distributed else it.lat
             known = set(obs.utterances)
             t0_stream = mic.t_stream
+            t_item = time.monotonic()
             await mic.play(str(it.path))
-            await obs.wait_all_settled(30)
+            if not await obs.wait_all_settled(30):
+                print(f"  (not settled 30 s after {it.path.name} ({time.monotonic() - t_item:.0f} s): "
+                      f"{[(r.transcript, r.dialog, r.plan_status) for r in obs.utterances.values() if not r.settled.is_set()]})")
             it.t_true_mono = clock.mono_of(t0_stream + LEAD_S + it.speech_end_s)
             new = [u for u in obs.order if u not in known and obs.utterances[u].source != "text"]
             if not new:
