@@ -6,8 +6,8 @@ clip) - are streamed in real time through mic -> vad -> asr -> intent -> recover
 humanoid on the embedded bus. Reported, p50/p95 from the true speech end:
 final transcript, parse result, first actuator command at the humanoid (ActionAccepted).
 Also: stop latency (end of "stop" -> zero velocity commanded by the body) during navigation and
-while another utterance is being transcribed; ASR real-time factor; peak RSS of `vta run`; idle CPU
-with only mic + VAD listening; and the tutorials' baseline (fixed 5 s windows, then faster-whisper's
+while another utterance is being transcribed; ASR real-time factor; peak RSS of `vta run` (the main process and
+the stop spotter's own process, each); idle CPU with only mic + VAD (and the spotter's process) listening; and the tutorials' baseline (fixed 5 s windows, then faster-whisper's
 transcribe() on each whole window) on the same audio, with the ratio.
 
 Run: .venv/bin/python benchmarks/latency.py [--quick]   (about 4 minutes; --quick about 2)
@@ -192,8 +192,11 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
             lat = it.dlat if distributed else it.lat
             known = set(obs.utterances)
             t0_stream = mic.t_stream
+            t_item = time.monotonic()
             await mic.play(str(it.path))
-            await obs.wait_all_settled(30)
+            if not await obs.wait_all_settled(30):
+                print(f"  (not settled 30 s after {it.path.name} ({time.monotonic() - t_item:.0f} s): "
+                      f"{[(r.transcript, r.dialog, r.plan_status) for r in obs.utterances.values() if not r.settled.is_set()]})")
             it.t_true_mono = clock.mono_of(t0_stream + LEAD_S + it.speech_end_s)
             new = [u for u in obs.order if u not in known and obs.utterances[u].source != "text"]
             if not new:
@@ -281,9 +284,14 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
             t_true = clock.mono_of(t0_stream + LEAD_S + end)
             await obs.wait_all_settled(30)
             heard = heard_at[h0] if len(heard_at) > h0 else (float("nan"), "none")
+            hits = asr._spotter_proc.hits if asr._spotter_proc is not None else []
+            hit = next((h for t, h in reversed(hits) if abs(t - heard[0]) < 0.05), {}) if heard[1] == "spotter" else {}
             if len(zero_at) > n0:
                 out.append({"kind": kind, "ms": (zero_at[n0] - t_true) * 1000.0, "asr_busy": busy_at[n0] > 0,
-                            "speed_before": speed, "heard_ms": (heard[0] - t_true) * 1000.0, "by": heard[1]})
+                            "speed_before": speed, "heard_ms": (heard[0] - t_true) * 1000.0, "by": heard[1],
+                            "checked_to_ms": (hit["t_mono"] - t_true) * 1000.0 if hit else float("nan"),
+                            "arrived_ms": hit.get("arrived_ms", float("nan")),
+                            "waited_ms": hit.get("waited_ms", float("nan")), "check_ms": hit.get("check_ms", float("nan"))})
             else:
                 out.append({"kind": kind, "ms": float("nan"), "asr_busy": False, "speed_before": speed,
                             "heard_ms": float("nan"), "by": heard[1]})
@@ -296,25 +304,17 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
 
 
 def spot_stream(spot, x: np.ndarray) -> tuple[bool, int]:
-    """The stop path offline, as the ASR actor runs it: the VAD's starts and ends open and close a
-    StopStream, and the spotter checks the newest audio every time 64 ms of new audio is due (every
-    due check is run: as many looks as a fast machine gets). (stop heard, checks run)."""
-    from vta_runtime.hearing import Endpointer, Preprocessor, SileroVAD, StopStream
-    from vta_runtime.hearing.gate import GatedVAD
+    """The stop path offline, as the spotter process runs it (hearing.spotter.StopListener: its own VAD opens and
+    closes a StopStream), but every due check is run: as many looks as a fast machine gets. (stop heard, checks run)."""
+    from vta_runtime.hearing.spotter import StopListener
 
-    ep, pre, st = Endpointer(vad=GatedVAD(SileroVAD())), Preprocessor(), StopStream()
+    ls = StopListener()
     n = 0
     for i in range(0, x.size, 512):
-        chunk = x[i:i + 512]
-        st.feed(chunk)
-        for e in ep.feed(pre.process(chunk)[0]):
-            if e.kind == "start":
-                st.begin("u")
-            elif e.kind in ("end", "discard"):
-                st.end()
-        if st.due():
+        ls.feed(x[i:i + 512])
+        if ls.due():
             n += 1
-            if spot.check_audio(st.take()):
+            if spot.check_audio(ls.take()):
                 return True, n
     return False, n
 
@@ -370,10 +370,18 @@ def baseline(items: list[Item]) -> dict:
 
 def _proc_mb(field_name: str) -> float:
     """VmRSS / VmHWM of this process in MB (Linux)."""
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith(field_name + ":"):
-                return int(line.split()[1]) / 1024.0
+    return _pid_mb("self", field_name)
+
+
+def _pid_mb(pid: int | str | None, field_name: str) -> float:
+    """VmRSS / VmHWM of a process in MB (Linux); NaN when it is not there."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith(field_name + ":"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
     return float("nan")
 
 
@@ -391,17 +399,20 @@ _PEAK_RUNNER = (
     "sys.exit(rc)\n")
 
 
-def peak_rss_mb(tmp: Path, *extra: str) -> float:
-    """Peak RSS (MB) of `vta run --fast` on the bundled demo, recording on unless extra says otherwise."""
+def peak_rss_mb(tmp: Path, *extra: str) -> tuple[float, float]:
+    """Peak RSS (MB) of `vta run --fast` on the bundled demo, recording on unless extra says otherwise: (the main
+    process, the stop spotter's own process)."""
     proc = subprocess.run([sys.executable, "-c", _PEAK_RUNNER, "run", "--fast", "--report", str(tmp / "rss.json"),
                            "--record", str(tmp / "rss.rrd"), *extra], cwd=tmp, capture_output=True, text=True,
-                          timeout=300)
+                          timeout=300, env=dict(os.environ, VTA_SPOTTER_PEAK="1"))
     if proc.returncode != 0:
         print(proc.stderr[-2000:], file=sys.stderr)
+    got = {}
     for line in proc.stderr.splitlines():
-        if line.startswith("VTA_PEAK_KB"):
-            return int(line.split()[1]) / 1024.0
-    return float("nan")
+        if line.startswith(("VTA_PEAK_KB", "VTA_SPOTTER_PEAK_KB")):
+            name, kb = line.split()[:2]
+            got[name] = int(kb) / 1024.0 if kb.isdigit() else float("nan")
+    return got.get("VTA_PEAK_KB", float("nan")), got.get("VTA_SPOTTER_PEAK_KB", float("nan"))
 
 
 async def _memory_child(tmp: Path) -> None:
@@ -422,14 +433,12 @@ async def _memory_child(tmp: Path) -> None:
     import faster_whisper  # noqa: F401
     import onnxruntime  # noqa: F401
     mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
-    from vta_runtime.hearing import AsrSettings, SileroVAD, StopSpotter, Transcriber
+    from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
 
     SileroVAD()
     mark("Silero VAD (one session per process)")
     Transcriber(AsrSettings()).load()
     mark("Whisper tiny.en weights (main ASR)")
-    StopSpotter().load()
-    mark("Whisper tiny.en weights (the stop spotter's own, at the stop path's priority)")
     over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
             "recovery": {"history_dir": str(tmp / "history")}, "mic": {"realtime": False}}
     rt = await EmbeddedRuntime(EMBEDDED_ORDER, overrides=over).start(on_started=lambda a: mark(f"actor {a.name}"))
@@ -441,19 +450,21 @@ async def _memory_child(tmp: Path) -> None:
         await obs.wait_all_settled(120)
     mark("growth while running the demo (decoder buffers, recording, caches)")
     peak = _proc_mb("VmHWM")
+    spotter = _pid_mb(rt["asr"].spotter_pid, "VmHWM")
     await rt.close()
-    print(json.dumps({"rows": rows, "peak_mb": peak}))
+    print(json.dumps({"rows": rows, "peak_mb": peak, "spotter_mb": spotter}))
 
 
-def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float]:
+def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float, float]:
+    """(rows of the main process, its peak, the spotter process's peak)."""
     proc = subprocess.run([sys.executable, __file__, "--memory-child", str(tmp)], capture_output=True, text=True,
                           timeout=300)
     try:
         out = json.loads(proc.stdout.strip().splitlines()[-1])
-        return [tuple(r) for r in out["rows"]], out["peak_mb"]
+        return [tuple(r) for r in out["rows"]], out["peak_mb"], out.get("spotter_mb", float("nan"))
     except (IndexError, ValueError, KeyError):
         print(proc.stderr[-2000:], file=sys.stderr)
-        return [], float("nan")
+        return [], float("nan"), float("nan")
 
 
 async def _idle_child(seconds: float) -> None:
@@ -463,26 +474,43 @@ async def _idle_child(seconds: float) -> None:
     tmp = Path(tempfile.mkdtemp())
     x = (0.002 * np.random.default_rng(0).standard_normal(int((seconds + 2) * SR))).astype(np.float32)
     sf.write(tmp / "hiss.wav", x, SR)
+    from vta_runtime import keys
+    from vta_runtime.hearing.spotter import SpotterProcess
+
     rt = await EmbeddedRuntime(["vad", "mic"], overrides={"mic": {"source": "none", "lead_silence_s": 0.0,
                                                                   "tail_silence_s": 0.0}}).start()
+    # the stop spotter's own process listens too (as the ASR actor feeds it: from the bus's thread)
+    spot = SpotterProcess(lambda *a: None, lambda rc: None).start()
+    await asyncio.to_thread(spot.wait_ready, 120)
+    sub = rt.bus.subscribe_in_thread(keys.AUDIO, lambda k, msg: spot.feed(msg.pcm, msg.t_mono))
+
+    def spot_cpu() -> float:
+        with open(f"/proc/{spot.pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
     play = asyncio.ensure_future(rt["mic"].play(str(tmp / "hiss.wav")))
     await asyncio.sleep(1.0)  # settle
-    c0, w0 = time.process_time(), time.monotonic()
+    c0, w0, s0 = time.process_time(), time.monotonic(), spot_cpu()
     await asyncio.sleep(seconds)
-    c1, w1 = time.process_time(), time.monotonic()
+    c1, w1, s1 = time.process_time(), time.monotonic(), spot_cpu()
     play.cancel()
+    sub.close()
+    spot.close()
     await rt.close()
-    print(json.dumps({"cpu_pct": 100.0 * (c1 - c0) / (w1 - w0)}))
+    print(json.dumps({"cpu_pct": 100.0 * (c1 - c0) / (w1 - w0), "spotter_pct": 100.0 * (s1 - s0) / (w1 - w0)}))
 
 
-def idle_cpu(seconds: float = 10.0) -> float:
+def idle_cpu(seconds: float = 10.0) -> tuple[float, float]:
+    """(% of one core of the process with mic + VAD, % of the stop spotter's own process)."""
     proc = subprocess.run([sys.executable, __file__, "--idle-child", str(seconds)], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=180)
     try:
-        return json.loads(proc.stdout.strip().splitlines()[-1])["cpu_pct"]
+        out = json.loads(proc.stdout.strip().splitlines()[-1])
+        return out["cpu_pct"], out["spotter_pct"]
     except (IndexError, ValueError, KeyError):
         print(proc.stderr[-2000:], file=sys.stderr)
-        return float("nan")
+        return float("nan"), float("nan")
 
 
 STAGES = (("vad_end", (90, 140, 210)), ("transcript", (230, 150, 40)), ("parse", (120, 180, 90)),
@@ -675,6 +703,10 @@ def main() -> None:
         for s in stops:
             print(f"  stop {s['kind']:12s}: {s['ms']:6.0f} ms (e-stop out at {s['heard_ms']:5.0f} ms, by the {s['by']}; "
                   f"asr busy at the stop: {s['asr_busy']}, robot speed before {s['speed_before']:.2f} m/s)")
+            if s.get("check_ms", float("nan")) == s.get("check_ms"):
+                print(f"      the spotter's check: its audio up to {s['checked_to_ms']:5.0f} ms, which reached the "
+                      f"spotter {s['arrived_ms']:3.0f} ms after capture; began {s['waited_ms']:3.0f} ms after capture, "
+                      f"took {s['check_ms']:3.0f} ms")
         print(f"stop: end of 'stop' -> zero velocity commanded: p50 {pct(sms, 50):.0f} ms p95 {pct(sms, 95):.0f} ms "
               f"({len(sms)}/{len(stops)} stopped; asr busy in {sum(s['asr_busy'] for s in stops)})")
         summary.append(f"stop p95 {pct(sms, 95):.0f} ms [{ok(pct(sms, 95) <= TARGETS['stop_p95'])}] "
@@ -710,19 +742,22 @@ def main() -> None:
         print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
         summary.append(f"RTF {rtf:.3f}")
     if "memory" in only:
-        rows, peak = memory_table(tmp)
+        rows, peak, spot_peak = memory_table(tmp)
         print("memory of the embedded runtime, RSS added by each part as it loads (MB):")
         for name, mb in rows:
             print(f"  {mb:7.1f}  {name}")
-        print(f"  {peak:7.1f}  peak (the demo, recorder on)")
-        rss = peak_rss_mb(tmp)
-        rss_nr = peak_rss_mb(tmp, "--no-record")
-        print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB; with --no-record: {rss_nr:.0f} MB")
-        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}]")
+        print(f"  {peak:7.1f}  peak of the main process (the demo, recorder on)")
+        print(f"  {spot_peak:7.1f}  peak of the stop spotter's own process (its VAD and tiny.en; not in the above)")
+        rss, spot = peak_rss_mb(tmp)
+        rss_nr, spot_nr = peak_rss_mb(tmp, "--no-record")
+        print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB (+ the spotter process {spot:.0f} MB = {rss + spot:.0f}"
+              f" MB); with --no-record: {rss_nr:.0f} MB (+ {spot_nr:.0f} = {rss_nr + spot_nr:.0f} MB)")
+        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}] (+ spotter process {spot:.0f} MB)")
     if "idle" in only:
-        cpu = idle_cpu()
-        print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core")
-        summary.append(f"idle CPU {cpu:.1f}% [{ok(cpu <= TARGETS['idle_cpu'])}]")
+        cpu, spot = idle_cpu()
+        print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core; the stop spotter's process listening too: "
+              f"{spot:.1f}% (together {cpu + spot:.1f}%)")
+        summary.append(f"idle CPU {cpu:.1f}% + spotter {spot:.1f}% [{ok(cpu + spot <= TARGETS['idle_cpu'])}]")
     print("SUMMARY " + "; ".join(summary))
 
 
