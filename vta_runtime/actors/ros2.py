@@ -1,16 +1,14 @@
 """ROS 2 actor: the runtime as a node of a ROS 2 system, over rmw_zenoh, with no ROS installed.
 
-Out (what ROS 2 sees): final transcripts, parse results as JSON, what the robot says, and the
-e-stop as std_msgs/Bool (republished, latched-like). As the body (``body = true``, what
-``vta run --ros2`` does), the controller's goals go to the robot instead of the simulation:
-``navigate``/``return_home`` become Nav2 NavigateToPose goals to the mapping's places (in the map
-frame), ``move``/``turn`` timed velocity commands on /cmd_vel; it answers the controller exactly
-as the humanoid does (accepted, feedback, result) and publishes robot state from /odom and
-/amcl_pose. In: /vta/command (std_msgs/String) as a typed command.
+Out (what ROS 2 sees): final transcripts, parse results as JSON, what the robot says, and the e-stop as
+std_msgs/Bool (republished, latched-like). As the body (``body = true``, what ``vta run --ros2`` does), the
+controller's goals go to the robot instead of the simulation: ``navigate``/``return_home`` become Nav2
+NavigateToPose goals to the mapping's places (map frame), ``move``/``turn`` timed velocity commands on /cmd_vel;
+it answers the controller as the humanoid does (accepted, feedback, result) and publishes robot state from /odom
+and /amcl_pose. In: /vta/command (std_msgs/String) as a typed command.
 
-Safety: a stop publishes a zero Twist first, then cancels every NavigateToPose goal and ends the
-running goal as cancelled. No odometry while moving, a silent controller, a shutdown, and a start
-(a bridge restarted after a crash) do the same. Bad CDR on an input is logged and counted.
+Safety: a stop publishes a zero Twist, then cancels every NavigateToPose goal and ends the running goal as cancelled;
+so do no odometry while moving, a silent controller, a shutdown, a (re)start. Bad CDR in is logged and counted.
 """
 from __future__ import annotations
 
@@ -502,7 +500,7 @@ class Ros2Actor(Actor):
             self.estopped = False
             self._publish_estop()
 
-    # ---- answers to the controller, as the humanoid gives them ---------------------------------------
+    # ---- answers to the controller, as the humanoid gives them ---------------------------------------------------
     def _accept(self, goal: m.ActionGoal, ok: bool, reason: str) -> None:
         self.publish(keys.ACTION, m.ActionAccepted(goal_id=goal.goal_id, action=goal.action, accepted=ok,
                                                    reason=reason, utterance_id=goal.utterance_id))
