@@ -68,6 +68,8 @@ def test_speech_that_means_nothing_is_never_acted_on_through_another_reading(par
     # tiny.en's n-best for a remark at 12 dB (benchmarks/speech_eval.py): the second reading is a command, the heard one
     # is none: the robot asks, it does not pick anything up
     r = parser.parse("It's cold in the hallway.", alternatives=["It's golden in the hallway.", "It is holding the hallway."])
+    assert r.outcome == "reject", r.reply  # ("is holding": said of something, no command in any reading)
+    r = parser.parse("It's cold in the hallway.", alternatives=["It's golden in the hallway.", "Go to the hallway."])
     assert r.outcome == "confirm" and r.reply.startswith("Did you mean")
     # one word that another reading of the sound hears as no command (a Speech Commands "house"): asked; a stop never
     assert parser.parse("Pause.", alternatives=["House."]).outcome == "confirm"
@@ -306,3 +308,10 @@ def test_a_count_is_heard_one_hand_carries_one_thing(parser):
     assert set(r.choices) == {"red", "blue"} and not r.plan
     assert parser.parse("bring me both cups").reply.startswith("I can carry one thing at a time")
     assert parser.parse("bring me the blue book").outcome == "act"  # no count: as before
+
+
+def test_a_verb_said_of_something_is_no_command(parser):
+    # espeak OOD at 12 dB (benchmarks/speech_eval.py): "My keys are served with it" was acted on as "bring the keys"
+    assert parser.parse("My keys are served with it.").outcome == "reject"
+    assert parser.parse("serve me the keys").outcome in ("act", "confirm", "clarify")
+    assert parser.parse("bring me the keys").outcome == "act"

@@ -47,6 +47,9 @@ today currently presently house making showing
 """.split())
 
 
+_BE = ("is", "are", "was", "were", "been", "being")
+
+
 class Lexicon:
     """The task parser's words (a mixin: the TaskParser holds domain, cfg and world)."""
 
@@ -226,6 +229,8 @@ class Lexicon:
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in POSSESSIVES:
                 out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
+            elif out[k].kind == "verb" and out[k - 1].text in _BE:
+                out[k] = Tok("word", out[k].text, out[k].words)  # "my keys are served": said of them, not asked
         for k, t in enumerate(out):
             if t.kind == "word" and t.text in self._furniture_heads:
                 prep = prep_before(out, k)
