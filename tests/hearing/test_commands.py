@@ -1,10 +1,13 @@
 """The bundled synthesized commands: endpointing keeps the words, biased ASR gets them right."""
 import json
+import subprocess
+import sys
 
+import numpy as np
 import pytest
 
-from vta_runtime.hearing import Speaker, load_audio
-from vta_runtime.hearing.commands import DEMO_COMMANDS, commands_dir, synthesize_command
+from vta_runtime.hearing import load_audio
+from vta_runtime.hearing.commands import DEMO_COMMANDS, commands_dir
 
 from .conftest import words_of
 
@@ -55,10 +58,22 @@ def test_bundled_command_transcribes_with_bias(endpointer, biased, fname):
         assert w in got, (r.text, w)
 
 
+def fresh_synthesis(text: str, voice: str, rate: int, tmp_path) -> np.ndarray:
+    """synthesize_command in a Python process of its own: espeak-ng's output differs a little from one synthesis to
+    the next in a process (static state in the library), so in-process audio depended on what the tests before had
+    synthesized ('Bring me a new book.' once in the full suite); a process's first synthesis is always the same."""
+    out = tmp_path / "speech.npy"
+    code = ("import sys, numpy as np; from vta_runtime.hearing import Speaker;"
+            "from vta_runtime.hearing.commands import synthesize_command;"
+            "np.save(sys.argv[1], synthesize_command(sys.argv[2], Speaker(sys.argv[3], int(sys.argv[4])))[0])")
+    subprocess.run([sys.executable, "-c", code, str(out), text, voice, str(rate)], check=True, timeout=120)
+    return np.load(out)
+
+
 @pytest.mark.parametrize("voice,rate", [("en", 150), ("en-us+f3", 190)])
-def test_other_voices_and_speeds(endpointer, biased, voice, rate):
+def test_other_voices_and_speeds(endpointer, biased, voice, rate, tmp_path):
     text = "Bring me the blue book."
-    x, _, end = synthesize_command(text, Speaker(voice, rate))
+    x = fresh_synthesis(text, voice, rate, tmp_path)
     ends = [e for e in endpointer.feed(x) + endpointer.flush() if e.kind == "end"]
     r = biased.transcribe(ends[0].audio)
     assert {"blue", "book"} <= set(words_of(r.text)), r.text
