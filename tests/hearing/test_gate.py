@@ -72,3 +72,46 @@ def test_quiet_batches_hold_nothing_with_sound_in_it():
     assert np.array_equal(np.concatenate(sent), x[:(x.size // 512) * 512])
     assert held_max == 4 * 512
     assert len(sent) < 0.5 * (x.size // 512)
+
+
+
+def starts(x: np.ndarray, ep: Endpointer) -> int:
+    """Utterances the endpointer opens on x (streamed on: ep's state is the stream's)."""
+    return sum(e.kind == "start" for i in range(0, x.size, 512) for e in ep.feed(x[i:i + 512]))
+
+
+def played(x: np.ndarray, lead_s: float = 0.3, tail_s: float = 1.0) -> np.ndarray:
+    """A clip as the mic actor plays a file: digital silence before and after (to whole frames: the same frame
+    boundaries in the clip wherever it comes in a stream)."""
+    lead, tail = int(lead_s * 16000) // 512 * 512, int(tail_s * 16000)
+    tail += -(lead + x.size + tail) % 512
+    return np.concatenate([np.zeros(lead, np.float32), x, np.zeros(tail, np.float32)])
+
+
+def endpointer(vad) -> Endpointer:
+    ep = Endpointer(vad=vad)
+    ep.expect_verdicts = False  # the hangover decides (no ASR answers)
+    return ep
+
+
+def test_a_long_stream_hears_each_word_as_a_fresh_one_does():
+    """64 real words of many speakers played one after another into one listening VAD (the robot's stream, minutes
+    long): every word opens an utterance exactly when it does on a fresh stream (the same preprocessed audio).
+    Silero's LSTM state drifts on a long stream (its cell state grows through silence and the model grows deaf);
+    the stream now restarts in quiet. Before, 7 of these 64 were never heard on the plain stream (a real "stop"
+    among them), 5 behind the gate."""
+    files = [p for w in ROBOT_WORDS + ["bird", "tree"] for p in sorted((DATA / w).glob("*.wav"))]
+    pre = Preprocessor()
+    xs = [pre.process(played(load_audio(p)))[0] for p in files]
+    for make in (SileroVAD, lambda: GatedVAD(SileroVAD())):
+        ep = endpointer(make())
+        heard = [starts(x, ep) for x in xs]
+        assert heard == [starts(x, endpointer(make())) for x in xs], [p.name for p, n in zip(files, heard) if not n]
+
+
+def test_a_stop_after_a_minute_of_silence_is_heard():
+    """A robot that listened a minute to a silent room (digital silence: no gate, as in a loud room, and behind the
+    gate) still hears each real "stop" (before: 2 of 8 missed after 30 s without the gate)."""
+    for make in (SileroVAD, lambda: GatedVAD(SileroVAD())):
+        for name, x in clips("stop"):
+            assert starts(Preprocessor().process(played(x, lead_s=60.0))[0], endpointer(make())) == 1, name

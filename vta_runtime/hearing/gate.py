@@ -90,6 +90,7 @@ class GatedVAD:
         self._recent: collections.deque[np.ndarray] = collections.deque(maxlen=max(1, s.warmup_frames))
         self.frames = 0
         self.model_frames = 0
+        self._skip = getattr(vad, "skip", None)
         self.reset()
 
     def reset(self) -> None:
@@ -107,6 +108,8 @@ class GatedVAD:
         if not self.open:
             if quiet:
                 self._recent.append(frame)
+                if self._skip is not None:
+                    self._skip(1)  # the model's stream ages through the quiet too (SileroVAD's restart)
                 return 0.0
             self.open = True
             for f in (self._recent if s.warmup_frames else ()):
