@@ -57,6 +57,9 @@ class Item:
     kind: str  # synth | real
     text: str
     speech_end_s: float
+    #: a motion command: it must reach a first actuator command (the real one-word clips are none: "go" asks
+    #: where, "left" / "yes" / "no" alone are no command, "stop" moves nothing)
+    motion: bool = False
     t_true_mono: float = 0.0
     uid: str = ""
     lat: dict[str, float] = field(default_factory=dict)
@@ -82,7 +85,7 @@ def make_items(tmp: Path, quick: bool) -> list[Item]:
             x, _, end = synthesize_command(text, sp, lead_s=0.5, tail_s=0.5)
             p = tmp / f"synth_{v.replace('+', '_')}_{i}.wav"
             sf.write(p, x, SR, subtype="PCM_16")
-            items.append(Item(p, "synth", text, end))
+            items.append(Item(p, "synth", text, end, motion=True))
     for w in REAL_WORDS:
         for p in sorted((DATA / w).glob("*.wav"))[: 1 if quick else 2]:
             x = load_audio(p)
@@ -176,9 +179,40 @@ def close_deployment(bus, obs, up) -> None:
         up.wait()
 
 
+class StageClock:
+    """When each utterance's dialog turn, plan and first actuator goal went out (benchmark instrumentation on the
+    bus, so the time between the parse and the first command can be split: dialog, controller, body)."""
+
+    def __init__(self, bus) -> None:
+        from vta_runtime import keys
+
+        self.at: dict[str, dict[str, float]] = {}
+        self.subs = [bus.subscribe(k, on_message=self._on) for k in (keys.TURN, keys.PLAN, keys.GOAL)]
+
+    def _on(self, key, msg) -> None:
+        from vta_runtime import messages as m
+
+        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
+        uid = getattr(msg, "utterance_id", "")
+        if stage and uid:
+            self.at.setdefault(uid, {}).setdefault(stage, time.monotonic())
+
+    def close(self) -> None:
+        for s in self.subs:
+            s.close()
+
+
+#: the stages timed from the true speech end, in order (the chart draws the first four)
+LAT_STAGES = ("vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
+
+
 async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -> dict:
     """Each recording in real time through the actors; latencies into item.lat (embedded, `vta run`'s
-    single process) or item.dlat (distributed: `vta up`, the recordings from a remote microphone)."""
+    single process) or item.dlat (distributed: `vta up`, the recordings from a remote microphone).
+
+    Each file is one stream, as `vta run --audio` plays it: the mic says end of stream after it, and the next file
+    plays only once the VAD has taken that in (StreamEnded) and every utterance heard in it settled, so an
+    utterance is never credited to the file after it."""
     if distributed:
         bus, obs, up, mic = await open_deployment(tmp)
         asr = None
@@ -186,29 +220,38 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         rt = await open_pipeline(tmp, humanoid_fast=True)
         bus, obs = rt.bus, rt.obs
         mic, asr = rt["mic"], rt["asr"]
-    clock = ChunkClock(bus)
+    clock, stages = ChunkClock(bus), StageClock(bus)
     try:
         for it in items:
             lat = it.dlat if distributed else it.lat
-            known = set(obs.utterances)
+            known, streams = set(obs.utterances), obs.streams_ended
             t0_stream = mic.t_stream
             t_item = time.monotonic()
             await mic.play(str(it.path))
+            mic.end_of_stream()
+            if not await obs.wait_stream_heard(streams, 30):
+                print(f"  (the VAD never took in the end of {it.path.name} within 30 s)")
             if not await obs.wait_all_settled(30):
                 print(f"  (not settled 30 s after {it.path.name} ({time.monotonic() - t_item:.0f} s): "
                       f"{[(r.transcript, r.dialog, r.plan_status) for r in obs.utterances.values() if not r.settled.is_set()]})")
             it.t_true_mono = clock.mono_of(t0_stream + LEAD_S + it.speech_end_s)
             new = [u for u in obs.order if u not in known and obs.utterances[u].source != "text"]
             if not new:
+                lat["outcome"] = "nothing heard"  # type: ignore[assignment]
                 continue
             rec = obs.utterances[new[0]] if len(new) == 1 else max(
                 (obs.utterances[u] for u in new), key=lambda r: bool(r.t_transcript))
             it.uid = rec.utterance_id
+            at = stages.at.get(rec.utterance_id, {})
             for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
+                            ("turn", at.get("turn")), ("plan", at.get("plan")), ("goal", at.get("goal")),
                             ("first_command", rec.t_first_command)):
                 if t:
                     lat[name] = (t - it.t_true_mono) * 1000.0
             lat["heard"] = rec.transcript  # type: ignore[assignment]
+            lat["outcome"] = rec.dialog or rec.dropped or "?"  # type: ignore[assignment]
+            if len(new) > 1:
+                lat["utterances"] = len(new)  # type: ignore[assignment]
         if asr is None:
             return {"speculative_hits": float("nan")}
         for st in asr.final_stats:
@@ -216,6 +259,7 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         return {"speculative_hits": asr.speculative_hits}
     finally:
         clock.sub.close()
+        stages.close()
         if distributed:
             close_deployment(bus, obs, up)
         else:
@@ -517,6 +561,25 @@ STAGES = (("vad_end", (90, 140, 210)), ("transcript", (230, 150, 40)), ("parse",
           ("first_command", (200, 70, 70)))
 
 
+def print_items(items: list[Item], which: str) -> None:
+    for it in items:
+        lat = {k: (round(v) if isinstance(v, float) else v) for k, v in getattr(it, which).items()}
+        print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+
+
+def print_split(items: list[Item], which: str) -> None:
+    """The medians of the steps between consecutive stages, over the motion commands that reached a first command:
+    where the time after the true speech end goes."""
+    done = [getattr(i, which) for i in items if i.motion and isinstance(getattr(i, which).get("first_command"), float)]
+    if not done:
+        return
+    parts = [f"speech end -> vad_end {pct([d['vad_end'] for d in done], 50):.0f}"]
+    for a, b in zip(LAT_STAGES, LAT_STAGES[1:]):
+        v = [d[b] - d[a] for d in done if isinstance(d.get(a), float) and isinstance(d.get(b), float)]
+        parts.append(f"{a} -> {b} {pct(v, 50):.0f}")
+    print("  medians of each step (ms): " + ", ".join(parts))
+
+
 def write_chart(items: list[Item], path: Path) -> Path:
     """A PNG: per utterance, one bar per stage (VAD end, transcript, parse, first command), in ms from
     the true end of speech, so a person sees where the time goes (bars left of 0: before the true end)."""
@@ -660,18 +723,24 @@ def main() -> None:
         print(f"{len(items)} recordings ({sum(i.kind == 'synth' for i in items)} synthesized, "
               f"{sum(i.kind == 'real' for i in items)} real), streamed in real time through the actors")
         info = asyncio.run(run_latency(items, tmp))
-        for it in items:
-            lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.lat.items()}
-            print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
-        series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
-                  for k in ("vad_end", "transcript", "parse", "first_command")}
+        print_items(items, "lat")
+        series = {k: [i.lat[k] for i in items if isinstance(i.lat.get(k), float) and (i.motion or k != "first_command")]
+                  for k in LAT_STAGES}
         for k, v in series.items():
             print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
+        motion = [i for i in items if i.motion]
+        missed = [i.text for i in motion if not isinstance(i.lat.get("first_command"), float)]
+        others = ", ".join(f"{i.text!r} -> {i.lat.get('outcome', '?')}" for i in items if not i.motion)
+        print(f"first command: {len(motion) - len(missed)} of {len(motion)} motion commands"
+              + (f"; MISSED: {missed}" if missed else "") + f"; not counted, no motion command by itself (the "
+              f"dialog's decision; one may answer the question before it): {others}")
+        print_split(items, "lat")
         print(f"speculative finals used: {info['speculative_hits']}")
         print(f"chart: {write_chart(items, Path(args.png))}")
         f = series["first_command"]
         summary.append(f"first command p50 {pct(f, 50):.0f} ms [{ok(pct(f, 50) <= TARGETS['first_p50'])}] "
-                       f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}]")
+                       f"p95 {pct(f, 95):.0f} ms [{ok(pct(f, 95) <= TARGETS['first_p95'])}] "
+                       f"({len(f)}/{len(motion)} motion commands; load {os.getloadavg()[0]:.1f})")
     if "endpointing" in only:
         print(f"uptime: {os.getloadavg()[0]:.1f} load; stages from the true speech end, offline (ms, p50 / p95):")
         stages = endpointing(items)
@@ -684,15 +753,14 @@ def main() -> None:
     if "distributed" in only:
         asyncio.run(run_latency(items, tmp, distributed=True))
         print("the same recordings through `vta up` (router + one process per actor), a remote microphone:")
-        for it in items:
-            lat = {k: (round(v) if isinstance(v, float) else v) for k, v in it.dlat.items()}
-            print(f"  {it.kind:5s} {it.text!r:28s} {lat}")
+        print_items(items, "dlat")
+        print_split(items, "dlat")
         print(f"{'from the true speech end':27s}  {'embedded p50/p95':>18s}  {'distributed p50/p95':>20s}")
-        for k in ("vad_end", "transcript", "parse", "first_command"):
-            e = [i.lat[k] for i in items if isinstance(i.lat.get(k), float)]
-            d = [i.dlat[k] for i in items if isinstance(i.dlat.get(k), float)]
+        for k in LAT_STAGES:
+            e = [i.lat[k] for i in items if isinstance(i.lat.get(k), float) and (i.motion or k != "first_command")]
+            d = [i.dlat[k] for i in items if isinstance(i.dlat.get(k), float) and (i.motion or k != "first_command")]
             print(f"  {k:25s}  {pct(e, 50):7.0f} / {pct(e, 95):5.0f} ms  {pct(d, 50):8.0f} / {pct(d, 95):5.0f} ms")
-        d = [i.dlat["first_command"] for i in items if isinstance(i.dlat.get("first_command"), float)]
+        d = [i.dlat["first_command"] for i in items if isinstance(i.dlat.get("first_command"), float) and i.motion]
         e = series.get("first_command", [])
         gap = pct(d, 50) - pct(e, 50)
         summary.append(f"distributed first command p50 {pct(d, 50):.0f} ms p95 {pct(d, 95):.0f} ms"

@@ -281,9 +281,13 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
         n = len(items)
         for j in range(n):
             it = items[(j + i * n // max(1, k)) % n]
-            known = set(obs.utterances)
+            known, streams = set(obs.utterances), obs.streams_ended
             t0_stream = mic.t_stream
             await mic.play(it["path"])
+            # each file its own stream, as `vta run --audio` plays it: what the VAD heard of it ends with it, and is
+            # never credited to the next recording (latency.run_latency)
+            mic.end_of_stream()
+            await obs.wait_stream_heard(streams, 10.0)
             t_true = clock.mono_of(t0_stream + LEAD_S + it["speech_end_s"])
             deadline = time.monotonic() + 10.0
             recs: list = []
@@ -299,7 +303,7 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
         for (it, t_true, recs, t_begin), t_next in zip(heard, starts):
             # (read at the end: a first command may come after the next recording began)
             row = {"robot": rb["robot"], "text": it["text"], "kind": it["kind"], "heard": "",
-                   "clip": Path(it["path"]).name}
+                   "clip": Path(it["path"]).name, "motion": it.get("motion", False)}
             # a real "stop" clip: end of the word -> the first e-stop on the bus from the moment its audio began
             # until the next recording's began (the spotter may hear a stop before the word's true end; back-to-back
             # stop clips: the earlier rule, "no stop within 1 s after the previous clip's", took b87bdb22_nohash_1's
@@ -431,10 +435,10 @@ def _robot_figures(rows: list[dict]) -> dict[str, dict]:
     by: dict[str, list[float]] = {}
     for r in rows:
         by.setdefault(r["robot"], [])
-        if isinstance(r.get("first_command"), float):
+        if r.get("motion") and isinstance(r.get("first_command"), float):  # motion commands only (latency.Item)
             by[r["robot"]].append(r["first_command"])
-    return {rob: {"p50": _pct(v, 50), "p95": _pct(v, 95), "n": len(v), "of": sum(r["robot"] == rob for r in rows)}
-            for rob, v in by.items()}
+    return {rob: {"p50": _pct(v, 50), "p95": _pct(v, 95), "n": len(v),
+                  "of": sum(r["robot"] == rob and bool(r.get("motion")) for r in rows)} for rob, v in by.items()}
 
 
 def _all_stops() -> list[dict]:
@@ -458,8 +462,8 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
     ratio_target = 1.5
     with tempfile.TemporaryDirectory(prefix="vta-load-actors-") as tmp_s:
         tmp = Path(tmp_s)
-        items = [{"path": str(it.path), "kind": it.kind, "text": it.text, "speech_end_s": it.speech_end_s}
-                 for it in make_items(tmp, quick)]
+        items = [{"path": str(it.path), "kind": it.kind, "text": it.text, "speech_end_s": it.speech_end_s,
+                  "motion": it.motion} for it in make_items(tmp, quick)]
         if all_stops:
             have = {Path(it["path"]).name for it in items}
             items += [it for it in _all_stops() if Path(it["path"]).name not in have]
@@ -498,7 +502,7 @@ def actors_benchmark(k: int, n_total: int, period_s: float, quick: bool, json_ou
     print(f"full robots ({where}): alone {sp['rss_loaded_mb']:.0f} MB loaded / {sp['peak_mb']:.0f} MB peak, "
           f"{sp['cpu_pct']:.0f}% CPU; {k} robots {sf['rss_loaded_mb']:.0f} MB / {sf['peak_mb']:.0f} MB peak "
           f"({sf['peak_mb'] / k:.0f} MB a robot), {sf['cpu_pct']:.0f}% CPU")
-    missed_heard = sum(1 for r in sf["rows"] if not isinstance(r.get("first_command"), float)) - \
+    missed_heard = sum(1 for r in sf["rows"] if r.get("motion") and not isinstance(r.get("first_command"), float)) - \
         k * (base["of"] - base["n"])
     text_lost, text_sent = 0, 0
     if "text" in fleet:

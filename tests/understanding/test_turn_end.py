@@ -35,6 +35,11 @@ def test_an_imported_grammar_judges_its_orders(coffee, heard, verdict, wait):
     ("turn around", COMPLETE, None), ("put the glass on the desk", COMPLETE, None),
     ("go to the kitchen", CONTINUABLE, TurnEnd.SETTLE_MS),  # only "... now", "... please" may follow: ends soon
     ("turn left", CONTINUABLE, None),  # "... by 90 degrees" may follow: the VAD's continue_ms (the hangover)
+    ("move forward", CONTINUABLE, None),  # "... two meters": a number would change the motion
+    # what may follow only narrows a command acted on as it stands ("... from the table"): ends soon
+    ("pick up the red cup", CONTINUABLE, TurnEnd.SETTLE_MS), ("bring me the blue book", CONTINUABLE, TurnEnd.SETTLE_MS),
+    ("move forward two meters", CONTINUABLE, TurnEnd.SETTLE_MS),  # the number said, no optional slot left open
+    ("bring me the cup", OPEN, None),  # which cup: more is coming, or the robot asks
     ("the blue one", UNKNOWN, None), ("kitchen", UNKNOWN, None), ("yes", UNKNOWN, None),
     ("tell me a story", UNKNOWN, None),  # (no command: a joke is one now)
 ])

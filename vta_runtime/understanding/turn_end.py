@@ -63,7 +63,7 @@ class TurnEnd:
         # the parser's wordings (values as placeholders, articles out), every start of one, and the starts that
         # another slot may follow (not only words like "please")
         self._wordings = frozenset(parser._sk_strings)
-        starts, slot_starts = set(), set()
+        starts, slot_starts, number_starts = set(), set(), set()
         for sk in parser._sk_strings:
             toks = sk.split()
             for k in range(1, len(toks)):
@@ -71,7 +71,12 @@ class TurnEnd:
                 starts.add(start)
                 if any(t in ("\u00a7", "#") for t in toks[k:]):
                     slot_starts.add(start)
+                if "#" in toks[k:]:
+                    number_starts.add(start)
         self._starts, self._slot_starts = frozenset(starts), frozenset(slot_starts)
+        # the starts that a number may follow ("turn left" ... "ninety degrees", "move forward" ... "two meters"): a
+        # quantity the parser now fills by its default, so what follows would change the motion
+        self._number_starts = frozenset(number_starts)
         # the ends (last three tokens) of those starts: a wording heard with a misheard head ("mm I have a double
         # shot, large ice coffee") is judged by how it ends
         self._slot_start_ends = frozenset(" ".join(st.split()[-3:]) for st in slot_starts)
@@ -92,20 +97,30 @@ class TurnEnd:
         leaves it to that search; never raises)."""
         v, wording, outcome, more = self._judge(text)
         wait = None
+        exact = wording in self._wordings
         if v == OPEN:
             wait = self.hold_ms
-        elif v == CONTINUABLE and (wording in self._slot_starts or (wording not in self._wordings and (
+        elif v == CONTINUABLE and (wording in self._slot_starts or (not exact and (
                 " ".join(wording.split()[-3:]) in self._slot_start_ends or more))):
             # a command that another slot may follow; one not heard word for word ("gimme a large drip coffee",
             # "a dog roast cappuccino") by what it reads as: an optional slot of its intent still open
             wait = self.continue_ms
+            if wait is None and exact and wording not in self._number_starts and outcome == "act" and \
+                    self.settle_ms > 0 and not self._is_stop(text):
+                # the grammar asks no silence of its own, and what may follow only narrows a command the parser acts on
+                # as it stands ("pick up the red cup" ... "from the table"): a whole command, ended as soon as one that
+                # only words may follow; a number may change the motion ("turn left" ... "ninety degrees"): the
+                # endpointer's continue_ms
+                wait = self.settle_ms
         elif v == UNKNOWN and self.continue_ms and any(w in self._grammar_words for w in wording.split()):
             # words of the grammar the text alone cannot place ("gimme a dog roast cappuccino": the audio's rescoring
             # may): as long a silence as for a command that may go on, not the bare hangover
             wait = self.continue_ms
-        elif v == CONTINUABLE and wording in self._wordings and self.settle_ms > 0 and not self._is_stop(text):
-            # only words may follow, no slot: a whole command, heard exactly (not a stop: its turn keeps the hangover,
-            # so that the stop spotter, which listens until the turn ends, gets its looks at the whole word)
+        elif v == CONTINUABLE and self.settle_ms > 0 and not self._is_stop(text) and (
+                exact or (outcome == "act" and not more)):
+            # only words may follow, no slot: a whole command, heard exactly, or one the parser acts on with no optional
+            # slot left open ("move forward one meter": a number read from words) (not a stop: its turn keeps the
+            # hangover, so that the stop spotter, which listens until the turn ends, gets its looks at the whole word)
             wait = self.settle_ms
         # (one word is the least context: its n-best decides, as the parser asks of a lone word)
         return v, wait, outcome == "act" and wording in self._wordings and len(text.split()) > 1
