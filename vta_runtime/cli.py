@@ -589,6 +589,8 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"error: {exc}", file=sys.stderr)
         rc = exit_code(exc)
+    if "vta_runtime.connection" in sys.modules:  # a router never reached: zenoh may still be opening
+        sys.modules["vta_runtime.connection"].exit_now_if_abandoned(int(rc or 0))
     return int(rc or 0)
 
 

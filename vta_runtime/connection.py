@@ -3,11 +3,17 @@
 zenoh's own open blocks until a router in ``connect`` answers; `open_bus` runs it on a helper thread,
 says "waiting for the router at tcp/..." when it takes longer than a moment, and turns zenoh's
 timeout into :class:`~vta_runtime.errors.Unreachable` (exit code 1). Ctrl-C interrupts the wait.
+
+zenoh's open cannot be cancelled: after Ctrl-C its thread is still inside zenoh, and zenoh does not support
+being called while the process exits (its runtime is torn down under it). `exit_now_if_abandoned` lets the
+command line leave at once in that case instead of running the interpreter's and zenoh's exit under it.
 """
 from __future__ import annotations
 
 import asyncio
 import dataclasses
+import logging
+import os
 import sys
 import threading
 from typing import Callable
@@ -19,6 +25,8 @@ from vta_runtime.errors import Unreachable, UserError
 
 #: how long opening may take before we say that we are waiting
 GRACE_S = 0.5
+#: opener threads still inside zenoh's open (nobody may wait for them any more)
+_OPENING: set[threading.Thread] = set()
 
 
 def _stderr(line: str) -> None:
@@ -54,13 +62,17 @@ async def open_bus(config: BusConfig, timeout_s: float | None = None,
             bus = Bus.open(config)
         except Exception as exc:
             error = exc
+        finally:
+            _OPENING.discard(threading.current_thread())
         try:
             loop.call_soon_threadsafe(hand_over, bus, error)
         except RuntimeError:  # the loop is gone: the process is leaving
             if bus is not None:
                 bus.close()
 
-    threading.Thread(target=opener, name="zenoh-open", daemon=True).start()
+    thread = threading.Thread(target=opener, name="zenoh-open", daemon=True)
+    _OPENING.add(thread)
+    thread.start()
     try:
         return await asyncio.wait_for(asyncio.shield(opened), GRACE_S)
     except asyncio.TimeoutError:
@@ -79,3 +91,17 @@ def _user_error(exc: zenoh.ZError, where: str, timeout_s: float | None) -> UserE
         return Unreachable(f"no router answered at {where} within {timeout_s:g} s "
                            "(is `vta up` or `vta router` running there?)")
     return UserError(f"could not open the zenoh session for {where}: {exc}")
+
+
+def exit_now_if_abandoned(rc: int) -> None:
+    """When a zenoh open given up on (Ctrl-C while waiting for the router) is still running: flush what was
+    said and end the process with `rc` at once. Otherwise return (the normal exit follows)."""
+    if not any(t.is_alive() for t in _OPENING):
+        return
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:
+            pass
+    os._exit(rc)

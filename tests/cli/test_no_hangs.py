@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import socket
 import subprocess
@@ -30,12 +31,18 @@ def test_no_router_says_so_and_honours_the_timeout(tmp_path, command):
 
 
 def test_waiting_for_the_router_without_a_timeout_ends_on_ctrl_c(tmp_path):
+    # PYTHONFAULTHANDLER: should it hang, SIGABRT makes it print where each of its threads is
     proc = subprocess.Popen(vta_argv("actor", "intent", "--connect", f"tcp/127.0.0.1:{free_port()}"), cwd=tmp_path,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ, PYTHONFAULTHANDLER="1"))
     try:
         assert "waiting for the router" in proc.stderr.readline()
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(20) == 130
+        try:
+            rc = proc.wait(20)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGABRT)
+            pytest.fail("no exit within 20 s of Ctrl-C; its threads:\n" + proc.communicate(timeout=10)[1][-6000:])
+        assert rc == 130
     finally:
         terminate(proc)
 
