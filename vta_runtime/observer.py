@@ -33,6 +33,7 @@ class UtteranceRecord:
     intent: str = ""
     slots: dict[str, Any] = field(default_factory=dict)
     plan: list[dict[str, Any]] = field(default_factory=list)
+    proposed: list[dict[str, Any]] = field(default_factory=list)  # the parse's plan (asked about, or executed)
     dialog: str = ""
     reply: str = ""
     plan_id: str = ""
@@ -191,6 +192,7 @@ class RunObserver:
                 rec = self.record(uid)
                 rec.t_parse = rec.t_parse or now
                 rec.parse_confidence = msg.confidence
+                rec.proposed = [step_json(s) for s in msg.plan]
                 if not rec.transcript:
                     rec.transcript = msg.text
             case m.DialogTurn():

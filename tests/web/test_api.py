@@ -91,6 +91,19 @@ def test_typed_command_decided_as_extract_intent_said(client):
     assert ex["status"] == "succeeded" and ex["progress"] == 1.0 and ex["steps_done"] == 4
 
 
+def test_a_question_shows_the_intent_extract_intent_said(client):
+    """Asked to confirm, the robot shows what it understood as extract-intent does, and runs nothing."""
+    text = "bring me 3 apples"  # one apple in the home: it asks first
+    said = client.post("/api/v1/nlp/extract-intent", json={"text": text}).json()
+    assert said["outcome"] == "confirm" and said["intent"]["action_type"] == "COMPLEX_TASK"
+    r = client.post("/api/v1/robot/execute", json={"command": text, "wait": True, "timeout": 240}).json()
+    try:
+        assert r["status"] == "asked" and r["intent"] == said["intent"], r
+        assert r["execution"]["plan"] == [] and r["execution"]["steps_done"] == 0
+    finally:
+        client.post("/api/v1/robot/execute", json={"command": "no", "wait": True, "timeout": 240})
+
+
 def test_process_voice_command_goes_to_the_kitchen(client):
     r = client.post("/api/v1/vla/process-voice-command", json={"audio_data": b64(ASSETS / "go_to_the_kitchen.wav"),
                                                                 "format": "wav"})

@@ -108,8 +108,10 @@ def execution_of(rec: UtteranceRecord, robot: m.RobotState | None, world: m.Worl
     total = len(plan)
     done = total if status in ("succeeded",) else min(rec.steps_done, total)
     progress = 1.0 if status == "succeeded" else ((done + rec.step_progress) / total if total else 0.0)
-    intent = intent_of(plan, rec.parse_confidence if confidence is None else confidence, rec.intent, rec.slots) \
-        if (rec.intent or plan) else None
+    # what was understood, as extract-intent says it: the plan asked about when nothing runs yet
+    understood = plan or (rec.proposed if rec.dialog == "ask" else [])
+    intent = intent_of(understood, rec.parse_confidence if confidence is None else confidence, rec.intent,
+                       rec.slots) if (rec.intent or understood) else None
     est = est_at = None
     if status == "executing" and total:
         est = estimate_s(plan[done:], robot, world)
