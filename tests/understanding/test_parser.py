@@ -308,6 +308,14 @@ def test_a_count_is_heard_one_hand_carries_one_thing(parser):
     assert set(r.choices) == {"red", "blue"} and not r.plan
     assert parser.parse("bring me both cups").reply.startswith("I can carry one thing at a time")
     assert parser.parse("bring me the blue book").outcome == "act"  # no count: as before
+    # seen through `vta parse`: "two of the cups" was "an object called '2 of cups'"; "two red cups" fetched one
+    assert parser.parse("bring me two of the cups").reply.startswith("I can carry one thing at a time")
+    for said in ("bring me two red cups", "bring me two of the red cups"):
+        r = parser.parse(said)
+        assert r.outcome == "confirm" and "I see only one red cup" in r.reply, (said, r.reply)
+    r = parser.parse("bring me one of the red cups")
+    assert r.outcome == "act" and r.plan[1] == {"action": "pick", "object": "cup", "color": "red"}, r.reply
+    assert parser.parse("bring me one of the cups").outcome == "clarify"  # which one
 
 
 def test_a_verb_said_of_something_is_no_command(parser):

@@ -143,8 +143,10 @@ class ClauseReading:
             elif t.kind in ("object", "thing", "category"):
                 q = ObjectQuery(name=t.value if t.kind == "object" else "",
                                 category=t.value if t.kind == "category" else "", color=t.extra.get("color", ""))
+                count = prev
                 if prev is not None and prev.kind == "word" and prev.text in COLORS:
                     q.color = prev.text
+                    count = toks[i - 2] if i >= 2 else None  # "two red cups"
                 if sup:
                     q.superlative, q.rank = sup, rank
                     sup, rank = "", 1
@@ -162,12 +164,12 @@ class ClauseReading:
                         prev.kind in ("object", "category") and last.obj.name:
                     continue  # "the coke object"
                 last = Phrase("obj", obj=q, plural=plural)
-                if prev is not None and prev.kind == "number":
+                if count is not None and count.kind == "number":
                     last.plural = True
                     last.obj.rank = max(last.obj.rank, 1)
                     out.append(last)
                     out[-1].obj = q
-                    last.quantity = int(prev.value)
+                    last.quantity = int(count.value)
                     continue
                 out.append(last)
             elif t.kind == "pron":
@@ -253,7 +255,9 @@ class ClauseReading:
                 any(t.kind in ("thing", "object", "category", "superlative") for t in clause):
             topic = "which"  # "tell me the name of the largest item"
         numbers = [int(t.value) for t in clause if t.kind == "number"]
-        unknown = [t.text for t in clause if t.kind == "word" and t.text not in FUNCTION_WORDS]
+        unknown = [t.text for k, t in enumerate(clause) if t.kind == "word" and t.text not in FUNCTION_WORDS and
+                   not (t.text in COLORS and k + 1 < len(clause) and  # "two red cups": the colour of them
+                        clause[k + 1].kind in ("object", "thing", "category"))]
         lost = any(t.kind == "word" and t.text not in FUNCTION_WORDS and k > 0 and
                    (clause[k - 1].kind == "verb" or clause[k - 1].text in ROLE_PREPS or
                     (k > 1 and clause[k - 1].text in DETERMINERS and clause[k - 2].text in ROLE_PREPS))

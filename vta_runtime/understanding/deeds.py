@@ -262,7 +262,7 @@ class Deeds:
         one of them fetched without a word, or "The red cup or the blue cup?")."""
         there = list(res.ties or res.items)
         said = NUMBER_NAMES.get(s.quantity, str(s.quantity))
-        noun = q.name or "thing"
+        noun = " ".join(x for x in (q.color, q.name) if x) or "thing"  # "only one red cup"
         if len(there) < s.quantity:
             one = self._object_deed(replace(s, quantity=0, obj=replace(q, rank=0)))
             if isinstance(one, TaskResult):

@@ -48,6 +48,8 @@ today currently presently house making showing
 
 
 _BE = ("is", "are", "was", "were", "been", "being")
+#: what may stand between "of" and the things counted ("two of the cups")
+_OF_DETERMINERS = frozenset({"the", "those", "these", "them", "your", "my", "our", "its"})
 
 
 class Lexicon:
@@ -226,6 +228,18 @@ class Lexicon:
                     else:
                         out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
                 i += 1
+        k = 0
+        while k + 2 < len(out):  # "two of the cups", "one of those apples": a count of them
+            if (out[k].kind == "number" or out[k].text == "one") and out[k + 1].text == "of":
+                det = k + 3 if out[k + 2].text in _OF_DETERMINERS else k + 2
+                j = det
+                while j < min(len(out), det + 2) and out[j].kind == "word" and out[j].text not in ("of", "and", "or"):
+                    j += 1  # "two of the red cups": what describes them
+                if j < len(out) and out[j].kind in ("object", "category", "thing"):
+                    if out[k].kind != "number":
+                        out[k] = Tok("number", "1", out[k].words)
+                    del out[k + 1:det]
+            k += 1
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in POSSESSIVES:
                 out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
