@@ -98,7 +98,7 @@ async def open_pipeline(tmp: Path, humanoid_fast: bool):
     from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
     over = {"humanoid": {"fast": humanoid_fast}, "recovery": {"history_dir": str(tmp / "history")},
-            "asr": dict(ASR_OVERRIDES),
+            "asr": dict(ASR_OVERRIDES), "vad": dict(VAD_OVERRIDES),
             "mic": {"source": "none", "realtime": True}}
     rt = await EmbeddedRuntime([n for n in EMBEDDED_ORDER if n != "recorder"], overrides=over).start()
     if not await rt.wait_world(60):
@@ -141,6 +141,7 @@ async def open_deployment(tmp: Path):
         so.bind(("127.0.0.1", 0))
         port = so.getsockname()[1]
     asr = "".join(f"{k} = {json.dumps(v)}\n" for k, v in ASR_OVERRIDES.items())
+    vad = "".join(f"{k} = {json.dumps(v)}\n" for k, v in VAD_OVERRIDES.items())
     dep = tmp / "deploy.toml"
     dep.write_text(f"""robot = "robot1"
 [router]
@@ -152,7 +153,8 @@ fast = true
 [actors.recovery]
 history_dir = "{tmp / 'history-up'}"
 [actors.asr]
-{asr}""")
+{asr}[actors.vad]
+{vad}""")
     up = subprocess.Popen([str(Path(sys.executable).parent / "vta"), "up", str(dep)], cwd=tmp,
                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     await asyncio.sleep(1.0)
@@ -685,8 +687,9 @@ def endpointing(items: list[Item], rounds: int = 2) -> dict[str, dict[str, list[
     return out
 
 
-#: [actors.asr] settings for the run (--asr key=value)
+#: [actors.asr] / [actors.vad] settings for the run (--asr / --vad key=value)
 ASR_OVERRIDES: dict[str, object] = {}
+VAD_OVERRIDES: dict[str, object] = {}
 SECTIONS = ("latency", "endpointing", "distributed", "stop", "false_stops", "baseline", "rtf", "memory", "idle")
 
 
@@ -696,6 +699,8 @@ def main() -> None:
     ap.add_argument("--only", metavar="LIST", help=f"comma-separated sections to run (default all): {','.join(SECTIONS)}")
     ap.add_argument("--asr", action="append", default=[], metavar="KEY=VALUE",
                     help="an ASR actor setting for the runs through the actors (e.g. cpu_threads=1); repeatable")
+    ap.add_argument("--vad", action="append", default=[], metavar="KEY=VALUE",
+                    help="a VAD actor setting for the runs through the actors (e.g. pause_ms=32); repeatable")
     ap.add_argument("--png", default=str(ROOT / "out" / "latency-stages.png"),
                     help="where the per-utterance stage chart goes (default out/latency-stages.png)")
     ap.add_argument("--idle-child", type=float, help=argparse.SUPPRESS)
@@ -707,9 +712,10 @@ def main() -> None:
     if args.memory_child:
         asyncio.run(_memory_child(Path(args.memory_child)))
         return
-    for kv in args.asr:
-        k, _, v = kv.partition("=")
-        ASR_OVERRIDES[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
+    for table, kvs in ((ASR_OVERRIDES, args.asr), (VAD_OVERRIDES, args.vad)):
+        for kv in kvs:
+            k, _, v = kv.partition("=")
+            table[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
     only = set(args.only.split(",")) if args.only else set(SECTIONS)
     unknown = only - set(SECTIONS)
     if unknown:
