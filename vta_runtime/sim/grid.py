@@ -128,46 +128,50 @@ class OccupancyGrid:
         if s is None or g is None:
             return None
         si, gi = self.cell(*s), self.cell(*g)
-        ny = self.ny
-        free = (f >= min_clear).ravel().tolist()
-        penalty = (np.clip(comfort - f, 0.0, None) * (6.0 / max(comfort, 1e-6))).ravel().tolist()
-        start_k, goal_k = si[0] * ny + si[1], gi[0] * ny + gi[1]
-        gx, gy = gi
-        steps = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
-                 (-1, -1, 1.4142), (-1, 1, 1.4142), (1, -1, 1.4142), (1, 1, 1.4142)]
-        nx = self.nx
-        best = {start_k: 0.0}
-        parent = {start_k: -1}
+        # flat indices into the grid with a border of blocked cells (no bounds checks in the loop); the index order
+        # is that of (i, j), so the heap breaks ties as it would on the grid itself: the same path
+        nx, w = self.nx, self.ny + 2
+        free_g = np.zeros((nx + 2, w), dtype=bool)
+        free_g[1:-1, 1:-1] = f >= min_clear
+        mult_g = np.ones((nx + 2, w))
+        mult_g[1:-1, 1:-1] = 1.0 + np.clip(comfort - f, 0.0, None) * (6.0 / max(comfort, 1e-6))
+        free, mult = free_g.ravel().tolist(), mult_g.ravel().tolist()
+        size = len(free)
+        start_k, goal_k = (si[0] + 1) * w + si[1] + 1, (gi[0] + 1) * w + gi[1] + 1
+        gx, gy = gi[0] + 1, gi[1] + 1
+        steps = [(-w, 1.0, -1, 0), (w, 1.0, 1, 0), (-1, 1.0, 0, -1), (1, 1.0, 0, 1),
+                 (-w - 1, 1.4142, -1, -1), (-w + 1, 1.4142, -1, 1), (w - 1, 1.4142, 1, -1), (w + 1, 1.4142, 1, 1)]
+        best = [math.inf] * size
+        parent = [-2] * size  # -2: not reached
+        best[start_k], parent[start_k] = 0.0, -1
         heap = [(0.0, start_k)]
-        done = set()
+        done = bytearray(size)
+        push, pop, hypot = heapq.heappush, heapq.heappop, math.hypot
         while heap:
-            _, k = heapq.heappop(heap)
+            _, k = pop(heap)
             if k == goal_k:
                 break
-            if k in done:
+            if done[k]:
                 continue
-            done.add(k)
-            i, j = divmod(k, ny)
+            done[k] = 1
+            i, j = divmod(k, w)
             gk = best[k]
-            for di, dj, c in steps:
-                a, b = i + di, j + dj
-                if a < 0 or b < 0 or a >= nx or b >= ny:
+            for d, c, di, dj in steps:
+                n = k + d
+                if not free[n] or done[n]:
                     continue
-                n = a * ny + b
-                if not free[n] or n in done:
-                    continue
-                cost = gk + c * (1.0 + penalty[n])
-                if cost < best.get(n, math.inf):
+                cost = gk + c * mult[n]
+                if cost < best[n]:
                     best[n] = cost
                     parent[n] = k
-                    h = math.hypot(a - gx, b - gy)
-                    heapq.heappush(heap, (cost + h, n))
-        if goal_k not in parent:
+                    push(heap, (cost + hypot(i + di - gx, j + dj - gy), n))
+        if parent[goal_k] == -2:
             return None
         cells = []
         k = goal_k
         while k != -1:
-            cells.append(divmod(k, ny))
+            i, j = divmod(k, w)
+            cells.append((i - 1, j - 1))
             k = parent[k]
         cells.reverse()
         pts = [self.point(i, j) for i, j in cells]
@@ -175,16 +179,41 @@ class OccupancyGrid:
         return self._shortcut(pts, f, comfort)
 
     def _shortcut(self, pts, f, comfort):
-        clear = [self.clearance_at(x, y, f) for x, y in pts]
+        """From each kept point, the farthest later point whose straight line keeps the clearance the path had
+        (min of `comfort` and the path's own clearance in between); the next point when none does. The same
+        sampling as `segment_min_clearance`, for a block of candidate ends at once (farthest first)."""
+        clear = np.array([self.clearance_at(x, y, f) for x, y in pts])
+        px, py = np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
+        half = self.res / 2
         out = [pts[0]]
-        i = 0
-        while i < len(pts) - 1:
-            j = len(pts) - 1
-            while j > i + 1:
-                need = min(comfort, min(clear[i:j + 1]))
-                if self.segment_min_clearance(pts[i], pts[j], f) >= need - 1e-9:
+        i, last = 0, len(pts) - 1
+        while i < last:
+            need = np.minimum(comfort, np.minimum.accumulate(clear[i:]))  # need[j - i] for the end j
+            ax, ay = pts[i]
+            nxt = i + 1
+            hi = last
+            while hi > i + 1:
+                js = np.arange(hi, max(i + 1, hi - 16), -1)
+                mins = self._segment_mins(ax, ay, px[js], py[js], [pts[j] for j in js], half, f)
+                ok = np.flatnonzero(mins >= need[js - i] - 1e-9)
+                if ok.size:
+                    nxt = int(js[ok[0]])
                     break
-                j -= 1
-            out.append(pts[j])
-            i = j
+                hi -= 16
+            out.append(pts[nxt])
+            i = nxt
         return out
+
+    def _segment_mins(self, ax, ay, bx, by, ends, half, f) -> np.ndarray:
+        """segment_min_clearance((ax, ay), end) for each of `ends` (bx, by: their coordinates), in one pass."""
+        ns = np.array([max(2, int(math.hypot(b[0] - ax, b[1] - ay) / half) + 1) for b in ends])
+        starts = np.concatenate([[0], np.cumsum(ns)[:-1]])
+        seg = np.repeat(np.arange(ns.size), ns)
+        k = np.arange(seg.size) - starts[seg]
+        t = k * (1.0 / (ns - 1))[seg]  # np.linspace(0, 1, n): arange(n) * (1 / (n - 1)), the last exactly 1
+        t[starts + ns - 1] = 1.0
+        xs = ax + (bx - ax)[seg] * t
+        ys = ay + (by - ay)[seg] * t
+        ii = np.clip(((xs - self.origin[0]) / self.res).astype(int), 0, self.nx - 1)
+        jj = np.clip(((ys - self.origin[1]) / self.res).astype(int), 0, self.ny - 1)
+        return np.minimum.reduceat(f[ii, jj], starts)
