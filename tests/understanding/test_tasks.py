@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime as dt
 
+import msgspec
 import pytest
 
 from vta_runtime.sim import HomeSim
@@ -293,3 +294,29 @@ def test_an_unknown_name_is_asked_about_as_a_person(home):
     r = home.parse("escort michael from the baby chair to the kitchen")  # neither is in this home
     assert r.outcome == "clarify" and not r.plan
     assert r.reply.startswith("I don't know a person called 'michael'.")
+
+
+def test_what_a_person_is_holding(domain, home_state):
+    # seen through `vta parse`: "what is alex holding" was refused ("Sorry, I can't do that")
+    p = Parser(domain)
+    p.update_world(home_state)
+    assert p.parse("what is Alex holding").plan == [{"action": "say", "text": "Alex isn't holding anything."}]
+    people = dict(home_state.people)
+    people["alex"] = msgspec.structs.replace(people["alex"], holding=["blue book"])  # as after "give Alex the book"
+    p.update_world(msgspec.structs.replace(home_state, people=people))
+    for said in ("what is Alex holding", "tell me what the person in the kitchen is holding"):
+        assert p.parse(said).plan == [{"action": "say", "text": "Alex is holding the blue book."}], said
+    assert p.parse("what are you holding").plan == [{"action": "say", "text": "I'm not holding anything."}]
+
+
+def test_a_message_is_taken_to_the_person(home):
+    # seen through `vta parse`: "tell alex that dinner is ready" was refused
+    r = home.parse("tell Alex that dinner is ready")
+    assert r.outcome == "act" and r.plan == [{"action": "navigate", "location": "alex"},
+                                             {"action": "say", "text": "Alex, a message for you: Dinner is ready."}]
+    r = home.parse("ask Robin to follow you")
+    assert r.plan[-1] == {"action": "say", "text": "Robin, please follow me."}  # the robot speaking
+    r = home.parse("Tell Bob that hi")  # nobody called Bob
+    assert r.outcome == "reject" and not r.plan and r.reply.startswith("I don't know anyone called Bob")
+    assert home.parse("tell Alex to stop").outcome == "confirm"  # a stop word: it asks before moving again
+    assert home.parse("tell me that you love me").outcome == "reject"  # nobody to take it to

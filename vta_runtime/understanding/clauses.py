@@ -8,7 +8,7 @@ from dataclasses import replace
 from .lexicon import (BARE_PEOPLE, COLORS, DETERMINERS, FROM_PREPS, FUNCTION_WORDS, LEADING,
                       PERSON_PRONOUNS, ROLE_PREPS, TO_PREPS, prep_before)
 from .references import ObjectQuery, PersonQuery
-from .steps import Phrase, Step, Tok
+from .steps import PERSON_TOPICS, PERSON_TRAITS, Phrase, Step, Tok
 
 __all__ = ["ClauseReading"]
 
@@ -294,7 +294,7 @@ class ClauseReading:
         elif topic == "holding":
             step.kind, step.topic = "tell", "holding"
         elif qw is not None and not verbs or (qw is not None and vclass in ("tell", "find", "go", "meet", "count")
-                                               and topic in ("name", "pose", "gender", "gesture", "")):
+                                               and topic in PERSON_TOPICS + ("",)):
             step.kind = "tell"
             step.topic = topic or ("where" if qw.value in ("where", "where is", "where are") else
                                    "name" if qw.value in ("who", "whos", "who's") else "which")
@@ -312,7 +312,7 @@ class ClauseReading:
                 return None
         if topic == "result" and any(t.kind == "topic" and t.value == "question" for t in clause):
             topic = "question"  # "give the answer to a question"
-        if vclass in ("find", "meet") and topic in ("name", "pose", "gender", "gesture"):
+        if vclass in ("find", "meet") and topic in PERSON_TOPICS:
             step.kind, step.topic = "tell", topic  # "identify the pose of the person in the living room"
         if topic == "question" and step.kind in ("tell", "answer", "meet", "find", "none", "mention", "go", "give",
                                                 "bring"):
@@ -328,7 +328,7 @@ class ClauseReading:
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
         said_of = any(t.kind == "pquestion" and set(t.words) & PERSON_PRONOUNS for t in clause)
-        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and \
+        if step.kind == "tell" and step.topic in PERSON_TOPICS and not people and \
                 not places and not step.via and said_of:
             step.person_ref = True  # "(find the person in the office and) tell me their name": the one said before
         elif step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
@@ -375,17 +375,17 @@ class ClauseReading:
         used = [o for o in objs if not o.pronoun]
         if len(used) > 1 and step.kind not in ("pour",):
             step.unknown.append(used[1].obj.name or used[1].obj.category or "object")  # a second object: unsure
-        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and places:
+        if step.kind == "tell" and step.topic in PERSON_TOPICS and not people and places:
             about = PersonQuery()
             self._locate(about, places[0].place)  # "who is in the kitchen"
             step.about = about
             places = places[1:]
-        if step.topic in ("count", "name", "pose", "gender", "gesture") and people:
+        if step.topic in ("count",) + PERSON_TOPICS and people:
             step.about, step.person, step.person_ref = people[0].person, None, False
             if people[0].pronoun:
                 step.about = None
                 step.person_ref = step.kind == "tell" and step.topic != "count"  # "what is he doing": who was said
-        if step.kind == "tell" and step.topic in ("pose", "gender", "gesture") and step.about is None and \
+        if step.kind == "tell" and step.topic in PERSON_TRAITS and step.about is None and \
                 not step.person_ref and not places and not step.via:
             return Step("none")  # "what are you doing": not about anyone in the home
         if step.kind in ("tell",) and step.topic in ("count",) and step.obj is None and step.about is None:

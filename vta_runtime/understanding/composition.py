@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from .references import PersonQuery
-from .steps import Step, merge_person
+from .steps import PERSON_TOPICS, Step, merge_person
 
 __all__ = ["Composition", "cataphora"]
 
@@ -97,7 +97,7 @@ class Composition:
             b.kind, b.person = "follow", a.person  # "meet Morgan at the drawer and go to the bedroom"
             return b
         if a.kind == "meet" and a.person is not None and b.kind == "tell" and \
-                b.topic in ("name", "pose", "gender", "gesture") and b.about is None:
+                b.topic in PERSON_TOPICS and b.about is None:
             b.about, b.person_ref = a.person, False  # "find the person at the chair and tell me their name"
             b.visit = True
             return b

@@ -8,7 +8,7 @@ from dataclasses import replace
 
 from .replies import or_list
 from .references import NUMBER_NAMES, ObjectQuery, PersonQuery, resolve_objects, resolve_people
-from .steps import Step, TaskResult
+from .steps import PERSON_TOPICS, Step, TaskResult
 
 __all__ = ["Deeds"]
 
@@ -397,7 +397,7 @@ class Deeds:
             text = a.person(w, pq, "where")
             if not text:
                 look = [{"action": "find_person", **person_desc(pq)}]
-        elif s.topic in ("name", "pose", "gender", "gesture"):
+        elif s.topic in PERSON_TOPICS:
             if s.about is not None and s.about.empty and "there" in s.text.split():
                 return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
             if s.about is None and s.person_ref:  # "what is he doing": the one said before, told to the user
@@ -467,7 +467,8 @@ INTENTS = frozenset({"navigate", "pick", "place", "bring", "give", "find", "foll
 TOLD = {"time": "the time", "day": "what day it is", "tomorrow": "what day tomorrow is", "date": "the date",
         "joke": "a joke", "yourself": "about myself", "count": "how many there are", "which": "which one it is",
         "holding": "what I'm holding", "name": "who it is", "pose": "how they are", "gender": "who it is",
-        "gesture": "what they are doing", "where": "where it is"}
+        "gesture": "what they are doing", "where": "where it is",
+        "carrying": "what they are holding"}
 
 
 def deed_phrase(intent: str, slots: dict, reply: str) -> str:

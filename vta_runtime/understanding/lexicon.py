@@ -240,6 +240,9 @@ class Lexicon:
                         out[k] = Tok("number", "1", out[k].words)
                     del out[k + 1:det]
             k += 1
+        end = len(out) - (1 if out and out[-1].text == "now" else 0)
+        if end >= 3 and out[end - 1].text in ("holding", "carrying") and any(t.text == "what" for t in out[:end - 2]):
+            out[end - 1] = Tok("pquestion", "carrying", out[end - 1].words)  # "what is Alex holding (now)"
         for k in range(1, len(out)):
             if out[k].kind == "verb" and out[k - 1].text in POSSESSIVES:
                 out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns

@@ -12,6 +12,7 @@ from .matching import ENT, NUMPH, Matching, literal_words, mark_numbers
 from .numbers import unit_forms, units_in
 from .outcome import OUTCOMES, RANK, ParseOutcome
 from .questions import Answers
+from .relay import read_relay
 from .replies import did_you_mean
 from .tasks import TaskParser
 from .template import SlotRef, Template
@@ -351,6 +352,9 @@ class Parser(TextReading, Matching, Decision):
         past = self._past_question(text, tokens, context, asr)
         if past is not None:
             return past
+        relay = read_relay(text, self.world) if "tell" in self.domain.intents else None
+        if relay is not None:
+            return self._from_task(text, relay, asr)  # "tell Alex that dinner is ready"
         try:
             task = self.tasks.parse(tokens, context)
         except (ValueError, KeyError, IndexError, AttributeError, TypeError) as exc:  # a reading gone wrong is none

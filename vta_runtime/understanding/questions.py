@@ -139,7 +139,7 @@ class Answers:
         return f"I'm holding the {world.held_object}." if world.held_object else "I'm not holding anything."
 
     def person(self, world: WorldView, q: PersonQuery, what: str) -> str:
-        """Name, pose or gender of the person a description means ("" when the world has not seen them)."""
+        """Name, pose, gender or what is in the hands of the person a description means ("" when the world has not seen them)."""
         res = resolve_people(world, q)
         if not res.known:
             return ""
@@ -166,4 +166,7 @@ class Answers:
                             for p in people)
         if what == "gesture":
             return " ".join(f"{p.name.title()} is {_gesture(p) or 'not making a gesture'}." for p in people)
+        if what == "carrying":  # "what is Alex holding"
+            return " ".join(f"{p.name.title()} is holding {_and(['the ' + x for x in p.holding])}." if p.holding
+                            else f"{p.name.title()} isn't holding anything." for p in people)
         return ""

@@ -9,6 +9,11 @@ from .references import ObjectQuery, PersonQuery
 __all__ = ["Tok", "Phrase", "Step", "TaskResult", "merge_person"]
 
 
+#: what may be asked about a person ("what is Alex holding": carrying)
+PERSON_TOPICS = ("name", "pose", "gender", "gesture", "carrying")
+#: what a person is like, as opposed to who they are
+PERSON_TRAITS = ("pose", "gender", "gesture", "carrying")
+
 @dataclass
 class Tok:
     """A tagged span of the utterance."""

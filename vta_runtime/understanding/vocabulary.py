@@ -58,6 +58,7 @@ class PersonView:
     x: float = 0.0
     y: float = 0.0
     known: bool = False  # the world saw them (where they are and how): descriptions resolve against them
+    holding: tuple[str, ...] = ()  # the objects in their hands
 
 
 @dataclass
@@ -164,7 +165,7 @@ def _floats(v) -> tuple[float, ...]:
 
 
 def _people(raw, seen: bool = False) -> dict[str, PersonView]:
-    """Known people: a list of names, or name -> {room, near, posture, gesture, gender, x, y} (a dict or an object
+    """Known people: a list of names, or name -> {room, near, posture, gesture, gender, x, y, holding} (a dict or an object
     with those attributes). seen: the world observed them (a WorldState), so descriptions resolve against them."""
     out: dict[str, PersonView] = {}
     if isinstance(raw, (list, tuple)):
@@ -179,6 +180,8 @@ def _people(raw, seen: bool = False) -> dict[str, PersonView]:
         v = PersonView(n, *(normalize_name(get(k) or "") for k in ("room", "near", "posture", "gesture", "gender")),
                        _float(get("x")), _float(get("y")))
         v.known = seen and p is not None
+        held = get("holding") or ()
+        v.holding = tuple(normalize_name(x) for x in held if isinstance(x, str)) if isinstance(held, (list, tuple)) else ()
         out[n] = v
     return out
 

@@ -520,7 +520,9 @@ intents:
     risk: low
     expand: task
     slots:
-      about: {type: text, required: true}  # time | day | tomorrow | date | joke | yourself | count | which | where | holding | name | pose | gender
+      # about: time | day | tomorrow | date | joke | yourself | count | which | where | holding | name | pose |
+      #        gender | gesture | carrying (what a person holds) | message (passed on to someone)
+      about: {type: text, required: true}
       recipient: {type: person, default: user}
     expressions:
       - {text: "[tell, say, give] $person:recipient the time", set: {"about": "time"}}
