@@ -8,7 +8,7 @@ from dataclasses import replace
 from .lexicon import (BARE_PEOPLE, COLORS, DETERMINERS, FROM_PREPS, FUNCTION_WORDS, LEADING,
                       PERSON_PRONOUNS, ROLE_PREPS, TO_PREPS, prep_before)
 from .references import ObjectQuery, PersonQuery
-from .steps import Phrase, Step, Tok
+from .steps import PERSON_TOPICS, PERSON_TRAITS, Phrase, Step, Tok
 
 __all__ = ["ClauseReading"]
 
@@ -143,8 +143,10 @@ class ClauseReading:
             elif t.kind in ("object", "thing", "category"):
                 q = ObjectQuery(name=t.value if t.kind == "object" else "",
                                 category=t.value if t.kind == "category" else "", color=t.extra.get("color", ""))
+                count = prev
                 if prev is not None and prev.kind == "word" and prev.text in COLORS:
                     q.color = prev.text
+                    count = toks[i - 2] if i >= 2 else None  # "two red cups"
                 if sup:
                     q.superlative, q.rank = sup, rank
                     sup, rank = "", 1
@@ -162,12 +164,12 @@ class ClauseReading:
                         prev.kind in ("object", "category") and last.obj.name:
                     continue  # "the coke object"
                 last = Phrase("obj", obj=q, plural=plural)
-                if prev is not None and prev.kind == "number":
+                if count is not None and count.kind == "number":
                     last.plural = True
                     last.obj.rank = max(last.obj.rank, 1)
                     out.append(last)
                     out[-1].obj = q
-                    last.quantity = int(prev.value)
+                    last.quantity = int(count.value)
                     continue
                 out.append(last)
             elif t.kind == "pron":
@@ -253,7 +255,9 @@ class ClauseReading:
                 any(t.kind in ("thing", "object", "category", "superlative") for t in clause):
             topic = "which"  # "tell me the name of the largest item"
         numbers = [int(t.value) for t in clause if t.kind == "number"]
-        unknown = [t.text for t in clause if t.kind == "word" and t.text not in FUNCTION_WORDS]
+        unknown = [t.text for k, t in enumerate(clause) if t.kind == "word" and t.text not in FUNCTION_WORDS and
+                   not (t.text in COLORS and k + 1 < len(clause) and  # "two red cups": the colour of them
+                        clause[k + 1].kind in ("object", "thing", "category"))]
         lost = any(t.kind == "word" and t.text not in FUNCTION_WORDS and k > 0 and
                    (clause[k - 1].kind == "verb" or clause[k - 1].text in ROLE_PREPS or
                     (k > 1 and clause[k - 1].text in DETERMINERS and clause[k - 2].text in ROLE_PREPS))
@@ -290,7 +294,7 @@ class ClauseReading:
         elif topic == "holding":
             step.kind, step.topic = "tell", "holding"
         elif qw is not None and not verbs or (qw is not None and vclass in ("tell", "find", "go", "meet", "count")
-                                               and topic in ("name", "pose", "gender", "gesture", "")):
+                                               and topic in PERSON_TOPICS + ("",)):
             step.kind = "tell"
             step.topic = topic or ("where" if qw.value in ("where", "where is", "where are") else
                                    "name" if qw.value in ("who", "whos", "who's") else "which")
@@ -308,7 +312,7 @@ class ClauseReading:
                 return None
         if topic == "result" and any(t.kind == "topic" and t.value == "question" for t in clause):
             topic = "question"  # "give the answer to a question"
-        if vclass in ("find", "meet") and topic in ("name", "pose", "gender", "gesture"):
+        if vclass in ("find", "meet") and topic in PERSON_TOPICS:
             step.kind, step.topic = "tell", topic  # "identify the pose of the person in the living room"
         if topic == "question" and step.kind in ("tell", "answer", "meet", "find", "none", "mention", "go", "give",
                                                 "bring"):
@@ -324,7 +328,7 @@ class ClauseReading:
         if step.kind in ("meet", "find", "go") and users and not people and not objs:
             return Step("none")  # "greet me", "come to me": the templates' commands
         said_of = any(t.kind == "pquestion" and set(t.words) & PERSON_PRONOUNS for t in clause)
-        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and \
+        if step.kind == "tell" and step.topic in PERSON_TOPICS and not people and \
                 not places and not step.via and said_of:
             step.person_ref = True  # "(find the person in the office and) tell me their name": the one said before
         elif step.kind == "tell" and step.topic == "name" and not people and not places and not step.via:
@@ -371,17 +375,17 @@ class ClauseReading:
         used = [o for o in objs if not o.pronoun]
         if len(used) > 1 and step.kind not in ("pour",):
             step.unknown.append(used[1].obj.name or used[1].obj.category or "object")  # a second object: unsure
-        if step.kind == "tell" and step.topic in ("name", "pose", "gender", "gesture") and not people and places:
+        if step.kind == "tell" and step.topic in PERSON_TOPICS and not people and places:
             about = PersonQuery()
             self._locate(about, places[0].place)  # "who is in the kitchen"
             step.about = about
             places = places[1:]
-        if step.topic in ("count", "name", "pose", "gender", "gesture") and people:
+        if step.topic in ("count",) + PERSON_TOPICS and people:
             step.about, step.person, step.person_ref = people[0].person, None, False
             if people[0].pronoun:
                 step.about = None
                 step.person_ref = step.kind == "tell" and step.topic != "count"  # "what is he doing": who was said
-        if step.kind == "tell" and step.topic in ("pose", "gender", "gesture") and step.about is None and \
+        if step.kind == "tell" and step.topic in PERSON_TRAITS and step.about is None and \
                 not step.person_ref and not places and not step.via:
             return Step("none")  # "what are you doing": not about anyone in the home
         if step.kind in ("tell",) and step.topic in ("count",) and step.obj is None and step.about is None:
