@@ -320,3 +320,14 @@ def test_a_message_is_taken_to_the_person(home):
     assert r.outcome == "reject" and not r.plan and r.reply.startswith("I don't know anyone called Bob")
     assert home.parse("tell Alex to stop").outcome == "confirm"  # a stop word: it asks before moving again
     assert home.parse("tell me that you love me").outcome == "reject"  # nobody to take it to
+
+
+def test_questions_people_ask_about_things(home):
+    # seen through `vta parse`: each was refused, or (the last) answered with "What should I do with the apple?"
+    said = {"what is on the kitchen table": "I see the red cup and the blue cup.",
+            "tell me what's on the coffee table": "I see the apple and the phone.",
+            "which cup is heavier": "The red cup and the blue cup are equally heavy.",
+            "are there any apples": "There is one apple."}
+    for text, answer in said.items():
+        r = home.parse(text)
+        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)

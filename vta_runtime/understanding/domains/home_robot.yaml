@@ -168,13 +168,13 @@ tasks:
     standing: [standing, standing up, stands, upright]
     lying: [lying, lying down, laying, laying down, lies, on the floor, lying on the floor, sleeping, asleep]
   superlatives:
-    heaviest: [heaviest, most heavy, weighs the most, weights the most, heaviest one]
-    lightest: [lightest, most light, weighs the least, lightest one]
-    biggest: [biggest, most big]
-    largest: [largest, big, large, most large]
-    smallest: [smallest, littlest, tiniest, smalled, most small, least big, small]
-    thinnest: [thinnest, most thin, slimmest, skinniest, narrowest]
-    tallest: [tallest, highest]
+    heaviest: [heaviest, most heavy, weighs the most, weights the most, heaviest one, heavier, weighs more]
+    lightest: [lightest, most light, weighs the least, lightest one, lighter, weighs less]
+    biggest: [biggest, most big, bigger]  # "which cup is bigger": of those said, the most
+    largest: [largest, big, large, most large, larger]
+    smallest: [smallest, littlest, tiniest, smalled, most small, least big, small, smaller]
+    thinnest: [thinnest, most thin, slimmest, skinniest, narrowest, thinner]
+    tallest: [tallest, highest, taller]
     leftmost: [leftmost, left most, most left, furthest to the left, farthest to the left, far left, on the far left,
                furthest left, farthest left, at the left end, most to the left, the left most]
     rightmost: [rightmost, right most, most right, furthest to the right, farthest to the right, far right,
