@@ -417,6 +417,9 @@ def peak_rss_mb(tmp: Path, *extra: str) -> tuple[float, float]:
 
 async def _memory_child(tmp: Path) -> None:
     """Per-component memory: RSS deltas as the embedded runtime loads, then the demo's growth and peak (JSON)."""
+    from vta_runtime.hearing.memory import limit_malloc_arenas
+
+    limit_malloc_arenas()  # as `vta run` does, first thing
     rows: list[tuple[str, float]] = []
     last = _proc_mb("VmRSS")
 
@@ -429,10 +432,13 @@ async def _memory_child(tmp: Path) -> None:
     from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
     rows.append(("python, numpy, msgspec, zenoh, the runtime", last))
+    from vta_runtime.hearing.models import lazy_pyav
+
+    lazy_pyav()  # as the ASR does: PyAV only when a file needs FFmpeg
     import ctranslate2  # noqa: F401
     import faster_whisper  # noqa: F401
     import onnxruntime  # noqa: F401
-    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
+    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper; PyAV on first use)")
     from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
 
     SileroVAD()
@@ -752,7 +758,9 @@ def main() -> None:
         rss_nr, spot_nr = peak_rss_mb(tmp, "--no-record")
         print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB (+ the spotter process {spot:.0f} MB = {rss + spot:.0f}"
               f" MB); with --no-record: {rss_nr:.0f} MB (+ {spot_nr:.0f} = {rss_nr + spot_nr:.0f} MB)")
-        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}] (+ spotter process {spot:.0f} MB)")
+        # the robot is both processes: the target holds for their sum
+        summary.append(f"RSS {rss + spot:.0f} MB [{ok(rss + spot <= TARGETS['rss_mb'])}] (main {rss:.0f} + spotter "
+                       f"process {spot:.0f} MB; --no-record {rss_nr + spot_nr:.0f} MB)")
     if "idle" in only:
         cpu, spot = idle_cpu()
         print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core; the stop spotter's process listening too: "

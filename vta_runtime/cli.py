@@ -430,13 +430,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ros2-mirror", action="store_true",
                    help="keep the simulation as the body and mirror transcripts, intents and the stop to ROS 2")
     p.add_argument("--ros2-mapping", metavar="TOML", help="the ROS 2 mapping file (default: a stock Nav2 robot)")
-    p.set_defaults(func=lambda a: asyncio.run(_run(a)))
+    p.set_defaults(func=lambda a: asyncio.run(_run(a)), robot_process=True)
 
     p = command("actor", "run one actor, connected to a router")
     p.add_argument("name", help="the actor: mic, vad, asr, intent, recovery, controller, humanoid, recorder, gateway, ros2")
     p.add_argument("--set", metavar="JSON", help="JSON object of settings overrides, e.g. '{\"model\": \"base\"}'")
     _add_net(p, "seconds to wait for the router before giving up (rc 1; default: wait forever)")
-    p.set_defaults(func=lambda a: asyncio.run(_actor(a)))
+    p.set_defaults(func=lambda a: asyncio.run(_actor(a)), robot_process=True)
 
     p = command("router", "run eclipse-zenoh's router (router mode) on the packaged zenoh-router.json5")
     p.add_argument("--config", default=None, metavar="JSON5",
@@ -486,7 +486,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--record", metavar="PATH", help="embedded: also write a Rerun recording here")
     p.add_argument("--history-dir", default="out/history", metavar="DIR",
                    help="embedded: the dialog history (default out/history)")
-    p.set_defaults(func=_serve)
+    p.set_defaults(func=_serve, robot_process=True)
 
     p = command("schemas", "export (or check) the JSON Schemas of the messages and the domain format")
     p.add_argument("--write", action="store_true", help="write the schema files (default: check they are current)")
@@ -519,7 +519,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", default="tiny.en", help="ASR model: tiny.en (default), base, or a CTranslate2 folder")
     p.add_argument("--limit", type=int, metavar="N", help="evaluate only the first N files")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (the table goes to stderr)")
-    p.set_defaults(func=_eval_audio)
+    p.set_defaults(func=_eval_audio, robot_process=True)
 
     p = command("domain", "domain tools")
     dsub = p.add_subparsers(dest="domain_cmd", required=True, metavar="TOOL")
@@ -569,7 +569,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, default=1.0, help="pace: 2 = twice as fast, 0 = as fast as possible")
     p.add_argument("--from-stage", default="mic", help="replay from this stage on: mic, vad, asr, intent")
     _add_net(p, "seconds to wait for the router before giving up (rc 1; default: wait forever)")
-    p.set_defaults(func=_replay)
+    p.set_defaults(func=_replay, robot_process=True)
     return ap
 
 
@@ -578,6 +578,10 @@ def main(argv: list[str] | None = None) -> int:
     args.verbose += args.verbose_sub
     args.quiet += args.quiet_sub
     _setup_logging(args.verbose - args.quiet)
+    if getattr(args, "robot_process", False):  # before any thread: a robot's threads share a few malloc arenas
+        from vta_runtime.hearing.memory import limit_malloc_arenas
+
+        limit_malloc_arenas()
     try:
         rc = args.func(args)
     except KeyboardInterrupt:

@@ -14,7 +14,7 @@ import numpy as np
 from collections.abc import Callable
 
 from .audio import SAMPLE_RATE, AudioError, as_float32_pcm
-from .models import resolve_model
+from .models import int8_copy, lazy_pyav, resolve_model
 
 __all__ = ["AsrSettings", "AsrResult", "Transcriber", "build_prompt"]
 
@@ -224,6 +224,7 @@ MODEL_WORKERS = 2
 
 def _shared_model(path: str, device: str, compute: str, cpu_threads: int):
     """One faster-whisper model per (folder, device, compute type, threads) and process."""
+    lazy_pyav()
     from faster_whisper import WhisperModel
 
     key = (path, device, compute, cpu_threads)
@@ -265,6 +266,7 @@ class Transcriber:
         return self
 
     def _load(self) -> None:
+        lazy_pyav()  # before faster_whisper's first import
         import ctranslate2
         from faster_whisper.tokenizer import Tokenizer
 
@@ -276,7 +278,9 @@ class Transcriber:
         if device == "auto":
             device = "cuda" if ctranslate2.get_cuda_device_count() > 0 else "cpu"
         compute = s.compute_type if s.compute_type != "default" else ("float16" if device == "cuda" else "int8")
-        self._model = _shared_model(str(self.model_path), device, compute, s.cpu_threads)
+        # int8 on a CPU: load the model's int8 copy (the same weights, without CTranslate2's float copies at load)
+        path = int8_copy(self.model_path, s.cache_dir) if (device, compute) == ("cpu", "int8") else self.model_path
+        self._model = _shared_model(str(path), device, compute, s.cpu_threads)
         self.device = device
         self.multilingual = self._model.model.is_multilingual
         if not self.multilingual and s.language not in ("en", "auto"):

@@ -24,12 +24,12 @@ import subprocess
 import sys
 import threading
 import time
-import types
 from collections.abc import Callable
 
 import numpy as np
 
 from .audio import SAMPLE_RATE
+from .memory import ARENAS
 from .stop import STOP_NICE, StopSettings, StopSpotter, StopStream
 
 __all__ = ["StopListener", "SpotterProcess"]
@@ -215,7 +215,8 @@ class SpotterProcess:
 
     def start(self) -> "SpotterProcess":
         """Start the child (loading its model takes it a second or two: `wait_ready`)."""
-        env = dict(os.environ, OMP_NUM_THREADS="1")
+        # glibc reads MALLOC_ARENA_MAX as the child starts: its few threads share ARENAS arenas (hearing.memory)
+        env = dict(os.environ, OMP_NUM_THREADS="1", MALLOC_ARENA_MAX=str(ARENAS))
         self._ready.clear()
         turn = _turn_fd()
         self.proc = subprocess.Popen([sys.executable, "-m", "vta_runtime.hearing.spotter",
@@ -305,16 +306,8 @@ class SpotterProcess:
             proc.wait(timeout)
 
 
-class _NoPyAV(types.ModuleType):
-    """faster-whisper imports PyAV (17 MB resident) to decode files; this process decodes none."""
-
-    def __getattr__(self, name: str):
-        raise ImportError("PyAV is not loaded in the stop spotter's process: it decodes no audio files")
-
-
 if __name__ == "__main__":
     logging.basicConfig(level=logging.WARNING, stream=sys.stderr)
-    sys.modules.setdefault("av", _NoPyAV("av"))
     try:
         sys.exit(_child_main(sys.argv[1:]))
     except (BrokenPipeError, KeyboardInterrupt):  # the parent went: nobody to tell

@@ -14,6 +14,9 @@ _CONTEXT = 64  # Silero v5/v6 prepend the previous frame's last 64 samples
 
 def silero_model_path() -> str:
     """Path of silero_vad_v6.onnx shipped in faster_whisper/assets."""
+    from .models import lazy_pyav
+
+    lazy_pyav()
     import faster_whisper
 
     return os.path.join(os.path.dirname(faster_whisper.__file__), "assets", "silero_vad_v6.onnx")
