@@ -75,6 +75,33 @@ def _word_sim(a: str, b: str) -> float:
     return s / 100.0
 
 
+class _Counts:
+    """A wording x item count matrix (literal words, slot types or joined pairs of each wording), kept sparse: a
+    wording holds a handful of the grammar's items (home_robot: 6262 wordings x 908 items were 22.7 MB as dense
+    float32, ~0.5 MB so). `m @ v` is the dense product, summed in float64."""
+
+    def __init__(self, rows: int) -> None:
+        self.rows = rows
+        self._r: list[int] = []
+        self._c: list[int] = []
+
+    def add(self, row: int, cols: list[int]) -> None:
+        self._r += [row] * len(cols)
+        self._c += cols
+
+    def done(self) -> "_Counts":
+        self.r, self.c = np.array(self._r, np.int64), np.array(self._c, np.int64)
+        del self._r, self._c
+        return self
+
+    def __matmul__(self, v: np.ndarray) -> np.ndarray:
+        return np.bincount(self.r, weights=v[self.c], minlength=self.rows).astype(np.float32) if self.r.size \
+            else np.zeros(self.rows, np.float32)
+
+    def row_sums(self) -> np.ndarray:
+        return np.bincount(self.r, minlength=self.rows).astype(np.float32)
+
+
 class GrammarCandidates:
     """Candidate grammar sentences for hypotheses, over one Parser's domain and world.
 
@@ -173,21 +200,16 @@ class GrammarCandidates:
                     type_ix.setdefault(t[1], len(type_ix))
         n = len(self._wordings)
         self._lit_words, self._types, self._joins = list(lit_ix), list(type_ix), list(join_ix)
-        self._L = np.zeros((n, max(1, len(lit_ix))), np.float32)
-        self._T = np.zeros((n, max(1, len(type_ix))), np.float32)
-        self._J = np.zeros((n, max(1, len(join_ix))), np.float32)
-        for k, (toks, lits, _n, joins) in enumerate(self._wordings):
-            for w in lits:
-                self._L[k, lit_ix[w]] += 1
-            for jn in joins:
-                self._J[k, join_ix[jn]] += 1
-            for t in toks:
-                if not isinstance(t, str):
-                    self._T[k, type_ix[t[1]]] += 1
+        lits, types, joins = _Counts(n), _Counts(n), _Counts(n)
+        for k, (toks, ls, _n, js) in enumerate(self._wordings):
+            lits.add(k, [lit_ix[w] for w in ls])
+            joins.add(k, [join_ix[jn] for jn in js])
+            types.add(k, [type_ix[t[1]] for t in toks if not isinstance(t, str)])
+        self._L, self._T, self._J = lits.done(), types.done(), joins.done()
         self._join_a = np.array([lit_ix[a] for a, _b, _j in self._joins], np.int64)
         self._join_b = np.array([lit_ix[b] for _a, b, _j in self._joins], np.int64)
-        self._n_lits = self._L.sum(1)
-        self._n_slots = self._T.sum(1)
+        self._n_lits = self._L.row_sums()
+        self._n_slots = self._T.row_sums()
         self._size = np.maximum(1.0, self._n_lits + self._n_slots)
 
     # ---- public -------------------------------------------------------------
