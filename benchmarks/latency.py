@@ -385,6 +385,19 @@ def _pid_mb(pid: int | str | None, field_name: str) -> float:
     return float("nan")
 
 
+def _pss_mb(pid: int | str | None) -> float:
+    """Proportional set size of a process in MB (Linux): its private pages, and each shared page divided by the
+    number of processes that map it; NaN when it is not there."""
+    try:
+        with open(f"/proc/{pid}/smaps_rollup") as f:
+            for line in f:
+                if line.startswith("Pss:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
 # Runs `vta run ARGS` in this interpreter and prints the process's own peak RSS at exit. Not
 # getrusage(RUSAGE_CHILDREN) of a subprocess: a child forked from this benchmark starts with the
 # benchmark's own resident pages counted in its high-water mark, which made earlier runs report
@@ -457,20 +470,24 @@ async def _memory_child(tmp: Path) -> None:
     mark("growth while running the demo (decoder buffers, recording, caches)")
     peak = _proc_mb("VmHWM")
     spotter = _pid_mb(rt["asr"].spotter_pid, "VmHWM")
+    # the two processes share the pages of the same libraries and files (CTranslate2, onnxruntime, numpy, python):
+    # RSS counts them in each, the proportional set size once
+    pss = _pss_mb("self") + _pss_mb(rt["asr"].spotter_pid)
     await rt.close()
-    print(json.dumps({"rows": rows, "peak_mb": peak, "spotter_mb": spotter}))
+    print(json.dumps({"rows": rows, "peak_mb": peak, "spotter_mb": spotter, "pss_mb": pss}))
 
 
-def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float, float]:
-    """(rows of the main process, its peak, the spotter process's peak)."""
+def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float, float, float]:
+    """(rows of the main process, its peak, the spotter process's peak, both processes' PSS after the demo)."""
     proc = subprocess.run([sys.executable, __file__, "--memory-child", str(tmp)], capture_output=True, text=True,
                           timeout=300)
     try:
         out = json.loads(proc.stdout.strip().splitlines()[-1])
-        return [tuple(r) for r in out["rows"]], out["peak_mb"], out.get("spotter_mb", float("nan"))
+        return ([tuple(r) for r in out["rows"]], out["peak_mb"], out.get("spotter_mb", float("nan")),
+                out.get("pss_mb", float("nan")))
     except (IndexError, ValueError, KeyError):
         print(proc.stderr[-2000:], file=sys.stderr)
-        return [], float("nan"), float("nan")
+        return [], float("nan"), float("nan"), float("nan")
 
 
 async def _idle_child(seconds: float) -> None:
@@ -748,12 +765,13 @@ def main() -> None:
         print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
         summary.append(f"RTF {rtf:.3f}")
     if "memory" in only:
-        rows, peak, spot_peak = memory_table(tmp)
+        rows, peak, spot_peak, pss = memory_table(tmp)
         print("memory of the embedded runtime, RSS added by each part as it loads (MB):")
         for name, mb in rows:
             print(f"  {mb:7.1f}  {name}")
         print(f"  {peak:7.1f}  peak of the main process (the demo, recorder on)")
         print(f"  {spot_peak:7.1f}  peak of the stop spotter's own process (its VAD and tiny.en; not in the above)")
+        print(f"  {pss:7.1f}  both processes after the demo, shared library pages counted once (PSS)")
         rss, spot = peak_rss_mb(tmp)
         rss_nr, spot_nr = peak_rss_mb(tmp, "--no-record")
         print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB (+ the spotter process {spot:.0f} MB = {rss + spot:.0f}"
