@@ -1,6 +1,8 @@
 """The int8 copy of a Whisper model: it hears exactly what the float model loaded as int8 hears, and a model it
 cannot copy is loaded as before."""
+import json
 import shutil
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -46,3 +48,14 @@ def test_a_model_it_cannot_copy_is_loaded_as_it_is(tmp_path, caplog):
     assert int8_copy(bad, tmp_path / "cache") == bad
     assert "no int8 copy" in caplog.text
     assert not list((tmp_path / "cache").rglob("model.bin*"))  # nothing half-written left behind
+
+
+def test_copies_made_at_once_give_one_whole_model(tmp_path):
+    """The main ASR and the spotter's process make the copy at the same moment on a first run: each gets a whole
+    folder, and nothing half-written is left."""
+    model = resolve_model("tiny.en")
+    with ThreadPoolExecutor(3) as pool:
+        got = set(pool.map(lambda _: int8_copy(model, tmp_path), range(3)))
+    assert len(got) == 1 and (copy := got.pop()) != model
+    json.loads((copy / "tokenizer.json").read_text())
+    assert sorted(f.name for f in copy.iterdir()) == sorted(f.name for f in model.iterdir())
