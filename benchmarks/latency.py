@@ -182,20 +182,31 @@ def close_deployment(bus, obs, up) -> None:
 
 
 class StageClock:
-    """When each utterance's dialog turn, plan and first actuator goal went out (benchmark instrumentation on the
-    bus, so the time between the parse and the first command can be split: dialog, controller, body)."""
+    """When each utterance's last pause candidate and its turn verdict, its dialog turn, plan and first actuator goal
+    went out (benchmark instrumentation on the bus: the VAD's end split into the pause, the ASR's decode of it and the
+    silence after; the time after the parse into dialog, controller and body)."""
 
     def __init__(self, bus) -> None:
         from vta_runtime import keys
 
         self.at: dict[str, dict[str, float]] = {}
-        self.subs = [bus.subscribe(k, on_message=self._on) for k in (keys.TURN, keys.PLAN, keys.GOAL)]
+        self.subs = [bus.subscribe(k, on_message=self._on)
+                     for k in (keys.PARTIAL_AUDIO, keys.TURN_VERDICT, keys.TURN, keys.PLAN, keys.GOAL)]
 
     def _on(self, key, msg) -> None:
         from vta_runtime import messages as m
+        from vta_runtime.actors.asr import is_pause_candidate
 
-        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
         uid = getattr(msg, "utterance_id", "")
+        if isinstance(msg, m.UtteranceAudio):
+            if uid and is_pause_candidate(msg):  # the last one before the end is the one that decided
+                self.at.setdefault(uid, {})["pause"] = time.monotonic()
+            return
+        if isinstance(msg, m.TurnVerdict):
+            if uid:
+                self.at.setdefault(uid, {})["verdict"] = time.monotonic()
+            return
+        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
         if stage and uid:
             self.at.setdefault(uid, {}).setdefault(stage, time.monotonic())
 
@@ -204,8 +215,9 @@ class StageClock:
             s.close()
 
 
-#: the stages timed from the true speech end, in order (the chart draws the first four)
-LAT_STAGES = ("vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
+#: the stages timed from the true speech end, in order (the chart draws vad_end, transcript, parse, first_command);
+#: pause: the VAD's last pause candidate (64 ms of silence) went out, verdict: the ASR's turn verdict on it came back
+LAT_STAGES = ("pause", "verdict", "vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
 
 
 async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -> dict:
@@ -245,7 +257,8 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
                 (obs.utterances[u] for u in new), key=lambda r: bool(r.t_transcript))
             it.uid = rec.utterance_id
             at = stages.at.get(rec.utterance_id, {})
-            for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
+            for name, t in (("pause", at.get("pause")), ("verdict", at.get("verdict")),
+                            ("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
                             ("turn", at.get("turn")), ("plan", at.get("plan")), ("goal", at.get("goal")),
                             ("first_command", rec.t_first_command)):
                 if t:
@@ -575,7 +588,7 @@ def print_split(items: list[Item], which: str) -> None:
     done = [getattr(i, which) for i in items if i.motion and isinstance(getattr(i, which).get("first_command"), float)]
     if not done:
         return
-    parts = [f"speech end -> vad_end {pct([d['vad_end'] for d in done], 50):.0f}"]
+    parts = [f"speech end -> pause {pct([d['pause'] for d in done if 'pause' in d], 50):.0f}"]
     for a, b in zip(LAT_STAGES, LAT_STAGES[1:]):
         v = [d[b] - d[a] for d in done if isinstance(d.get(a), float) and isinstance(d.get(b), float)]
         parts.append(f"{a} -> {b} {pct(v, 50):.0f}")
