@@ -236,6 +236,14 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         mic, asr = rt["mic"], rt["asr"]
     clock, stages = ChunkClock(bus), StageClock(bus)
     try:
+        # one recording first ("yes"), not counted: the first decode of a freshly loaded model (a `vta up` ASR process's) is
+        # seconds slower than the rest, which would tell of the start, not of the steady state measured here
+        warm = next((i for i in items if i.text == "yes"), items[-1])  # decoded, moves nothing, asks nothing
+        streams = obs.streams_ended
+        await mic.play(str(warm.path))
+        mic.end_of_stream()
+        await obs.wait_stream_heard(streams, 30)
+        await obs.wait_all_settled(30)
         for it in items:
             lat = it.dlat if distributed else it.lat
             known, streams = set(obs.utterances), obs.streams_ended
@@ -748,10 +756,11 @@ def main() -> None:
         for k, v in series.items():
             print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
         motion = [i for i in items if i.motion]
-        missed = [i.text for i in motion if not isinstance(i.lat.get("first_command"), float)]
+        missed = [f"{i.text!r} heard {i.lat.get('heard', '')!r} -> {i.lat.get('outcome', '?')}" for i in motion
+                  if not isinstance(i.lat.get("first_command"), float)]
         others = ", ".join(f"{i.text!r} -> {i.lat.get('outcome', '?')}" for i in items if not i.motion)
         print(f"first command: {len(motion) - len(missed)} of {len(motion)} motion commands"
-              + (f"; MISSED: {missed}" if missed else "") + f"; not counted, no motion command by itself (the "
+              + (f"; MISSED (misheard or not acted on): {'; '.join(missed)}" if missed else "") + f"; not counted, no motion command by itself (the "
               f"dialog's decision; one may answer the question before it): {others}")
         print_split(items, "lat")
         print(f"speculative finals used: {info['speculative_hits']}")
