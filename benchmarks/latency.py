@@ -182,20 +182,31 @@ def close_deployment(bus, obs, up) -> None:
 
 
 class StageClock:
-    """When each utterance's dialog turn, plan and first actuator goal went out (benchmark instrumentation on the
-    bus, so the time between the parse and the first command can be split: dialog, controller, body)."""
+    """When each utterance's last pause candidate and its turn verdict, its dialog turn, plan and first actuator goal
+    went out (benchmark instrumentation on the bus: the VAD's end split into the pause, the ASR's decode of it and the
+    silence after; the time after the parse into dialog, controller and body)."""
 
     def __init__(self, bus) -> None:
         from vta_runtime import keys
 
         self.at: dict[str, dict[str, float]] = {}
-        self.subs = [bus.subscribe(k, on_message=self._on) for k in (keys.TURN, keys.PLAN, keys.GOAL)]
+        self.subs = [bus.subscribe(k, on_message=self._on)
+                     for k in (keys.PARTIAL_AUDIO, keys.TURN_VERDICT, keys.TURN, keys.PLAN, keys.GOAL)]
 
     def _on(self, key, msg) -> None:
         from vta_runtime import messages as m
+        from vta_runtime.actors.asr import is_pause_candidate
 
-        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
         uid = getattr(msg, "utterance_id", "")
+        if isinstance(msg, m.UtteranceAudio):
+            if uid and is_pause_candidate(msg):  # the last one before the end is the one that decided
+                self.at.setdefault(uid, {})["pause"] = time.monotonic()
+            return
+        if isinstance(msg, m.TurnVerdict):
+            if uid:
+                self.at.setdefault(uid, {})["verdict"] = time.monotonic()
+            return
+        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
         if stage and uid:
             self.at.setdefault(uid, {}).setdefault(stage, time.monotonic())
 
@@ -204,8 +215,9 @@ class StageClock:
             s.close()
 
 
-#: the stages timed from the true speech end, in order (the chart draws the first four)
-LAT_STAGES = ("vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
+#: the stages timed from the true speech end, in order (the chart draws vad_end, transcript, parse, first_command);
+#: pause: the VAD's last pause candidate (64 ms of silence) went out, verdict: the ASR's turn verdict on it came back
+LAT_STAGES = ("pause", "verdict", "vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
 
 
 async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -> dict:
@@ -224,6 +236,14 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         mic, asr = rt["mic"], rt["asr"]
     clock, stages = ChunkClock(bus), StageClock(bus)
     try:
+        # one recording first ("yes"), not counted: the first decode of a freshly loaded model (a `vta up` ASR process's) is
+        # seconds slower than the rest, which would tell of the start, not of the steady state measured here
+        warm = next((i for i in items if i.text == "yes"), items[-1])  # decoded, moves nothing, asks nothing
+        streams = obs.streams_ended
+        await mic.play(str(warm.path))
+        mic.end_of_stream()
+        await obs.wait_stream_heard(streams, 30)
+        await obs.wait_all_settled(30)
         for it in items:
             lat = it.dlat if distributed else it.lat
             known, streams = set(obs.utterances), obs.streams_ended
@@ -245,7 +265,8 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
                 (obs.utterances[u] for u in new), key=lambda r: bool(r.t_transcript))
             it.uid = rec.utterance_id
             at = stages.at.get(rec.utterance_id, {})
-            for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
+            for name, t in (("pause", at.get("pause")), ("verdict", at.get("verdict")),
+                            ("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
                             ("turn", at.get("turn")), ("plan", at.get("plan")), ("goal", at.get("goal")),
                             ("first_command", rec.t_first_command)):
                 if t:
@@ -598,7 +619,7 @@ def print_split(items: list[Item], which: str) -> None:
     done = [getattr(i, which) for i in items if i.motion and isinstance(getattr(i, which).get("first_command"), float)]
     if not done:
         return
-    parts = [f"speech end -> vad_end {pct([d['vad_end'] for d in done], 50):.0f}"]
+    parts = [f"speech end -> pause {pct([d['pause'] for d in done if 'pause' in d], 50):.0f}"]
     for a, b in zip(LAT_STAGES, LAT_STAGES[1:]):
         v = [d[b] - d[a] for d in done if isinstance(d.get(a), float) and isinstance(d.get(b), float)]
         parts.append(f"{a} -> {b} {pct(v, 50):.0f}")
@@ -758,10 +779,11 @@ def main() -> None:
         for k, v in series.items():
             print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
         motion = [i for i in items if i.motion]
-        missed = [i.text for i in motion if not isinstance(i.lat.get("first_command"), float)]
+        missed = [f"{i.text!r} heard {i.lat.get('heard', '')!r} -> {i.lat.get('outcome', '?')}" for i in motion
+                  if not isinstance(i.lat.get("first_command"), float)]
         others = ", ".join(f"{i.text!r} -> {i.lat.get('outcome', '?')}" for i in items if not i.motion)
         print(f"first command: {len(motion) - len(missed)} of {len(motion)} motion commands"
-              + (f"; MISSED: {missed}" if missed else "") + f"; not counted, no motion command by itself (the "
+              + (f"; MISSED (misheard or not acted on): {'; '.join(missed)}" if missed else "") + f"; not counted, no motion command by itself (the "
               f"dialog's decision; one may answer the question before it): {others}")
         print_split(items, "lat")
         print(f"speculative finals used: {info['speculative_hits']}")
