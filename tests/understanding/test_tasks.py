@@ -320,6 +320,21 @@ def test_a_message_is_taken_to_the_person(home):
     assert r.outcome == "reject" and not r.plan and r.reply.startswith("I don't know anyone called Bob")
     assert home.parse("tell Alex to stop").outcome == "confirm"  # a stop word: it asks before moving again
     assert home.parse("tell me that you love me").outcome == "reject"  # nobody to take it to
+    r = home.parse("find Alex and tell him dinner is ready")  # no "that": what nothing else understood
+    assert r.plan == [{"action": "navigate", "location": "alex"},
+                      {"action": "say", "text": "Alex, a message for you: Dinner is ready."}]
+    assert home.parse("find Alex and tell him the time").slots["about"] == "time"  # a question, no message
+
+
+def test_fetching_said_as_people_say_it(home):
+    # seen through `vta parse`: the first listed every object in the home; the second was refused
+    r = home.parse("can you bring me something to drink")
+    assert r.outcome == "act" and r.slots["category"] == "drink" and r.plan[1]["object"] == "water bottle"
+    r = home.parse("bring the apple to whoever is in the bedroom")
+    assert r.outcome == "act" and r.plan[-1] == {"action": "give", "recipient": "tracy"}
+    r = home.parse("go to the kitchen and tell me what is on the table")  # the kitchen's table
+    assert r.plan == [{"action": "navigate", "location": "kitchen"},
+                      {"action": "say", "text": "I see the red cup and the blue cup."}]
 
 
 def test_questions_people_ask_about_things(home):

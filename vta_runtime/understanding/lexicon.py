@@ -203,6 +203,9 @@ class Lexicon:
         ws: list[str] = []
         for w in words:
             ws.extend(self._repair(w))
+        for k in range(len(ws) - 1):  # "bring the apple to whoever is in the bedroom": the person there
+            if ws[k] in ("whoever", "whomever") and ws[k + 1] in ("is", "s"):
+                ws[k:k + 2] = ["the", "person"]
         for k in range(len(ws) - 1):  # "ask him there name": the homophone people write for "their"
             if ws[k] == "there" and ws[k + 1] in ("name", "names", "question", "questions", "pose", "gender"):
                 ws[k] = "their"
@@ -244,12 +247,6 @@ class Lexicon:
                 any(t.kind in ("object", "category", "thing", "person") for t in out[2:]) and \
                 not any(t.kind == "place" for t in out[2:]):  # "is there a coke in the kitchen": it goes and looks
             out[:2] = [Tok("qword", "how many", tuple(out[0].words + out[1].words))]  # "are there any apples": how many
-        k = next((i + 1 for i, t in enumerate(out) if t.kind == "qword" and t.value in ("what", "what's", "whats")), 0)
-        k += 1 if k and k < len(out) and out[k].text in ("is", "are") else 0
-        if k and k + 1 < len(out) and out[k].text in ("on", "in", "inside", "under", "at") and \
-                any(t.kind == "place" for t in out[k + 1:k + 4]) and ("objects",) in self.lex:
-            kind, value, extra = self.lex[("objects",)][0]  # "what is on the kitchen table": the objects there
-            out.insert(k, Tok(kind, value, ("objects",), dict(extra)))
         end = len(out) - (1 if out and out[-1].text == "now" else 0)
         if end >= 3 and out[end - 1].text in ("holding", "carrying") and any(t.text == "what" for t in out[:end - 2]):
             out[end - 1] = Tok("pquestion", "carrying", out[end - 1].words)  # "what is Alex holding (now)"
@@ -265,6 +262,12 @@ class Lexicon:
                 name = self._which_furniture(self._furniture_heads[t.text], out, by_objects=not to)
                 if name:
                     out[k] = Tok("place", name, t.words, {"room": False})
+        k = next((i + 1 for i, t in enumerate(out) if t.kind == "qword" and t.value in ("what", "what's", "whats")), 0)
+        k += 1 if k and k < len(out) and out[k].text in ("is", "are") else 0
+        if k and k + 1 < len(out) and out[k].text in ("on", "in", "inside", "under", "at") and \
+                any(t.kind == "place" for t in out[k + 1:k + 4]) and ("objects",) in self.lex:
+            kind, value, extra = self.lex[("objects",)][0]  # "what is on the kitchen table": the objects there
+            out.insert(k, Tok(kind, value, ("objects",), dict(extra)))
         return out
 
     def _which_furniture(self, names: list[str], toks: list[Tok], by_objects: bool) -> str:

@@ -335,6 +335,14 @@ class Parser(TextReading, Matching, Decision):
         return "You can say, for example: " + (", ".join(ex[:-1]) + " or " + ex[-1] if len(ex) > 1 else ex[0]) + "."
 
     def _parse_one(self, text, context, asr: float) -> ParseOutcome:
+        out = self._read_one(text, context, asr)
+        if out.outcome == "reject" and not out.understood and "tell" in self.domain.intents:
+            relay = read_relay(text, self.world, loose=True)  # "find Alex and tell him dinner is ready"
+            if relay is not None:
+                return self._from_task(text, relay, asr)
+        return out
+
+    def _read_one(self, text, context, asr: float) -> ParseOutcome:
         """One transcript: a stop-led clause is a stop; a self-correction replaces what it corrects; a task (people,
         described objects, questions, compositions) is read by the task parser; the rest by the templates."""
         if not isinstance(text, str) or not text.strip() or len(text) > self.settings.max_chars:

@@ -9,8 +9,11 @@ from .vocabulary import WorldView, normalize_name
 
 __all__ = ["read_relay"]
 
-_RELAY = re.compile(r"^\s*(?:please\s+|can you\s+|could you\s+)?(?P<verb>tell|let|ask|remind)\s+(?P<who>[a-z][\w'-]*)"
-                    r"(?:\s+know)?\s+(?P<how>that|to)\s+(?P<what>.+?)\s*[.!?]*\s*$", re.I)
+_RELAY = re.compile(r"^\s*(?:please\s+|can you\s+|could you\s+)?"
+                    r"(?:(?:go to|find|meet|look for)\s+(?P<first>[a-z][\w'-]*)\s*,?\s+and\s+)?"
+                    r"(?P<verb>tell|let|ask|remind)\s+(?P<who>[a-z][\w'-]*)"
+                    r"(?:\s+know)?\s+(?:(?P<how>that|to)\s+)?(?P<what>.+?)\s*[.!?]*\s*$", re.I)
+_PRONOUNS = frozenset({"him", "her", "them"})
 #: who a message is never passed to: the speaker, the robot, or someone only a pronoun names
 _NOT_SOMEONE = frozenset({"me", "us", "you", "yourself", "myself", "him", "her", "them", "it", "everyone",
                           "everybody", "someone", "somebody"})
@@ -18,22 +21,33 @@ _ROBOT_SAYS = {"you": "me", "your": "my", "yours": "mine", "yourself": "myself"}
 _STOP_WORDS = frozenset({"stop", "halt", "freeze", "pause", "wait"})
 
 
-def read_relay(text: str, world: WorldView) -> TaskResult | None:
-    """The message and its listener, or None when `text` is no message for someone else."""
+def read_relay(text: str, world: WorldView, loose: bool = False) -> TaskResult | None:
+    """The message and its listener, or None when `text` is no message for someone else. `loose`: also without
+    "that" ("find Alex and tell him dinner is ready"): only for words nothing else understood ("tell him the
+    time" is the time, not a message)."""
     m = _RELAY.match(text if isinstance(text, str) else "")
-    if m is None or m["who"].lower() in _NOT_SOMEONE:
+    if m is None:
         return None
-    verb, how, what = m["verb"].lower(), m["how"].lower(), m["what"].strip(" ,")
+    said_to = m["who"]
+    if said_to.lower() in _PRONOUNS and m["first"]:
+        said_to = m["first"]  # "find Alex and tell him ...": Alex
+    if said_to.lower() in _NOT_SOMEONE or (m["first"] and said_to != m["first"]
+                                           and normalize_name(m["first"]) != normalize_name(said_to)):
+        return None
+    verb, how, what = m["verb"].lower(), (m["how"] or "").lower(), m["what"].strip(" ,")
+    if not how and not loose:
+        return None
+    how = how or "that"
     if (verb == "let" and how != "that") or (verb == "ask" and how != "to") or not what:
         return None
-    who = normalize_name(m["who"])
+    who = normalize_name(said_to)
     slots = {"about": "message", "recipient": who}
     if who not in world.people:
-        if not m["who"][0].isupper():
+        if not said_to[0].isupper():
             return None  # "tell the person pointing left to follow you": a description, for the task parser
         known = ", ".join(p.title() for p in sorted(world.people)) or "nobody yet"
         return TaskResult("reject", "tell", slots, grounded=True,
-                          reply=f"I don't know anyone called {m['who']}. I know: {known}.")
+                          reply=f"I don't know anyone called {said_to}. I know: {known}.")
     name = who.title()
     if how == "that":
         said = f"{name}, a message for you: {what[0].upper()}{what[1:]}."

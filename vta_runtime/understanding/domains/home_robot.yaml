@@ -190,7 +190,7 @@ tasks:
     right_of: [to the right of, right of, on the right of, at the right of, the right of, to the right side of, right from]
   categories:
     tableware: [dishes, dish, dishware, crockery, tableware]
-    drink: [drinks, beverage, beverages, drink]
+    drink: [drinks, beverage, beverages, drink, something to drink, anything to drink]
     fruit: [fruits, fruit]
     food: [food, foods, snack, snacks]
     book: [books]
