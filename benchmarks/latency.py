@@ -182,20 +182,31 @@ def close_deployment(bus, obs, up) -> None:
 
 
 class StageClock:
-    """When each utterance's dialog turn, plan and first actuator goal went out (benchmark instrumentation on the
-    bus, so the time between the parse and the first command can be split: dialog, controller, body)."""
+    """When each utterance's last pause candidate and its turn verdict, its dialog turn, plan and first actuator goal
+    went out (benchmark instrumentation on the bus: the VAD's end split into the pause, the ASR's decode of it and the
+    silence after; the time after the parse into dialog, controller and body)."""
 
     def __init__(self, bus) -> None:
         from vta_runtime import keys
 
         self.at: dict[str, dict[str, float]] = {}
-        self.subs = [bus.subscribe(k, on_message=self._on) for k in (keys.TURN, keys.PLAN, keys.GOAL)]
+        self.subs = [bus.subscribe(k, on_message=self._on)
+                     for k in (keys.PARTIAL_AUDIO, keys.TURN_VERDICT, keys.TURN, keys.PLAN, keys.GOAL)]
 
     def _on(self, key, msg) -> None:
         from vta_runtime import messages as m
+        from vta_runtime.actors.asr import is_pause_candidate
 
-        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
         uid = getattr(msg, "utterance_id", "")
+        if isinstance(msg, m.UtteranceAudio):
+            if uid and is_pause_candidate(msg):  # the last one before the end is the one that decided
+                self.at.setdefault(uid, {})["pause"] = time.monotonic()
+            return
+        if isinstance(msg, m.TurnVerdict):
+            if uid:
+                self.at.setdefault(uid, {})["verdict"] = time.monotonic()
+            return
+        stage = {m.DialogTurn: "turn", m.Plan: "plan", m.ActionGoal: "goal"}.get(type(msg))
         if stage and uid:
             self.at.setdefault(uid, {}).setdefault(stage, time.monotonic())
 
@@ -204,8 +215,9 @@ class StageClock:
             s.close()
 
 
-#: the stages timed from the true speech end, in order (the chart draws the first four)
-LAT_STAGES = ("vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
+#: the stages timed from the true speech end, in order (the chart draws vad_end, transcript, parse, first_command);
+#: pause: the VAD's last pause candidate (64 ms of silence) went out, verdict: the ASR's turn verdict on it came back
+LAT_STAGES = ("pause", "verdict", "vad_end", "transcript", "parse", "turn", "plan", "goal", "first_command")
 
 
 async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -> dict:
@@ -224,6 +236,14 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
         mic, asr = rt["mic"], rt["asr"]
     clock, stages = ChunkClock(bus), StageClock(bus)
     try:
+        # one recording first ("yes"), not counted: the first decode of a freshly loaded model (a `vta up` ASR process's) is
+        # seconds slower than the rest, which would tell of the start, not of the steady state measured here
+        warm = next((i for i in items if i.text == "yes"), items[-1])  # decoded, moves nothing, asks nothing
+        streams = obs.streams_ended
+        await mic.play(str(warm.path))
+        mic.end_of_stream()
+        await obs.wait_stream_heard(streams, 30)
+        await obs.wait_all_settled(30)
         for it in items:
             lat = it.dlat if distributed else it.lat
             known, streams = set(obs.utterances), obs.streams_ended
@@ -245,7 +265,8 @@ async def run_latency(items: list[Item], tmp: Path, distributed: bool = False) -
                 (obs.utterances[u] for u in new), key=lambda r: bool(r.t_transcript))
             it.uid = rec.utterance_id
             at = stages.at.get(rec.utterance_id, {})
-            for name, t in (("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
+            for name, t in (("pause", at.get("pause")), ("verdict", at.get("verdict")),
+                            ("vad_end", rec.t_ref), ("transcript", rec.t_transcript), ("parse", rec.t_parse),
                             ("turn", at.get("turn")), ("plan", at.get("plan")), ("goal", at.get("goal")),
                             ("first_command", rec.t_first_command)):
                 if t:
@@ -431,6 +452,19 @@ def _pid_mb(pid: int | str | None, field_name: str) -> float:
     return float("nan")
 
 
+def _pss_mb(pid: int | str | None) -> float:
+    """Proportional set size of a process in MB (Linux): its private pages, and each shared page divided by the
+    number of processes that map it; NaN when it is not there."""
+    try:
+        with open(f"/proc/{pid}/smaps_rollup") as f:
+            for line in f:
+                if line.startswith("Pss:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
 # Runs `vta run ARGS` in this interpreter and prints the process's own peak RSS at exit. Not
 # getrusage(RUSAGE_CHILDREN) of a subprocess: a child forked from this benchmark starts with the
 # benchmark's own resident pages counted in its high-water mark, which made earlier runs report
@@ -463,6 +497,9 @@ def peak_rss_mb(tmp: Path, *extra: str) -> tuple[float, float]:
 
 async def _memory_child(tmp: Path) -> None:
     """Per-component memory: RSS deltas as the embedded runtime loads, then the demo's growth and peak (JSON)."""
+    from vta_runtime.hearing.memory import limit_malloc_arenas
+
+    limit_malloc_arenas()  # as `vta run` does, first thing
     rows: list[tuple[str, float]] = []
     last = _proc_mb("VmRSS")
 
@@ -475,10 +512,13 @@ async def _memory_child(tmp: Path) -> None:
     from vta_runtime.runtime import EMBEDDED_ORDER, EmbeddedRuntime
 
     rows.append(("python, numpy, msgspec, zenoh, the runtime", last))
+    from vta_runtime.hearing.models import lazy_pyav
+
+    lazy_pyav()  # as the ASR does: PyAV only when a file needs FFmpeg
     import ctranslate2  # noqa: F401
     import faster_whisper  # noqa: F401
     import onnxruntime  # noqa: F401
-    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper)")
+    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper; PyAV on first use)")
     from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
 
     SileroVAD()
@@ -497,20 +537,24 @@ async def _memory_child(tmp: Path) -> None:
     mark("growth while running the demo (decoder buffers, recording, caches)")
     peak = _proc_mb("VmHWM")
     spotter = _pid_mb(rt["asr"].spotter_pid, "VmHWM")
+    # the two processes share the pages of the same libraries and files (CTranslate2, onnxruntime, numpy, python):
+    # RSS counts them in each, the proportional set size once
+    pss = _pss_mb("self") + _pss_mb(rt["asr"].spotter_pid)
     await rt.close()
-    print(json.dumps({"rows": rows, "peak_mb": peak, "spotter_mb": spotter}))
+    print(json.dumps({"rows": rows, "peak_mb": peak, "spotter_mb": spotter, "pss_mb": pss}))
 
 
-def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float, float]:
-    """(rows of the main process, its peak, the spotter process's peak)."""
+def memory_table(tmp: Path) -> tuple[list[tuple[str, float]], float, float, float]:
+    """(rows of the main process, its peak, the spotter process's peak, both processes' PSS after the demo)."""
     proc = subprocess.run([sys.executable, __file__, "--memory-child", str(tmp)], capture_output=True, text=True,
                           timeout=300)
     try:
         out = json.loads(proc.stdout.strip().splitlines()[-1])
-        return [tuple(r) for r in out["rows"]], out["peak_mb"], out.get("spotter_mb", float("nan"))
+        return ([tuple(r) for r in out["rows"]], out["peak_mb"], out.get("spotter_mb", float("nan")),
+                out.get("pss_mb", float("nan")))
     except (IndexError, ValueError, KeyError):
         print(proc.stderr[-2000:], file=sys.stderr)
-        return [], float("nan"), float("nan")
+        return [], float("nan"), float("nan"), float("nan")
 
 
 async def _idle_child(seconds: float) -> None:
@@ -575,7 +619,7 @@ def print_split(items: list[Item], which: str) -> None:
     done = [getattr(i, which) for i in items if i.motion and isinstance(getattr(i, which).get("first_command"), float)]
     if not done:
         return
-    parts = [f"speech end -> vad_end {pct([d['vad_end'] for d in done], 50):.0f}"]
+    parts = [f"speech end -> pause {pct([d['pause'] for d in done if 'pause' in d], 50):.0f}"]
     for a, b in zip(LAT_STAGES, LAT_STAGES[1:]):
         v = [d[b] - d[a] for d in done if isinstance(d.get(a), float) and isinstance(d.get(b), float)]
         parts.append(f"{a} -> {b} {pct(v, 50):.0f}")
@@ -735,10 +779,11 @@ def main() -> None:
         for k, v in series.items():
             print(f"true speech end -> {k:13s}: p50 {pct(v, 50):6.0f} ms  p95 {pct(v, 95):6.0f} ms  (n={len(v)})")
         motion = [i for i in items if i.motion]
-        missed = [i.text for i in motion if not isinstance(i.lat.get("first_command"), float)]
+        missed = [f"{i.text!r} heard {i.lat.get('heard', '')!r} -> {i.lat.get('outcome', '?')}" for i in motion
+                  if not isinstance(i.lat.get("first_command"), float)]
         others = ", ".join(f"{i.text!r} -> {i.lat.get('outcome', '?')}" for i in items if not i.motion)
         print(f"first command: {len(motion) - len(missed)} of {len(motion)} motion commands"
-              + (f"; MISSED: {missed}" if missed else "") + f"; not counted, no motion command by itself (the "
+              + (f"; MISSED (misheard or not acted on): {'; '.join(missed)}" if missed else "") + f"; not counted, no motion command by itself (the "
               f"dialog's decision; one may answer the question before it): {others}")
         print_split(items, "lat")
         print(f"speculative finals used: {info['speculative_hits']}")
@@ -816,17 +861,20 @@ def main() -> None:
         print(f"ASR real-time factor (our Transcriber, short window, whole recordings): {rtf:.3f}")
         summary.append(f"RTF {rtf:.3f}")
     if "memory" in only:
-        rows, peak, spot_peak = memory_table(tmp)
+        rows, peak, spot_peak, pss = memory_table(tmp)
         print("memory of the embedded runtime, RSS added by each part as it loads (MB):")
         for name, mb in rows:
             print(f"  {mb:7.1f}  {name}")
         print(f"  {peak:7.1f}  peak of the main process (the demo, recorder on)")
         print(f"  {spot_peak:7.1f}  peak of the stop spotter's own process (its VAD and tiny.en; not in the above)")
+        print(f"  {pss:7.1f}  both processes after the demo, shared library pages counted once (PSS)")
         rss, spot = peak_rss_mb(tmp)
         rss_nr, spot_nr = peak_rss_mb(tmp, "--no-record")
         print(f"peak RSS of `vta run --fast` (demo): {rss:.0f} MB (+ the spotter process {spot:.0f} MB = {rss + spot:.0f}"
               f" MB); with --no-record: {rss_nr:.0f} MB (+ {spot_nr:.0f} = {rss_nr + spot_nr:.0f} MB)")
-        summary.append(f"RSS {rss:.0f} MB [{ok(rss <= TARGETS['rss_mb'])}] (+ spotter process {spot:.0f} MB)")
+        # the robot is both processes: the target holds for their sum
+        summary.append(f"RSS {rss + spot:.0f} MB [{ok(rss + spot <= TARGETS['rss_mb'])}] (main {rss:.0f} + spotter "
+                       f"process {spot:.0f} MB; --no-record {rss_nr + spot_nr:.0f} MB)")
     if "idle" in only:
         cpu, spot = idle_cpu()
         print(f"idle CPU, mic + VAD listening: {cpu:.1f}% of one core; the stop spotter's process listening too: "

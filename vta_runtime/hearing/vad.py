@@ -17,6 +17,9 @@ _QUIET_P = 0.15
 
 def silero_model_path() -> str:
     """Path of silero_vad_v6.onnx shipped in faster_whisper/assets."""
+    from .models import lazy_pyav
+
+    lazy_pyav()
     import faster_whisper
 
     return os.path.join(os.path.dirname(faster_whisper.__file__), "assets", "silero_vad_v6.onnx")
