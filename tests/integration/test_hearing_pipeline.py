@@ -82,8 +82,10 @@ async def test_stop_in_a_long_utterance_halts_a_navigating_robot(tmp_path):
     async with Pipeline(tmp_path, humanoid_fast=False) as p:
         uid = operator.send_text(p.bus, "go to the bedroom", observer=p.obs)
         await asyncio.wait_for(p.obs.first_command_seen.wait(), 30)
+        # under load the body may take more than a second to plan and set off: wait for it (the stop must find it
+        # moving), as for an event; a second on its way, as before
+        assert await until(lambda: p.obs.robot.speed > 0.1, 15), "the robot is not navigating"
         await asyncio.sleep(1.0)
-        assert p.obs.robot.speed > 0.1, "the robot is not navigating"
         await p.by["mic"].play(path)
         await p.obs.wait_all_settled(30)
         stops = [(t, s) for t, s in p.seen if isinstance(s, m.EStop)]
