@@ -38,7 +38,8 @@ def test_an_imported_grammar_judges_its_orders(coffee, heard, verdict, wait):
     ("move forward", CONTINUABLE, None),  # "... two meters": a number would change the motion
     # what may follow only narrows a command acted on as it stands ("... from the table"): ends soon
     ("pick up the red cup", CONTINUABLE, TurnEnd.SETTLE_MS), ("bring me the blue book", CONTINUABLE, TurnEnd.SETTLE_MS),
-    ("move forward two meters", CONTINUABLE, TurnEnd.SETTLE_MS),  # the number said, no optional slot left open
+    ("move forward two meters", COMPLETE, None),  # the number said: a wording nothing follows ("forward 2" is no
+    # "forwards")
     ("bring me the cup", OPEN, None),  # which cup: more is coming, or the robot asks
     ("the blue one", UNKNOWN, None), ("kitchen", UNKNOWN, None), ("yes", UNKNOWN, None),
     ("tell me a story", UNKNOWN, None),  # (no command: a joke is one now)

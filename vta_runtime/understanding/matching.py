@@ -393,8 +393,10 @@ class Matching:
             elif len(r[0].split()) == n and min(word_similarity(a, b) for a, b in
                                                 zip(words[i:i + n], r[0].split())) < st.loose_cutoff:
                 continue  # a word of another sound in a multi-word value ("was soy milk" is no "some soy milk")
-            if any(ch.isdigit() for ch in r[0]) and not any(ch.isdigit() for ch in ph):
-                continue  # a value's number is heard as a number, never made up ("once" is no "8 ounce")
+            if any(ch.isdigit() for ch in r[0]) != any(ch.isdigit() for ch in ph):
+                # a value's number is heard as a number, never made up ("once" is no "8 ounce"), and a number heard
+                # is no part of a value without one ("forward 1" is no "forwards": 'move forward 1 m' moves 1 m)
+                continue
             value_words = r[0].split()
             if len(value_words) > n and max(word_similarity(value_words[-1], b) for b in words[i:i + n]) \
                     < st.loose_cutoff:
