@@ -281,7 +281,13 @@ class Robot:
         assert self.obs is not None
         if not await self.obs.wait_settled(utterance_id, timeout):
             raise TimeoutError(f"utterance {utterance_id} did not settle in {timeout:g} s")
-        return self.obs.utterances[utterance_id]
+        rec = self.obs.utterances[utterance_id]
+        if rec.plan_status:
+            # `state` after the plan's end: the body's states and the controller's result travel apart, so the
+            # latest state here may be from before it (the room read as "hallway" right after "succeeded")
+            for _ in range(2):
+                await self.obs.state_changed(0.5)
+        return rec
 
     async def say(self, text: str, timeout: float = 180.0) -> UtteranceRecord:
         """A typed command (it skips the ASR); what became of it once it settled."""
