@@ -53,8 +53,7 @@ async def test_robots_sharing_a_process_obey_only_their_own_commands(tmp_path):
 
 
 #: real speakers' "stop" (Speech Commands) that tiny.en hears as "Start" on some looks (563aa4e6_nohash_2, heard as
-#: "Start" on every look, is caught only by scoring the stop word in the place of the word heard: hearing/stop.py
-#: rival_min_p; benchmarks/latency.py --only false_stops)
+#: "Start" on most, is missed even by one robot alone: benchmarks/latency.py --only false_stops)
 HARD_STOPS = ("1eddce1d_nohash_3.wav", "988e2f9a_nohash_0.wav", "6a27a9bf_nohash_0.wav")
 
 
