@@ -136,28 +136,3 @@ def test_stop_stream_takes_a_last_look_when_speech_closes_before_a_slow_check_he
     st.end()  # ... and the VAD's end, before that check is back
     assert st.due() and st.take().size >= 13 * 512
     assert not st.due()
-
-
-def stream_stops(spotter, x: np.ndarray) -> bool:
-    """The stop path as the spotter process runs it (its own VAD opens a StopStream) on x played by the mic
-    (0.3 s of silence before, 1 s after), every due check run: True if one heard a stop."""
-    from vta_runtime.hearing.spotter import StopListener
-
-    y = np.concatenate([np.zeros(4800, np.float32), x, np.zeros(16000, np.float32)])
-    ls = StopListener()
-    for i in range(0, y.size, 512):
-        ls.feed(y[i:i + 512])
-        if ls.due() and spotter.check_audio(ls.take()):
-            return True
-    return False
-
-
-def test_the_stop_path_hears_every_real_stop_and_no_other_word(spotter):
-    """Eight real speakers' "stop": each is heard, also those tiny.en hears as "Start" on every look (1eddce1d,
-    563aa4e6: the stop word scored in the place of the word heard all but ties it); 28 other real words are not."""
-    heard = {name: stream_stops(spotter, x) for name, x in clips("stop")}
-    assert all(heard.values()), heard
-    others = [(f"{w}/{name}", x) for w in [w for w in ROBOT_WORDS if w != "stop"] + ["bird", "tree"]
-              for name, x in clips(w)[:4]]
-    false = [name for name, x in others if stream_stops(spotter, x)]
-    assert not false, false

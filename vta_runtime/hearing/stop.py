@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import collections
-import math
 import os
 import re
 import threading
@@ -69,16 +68,6 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
         most looks), synthesized 8/8, false stops 2/347 (the 290 other real words, 2 noise clips, 31 picovoice
         orders, 24 synthesized commands): "seven" of speaker 51055bda heard "Stop him.", one order "Can I get a
         stop?"; the settings before (2 threads, a Silero pass) stop on the same two.
-    rival_min_p / rival_ratio: a clearly heard word alone (the check's whole transcript one word, at least
-        min_confidence) that is no stop word is scored against each single stop word forced in its place
-        (`Transcriber.transcribe(rivals=...)`): a stop word at least rival_min_p likely and at least rival_ratio
-        as likely as the word heard counts as heard (safety wins the tie). tiny.en hears some speakers' "stop"
-        as "Start" at every look, with "Stop" all but as likely (Speech Commands 563aa4e6_nohash_2: P 0.32 vs
-        0.33, 0.18 vs 0.17; 1eddce1d_nohash_3: 0.27 vs 0.22). Measured offline on every due check of the 300
-        shared Speech Commands clips and 62 picovoice orders: the real stops' "Start" looks scored the stop
-        word at 0.16-0.33; of the other words heard alone at least min_confidence, the likeliest stop word was
-        0.12 ("Up"), 0.07 ("Die", "Done"), 0.04 ("Down"). Only a word alone: within a sentence the words
-        before decide what it is ("a triple shot" is heard "a triple stop" on some looks already).
     prompt: bias prompt of the light audio check. A short command list measured best on the real
         Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
         demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
@@ -90,8 +79,6 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
     last_words: int = 2
     prompt: str = "Stop. Go. Turn left. Turn right. Yes. No. Go to the kitchen."
     max_new_tokens: int = 8
-    rival_min_p: float = 0.15
-    rival_ratio: float = 0.5
 
 
 class StopSpotter:
@@ -173,24 +160,9 @@ class StopSpotter:
             if self._own and not self.transcriber.loaded:
                 self.load()
             res = self.transcriber.transcribe(x, partial=True, use_prompt=not self._own or bool(self.settings.prompt),
-                                              max_new_tokens=self.settings.max_new_tokens, rivals=self._rivals)
+                                              max_new_tokens=self.settings.max_new_tokens)
             self.last = res
-        if not (res.is_speech and res.confidence >= self.settings.min_confidence):
-            return False
-        return self._heard_last(res.text) or self._rival_won(res)
-
-    def _rivals(self, res: AsrResult) -> list[str]:
-        """The stop words to score in the place of a clearly heard word alone that is no stop (else none)."""
-        words = _WORD.findall(res.text.lower().replace("\u2019", "'"))
-        if res.confidence < self.settings.min_confidence or len(words) != 1 or self.find(res.text):
-            return []
-        cap = res.text.strip()[:1].isupper()
-        return [w.capitalize() if cap else w for w in sorted(self._singles)]
-
-    def _rival_won(self, res: AsrResult) -> bool:
-        s = self.settings
-        return any(lp >= math.log(s.rival_min_p) and lp - heard >= math.log(s.rival_ratio)
-                   for _, lp, heard in res.rival_scores)
+        return res.is_speech and res.confidence >= self.settings.min_confidence and self._heard_last(res.text)
 
 
 class StopStream:
