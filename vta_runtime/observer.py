@@ -182,7 +182,9 @@ class RunObserver:
             case m.Transcript(partial=True):
                 self.record(uid).partials.append(msg.text)
             case m.Transcript():
-                rec = self.record(uid, msg.source)
+                # heard audio, whichever comes first: the ASR's final (a speculative one is out when the turn
+                # ends) or the VAD's utterance (was "asr": the HTTP execution then showed no transcription)
+                rec = self.record(uid, "audio")
                 rec.transcript, rec.confidence, rec.t_transcript = msg.text, round(msg.confidence, 3), now
             case m.UtteranceDropped():
                 rec = self.record(uid)
