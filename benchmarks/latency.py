@@ -731,6 +731,30 @@ def endpointing(items: list[Item], rounds: int = 2) -> dict[str, dict[str, list[
     return out
 
 
+def parse_overrides(kvs: list[str], settings_type: type, flag: str) -> dict[str, object]:
+    """--asr / --vad KEY=VALUE arguments as a settings table for the actor, checked against its settings record
+    (a missing '=', an unknown key, a value of the wrong type or out of range: ValueError, saying which and why).
+    A VALUE that reads as JSON (a number, true/false, a list, a quoted string) is taken as that, else as a string."""
+    from vta_runtime.actor import load_settings
+    from vta_runtime.errors import SettingsError
+
+    table: dict[str, object] = {}
+    for kv in kvs:
+        k, eq, v = kv.partition("=")
+        k = k.strip()
+        if not eq or not k:
+            raise ValueError(f"{flag} takes KEY=VALUE (e.g. {flag} pause_ms=32), got {kv!r}")
+        try:
+            table[k] = json.loads(v)
+        except ValueError:
+            table[k] = v
+    try:
+        load_settings(settings_type, table, origin=flag)
+    except SettingsError as e:
+        raise ValueError(str(e)) from None
+    return table
+
+
 #: [actors.asr] / [actors.vad] settings for the run (--asr / --vad key=value)
 ASR_OVERRIDES: dict[str, object] = {}
 VAD_OVERRIDES: dict[str, object] = {}
@@ -756,10 +780,15 @@ def main() -> None:
     if args.memory_child:
         asyncio.run(_memory_child(Path(args.memory_child)))
         return
-    for table, kvs in ((ASR_OVERRIDES, args.asr), (VAD_OVERRIDES, args.vad)):
-        for kv in kvs:
-            k, _, v = kv.partition("=")
-            table[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
+    from vta_runtime.actors.asr import AsrActorSettings
+    from vta_runtime.actors.vad import VadSettings
+
+    for table, kvs, flag, kind in ((ASR_OVERRIDES, args.asr, "--asr", AsrActorSettings),
+                                   (VAD_OVERRIDES, args.vad, "--vad", VadSettings)):
+        try:
+            table.update(parse_overrides(kvs, kind, flag))
+        except ValueError as e:
+            ap.error(str(e))
     only = set(args.only.split(",")) if args.only else set(SECTIONS)
     unknown = only - set(SECTIONS)
     if unknown:

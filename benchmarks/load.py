@@ -665,9 +665,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--stop", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
-    for kv in a.asr:
-        k, _, v = kv.partition("=")
-        ASR_OVERRIDES[k] = json.loads(v) if v[:1] in "0123456789-tf[{\"" else v
+    from latency import parse_overrides
+
+    from vta_runtime.actors.asr import AsrActorSettings
+
+    try:
+        ASR_OVERRIDES.update(parse_overrides(a.asr, AsrActorSettings, "--asr"))
+    except ValueError as e:
+        ap.error(str(e))
     if a.worker:
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
         creds = json.loads(a.creds)
