@@ -1,6 +1,10 @@
 """Fast, domain-biased Whisper ASR: short encoder windows, bounded greedy decoding, confidence and a non-speech guard."""
 from __future__ import annotations
 
+import contextlib
+import functools
+import heapq
+import itertools
 import logging
 import math
 import re
@@ -222,6 +226,51 @@ _MODELS_LOCK = threading.Lock()
 MODEL_WORKERS = 2
 
 
+class _Turns:
+    """Whose model call runs next among the Transcribers of this process that share one model (the robots of a fleet
+    in one process, each with its own ASR): one call at a time, the most urgent waiting one first.
+
+    On a machine of few cores two decodes at once each take about twice as long as one alone (measured with three
+    robots on 2 cores: benchmarks/load.py --actors), so a robot whose turn waits on its pause candidate's words waited
+    for another robot's beam search or rescoring to share the cores with it. One at a time, in order of urgency
+    (`transcribe`'s stages: the decode a turn waits for, then a beam after a greedy decode that was not kept, then
+    rescoring and word timing, then partials; within one stage, the shortest audio first, then first come), each call
+    has the cores to itself and the short, urgent ones are not held up by the long ones. The stop spotter is no
+    user of these turns: its Transcriber has a model of its own (one thread)."""
+
+    def __init__(self) -> None:
+        self._cv = threading.Condition()
+        self._busy = False
+        self._waiting: list[tuple[int, float, int]] = []  # heap of (stage, audio seconds, arrival)
+        self._arrivals = itertools.count()
+
+    @contextlib.contextmanager
+    def turn(self, stage: int, audio_s: float):
+        me = (stage, audio_s, next(self._arrivals))
+        with self._cv:
+            heapq.heappush(self._waiting, me)
+            while self._busy or self._waiting[0] != me:
+                self._cv.wait()
+            heapq.heappop(self._waiting)
+            self._busy = True
+        try:
+            yield
+        finally:
+            with self._cv:
+                self._busy = False
+                self._cv.notify_all()
+
+
+#: stages of `transcribe`, in order of urgency (`_Turns`)
+_FIRST, _BEAM, _AFTER, _PARTIAL = 0, 1, 2, 3
+_TURNS: dict[int, _Turns] = {}
+
+
+def _model_turns(model) -> _Turns:
+    with _MODELS_LOCK:
+        return _TURNS.setdefault(id(model), _Turns())
+
+
 def _shared_model(path: str, device: str, compute: str, cpu_threads: int):
     """One faster-whisper model per (folder, device, compute type, threads) and process."""
     lazy_pyav()
@@ -240,8 +289,8 @@ class Transcriber:
     """faster-whisper/CTranslate2 Whisper with a short encoder window. Thread-safe (one call at a time).
 
     Transcribers of one process with the same model, device and thread count share the weights
-    (`MODEL_WORKERS` CTranslate2 workers); each keeps its own prompt and lock, so two of them decode
-    at the same time.
+    (`MODEL_WORKERS` CTranslate2 workers); each keeps its own prompt and lock, and their model calls take turns
+    (`_Turns`: one at a time, the most urgent stage first).
 
     load() loads the model (not at construction: no work until asked); transcribe() loads on first use.
     """
@@ -281,6 +330,7 @@ class Transcriber:
         # int8 on a CPU: load the model's int8 copy (the same weights, without CTranslate2's float copies at load)
         path = int8_copy(self.model_path, s.cache_dir) if (device, compute) == ("cpu", "int8") else self.model_path
         self._model = _shared_model(str(path), device, compute, s.cpu_threads)
+        self._turns = _model_turns(self._model)
         self.device = device
         self.multilingual = self._model.model.is_multilingual
         if not self.multilingual and s.language not in ("en", "auto"):
@@ -377,8 +427,12 @@ class Transcriber:
         # Whisper only sees 30 s at a time; longer audio (rare: the endpointer caps utterances) goes window by window.
         starts = range(0, x.size, _FULL_FRAMES * _HOP)
         first = keep_greedy is not None and not partial and s.beam_size > 1 and len(starts) == 1
-        parts = [self._decode(x[i:i + _FULL_FRAMES * _HOP], use_prompt, window, max_new_tokens, res,
-                              beam=1 if first else None) for i in starts]
+        turn = functools.partial(self._turns.turn, audio_s=audio_s)
+        parts = []
+        for i in starts:
+            with turn(_PARTIAL if partial else _FIRST):
+                parts.append(self._decode(x[i:i + _FULL_FRAMES * _HOP], use_prompt, window, max_new_tokens, res,
+                                          beam=1 if first else None))
         self._fill(res, parts)
         if first:
             try:
@@ -386,15 +440,17 @@ class Transcriber:
             except Exception as e:  # the caller's code: the beam decides then
                 log.warning("keep_greedy callback failed: %s: %s", type(e).__name__, e)
             if not res.greedy:  # the beam, on the same encoder output
-                parts = [self._decode(x, use_prompt, window, max_new_tokens, res, enc=parts[0]["enc"])]
+                with turn(_BEAM):
+                    parts = [self._decode(x, use_prompt, window, max_new_tokens, res, enc=parts[0]["enc"])]
                 self._fill(res, parts)
         self._on_text(on_text, res)
         if not res.is_speech or res.greedy:
             pass
         elif rescore is not None and not partial and len(parts) == 1:
-            self._rescore(res, rescore, *parts[0]["enc"])
+            self._rescore(res, rescore, *parts[0]["enc"], turn=turn)
         if words and res.is_speech and len(parts) == 1:
-            self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
+            with turn(_AFTER):
+                self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
         return res
 
     def _fill(self, res: AsrResult, parts: list[dict]) -> None:
@@ -485,7 +541,7 @@ class Transcriber:
         return {"text": texts[0], "avg_logprob": float(avg), "no_speech_prob": float(out.no_speech_prob),
                 "alternatives": texts[1:], "enc": (enc, n // 2)}
 
-    def _rescore(self, res: AsrResult, rescore, enc, frames: int) -> None:
+    def _rescore(self, res: AsrResult, rescore, enc, frames: int, turn=None) -> None:
         """Score candidate sentences against this utterance's encoder output (caller holds the lock)."""
         import ctranslate2
 
@@ -515,7 +571,8 @@ class Transcriber:
         # the 90th percentile of out-of-domain ones); the full prompt costs 8x a bare decode, 24 tokens 3x
         prompt = self._prompt_ids[-self.settings.rescore_prompt_tokens:] if self.settings.rescore_prompt_tokens else []
         start = ([tok.sot_prev] + prompt if prompt else []) + list(tok.sot_sequence) + [tok.no_timestamps]
-        out = self._model.model.align(batch, start, [ids[k] for k in keep], frames)
+        with turn(_AFTER) if turn is not None else contextlib.nullcontext():
+            out = self._model.model.align(batch, start, [ids[k] for k in keep], frames)
         lp = {k: float(np.mean(np.log(np.maximum(np.asarray(r.text_token_probs[:-1], np.float64), 1e-12))))
               for k, r in zip(keep, out)}
         ranked = sorted(((lp[k] - lp[0], texts[k]) for k in keep if k), reverse=True)
