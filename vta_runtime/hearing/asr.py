@@ -19,6 +19,7 @@ from collections.abc import Callable
 
 from .audio import SAMPLE_RATE, AudioError, as_float32_pcm
 from .models import int8_copy, lazy_pyav, resolve_model
+from .vad import FRAME as _VAD_FRAME
 
 __all__ = ["AsrSettings", "AsrResult", "Transcriber", "build_prompt"]
 
@@ -26,6 +27,7 @@ log = logging.getLogger(__name__)
 
 _HOP = 160  # mel hop: 100 frames a second
 _FULL_FRAMES = 3000  # Whisper's 30 s window
+_GATE_HEAD_FRAMES = 25  # the non-speech gate looks at the first 0.8 s first (Transcriber._heard_speech)
 # Whisper's well-known outputs on non-speech; dropped when the audio itself looks weak.
 _HALLUCINATIONS = {"you", "thank you", "thanks for watching", "thank you for watching", "bye", "so",
                    "please subscribe", "the end", "okay", "oh", "uh", "um", "hmm"}
@@ -421,7 +423,7 @@ class Transcriber:
         if audio_s < 0.1:
             res.reason = "too short"
             return res
-        if s.vad_gate_s > 0 and self._vad.speech_seconds(x) < s.vad_gate_s:
+        if s.vad_gate_s > 0 and not self._heard_speech(x):
             res.reason = "no speech (vad)"
             return res
         # Whisper only sees 30 s at a time; longer audio (rare: the endpointer caps utterances) goes window by window.
@@ -452,6 +454,17 @@ class Transcriber:
             with turn(_AFTER):
                 self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
         return res
+
+    def _heard_speech(self, x: np.ndarray) -> bool:
+        """Whether Silero hears at least settings.vad_gate_s of speech in x (a clip of its own, fresh state). Its first
+        _GATE_HEAD_FRAMES (0.8 s) are asked first, and decide for nearly every utterance: the same frames from the same fresh state
+        have the same probabilities in the whole clip, so speech there is speech in the whole (the whole is run only
+        when not). The gate is on the way of every pause candidate's verdict: Silero over a 2 s utterance took 5-10 ms
+        (62 frames), over its first 0.8 s 2 ms."""
+        g, head = self.settings.vad_gate_s, _GATE_HEAD_FRAMES * _VAD_FRAME
+        if x.size > head and self._vad.speech_seconds(x[:head]) >= g:
+            return True
+        return self._vad.speech_seconds(x) >= g
 
     def _fill(self, res: AsrResult, parts: list[dict]) -> None:
         """The result's text, scores and judgement from the decoded windows."""
