@@ -485,7 +485,9 @@ def is_pause_candidate(msg: m.UtteranceAudio) -> bool:
     """A partial whose speech ended before its audio does: the VAD's pause event (a final candidate).
 
     Growing partials end at the current time (t_end = end of audio); a pause candidate carries the
-    estimated end of speech, pause_ms before the end of its audio.
+    estimated end of speech, pause_ms (at least one 32 ms frame) before the end of its audio. (The margin was 50 ms:
+    the pause after one silent frame, `--vad pause_ms=32`, was taken for a growing partial, neither decoded nor
+    judged, and its turn waited the verdict's 1.5 s out.)
     """
     audio_end = msg.t_start + len(msg.pcm) / 4 / 16000.0
-    return msg.partial and msg.t_end < audio_end - 0.05
+    return msg.partial and msg.t_end < audio_end - 0.016
