@@ -27,6 +27,10 @@ log = logging.getLogger(__name__)
 
 _HOP = 160  # mel hop: 100 frames a second
 _FULL_FRAMES = 3000  # Whisper's 30 s window
+#: candidates scored in one decoder call (`Transcriber._rescore`): the scores are the same whatever the batch (measured:
+#: 12 candidates at once or 4, 3, 1 at a time, identical log-probabilities), and between two calls another
+#: Transcriber's urgent decode may take its turn (`_Turns`)
+_RESCORE_BATCH = 4
 _GATE_HEAD_FRAMES = 25  # the non-speech gate looks at the first 0.8 s first (Transcriber._heard_speech)
 # Whisper's well-known outputs on non-speech; dropped when the audio itself looks weak.
 _HALLUCINATIONS = {"you", "thank you", "thanks for watching", "thank you for watching", "bye", "so",
@@ -578,14 +582,17 @@ class Transcriber:
         if 0 not in keep:
             return
         a = np.asarray(enc if enc.device == "cpu" else enc.to_device(ctranslate2.Device.cpu))
-        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(keep), axis=0)))
         # a short piece of the bias prompt: without one the decoder is unsure what kind of speech this is, and the
         # margins separate commands from other speech far worse (measured: 39% vs 88% of right candidates above
         # the 90th percentile of out-of-domain ones); the full prompt costs 8x a bare decode, 24 tokens 3x
         prompt = self._prompt_ids[-self.settings.rescore_prompt_tokens:] if self.settings.rescore_prompt_tokens else []
         start = ([tok.sot_prev] + prompt if prompt else []) + list(tok.sot_sequence) + [tok.no_timestamps]
-        with turn(_AFTER) if turn is not None else contextlib.nullcontext():
-            out = self._model.model.align(batch, start, [ids[k] for k in keep], frames)
+        out = []
+        for i in range(0, len(keep), _RESCORE_BATCH):
+            part = keep[i:i + _RESCORE_BATCH]
+            batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(part), axis=0)))
+            with turn(_AFTER) if turn is not None else contextlib.nullcontext():
+                out += self._model.model.align(batch, start, [ids[k] for k in part], frames)
         lp = {k: float(np.mean(np.log(np.maximum(np.asarray(r.text_token_probs[:-1], np.float64), 1e-12))))
               for k, r in zip(keep, out)}
         ranked = sorted(((lp[k] - lp[0], texts[k]) for k in keep if k), reverse=True)
