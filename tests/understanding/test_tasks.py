@@ -346,3 +346,31 @@ def test_questions_people_ask_about_things(home):
     for text, answer in said.items():
         r = home.parse(text)
         assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+
+
+def test_a_word_two_pieces_of_furniture_share_is_asked_about(home):
+    """'the table' in a home with a kitchen table and a coffee table: which one, not "I don't know a place called
+    'table'"; the answer names one ("the kitchen one") and that one is meant, not the kitchen."""
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("go to the table", 0.0)
+    assert t.action == "ask" and t.reply == "Which table: the coffee table or the kitchen table?"
+    t = d.on_utterance("the kitchen one", 1.0)
+    assert t.action == "execute" and t.plan == [{"action": "navigate", "location": "kitchen table"}]
+    t = d.on_utterance("put the apple on the table", 2.0)
+    assert t.action == "ask" and t.reply.startswith("Which table")
+    t = d.on_utterance("the coffee table", 3.0)
+    assert t.action == "execute" and t.plan[-1] == {"action": "place", "target": "coffee table"}
+
+
+def test_which_one_is_asked_where_a_named_source_narrows_nothing(home):
+    """'pick up the cup from the table': both cups stand on the kitchen table; the question is which cup (was
+    "I don't know an object called 'cup from table'")."""
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("pick up the cup from the table", 0.0)
+    assert t.action == "ask" and t.reply == "The red cup or the blue cup?"
+    t = d.on_utterance("the blue one", 1.0)
+    assert t.action == "execute" and t.plan[-1] == {"action": "pick", "object": "cup", "color": "blue"}

@@ -51,10 +51,24 @@ class Decision:
                 out.reply = f"Which {word} do you mean? I can't tell that from '{val}'; please name it" + \
                     (f", for example: {or_list(known[:3], 'or')}." if known else ".")
                 return out
+            several = self._same_named(name, tname, val) if word == "place" else []
+            if several:  # "go to the table" with a kitchen table and a coffee table: which one
+                out.reply = f"Which {val}: {or_list([f'the {n}' for n in several], 'or')}?"
+                out.choices = several
+                return out
             out.reply = f"I don't know {'an' if word[0] in 'aeiou' else 'a'} {word} called '{val}'." + \
                 (f" I know: {', '.join(known)}." if known else "")
             return out
         return self.complete(it.name, slots, ctx, conf, out, held=held)
+
+    def _same_named(self, slot: str, tname: str, val) -> list[str]:
+        """The places of this slot's kind that a word names alike ("table": the coffee table and the kitchen
+        table); [] when it names none or one."""
+        names = getattr(self.tasks, "_furniture_heads", {}).get(" ".join(
+            w for w in str(val).split() if w not in ARTICLES), [])
+        allowed = set(self.vocab.canonical.get(tname, []))
+        names = [n for n in names if n in allowed]
+        return names if len(names) > 1 else []
 
     def fill_slots(self, text: str, intent, missing: list[str]) -> dict:
         """Values for `missing` slots (and a color) from a short answer: "the blue one", "kitchen", "two meters"."""

@@ -183,7 +183,7 @@ class DialogManager:
             values = {k: said.slots[k] for k in ("object", "color") if said.slots.get(k) and k in intent.slots} \
                 if obj and "object" in part.missing and "object" in intent.slots else {}
         else:
-            values = self.parser.fill_slots(text, intent, part.missing)
+            values = self._chosen(text, intent, part) or self.parser.fill_slots(text, intent, part.missing)
         if not values:
             return None
         slots = {k: v for k, v in part.slots.items() if k not in part.missing or k in values}
@@ -195,6 +195,17 @@ class DialogManager:
             parts[idx] = new
             new = self.parser._combine(pend.text, parts)
         return self._handle_new(new, now) if new.outcome != "reject" else self._reject_merge(new)
+
+    def _chosen(self, text: str, intent, part: ParseOutcome) -> dict:
+        """The one of the choices asked about that the answer names part of: "the kitchen one" for "Which table:
+        the coffee table or the kitchen table?" (the kitchen table, not the kitchen)."""
+        slot = part.missing[0] if len(part.missing) == 1 else ""
+        if not part.choices or slot not in intent.slots or \
+                not set(part.choices) <= set(self.parser.vocab.canonical.get(intent.slots[slot].type, [])):
+            return {}
+        said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
+        hits = [c for c in part.choices if said and said <= set(str(c).split())]
+        return {slot: hits[0]} if len(hits) == 1 else {}
 
     def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
         self.pending = None

@@ -381,8 +381,11 @@ class Parser(TextReading, Matching, Decision):
             if base.intent == "give" and not self.world.held_object and task.outcome == "act" and \
                     task.intent == "bring" and not task.unknown:
                 return self._from_task(text, task, asr)  # "give it to me" with nothing in hand: fetch "it" first
-            if task.outcome == "clarify" and base.outcome == "reject" and not task.unknown:
-                return self._from_task(text, task, asr)  # "the red cup" alone: asking what to do beats refusing
+            if task.outcome == "clarify" and not task.unknown and (
+                    base.outcome == "reject" or (base.outcome == "clarify" and base.unknown)):
+                # "the red cup" alone: asking what to do beats refusing; "pick up the cup from the table": asking
+                # which cup beats "I don't know an object called 'cup from table'"
+                return self._from_task(text, task, asr)
             if task.outcome not in ("act", "confirm") or (base.outcome in ("act", "confirm") and (
                     task.unknown or not (base.quality < 1.0 and task.outcome == "act"))):
                 return base
