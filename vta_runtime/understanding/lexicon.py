@@ -199,7 +199,15 @@ class Lexicon:
         return self._repair_cache[w]
 
     def tag(self, words: list[str]) -> list[Tok]:
-        """Longest-first tagging of normalized words."""
+        """Longest-first tagging of normalized words, then the readings that look at the tags around a word."""
+        out = self._longest_first(self._spelled(words))
+        for reading in (self._counts_of, self._is_there, self._holding_asked, self._verbs_as_nouns,
+                        self._shared_furniture, self._what_is_on):
+            out = reading(out)
+        return out
+
+    def _spelled(self, words: list[str]) -> list[str]:
+        """The words repaired (typos, words run together) and a few said for others."""
         ws: list[str] = []
         for w in words:
             ws.extend(self._repair(w))
@@ -209,6 +217,10 @@ class Lexicon:
         for k in range(len(ws) - 1):  # "ask him there name": the homophone people write for "their"
             if ws[k] == "there" and ws[k + 1] in ("name", "names", "question", "questions", "pose", "gender"):
                 ws[k] = "their"
+        return ws
+
+    def _longest_first(self, ws: list[str]) -> list[Tok]:
+        """Each word or phrase as the longest entry of the lexicon it begins; inflections by their base."""
         out, i = [], 0
         while i < len(ws):
             for n in range(min(self.max_len, len(ws) - i), 0, -1):
@@ -225,14 +237,18 @@ class Lexicon:
                 if base is not None:
                     kind, value, extra = self.lex[(base,)][0]
                     out.append(Tok(kind, value, (w,), dict(extra)))
+                elif w == "both":  # "bring me both cups": two
+                    out.append(Tok("number", "2", (w,)))
                 else:
-                    if w == "both":  # "bring me both cups": two
-                        out.append(Tok("number", "2", (w,)))
-                    else:
-                        out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
+                    out.append(Tok("number" if re.fullmatch(r"\d+", w) else "sep" if w == "," else "word", w, (w,)))
                 i += 1
+        return out
+
+    @staticmethod
+    def _counts_of(out: list[Tok]) -> list[Tok]:
+        """"two of the cups", "one of those apples": a count of them."""
         k = 0
-        while k + 2 < len(out):  # "two of the cups", "one of those apples": a count of them
+        while k + 2 < len(out):
             if (out[k].kind == "number" or out[k].text == "one") and out[k + 1].text == "of":
                 det = k + 3 if out[k + 2].text in _OF_DETERMINERS else k + 2
                 j = det
@@ -243,18 +259,35 @@ class Lexicon:
                         out[k] = Tok("number", "1", out[k].words)
                     del out[k + 1:det]
             k += 1
+        return out
+
+    @staticmethod
+    def _is_there(out: list[Tok]) -> list[Tok]:
+        """"are there any apples": how many; "is there a coke in the kitchen" (a place said): it goes and looks."""
         if len(out) > 2 and out[0].text in ("is", "are") and out[1].text == "there" and \
                 any(t.kind in ("object", "category", "thing", "person") for t in out[2:]) and \
-                not any(t.kind == "place" for t in out[2:]):  # "is there a coke in the kitchen": it goes and looks
-            out[:2] = [Tok("qword", "how many", tuple(out[0].words + out[1].words))]  # "are there any apples": how many
+                not any(t.kind == "place" for t in out[2:]):
+            out[:2] = [Tok("qword", "how many", tuple(out[0].words + out[1].words))]
+        return out
+
+    @staticmethod
+    def _holding_asked(out: list[Tok]) -> list[Tok]:
+        """"what is Alex holding (now)": what a person carries, no command to hold."""
         end = len(out) - (1 if out and out[-1].text == "now" else 0)
         if end >= 3 and out[end - 1].text in ("holding", "carrying") and any(t.text == "what" for t in out[:end - 2]):
-            out[end - 1] = Tok("pquestion", "carrying", out[end - 1].words)  # "what is Alex holding (now)"
+            out[end - 1] = Tok("pquestion", "carrying", out[end - 1].words)
+        return out
+
+    @staticmethod
+    def _verbs_as_nouns(out: list[Tok]) -> list[Tok]:
+        """"their hand", "his way": nouns; "my keys are served": said of them, not asked."""
         for k in range(1, len(out)):
-            if out[k].kind == "verb" and out[k - 1].text in POSSESSIVES:
-                out[k] = Tok("word", out[k].text, out[k].words)  # "their hand", "his way": nouns
-            elif out[k].kind == "verb" and out[k - 1].text in _BE:
-                out[k] = Tok("word", out[k].text, out[k].words)  # "my keys are served": said of them, not asked
+            if out[k].kind == "verb" and (out[k - 1].text in POSSESSIVES or out[k - 1].text in _BE):
+                out[k] = Tok("word", out[k].text, out[k].words)
+        return out
+
+    def _shared_furniture(self, out: list[Tok]) -> list[Tok]:
+        """"the table" where there are several: the one the rest of the command places (_which_furniture)."""
         for k, t in enumerate(out):
             if t.kind == "word" and t.text in self._furniture_heads:
                 prep = prep_before(out, k)
@@ -262,11 +295,15 @@ class Lexicon:
                 name = self._which_furniture(self._furniture_heads[t.text], out, by_objects=not to)
                 if name:
                     out[k] = Tok("place", name, t.words, {"room": False})
+        return out
+
+    def _what_is_on(self, out: list[Tok]) -> list[Tok]:
+        """"what is on the kitchen table": the objects there."""
         k = next((i + 1 for i, t in enumerate(out) if t.kind == "qword" and t.value in ("what", "what's", "whats")), 0)
         k += 1 if k and k < len(out) and out[k].text in ("is", "are") else 0
         if k and k + 1 < len(out) and out[k].text in ("on", "in", "inside", "under", "at") and \
                 any(t.kind == "place" for t in out[k + 1:k + 4]) and ("objects",) in self.lex:
-            kind, value, extra = self.lex[("objects",)][0]  # "what is on the kitchen table": the objects there
+            kind, value, extra = self.lex[("objects",)][0]
             out.insert(k, Tok(kind, value, ("objects",), dict(extra)))
         return out
 
