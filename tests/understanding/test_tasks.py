@@ -319,6 +319,8 @@ def test_a_message_is_taken_to_the_person(home):
     r = home.parse("Tell Bob that hi")  # nobody called Bob
     assert r.outcome == "reject" and not r.plan and r.reply.startswith("I don't know anyone called Bob")
     assert home.parse("tell Alex to stop").outcome == "confirm"  # a stop word: it asks before moving again
+    assert home.parse("tell Alex the emergency stop is broken").outcome == "confirm"  # the domain's stop words
+    assert home.parse("tell Alex to wait for me").outcome == "act"  # "wait" stops nothing: nothing to ask
     assert home.parse("tell me that you love me").outcome == "reject"  # nobody to take it to
     r = home.parse("find Alex and tell him dinner is ready")  # no "that": what nothing else understood
     assert r.plan == [{"action": "navigate", "location": "alex"},

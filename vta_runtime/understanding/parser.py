@@ -337,7 +337,7 @@ class Parser(TextReading, Matching, Decision):
     def _parse_one(self, text, context, asr: float) -> ParseOutcome:
         out = self._read_one(text, context, asr)
         if out.outcome == "reject" and not out.understood and "tell" in self.domain.intents:
-            relay = read_relay(text, self.world, loose=True)  # "find Alex and tell him dinner is ready"
+            relay = read_relay(text, self.world, loose=True, stop_words=self._stop_words)  # "find Alex and tell him dinner is ready"
             if relay is not None:
                 return self._from_task(text, relay, asr)
         return out
@@ -360,7 +360,7 @@ class Parser(TextReading, Matching, Decision):
         past = self._past_question(text, tokens, context, asr)
         if past is not None:
             return past
-        relay = read_relay(text, self.world) if "tell" in self.domain.intents else None
+        relay = read_relay(text, self.world, stop_words=self._stop_words) if "tell" in self.domain.intents else None
         if relay is not None:
             return self._from_task(text, relay, asr)  # "tell Alex that dinner is ready"
         try:

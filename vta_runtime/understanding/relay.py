@@ -18,13 +18,13 @@ _PRONOUNS = frozenset({"him", "her", "them"})
 _NOT_SOMEONE = frozenset({"me", "us", "you", "yourself", "myself", "him", "her", "them", "it", "everyone",
                           "everybody", "someone", "somebody"})
 _ROBOT_SAYS = {"you": "me", "your": "my", "yours": "mine", "yourself": "myself"}
-_STOP_WORDS = frozenset({"stop", "halt", "freeze", "pause", "wait"})
 
 
-def read_relay(text: str, world: WorldView, loose: bool = False) -> TaskResult | None:
+def read_relay(text: str, world: WorldView, loose: bool = False,
+               stop_words: list[list[str]] = ()) -> TaskResult | None:
     """The message and its listener, or None when `text` is no message for someone else. `loose`: also without
     "that" ("find Alex and tell him dinner is ready"): only for words nothing else understood ("tell him the
-    time" is the time, not a message)."""
+    time" is the time, not a message). `stop_words`: the domain's, as word lists ("emergency stop")."""
     m = _RELAY.match(text if isinstance(text, str) else "")
     if m is None:
         return None
@@ -54,7 +54,9 @@ def read_relay(text: str, world: WorldView, loose: bool = False) -> TaskResult |
     else:  # "tell Alex to follow you": the robot, speaking, says "me"
         said = f"{name}, please {re.sub(r'[a-z]+', lambda w: _ROBOT_SAYS.get(w[0], w[0]), what)}."
     # a stop word in it ("tell Alex to stop") may have stopped the robot already: it asks before it moves again
-    outcome = "confirm" if set(re.findall(r"[a-z]+", what.lower())) & _STOP_WORDS else "act"
+    words = re.findall(r"[a-z']+", what.lower())
+    stops = any(words[k:k + len(w)] == list(w) for w in stop_words for k in range(len(words)))
+    outcome = "confirm" if stops else "act"
     reply = f"Going to {name} with your message."
     return TaskResult(outcome, "tell", slots, [{"action": "navigate", "location": who}, {"action": "say", "text": said}],
                       reply=reply if outcome == "act" else f"Take your message to {name}? Say yes or no.",
