@@ -25,7 +25,7 @@ from vta_runtime.errors import Unreachable, UserError
 
 #: how long opening may take before we say that we are waiting
 GRACE_S = 0.5
-#: opener threads still inside zenoh's open (nobody may wait for them any more)
+#: opener threads still inside zenoh's open: each takes itself out when the open returns
 _OPENING: set[threading.Thread] = set()
 
 
@@ -96,7 +96,7 @@ def _user_error(exc: zenoh.ZError, where: str, timeout_s: float | None) -> UserE
 def exit_now_if_abandoned(rc: int) -> None:
     """When a zenoh open given up on (Ctrl-C while waiting for the router) is still running: flush what was
     said and end the process with `rc` at once. Otherwise return (the normal exit follows)."""
-    if not any(t.is_alive() for t in _OPENING):
+    if not _OPENING:
         return
     logging.shutdown()
     for stream in (sys.stdout, sys.stderr):
