@@ -364,6 +364,10 @@ def test_a_word_two_pieces_of_furniture_share_is_asked_about(home):
     assert t.action == "ask" and t.reply.startswith("Which table")
     t = d.on_utterance("the coffee table", 3.0)
     assert t.action == "execute" and t.plan[-1] == {"action": "place", "target": "coffee table"}
+    t = d.on_utterance("what is on the table", 4.0)  # was "Sorry, I can't do that"
+    assert t.action == "ask" and t.reply == "Which table: the coffee table or the kitchen table?"
+    t = d.on_utterance("the kitchen one", 5.0)
+    assert t.action == "execute" and t.plan == [{"action": "say", "text": "I see the red cup and the blue cup."}]
 
 
 def test_which_one_is_asked_where_a_named_source_narrows_nothing(home):

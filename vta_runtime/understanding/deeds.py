@@ -425,6 +425,12 @@ class Deeds:
                 # "what is it" with nothing said before: not every object in the house
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             slots.update(object_slots(q))
+            several = self._furniture_heads.get(q.place, []) if q.place and q.place not in w.furniture else []
+            if len(several) > 1:  # "what is on the table" with a kitchen table and a coffee table: which one
+                slots.pop("source", None)
+                return TaskResult("clarify", "tell", slots, reply=f"Which {q.place}: "
+                                  f"{or_list([f'the {n}' for n in several], 'or')}?", missing=["source"],
+                                  choices=list(several))
             if s.topic == "where" and not q.described and s.person is not None and q.name:
                 text = a.where(w, q)  # "tell Robin where the phone is": what the world says, to her
             elif s.topic == "where" and not q.described:

@@ -178,6 +178,8 @@ class DialogManager:
         if part.outcome != "clarify" or not part.missing or not part.intent:
             return None
         intent = self.parser.domain.intents[part.intent]
+        if said is None and not pend.parts and not any(m in intent.slots for m in part.missing):
+            return self._said_again(text, part, now)
         if said is not None:
             obj = said.slots.get("object")
             values = {k: said.slots[k] for k in ("object", "color") if said.slots.get(k) and k in intent.slots} \
@@ -206,6 +208,23 @@ class DialogManager:
         said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
         hits = [c for c in part.choices if said and said <= set(str(c).split())]
         return {slot: hits[0]} if len(hits) == 1 else {}
+
+    def _said_again(self, text: str, part: ParseOutcome, now: float) -> DialogTurn | None:
+        """The answer to a question about something no slot of the intent holds ("what is on the table": "Which
+        table: the coffee table or the kitchen table?" "The kitchen one."): the command again, with the one of the
+        choices the answer names in the place of the word it shares with it ("what is on the kitchen table")."""
+        said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
+        hits = [str(c) for c in part.choices if said and said <= set(str(c).split())]
+        if len(hits) != 1:
+            return None
+        words = norm_words(part.text)
+        at = next((k for k, w in enumerate(words) if w in hits[0].split()), None)
+        if at is None or hits[0] in " ".join(words):
+            return None
+        again = " ".join(words[:at] + [hits[0]] + words[at + 1:])
+        new = self.parser.parse(again, context=self.context, remember=False)
+        new.text = f"{part.text} ({text})"
+        return self._handle_new(new, now) if new.outcome != "reject" else self._reject_merge(new)
 
     def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
         self.pending = None

@@ -298,11 +298,16 @@ class Lexicon:
         return out
 
     def _what_is_on(self, out: list[Tok]) -> list[Tok]:
-        """"what is on the kitchen table": the objects there."""
+        """"what is on the kitchen table": the objects there ("the table" where there are several: the decision asks
+        which)."""
         k = next((i + 1 for i, t in enumerate(out) if t.kind == "qword" and t.value in ("what", "what's", "whats")), 0)
         k += 1 if k and k < len(out) and out[k].text in ("is", "are") else 0
-        if k and k + 1 < len(out) and out[k].text in ("on", "in", "inside", "under", "at") and \
-                any(t.kind == "place" for t in out[k + 1:k + 4]) and ("objects",) in self.lex:
+        if k and k + 1 < len(out) and out[k].text in ("on", "in", "inside", "under", "at") and ("objects",) in self.lex:
+            for j in range(k + 1, min(k + 4, len(out))):
+                if out[j].kind == "word" and out[j].text in self._furniture_heads:  # asked which (the decision)
+                    out[j] = Tok("place", out[j].text, out[j].words, {"room": False})
+            if not any(t.kind == "place" for t in out[k + 1:k + 4]):
+                return out
             kind, value, extra = self.lex[("objects",)][0]
             out.insert(k, Tok(kind, value, ("objects",), dict(extra)))
         return out
