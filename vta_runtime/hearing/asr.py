@@ -104,6 +104,9 @@ class AsrResult(msgspec.Struct, kw_only=True):
     rescored_margins: list[float] = []
     rescore_ms: float = 0.0
     words: list[tuple[str, float, float]] = []  # (word, start s, end s), with transcribe(words=True)
+    # transcribe(rivals=...): (word, log P of it in the place of the transcript's last word, log P of that last word),
+    # both forced through the decoder on the same audio after the same words before
+    rival_scores: list[tuple[str, float, float]] = []
     greedy: bool = False  # decoded greedily and kept so (transcribe(keep_greedy=...)): no beam, n-best or rescoring
 
 
@@ -329,7 +332,8 @@ class Transcriber:
                    window: str | None = None, max_new_tokens: int | None = None,
                    rescore: Callable[[list[str]], list[str]] | None = None, words: bool = False,
                    on_text: Callable[[AsrResult], None] | None = None,
-                   keep_greedy: Callable[[AsrResult], bool] | None = None) -> AsrResult:
+                   keep_greedy: Callable[[AsrResult], bool] | None = None,
+                   rivals: Callable[[AsrResult], list[str]] | None = None) -> AsrResult:
         """Transcribe 16 kHz mono float32 audio (blocking: call it through asyncio.to_thread).
 
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
@@ -349,6 +353,9 @@ class Transcriber:
             the result; e.g. the words already form a command the parser acts on, or they are no final at all), False
             runs the beam on the same encoder output and goes on as without keep_greedy. on_text then gets the result
             kept. A failing callback counts as False.
+        rivals: given the result (if it is speech), the words to score in the place of its last word (or []): how
+            likely the decoder finds each after the same words before, against the word it heard
+            (`rival_scores`; one more decoder pass, no second encoder pass). Partials too.
         """
         a = np.asarray(pcm)
         if a.ndim != 1:
@@ -359,12 +366,12 @@ class Transcriber:
             if self._model is None:
                 self._load()
             res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens,
-                                   rescore, words, on_text, keep_greedy)
+                                   rescore, words, on_text, keep_greedy, rivals)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
     def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None, words=False,
-                    on_text=None, keep_greedy=None) -> AsrResult:
+                    on_text=None, keep_greedy=None, rivals=None) -> AsrResult:
         s = self.settings
         audio_s = x.size / SAMPLE_RATE
         res = AsrResult(audio_s=audio_s, partial=partial, language=self._tok.language_code)
@@ -395,7 +402,36 @@ class Transcriber:
             self._rescore(res, rescore, *parts[0]["enc"])
         if words and res.is_speech and len(parts) == 1:
             self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
+        if rivals is not None and res.is_speech and len(parts) == 1:
+            self._score_rivals(res, rivals, *parts[0]["enc"], use_prompt)
         return res
+
+    def _score_rivals(self, res: AsrResult, rivals, enc, frames: int, use_prompt: bool) -> None:
+        """res.rival_scores: each rival word forced in the place of the transcript's last word (caller holds the
+        lock); log-probabilities summed over the word's tokens, after the same start as the decode."""
+        try:
+            cands = [w for w in rivals(res) if isinstance(w, str) and w.strip()]
+        except Exception as e:  # the caller's code: its failure costs only the scores
+            log.warning("rivals callback failed: %s: %s", type(e).__name__, e)
+            return
+        found = list(_WORDS.finditer(res.text))
+        if not cands or not found:
+            return
+        tok = self._tok
+        head, last = res.text[:found[-1].start()].rstrip(), found[-1].group(0)
+        head_ids = tok.encode(" " + head) if head else []
+        texts = [last] + [w.strip() for w in cands]
+        tails = [tok.encode(" " + w) for w in texts]
+        prompt = ([tok.sot_prev] + self._prompt_ids) if (use_prompt and self._prompt_ids) else []
+        start = prompt + list(tok.sot_sequence) + [tok.no_timestamps]
+        import ctranslate2
+
+        a = np.asarray(enc if enc.device == "cpu" else enc.to_device(ctranslate2.Device.cpu))
+        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(texts), axis=0)))
+        out = self._model.model.align(batch, start, [head_ids + t for t in tails], frames)
+        lp = [float(np.sum(np.log(np.maximum(np.asarray(r.text_token_probs[len(head_ids):len(head_ids) + len(t)],
+                                                        np.float64), 1e-12)))) for r, t in zip(out, tails)]
+        res.rival_scores = [(w, round(v, 4), round(lp[0], 4)) for w, v in zip(texts[1:], lp[1:])]
 
     def _fill(self, res: AsrResult, parts: list[dict]) -> None:
         """The result's text, scores and judgement from the decoded windows."""

@@ -70,7 +70,7 @@ class StopListener:
                 self.speech_n += 1
                 self.stream.begin(f"speech-{self.speech_n}")
             elif e.kind in ("end", "discard"):
-                self.stream.end()
+                self.stream.end(vad_end=e.kind == "end")
                 self.ended += 1
 
     def due(self) -> bool:
@@ -147,11 +147,12 @@ def _child_main(argv: list[str]) -> int:
             if eof.is_set():
                 break
             n, t_mono, tail, lag_in = listener.speech_n, st.t_mono, listener.take(), arrived[0]
+            whole = st.took_whole
         t_check = time.monotonic()
         if turn >= 0:
             fcntl.lockf(turn, fcntl.LOCK_EX)
         try:
-            hit = spot.check_audio(tail)
+            hit = spot.check_audio(tail, whole=whole)
         finally:
             if turn >= 0:
                 fcntl.lockf(turn, fcntl.LOCK_UN)

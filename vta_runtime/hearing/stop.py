@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import collections
+import math
 import os
 import re
 import threading
@@ -68,6 +69,14 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
         most looks), synthesized 8/8, false stops 2/347 (the 290 other real words, 2 noise clips, 31 picovoice
         orders, 24 synthesized commands): "seven" of speaker 51055bda heard "Stop him.", one order "Can I get a
         stop?"; the settings before (2 threads, a Silero pass) stop on the same two.
+    rival_min_p / rival_ratio: the whole utterance heard as one word (`check_audio(whole=True)`: the VAD's end came,
+        and the check's audio holds all of the utterance) that is no stop word, heard at least min_confidence, is
+        scored against each single stop word forced in its place (`Transcriber.transcribe(rivals=...)`): a stop word
+        at least rival_min_p likely and at least rival_ratio as likely as the word heard counts as heard (safety wins
+        the tie). tiny.en hears some speakers' "stop" as "Start" at every look, with "Stop" all but as likely (Speech
+        Commands 563aa4e6_nohash_2: P 0.32 vs 0.33; 1eddce1d_nohash_3: 0.27 vs 0.22). Never on a check of the
+        growing utterance: those hear the first word of every command alone ("Grab" of "grab the water bottle"
+        stopped the robot when the rule applied to every check, c877467).
     prompt: bias prompt of the light audio check. A short command list measured best on the real
         Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
         demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
@@ -79,6 +88,8 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
     last_words: int = 2
     prompt: str = "Stop. Go. Turn left. Turn right. Yes. No. Go to the kitchen."
     max_new_tokens: int = 8
+    rival_min_p: float = 0.15
+    rival_ratio: float = 0.5
 
 
 class StopSpotter:
@@ -150,8 +161,11 @@ class StopSpotter:
         return self.find(" ".join(words[-n - 1:])) is not None and any(
             w in self._singles or any(w in ph for ph in self._phrases) for w in words[-n:])
 
-    def check_audio(self, pcm_tail: np.ndarray) -> bool:
-        """Light ASR on the last tail_s of audio (a few tens of ms on one core); True if it says stop."""
+    def check_audio(self, pcm_tail: np.ndarray, whole: bool = False) -> bool:
+        """Light ASR on the last tail_s of audio (a few tens of ms on one core); True if it says stop.
+
+        whole: the audio holds the whole utterance and the VAD has ended it (StopStream.took_whole): a single word
+        heard that is no stop word is scored against the stop words in its place (rival_min_p / rival_ratio)."""
         x = as_float32_pcm(np.asarray(pcm_tail))
         if x.ndim != 1 or x.size < int(0.2 * SAMPLE_RATE):
             return False
@@ -160,9 +174,30 @@ class StopSpotter:
             if self._own and not self.transcriber.loaded:
                 self.load()
             res = self.transcriber.transcribe(x, partial=True, use_prompt=not self._own or bool(self.settings.prompt),
-                                              max_new_tokens=self.settings.max_new_tokens)
+                                              max_new_tokens=self.settings.max_new_tokens,
+                                              rivals=self._rivals if whole else None)
             self.last = res
-        return res.is_speech and res.confidence >= self.settings.min_confidence and self._heard_last(res.text)
+        return self.decide(res)
+
+    def decide(self, res: AsrResult) -> bool:
+        """Whether a check's result is a stop: a stop word among its last words, or (rival_scores, a whole
+        utterance of one word) a stop word all but as likely as the word heard."""
+        if not (res.is_speech and res.confidence >= self.settings.min_confidence):
+            return False
+        return self._heard_last(res.text) or self._rival_won(res)
+
+    def _rivals(self, res: AsrResult) -> list[str]:
+        """The stop words to score in the place of a clearly heard word alone that is no stop (else none)."""
+        words = _WORD.findall(res.text.lower().replace("\u2019", "'"))
+        if res.confidence < self.settings.min_confidence or len(words) != 1 or self.find(res.text):
+            return []
+        cap = res.text.strip()[:1].isupper()
+        return [w.capitalize() if cap else w for w in sorted(self._singles)]
+
+    def _rival_won(self, res: AsrResult) -> bool:
+        s = self.settings
+        return any(lp >= math.log(s.rival_min_p) and lp - heard >= math.log(s.rival_ratio)
+                   for _, lp, heard in res.rival_scores)
 
 
 class StopStream:
@@ -187,10 +222,16 @@ class StopStream:
     since the last sound, one last check is due (`last_look`), even though the stream is closed: on a loaded machine
     a check takes 100-400 ms, so the one running while a short word ended saw only its start, and the VAD's end came
     before the next (5 of 8 real "stop" clips heard in real time at load 9, with few looks each).
+
+    At the VAD's end (`end(vad_end=True)`) of an utterance short enough that the tail holds all of it (with
+    `pre_s` before its start), one more look is due at the whole of it (`took_whole` after its `take()`): the only
+    check where a word heard alone is the utterance itself, not the first word of a longer one
+    (StopSpotter.check_audio(whole=True)).
     """
 
     def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
-                 max_s: float = 20.0, once_in_quiet: bool = True, min_s: float = 0.1, reopen_s: float = 2.0):
+                 max_s: float = 20.0, once_in_quiet: bool = True, min_s: float = 0.1, reopen_s: float = 2.0,
+                 pre_s: float = 0.3):
         from .gate import QuietDetector
 
         self.tail_n = int(tail_s * SAMPLE_RATE)
@@ -199,6 +240,7 @@ class StopStream:
         self.max_n = int(max_s * SAMPLE_RATE)
         self.min_n = int(min_s * SAMPLE_RATE)
         self.reopen_n = int(reopen_s * SAMPLE_RATE)
+        self.pre_n = int(pre_s * SAMPLE_RATE)
         self._dormant = ""  # the utterance that quiet paused (not the VAD's end), and the audio since
         self._dormant_n = 0
         self._quiet = QuietDetector()
@@ -212,6 +254,8 @@ class StopStream:
         self.once_in_quiet = once_in_quiet
         self._quiet_checked = False  # a check took its audio in the current stretch of quiet
         self.last_look = False  # speech closed with audio no check has heard in quiet: one more check is due
+        self.whole_look = False  # the VAD ended an utterance the tail holds whole: a look at all of it is due
+        self.took_whole = False  # the latest take() was that look
 
     @property
     def active(self) -> bool:
@@ -221,13 +265,16 @@ class StopStream:
     def begin(self, utterance_id: str) -> None:
         """The VAD heard speech start: check from now on (the ring still holds the audio before it)."""
         self.utterance_id = utterance_id or "speech"
-        self._dormant, self.last_look = "", False
+        self._dormant, self.last_look, self.whole_look = "", False, False
         self._total = self._checked_at = self._quiet_n = 0
         self._quiet_checked = False
 
-    def end(self) -> None:
-        """The VAD's end of speech."""
+    def end(self, vad_end: bool = False) -> None:
+        """Speech closed; `vad_end`: by the VAD's end of an utterance (not a start it discarded)."""
+        open_ = self.active or bool(self._dormant)
         self._closing()
+        if vad_end and open_ and self._total + self.pre_n <= self.tail_n:
+            self.whole_look = True
         self.utterance_id = self._dormant = ""
 
     def _closing(self) -> None:
@@ -267,14 +314,14 @@ class StopStream:
 
     def due(self) -> bool:
         """A check should start now."""
-        return self.last_look or (
+        return self.last_look or self.whole_look or (
             self.active and self._total - self._checked_at >= min(self.every_n, self._total)
             and self._total >= max(1, self.min_n) and not (self.once_in_quiet and self._quiet_checked))
 
     def take(self) -> np.ndarray:
         """The newest tail_s of audio for a check (marks the check as started)."""
         self._checked_at = self._total
-        self.last_look = False
+        self.took_whole, self.last_look, self.whole_look = self.whole_look, False, False
         if self._quiet_n >= self.every_n:
             self._quiet_checked = True
         x = np.concatenate(self._ring) if self._ring else np.zeros(0, np.float32)
