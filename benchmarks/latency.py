@@ -321,6 +321,15 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
         real_estop(reason)
 
     hum.sim.estop = timed_estop
+    real_halt = getattr(hum.sim, "halt", None)  # the e-stop from zenoh's thread, ahead of the loop's (actors/humanoid.py)
+
+    def timed_halt(reason: str = "") -> None:
+        zero_at.append(time.monotonic())
+        busy_at.append(asr._busy)
+        real_halt(reason)
+
+    if real_halt is not None:
+        hum.sim.halt = timed_halt
     heard_at: list[tuple[float, str]] = []  # when and how the ASR published its e-stop (the spotter, or a transcript)
     real_asr_estop = asr.estop
 
@@ -365,6 +374,8 @@ async def run_stops(tmp: Path, trials: int) -> list[dict]:
             await asyncio.sleep(0.3)
     finally:
         hum.sim.estop, asr.estop = real_estop, real_asr_estop
+        if real_halt is not None:
+            hum.sim.halt = real_halt
         clock.sub.close()
         await rt.close()
     return out

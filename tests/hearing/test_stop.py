@@ -5,7 +5,7 @@ import pytest
 from vta_runtime.hearing import Endpointer, Speaker, load_audio
 from vta_runtime.hearing.commands import DEMO_COMMANDS, commands_dir, synthesize_command
 
-from .conftest import ROBOT_WORDS, clips
+from .conftest import DATA, ROBOT_WORDS, clips
 
 
 @pytest.mark.parametrize("text,stop", [
@@ -136,3 +136,75 @@ def test_stop_stream_takes_a_last_look_when_speech_closes_before_a_slow_check_he
     st.end()  # ... and the VAD's end, before that check is back
     assert st.due() and st.take().size >= 13 * 512
     assert not st.due()
+
+
+def all_looks(spotter, x: np.ndarray) -> list[tuple[str, bool, bool]]:
+    """The stop path as the spotter process runs it (its own VAD opens and closes a StopStream), every due look
+    run: (text heard, whole-utterance look, stop)."""
+    from vta_runtime.hearing.spotter import StopListener
+
+    ls = StopListener()
+    y = np.concatenate([np.zeros(4800, np.float32), x, np.zeros(16000, np.float32)])
+    out = []
+    for i in range(0, y.size, 512):
+        ls.feed(y[i:i + 512])
+        if ls.due():
+            tail = ls.take()
+            hit = spotter.check_audio(tail, whole=ls.stream.took_whole)
+            out.append((spotter.last.text, ls.stream.took_whole, hit))
+    return out
+
+
+def test_stop_stream_looks_at_a_short_utterance_whole_once_the_vad_ended_it():
+    from vta_runtime.hearing import StopStream
+
+    loud = (0.1 * np.random.default_rng(3).standard_normal(512)).astype(np.float32)
+    st = StopStream(tail_s=1.5, every_s=0.064)
+    st.begin("u")
+    for _ in range(20):  # 0.64 s of speech: the tail holds it and the 0.3 s before
+        st.feed(loud)
+        if st.due():
+            st.take()
+            assert not st.took_whole  # a look at the growing utterance
+    st.end(vad_end=True)
+    assert st.due() and st.take().size >= 20 * 512 and st.took_whole
+    assert not st.due()
+    st.begin("v")
+    for _ in range(40):  # 1.28 s: more than the tail holds with the audio before it
+        st.feed(loud)
+        if st.due():
+            st.take()
+    st.end(vad_end=True)
+    while st.due():
+        st.take()
+        assert not st.took_whole
+    st.begin("w")  # a start the VAD discarded: no utterance to look at whole
+    for _ in range(5):
+        st.feed(loud)
+    st.end(vad_end=False)
+    while st.due():
+        st.take()
+        assert not st.took_whole
+
+
+def test_a_stop_heard_as_start_is_caught_by_the_look_at_the_whole_word(spotter):
+    """Speech Commands 563aa4e6_nohash_2: tiny.en hears this "stop" as "Start" at every look, with "Stop" all but as
+    likely in its place (P 0.20 vs 0.21, measured). Only the look at the whole utterance, after the VAD's end, scores
+    the stop words in the place of a word heard alone, and it catches it; no look at the growing word stops."""
+    x = load_audio(DATA / "stop" / "563aa4e6_nohash_2.wav")
+    looks = all_looks(spotter, x)
+    assert [hit for _, whole, hit in looks if whole] == [True], looks
+    assert not any(hit for _, whole, hit in looks if not whole), looks
+    assert spotter.check_audio(x) is False  # the same audio, not known to be a whole utterance: no rival rule
+
+
+def test_the_first_word_of_a_command_heard_alone_never_stops(spotter):
+    """c877467: with the rival rule on every look, the early looks at "grab the water bottle" (espeak en, 140 wpm)
+    heard its first word alone and stopped the robot. No look at it stops now, nor at the other demo commands."""
+    x, _, _ = synthesize_command("grab the water bottle", Speaker("en", 140), 0.0, 0.0)
+    looks = all_looks(spotter, x)
+    assert not any(hit for *_, hit in looks), looks
+    for stem, (text, _, _) in DEMO_COMMANDS.items():
+        if stem != "stop":
+            looks = all_looks(spotter, load_audio(commands_dir() / f"{stem}.wav"))
+            assert not any(hit for *_, hit in looks), (text, looks)

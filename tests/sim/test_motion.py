@@ -104,6 +104,31 @@ def test_estop_during_navigation_stops_within_300ms(sim: HomeSim, run):
     assert sim.speed() < 0.01
 
 
+def test_halt_from_another_thread_zeroes_the_base_at_once_and_the_next_tick_cancels_the_goal(sim: HomeSim):
+    """HomeSim.halt is the e-stop from zenoh's thread (actors/humanoid.py) while the stepping loop is busy: zero
+    velocity reaches the actuators in the call, and no tick after it lets the goal's skill move the base again."""
+    import threading
+
+    sim.submit("nav", "navigate", {"location": "kitchen"})
+    for _ in range(1000):
+        sim.step_control()
+        if sim.speed() >= 0.9 * sim.settings.max_speed:
+            break
+    assert sim.speed() >= 0.5, "the robot never reached speed"
+    t = threading.Thread(target=sim.halt, args=("test",))
+    t.start()
+    t.join()
+    assert [sim.data.ctrl[a] for a in sim.a_base] == [0.0, 0.0, 0.0]
+    events = sim.step_control()
+    assert [(e.goal_id, e.status) for e in events if e.kind == "result"] == [("nav", "cancelled")]
+    assert sim.goal is None and sim.robot_state()["stopped"]
+    assert [sim.data.ctrl[a] for a in sim.a_base] == [0.0, 0.0, 0.0]
+    t0 = sim.time
+    while sim.time - t0 < 0.3 - 1e-9:
+        sim.step_control()
+    assert sim.speed() < 0.05
+
+
 def test_refusals_do_not_move_the_robot(sim: HomeSim, run):
     before = sim.pose()
     cases = [

@@ -1,13 +1,17 @@
 """Humanoid actor: the MuJoCo home and robot body, stepping on its own clock.
 
 Executes goals with its onboard skill controllers, publishes robot state at the control rate
-(>= 30 Hz of sim time) and the world's names and poses. The e-stop goes straight to the body:
-zero velocity is commanded on the next control tick, whatever else is queued.
+(>= 30 Hz of sim time) and the world's names and poses. The e-stop goes straight to the body, from zenoh's own
+thread at the stop path's priority: zero velocity is commanded the moment it arrives (HomeSim.halt), whatever the
+event loop is doing (the physics tick, a path plan, other robots' actors in the same process); the loop's urgent
+task then does the rest (the goal's result, the queue dropped).
 Real time by default; `fast` steps as fast as possible while something moves.
 """
 from __future__ import annotations
 
 import asyncio
+import os
+import threading
 import time
 from typing import Any
 
@@ -17,6 +21,10 @@ from vta_runtime import keys
 from vta_runtime import messages as m
 from vta_runtime.actor import Actor
 from vta_runtime.messages.actions import Say
+
+#: hearing.stop.STOP_NICE, the stop path's priority (not imported: the body needs nothing of the hearing package, whose
+#: import takes hundreds of ms, too long for the thread of the first stop, and its memory)
+_STOP_NICE = -10
 
 
 class HumanoidSettings(msgspec.Struct, kw_only=True):
@@ -76,7 +84,30 @@ class HumanoidActor(Actor):
         self._last_world = -1e9
         self.estops = 0
         self._sim_lock = asyncio.Lock()
+        self.halts = 0  # e-stops commanded from zenoh's thread (HomeSim.halt), ahead of the loop's _stop
+        self._halt_tids: set[int] = set()
+        self._halt_sub = self.bus.subscribe_in_thread(keys.ESTOP, self._on_estop_thread)
         self.watch_peers(self.settings.watch, self.settings.watchdog_s)
+
+    def _on_estop_thread(self, key: str, msg: Any) -> None:
+        """zenoh's thread: zero velocity now. At load 12-15 the event loop of 3 full robots in one process stalled
+        for up to 0.7 s (benchmarks/stop_trace.py), and the body's stop waited behind it."""
+        if not isinstance(msg, m.EStop):
+            return
+        tid = threading.get_native_id()
+        if tid not in self._halt_tids:  # the thread that delivers stops runs at the stop path's priority
+            self._halt_tids.add(tid)
+            try:
+                os.setpriority(os.PRIO_PROCESS, tid, _STOP_NICE)
+            except OSError:
+                pass  # not permitted: its own priority
+        self.halts += 1
+        self.sim.halt(msg.reason[:200] or "stop")
+
+    async def cleanup(self) -> None:
+        sub = getattr(self, "_halt_sub", None)
+        if sub is not None:
+            sub.close()
 
     async def peers_lost(self, names: list[str], reason: str) -> None:
         self.log.warning("watchdog: %s; stopping the body", reason)
@@ -108,9 +139,9 @@ class HumanoidActor(Actor):
                 # planning a path takes ~100 ms: do it off the loop (the stop path shares it), with the
                 # stepping paused by the lock; a stop that arrives meanwhile wins over the new goal
                 async with self._sim_lock:
-                    epoch = self.estops
+                    epoch = self.estops, self.halts
                     ok, reason = await asyncio.to_thread(self.sim.submit, msg.goal_id, msg.step)
-                    if ok and self.estops != epoch:
+                    if ok and (self.estops, self.halts) != epoch:
                         self.sim.cancel(msg.goal_id)
                 self._goal_utt[msg.goal_id] = (msg.utterance_id, msg.plan_id)
                 self._accept(msg, ok, reason)  # a refusal's result event comes from the sim's next tick

@@ -83,6 +83,7 @@ class HomeSim:
         self.pending: list[SimEvent] = []
         self.paused = False
         self.stopped = False
+        self._halt: str | None = None  # halt() from another thread: the e-stop the next step_control carries out
         self.blocked = False
         self.held: str = ""  # object in the robot's hand
         self.held_side = "r"
@@ -152,6 +153,7 @@ class HomeSim:
 
     def step_control(self) -> list[SimEvent]:
         """Advance the physics by one control period; returns the events of this tick."""
+        self._take_halt()
         events, self.pending = self.pending, []
         if self.goal is not None and not self.paused:
             try:
@@ -172,10 +174,12 @@ class HomeSim:
                 self.cmd[:] = 0.0
         if self.goal is None or self.paused:
             self.cmd[:] = 0.0
+        self._take_halt()  # a halt() while the goal's skill ran: nothing it commanded moves the base
         self._apply_base()
         self._apply_body()
         self._move_user()
         self.people.step(self.control_dt)
+        self._take_halt()
         self._physics()
         xy = np.array([self.data.qpos[self.qx], self.data.qpos[self.qy]])
         self.stats["distance_travelled"] += float(np.linalg.norm(xy - self._last_xy))
@@ -237,6 +241,20 @@ class HomeSim:
         self.stopped = True
         self.paused = False
         self._write_base_ctrl()
+
+    def halt(self, reason: str = "") -> None:
+        """The e-stop from any thread, without waiting for the one that steps (a busy event loop, a loaded machine):
+        zero base velocity is commanded to the actuators at once; the next step_control carries out the whole
+        `estop` (the goal cancelled, its result) before anything it steps can move the base again."""
+        self._halt = reason or "stop"
+        self.cmd[:] = 0.0
+        self.vel[:] = 0.0
+        self._write_base_ctrl()
+
+    def _take_halt(self) -> None:
+        reason, self._halt = self._halt, None
+        if reason is not None:
+            self.estop(reason)
 
     def pause(self) -> None:
         """Hold still; the running goal resumes with `resume()`."""
