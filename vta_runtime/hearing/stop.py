@@ -73,10 +73,13 @@ class StopSettings(msgspec.Struct, kw_only=True, frozen=True):
         and the check's audio holds all of the utterance) that is no stop word, heard at least min_confidence, is
         scored against each single stop word forced in its place (`Transcriber.transcribe(rivals=...)`): a stop word
         at least rival_min_p likely and at least rival_ratio as likely as the word heard counts as heard (safety wins
-        the tie). tiny.en hears some speakers' "stop" as "Start" at every look, with "Stop" all but as likely (Speech
-        Commands 563aa4e6_nohash_2: P 0.32 vs 0.33; 1eddce1d_nohash_3: 0.27 vs 0.22). Never on a check of the
-        growing utterance: those hear the first word of every command alone ("Grab" of "grab the water bottle"
-        stopped the robot when the rule applied to every check, c877467).
+        the tie). tiny.en hears some speakers' "stop" as "Start" at every look (Speech Commands 563aa4e6_nohash_2:
+        P(Stop) 0.196 against P(Start) 0.214 in its place: caught; 1eddce1d_nohash_3: 0.199 against 0.469, ratio 0.42:
+        not caught by this rule offline). The closest of the other words (benchmarks/stop_spotting.py, every look of
+        78 ordinary, 310 picovoice_dev and 290 Speech Commands clips): "up" of b87bdb22, P 0.084, ratio 0.48; espeak's
+        British "top": P 0.22, ratio 0.47. Never on a check of the growing utterance: those hear the first word of
+        every command alone ("Grab" of "grab the water bottle" stopped the robot when the rule applied to every
+        check, c877467).
     prompt: bias prompt of the light audio check. A short command list measured best on the real
         Speech Commands subset: 5/8 "stop" clips spotted and 0/61 false stops on other words and the
         demo commands (no prompt: 3/8 and 0/61; a prompt of just "Stop.": 4/8 and 0/61).
