@@ -91,6 +91,9 @@ def test_the_limits_are_the_domains_hard_limits(domain, tmp_path):
     (step("turn", direction="left", angle=800), "beyond my limit of 720"),
     (step("follow", target="user", duration=-1.0), "follow for up to"),
     (step("move", direction="forward", distance_m=1.0, distance=15.0), "distance_m twice"),
+    (step("pick", superlative="heaviest", ordinal=2), ""),  # "the second heaviest"
+    (step("pick", superlative="heaviest", ordinal=0), "places go from 1 to 100"),
+    (step("find", superlative="biggest", ordinal=10**9), "places go from 1 to 100"),
 ])
 def test_controller_step_checks(s, refused, domain):
     reason = check_step(s, ActionLimits.from_domain(domain))

@@ -26,6 +26,12 @@ def test_the_heaviest_object_on_the_counter_is_the_one_in_the_hand(tmp_path):
     assert set(on_counter) == {"glass", "water bottle"}
 
 
+def test_the_second_heaviest_object_on_the_counter_is_the_one_in_the_hand(tmp_path):
+    r = run_report(tmp_path, "--text", "pick up the second heaviest object on the kitchen counter", "--no-record",
+                   "--fast")
+    assert r["world"]["robot"]["held_object"] == "glass", r["utterances"][0]  # the water bottle is the heaviest
+
+
 def test_the_waving_person_is_the_one_given_the_cup(tmp_path):
     r = run_report(tmp_path, "--text", "give the red cup to the person in the kitchen who is waving", "--fast")
     w = r["world"]

@@ -165,3 +165,17 @@ def test_round_and_flat_things_go_where_they_are_put(sim, run):
     ws = sim.world_state()
     assert ws.objects["phone"].on == "sofa" and ws.held_object == ""
     assert sim.stats["wall_contacts"] == 0
+
+
+def test_the_second_heaviest_on_the_counter_is_the_one_picked(sim, run):
+    """A described pick the body resolves as it sees the counter ('the second heaviest object on the kitchen
+    counter', as the parser plans it where the world was not observed): the lighter of the two, in the hand."""
+    ok, reason, res, _ = run(sim, "n", "navigate", {"location": "kitchen counter"})
+    assert ok and res.status == "succeeded", (reason, res.reason)
+    ok, reason = sim.submit("p3", "pick", {"source": "kitchen counter", "superlative": "heaviest", "ordinal": 3})
+    assert not ok and "only 2 objects on the kitchen counter" in reason
+    ok, reason, res, _ = run(sim, "p", "pick", {"source": "kitchen counter", "superlative": "heaviest", "ordinal": 2})
+    assert ok and res.status == "succeeded", (reason, res.reason)
+    masses = {n: sim.object_mass(n) for n in ("glass", "water bottle")}
+    assert masses["glass"] < masses["water bottle"]
+    assert sim.robot_state()["held_object"] == "glass"

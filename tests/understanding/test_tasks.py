@@ -380,3 +380,17 @@ def test_which_one_is_asked_where_a_named_source_narrows_nothing(home):
     assert t.action == "ask" and t.reply == "The red cup or the blue cup?"
     t = d.on_utterance("the blue one", 1.0)
     assert t.action == "execute" and t.plan[-1] == {"action": "pick", "object": "cup", "color": "blue"}
+
+
+def test_the_second_heaviest_is_the_one_after_the_heaviest(home):
+    """An ordinal before a superlative ('the second biggest object') picks that place in the order; it was an
+    unexplained word, and the robot offered the biggest one."""
+    r = home.parse("bring me the second biggest object")  # the water bottle first, then the green ball
+    assert r.outcome == "act" and {"action": "pick", "object": "ball", "color": "green"} in r.plan, (r.reply, r.plan)
+    r = home.parse("bring me the 2nd lightest object from the kitchen counter")  # the glass, then the water bottle
+    assert r.outcome == "act" and {"action": "pick", "object": "water bottle", "color": ""} in r.plan, r.plan
+    said = {"what is the second heaviest object": "The blue book and the red book are equally heavy.",
+            "what is the third heaviest thing on the kitchen counter": "I see only two objects on the kitchen counter."}
+    for text, answer in said.items():
+        r = home.parse(text)
+        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)

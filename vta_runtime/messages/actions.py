@@ -100,7 +100,8 @@ class Turn(_Action, tag="turn"):
 
 class Pick(_Action, tag="pick"):
     """An object by its name and colour, or described for the body to pick out when it sees it ("the
-    heaviest object on the desk": category, source, superlative, relation to a reference, count-th)."""
+    heaviest object on the desk": category, source, superlative, relation to a reference, count-th); `ordinal`:
+    which one in the superlative's order (2: "the second heaviest")."""
 
     object: str = ""
     color: str = ""
@@ -110,6 +111,7 @@ class Pick(_Action, tag="pick"):
     relation: str = ""
     reference: str = ""
     count: int | None = None
+    ordinal: int | None = None
 
 
 class Place(_Action, tag="place"):
@@ -135,6 +137,7 @@ class Find(_Action, tag="find"):
     relation: str = ""
     reference: str = ""
     count: int | None = None
+    ordinal: int | None = None
 
 
 class FindPerson(_Action, tag="find_person"):
@@ -291,6 +294,8 @@ def check_action(action: Action, limits: ActionLimits) -> str:
             return f"a turn of {a:g} degrees is beyond my limit of {limits.max_turn_deg:g}"
         case Follow(duration_s=s) if not (math.isfinite(s) and 0 < s <= limits.max_follow_s):
             return f"I can follow for up to {limits.max_follow_s:g} s"
+        case Pick(ordinal=n) | Find(ordinal=n) if n is not None and not 1 <= n <= 100:
+            return f"'{action.action}' of the one at place {n} in order: places go from 1 to 100"
         case Stop() | Pause() | Resume() | Cancel():
             return f"I can't do '{action.action}' as a step of a plan"
         case DomainStep(name=name, args=args):

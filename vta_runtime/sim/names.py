@@ -127,7 +127,8 @@ _SUPERLATIVE_KEYS = {"heaviest": ("mass", True), "lightest": ("mass", False), "b
 def select_objects(sim: Body, want: Pick | Find):
     """The objects a description (a pick's or a find's) fits, as the robot sees them now (best first), or why
     none does: category, where (furniture or room), a superlative by mass or size or side (as the robot looks),
-    a relation to another object. `count` says how many are wanted (default 1)."""
+    a relation to another object. `count` says how many are wanted (default 1); `ordinal`, which one in the
+    superlative's order (2: the second heaviest)."""
     src = norm(want.source)
     cat = norm(want.category)
     kind = norm(want.object)
@@ -173,6 +174,10 @@ def select_objects(sim: Body, want: Pick | Find):
             p = sim.object_pos(n)
             return float(left[0] * (p[0] - x) + left[1] * (p[1] - y))
         cands.sort(key=key, reverse=most)
+        if want.ordinal and want.ordinal > 1:  # "the second heaviest"
+            if len(cands) < want.ordinal:
+                return f"I can see only {len(cands)} {cat or 'object'}{'s' if len(cands) != 1 else ''}{where}"
+            return cands[want.ordinal - 1:want.ordinal]
     return cands[:max(1, want.count or 1)]
 
 

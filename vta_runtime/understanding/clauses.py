@@ -7,8 +7,10 @@ from dataclasses import replace
 
 from .lexicon import (BARE_PEOPLE, COLORS, DETERMINERS, FROM_PREPS, FUNCTION_WORDS, LEADING,
                       PERSON_PRONOUNS, ROLE_PREPS, TO_PREPS, prep_before)
-from .references import ObjectQuery, PersonQuery
+from .references import ORDINALS, ObjectQuery, PersonQuery
 from .steps import PERSON_TOPICS, PERSON_TRAITS, Phrase, Step, Tok
+
+_ORDINAL_WORDS = frozenset(ORDINALS)
 
 __all__ = ["ClauseReading"]
 
@@ -103,25 +105,26 @@ class ClauseReading:
         relations into objects, gestures, postures and gender words into people; places get their preposition
         and the phrase they locate."""
         out: list[Phrase] = []
-        sup, rank, rel = "", 1, ""
+        sup, rank, nth, rel = "", 1, 1, ""
         pend: dict[str, str] = {}
         last: Phrase | None = None  # the object or person a following place belongs to
         for i, t in enumerate(toks):
             prev = toks[i - 1] if i else None
             if t.kind == "superlative":
-                sup = t.value
+                sup, nth = t.value, 1
                 j = i - 1
-                while j >= 0 and toks[j].kind == "word" and toks[j].text in DETERMINERS | {"most", "the"}:
+                while j >= 0 and toks[j].kind == "word" and toks[j].text in DETERMINERS | {"most", "the"} | _ORDINAL_WORDS:
+                    nth = ORDINALS.get(toks[j].text, nth)  # "the second heaviest"
                     j -= 1
                 rank = int(toks[j].value) if j >= 0 and toks[j].kind == "number" else 1
                 nxt = next((x for x in toks[i + 1:i + 4] if x.kind in ("object", "thing", "category")), None)
                 if nxt is None:
                     if last is not None and last.kind == "obj" and not last.obj.superlative and not last.pronoun:
-                        last.obj.superlative, last.obj.rank = sup, max(rank, last.obj.rank)
+                        last.obj.superlative, last.obj.rank, last.obj.nth = sup, max(rank, last.obj.rank), nth
                     else:
-                        last = Phrase("obj", obj=ObjectQuery(superlative=sup, rank=rank))
+                        last = Phrase("obj", obj=ObjectQuery(superlative=sup, rank=rank, nth=nth))
                         out.append(last)
-                    sup, rank = "", 1
+                    sup, rank, nth = "", 1, 1
             elif t.kind == "relation":
                 nxt = next((x for x in toks[i + 1:] if x.kind in ("object", "place", "thing", "category")), None)
                 target = last if last is not None and last.kind == "obj" else None
@@ -148,8 +151,8 @@ class ClauseReading:
                     q.color = prev.text
                     count = toks[i - 2] if i >= 2 else None  # "two red cups"
                 if sup:
-                    q.superlative, q.rank = sup, rank
-                    sup, rank = "", 1
+                    q.superlative, q.rank, q.nth = sup, rank, nth
+                    sup, rank, nth = "", 1, 1
                 plural = bool(t.extra.get("plural"))
                 if rel and last is not None and last.kind == "obj":
                     last.obj.relation, last.obj.reference = rel, q
@@ -228,7 +231,7 @@ class ClauseReading:
                 if not getattr(tgt.person, k):
                     setattr(tgt.person, k, v)
         if sup:
-            out.append(Phrase("obj", obj=ObjectQuery(superlative=sup, rank=rank)))
+            out.append(Phrase("obj", obj=ObjectQuery(superlative=sup, rank=rank, nth=nth)))
         return out
 
     def _read(self, clause: list[Tok]) -> Step | None:
@@ -257,7 +260,8 @@ class ClauseReading:
         numbers = [int(t.value) for t in clause if t.kind == "number"]
         unknown = [t.text for k, t in enumerate(clause) if t.kind == "word" and t.text not in FUNCTION_WORDS and
                    not (t.text in COLORS and k + 1 < len(clause) and  # "two red cups": the colour of them
-                        clause[k + 1].kind in ("object", "thing", "category"))]
+                        clause[k + 1].kind in ("object", "thing", "category")) and
+                   not (t.text in ORDINALS and k + 1 < len(clause) and clause[k + 1].kind == "superlative")]
         lost = any(t.kind == "word" and t.text not in FUNCTION_WORDS and k > 0 and
                    (clause[k - 1].kind == "verb" or clause[k - 1].text in ROLE_PREPS or
                     (k > 1 and clause[k - 1].text in DETERMINERS and clause[k - 2].text in ROLE_PREPS))

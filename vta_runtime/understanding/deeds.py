@@ -490,7 +490,8 @@ def deed_phrase(intent: str, slots: dict, reply: str) -> str:
 
 def object_slots(q: ObjectQuery) -> dict:
     out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
-           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "ordinal": q.nth if q.nth > 1 else None,
+           "relation": q.relation,
            "reference": q.reference.name if q.reference is not None else None,
            "reference_category": q.reference.category if q.reference is not None and q.reference.category else None}
     return {k: v for k, v in out.items() if v not in ("", None)}
@@ -510,7 +511,8 @@ def person_desc(q: PersonQuery) -> dict:
 def deferred_slots(q: ObjectQuery) -> dict:
     """Plan arguments for an object the robot must pick out when it sees it."""
     out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
-           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "ordinal": q.nth if q.nth > 1 else None,
+           "relation": q.relation,
            "reference": q.reference.name if q.reference is not None else None}
     return {k: v for k, v in out.items() if v not in ("", None)}
 

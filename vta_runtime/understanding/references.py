@@ -39,6 +39,7 @@ class ObjectQuery:
     place: str = ""  # furniture or room it is at
     superlative: str = ""  # one of SUPERLATIVES
     rank: int = 1  # how many of the top ones ("the three lightest")
+    nth: int = 1  # which one of them in order ("the second heaviest": 2)
     relation: str = ""  # one of RELATIONS, to `reference`
     reference: "ObjectQuery | None" = None
 
@@ -56,6 +57,7 @@ class ObjectQuery:
         if many:
             noun = _plural(noun)
         head = f"the {NUMBER_NAMES.get(self.rank, str(self.rank)) + ' ' if self.rank > 1 else ''}" \
+               f"{ORDINAL_NAMES.get(self.nth, f'{self.nth}th') + ' ' if self.nth > 1 and self.superlative else ''}" \
                f"{self.superlative + ' ' if self.superlative else ''}{noun}"
         if self.relation and self.reference is not None:
             head += f" {self.relation.replace('_', ' ')} {self.reference.describe(rooms=rooms)}"
@@ -112,6 +114,9 @@ def _plural(noun: str) -> str:
 
 
 NUMBER_NAMES = {2: "two", 3: "three", 4: "four", 5: "five"}
+#: "the second heaviest": which one in the order a superlative makes
+ORDINALS = {"second": 2, "third": 3, "fourth": 4, "fifth": 5, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5}
+ORDINAL_NAMES = {2: "second", 3: "third", 4: "fourth", 5: "fifth"}
 
 
 def at_place(world: WorldView, o: WorldObjectView, place: str) -> bool:
@@ -200,6 +205,8 @@ def resolve_objects(world: WorldView, q: ObjectQuery, exclude: tuple[str, ...] =
         else:
             fwd = _view(world, (cands[0].x, cands[0].y))
         ranked = sorted(cands, key=lambda o: _key(world, o, what, fwd), reverse=largest)
+        if q.nth > 1:
+            return _nth(world, q, ranked, [_key(world, o, what, fwd) for o in ranked], what)
         k = max(1, min(q.rank, len(ranked)))
         chosen = ranked[:k]
         if len(ranked) > k:
@@ -212,6 +219,19 @@ def resolve_objects(world: WorldView, q: ObjectQuery, exclude: tuple[str, ...] =
     if len(cands) > 1 and q.rank <= 1:
         return Resolved(items=cands, ties=list(cands))
     return Resolved(items=cands[:max(1, q.rank)] if q.rank > 1 else cands)
+
+
+def _nth(world: WorldView, q: ObjectQuery, ranked: list, keys: list[float], what: str) -> Resolved:
+    """"the second heaviest": the one at that place in the order (ranked, best first, with their keys); the ones
+    as heavy as it are a tie to ask about; fewer than that many is said."""
+    if len(ranked) < q.nth:
+        n = len(ranked)
+        some = replace(q, superlative="", nth=1, rank=1).describe(plural=n != 1, rooms=world.rooms).removeprefix("the ")
+        return Resolved(reason=f"I see only {NUMBER_NAMES.get(n, 'one' if n == 1 else str(n))} {some}")
+    a = keys[q.nth - 1]
+    scale = 0.03 if what == "left" else max(abs(a), 1e-9) * _TIE
+    tied = [o for o, k in zip(ranked, keys) if abs(k - a) <= scale]
+    return Resolved(items=[ranked[q.nth - 1]], ties=tied if len(tied) > 1 else [])
 
 
 def _related(world: WorldView, cands: list, r: WorldObjectView, relation: str) -> list:
