@@ -57,6 +57,31 @@ def test_follow_a_named_person(arena, text, source, destination):
     assert r.reply.startswith("Following ") and "the alex" not in r.reply
 
 
+@pytest.mark.parametrize("text,who,source,destination", [
+    ("Help Jamie navigate from the fridge to the sofa", "jamie", "fridge", "sofa"),  # was: go to the fridge
+    ("Help Alex get from the counter to the sofa, please.", "alex", "counter", "sofa"),
+    ("Help Jamie find his way from the counter to the sofa.", "jamie", "counter", "sofa"),
+    ("guide Jamie from the fridge back to here", "jamie", "fridge", "user"),
+    ("escort Jamie from the fridge to me", "jamie", "fridge", "user"),
+    ("Jamie is at the fridge. Please show her where the sofa is.", "jamie", "fridge", "sofa"),
+])
+def test_guiding_a_person_from_one_place_to_another(arena, text, who, source, destination):
+    """GPSR paraphrases people wrote: 'help P navigate/get/find his way', 'back to here', 'to me', 'show her where
+    X is' take the person from the first place to the second (they asked where, or went to the first)."""
+    r = arena.parse(text)
+    assert (r.outcome, r.intent, r.slots["target"]) == ("act", "guide", who), (text, r.reply)
+    assert (r.slots.get("source"), r.slots.get("destination")) == (source, destination), (text, r.slots)
+    assert r.plan[-1] == {"action": "guide", "target": who, "destination": destination}
+    assert r.reply.endswith(" to you." if destination == "user" else f" to the {destination}.")
+
+
+@pytest.mark.parametrize("text", ["help Alex get the coke", "help Alex find the coke"])
+def test_helping_someone_to_a_thing_is_no_guiding_them(arena, text):
+    r = arena.parse(text)
+    assert r.plan[-1:] != [{"action": "guide", "target": "alex", "destination": "coke"}] and \
+        not any(st.get("action") == "navigate" and st.get("location") == "coke" for st in r.plan), (text, r.plan)
+
+
 @pytest.mark.parametrize("text,pick", [
     ("bring me the heaviest object", {"superlative": "heaviest"}),
     ("Bring me the smallest object on the sofa", {"superlative": "smallest", "source": "sofa"}),

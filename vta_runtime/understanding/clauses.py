@@ -14,6 +14,14 @@ _ORDINAL_WORDS = frozenset(ORDINALS)
 
 __all__ = ["ClauseReading"]
 
+
+def _after_where(clause: list[Tok], k: int) -> bool:
+    """The place at k is said after "where" ("show her where the nightstand is")."""
+    j = k - 1
+    while j >= 0 and clause[j].kind in ("word", "pron") and clause[j].text in DETERMINERS:
+        j -= 1
+    return j >= 0 and clause[j].text == "where"
+
 SEPARATORS = [("and", "then"), ("and", "after", "that"), ("after", "that"), ("and", "also"), ("then",), ("and",),
               (",",), ("afterwards",), ("next",), ("also",), ("plus",), ("so",)]
 SUBORDINATE = [("when", "you", "find"), ("once", "you", "find"), ("after", "you", "find"), ("as", "you"),
@@ -397,11 +405,20 @@ class ClauseReading:
         if step.kind == "tell" and step.topic in ("which",) and numbers and step.obj is not None and \
                 step.obj.rank == 1 and step.obj.superlative:
             step.obj.rank = numbers[0]
-        if step.kind in ("guide", "bring", "take", "follow", "go") and not places and \
-                any(t.text in ("back", "here", "return") for t in clause):
+        to_somewhere = any(pl.prep in TO_PREPS for pl in places)
+        if step.kind in ("guide", "bring", "take", "follow", "go") and not to_somewhere and \
+                (not places or step.kind == "guide") and any(t.text in ("back", "here", "return") for t in clause):
             step.back = True  # "escort her back", "bring him here": to where the command was given
             if step.kind == "guide":
-                step.place = "user"
+                step.place = "user"  # "guide Jamie from the cabinet back to here"
+        if step.kind == "guide" and people and not to_somewhere and not step.place:
+            if any(t.kind == "user" and k and clause[k - 1].text in TO_PREPS for k, t in enumerate(clause)):
+                step.place = "user"  # "guide Jamie from the cabinet to me"
+            shown = next((t.value for k, t in enumerate(clause) if t.kind == "place" and
+                          _after_where(clause, k)), "")
+            if shown:  # "show her where the nightstand is": take her there
+                step.place = shown
+                places = [pl for pl in places if pl.place != shown]
         if step.kind == "put" and not any(pl.prep in TO_PREPS for pl in places) and step.obj is not None and \
                 step.obj.relation in ("next_to", "left_of", "right_of", "behind", "in_front_of", "on_top_of") and \
                 step.obj.reference is not None and step.obj.reference.name:

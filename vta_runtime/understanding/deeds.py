@@ -129,7 +129,7 @@ class Deeds:
             name = who or "them"
             act = {"action": s.kind, "target": name, **({"destination": s.place} if s.place else {})}
             verb = "Following" if s.kind == "follow" else "Taking"
-            to = f" to the {s.place}" if s.place else ""
+            to = " to you" if s.place == "user" else f" to the {s.place}" if s.place else ""
             return s.kind, slots, self._approach(s.person, who) + [act], f"{verb} {self._say_person(s.person, who)}{to}."
         if s.kind == "tell":
             return self._tell(s)

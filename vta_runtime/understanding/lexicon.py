@@ -49,6 +49,9 @@ today currently presently house making showing
 
 _BE = ("is", "are", "was", "were", "been", "being")
 #: what may stand between "of" and the things counted ("two of the cups")
+#: what a person helped along does ("help Jordan navigate to the sofa")
+_GOING = frozenset({"navigate", "get", "go", "walk", "move", "find", "make", "come"})
+_ALONG = frozenset({"to", "from", "into", "back", "over", "out", "up", "down", "towards", "toward", "across"})
 _OF_DETERMINERS = frozenset({"the", "those", "these", "them", "your", "my", "our", "its"})
 
 
@@ -201,7 +204,7 @@ class Lexicon:
     def tag(self, words: list[str]) -> list[Tok]:
         """Longest-first tagging of normalized words, then the readings that look at the tags around a word."""
         out = self._longest_first(self._spelled(words))
-        for reading in (self._counts_of, self._is_there, self._holding_asked, self._verbs_as_nouns,
+        for reading in (self._counts_of, self._is_there, self._holding_asked, self._helped_along, self._verbs_as_nouns,
                         self._shared_furniture, self._what_is_on):
             out = reading(out)
         return out
@@ -276,6 +279,23 @@ class Lexicon:
         end = len(out) - (1 if out and out[-1].text == "now" else 0)
         if end >= 3 and out[end - 1].text in ("holding", "carrying") and any(t.text == "what" for t in out[:end - 2]):
             out[end - 1] = Tok("pquestion", "carrying", out[end - 1].words)
+        return out
+
+    @staticmethod
+    def _helped_along(out: list[Tok]) -> list[Tok]:
+        """"help Jordan navigate from the dresser to the sofa", "help Alex get to the shower", "help Jamie find his
+        way to the door": guiding them; the verb after the person is their going, not a deed of the robot's (it
+        was: go to the dresser)."""
+        for k in range(len(out) - 2):
+            if out[k].kind == "verb" and out[k].value == "guide" and out[k].text == "help" and \
+                    out[k + 1].kind in ("name", "person") and out[k + 2].kind == "verb" and \
+                    out[k + 2].text in _GOING:
+                after = [t.text for t in out[k + 3:k + 5]] + ["", ""]
+                n = 3 if after[1] == "way" else 2 if after[0] == "it" else 1  # "find his way", "make it to"
+                if (n == 1 and after[0] not in _ALONG) or (out[k + 2].text in ("find", "make") and n == 1):
+                    continue  # "help Alex get the coke", "help Alex find the coke": what they want
+                del out[k + 2:k + 2 + n]
+                break
         return out
 
     @staticmethod
