@@ -394,3 +394,35 @@ def test_the_second_heaviest_is_the_one_after_the_heaviest(home):
     for text, answer in said.items():
         r = home.parse(text)
         assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+
+
+def test_an_object_asked_for_from_where_it_is_not_is_said_so(home):
+    """'bring me the apple from the kitchen': the apple is on the coffee table. The robot went to the kitchen to
+    pick an apple that is not there; it now says so and asks before it takes the one there is ('no' moves
+    nothing); where several fit, which one, from where they are."""
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("bring me the apple from the kitchen", 0.0)
+    assert t.action == "ask" and t.plan == [] and t.reply == (
+        "I don't see an apple in the kitchen. I see the apple on the coffee table. Shall I take that one? Say yes or no.")
+    t = d.on_utterance("no", 1.0)
+    assert t.action == "cancelled" and t.plan == []
+    d.on_utterance("bring me the apple from the kitchen", 2.0)
+    t = d.on_utterance("yes", 3.0)
+    assert t.action == "execute" and t.plan[:2] == [{"action": "navigate", "location": "coffee table"},
+                                                    {"action": "pick", "object": "apple", "color": "red"}]
+    t = d.on_utterance("bring me a book from the kitchen", 4.0)
+    assert t.action == "ask" and t.reply == "I don't see a book in the kitchen. The blue book or the red book?"
+    t = d.on_utterance("the blue one", 5.0)
+    assert t.action == "execute" and t.plan[0] == {"action": "navigate", "location": "shelf"}
+    r = home.parse("bring me a book from the desk")  # where it is: the one there
+    assert r.outcome == "act" and r.plan[:2] == [{"action": "navigate", "location": "desk"},
+                                                 {"action": "pick", "object": "book", "color": "red"}]
+    t = d.on_utterance("bring me the blue book from the kitchen table and then go to the living room", 6.0)
+    assert t.action == "ask" and t.plan == [] and t.reply == (  # was: acted, to the kitchen table for it
+        "I don't see a blue book on the kitchen table. I see the blue book on the shelf. Should I go ahead with "
+        "bringing the blue book to you, then going to the living room? Say yes or no.")
+    t = d.on_utterance("yes", 7.0)
+    assert t.action == "execute" and t.plan[0] == {"action": "navigate", "location": "shelf"}
+    assert t.plan[-1] == {"action": "navigate", "location": "living room"}

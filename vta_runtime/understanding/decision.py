@@ -7,6 +7,7 @@ from .context import DialogContext
 from .matching import DESCRIBED
 from .outcome import RANK, Match, ParseOutcome
 from .plans import plan_steps
+from .references import at_place
 from .replies import did_you_mean, fmt, or_list, plan_phrase, render, with_article
 from .tasks import TaskResult
 from .values import ARTICLES
@@ -136,7 +137,7 @@ class Decision:
             out.reply = it.replies.get("ask", {}).get(missing[0]) or f"What {missing[0].replace('_', ' ')}?"
             return out
         # grounding objects in the world: which one, and is there one at all
-        target_obj = None
+        target_obj, note = None, ""
         if "object" in slots and intent in ("pick", "bring", "place"):
             kind, color = slots["object"], slots.get("color", "")
             cands = world.find(kind, color)
@@ -149,14 +150,26 @@ class Decision:
                 out.outcome = "reject"
                 out.reply = f"I don't see {with_article(kind)} here. {self.examples_reply()}"
                 return out
+            src = slots.get("source", "")
+            if src and world.observed:
+                here = [o for o in cands if at_place(world, o, src)]
+                if here:
+                    cands = here
+                else:  # "bring me the apple from the kitchen": it is on the coffee table; not there
+                    what = with_article(f"{color} {kind}".strip())
+                    note = f"I don't see {what} {'in' if src in world.rooms else 'on'} the {src}."
+                    del slots["source"]
+                    out.slots = dict(slots)
             if len(cands) > 1:
                 free = [o for o in cands if not o.held]
                 cands = free or cands
             if len(cands) > 1:
                 out.outcome, out.missing = "clarify", ["color"]
-                out.reply = or_list([f"the {o.name}" for o in cands], "or").capitalize() + "?"
+                out.reply = f"{note} " * bool(note) + or_list([f"the {o.name}" for o in cands], "or").capitalize() + "?"
                 out.choices = [o.color for o in cands]
                 return out
+            if note:
+                out.outcome = "confirm"  # the one there is, from where it is: asked first
             target_obj = cands[0]
             if target_obj.color and not slots.get("color"):
                 out.resolved["color"] = target_obj.color
@@ -188,6 +201,10 @@ class Decision:
         if out.outcome == "confirm":
             out.reply = render(self.world.people, it.replies["confirm"], slots) if "confirm" in it.replies else \
                 f"Should I {plan_phrase(out)}? Say yes or no."
+            if note:
+                where = world.where(target_obj)
+                out.note = f"{note} I see the {target_obj.name} {'in' if where in world.rooms else 'on'} the {where}."
+                out.reply = f"{out.note} Shall I take that one? Say yes or no."
         elif out.confidence >= self.act_threshold:
             out.outcome, out.reply = "act", act_reply
         elif out.confidence >= self.confirm_threshold:
@@ -272,7 +289,11 @@ class Decision:
         else:
             out.plan = [s for p in parts for s in p.plan]
             out.act_reply = " ".join(p.act_reply or p.reply for p in parts)
+            out.note = " ".join(p.note for p in parts if p.note)
+            said = [(p.act_reply or "").strip().rstrip(".") for p in parts]
+            asked = "Should I go ahead with " + ", then ".join(x[:1].lower() + x[1:] for x in said) if all(said) \
+                else "Should I " + ", then ".join(plan_phrase(p) for p in parts)  # "bringing the cup to you, then ..."
             out.reply = " ".join(p.reply for p in parts if p.reply) if worst.outcome == "act" else \
-                "Should I " + ", then ".join(plan_phrase(p) for p in parts) + "? Say yes or no."
+                f"{out.note} " * bool(out.note) + asked + "? Say yes or no."
         return out
 

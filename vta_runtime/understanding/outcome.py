@@ -32,7 +32,8 @@ class ParseOutcome:
     unknown: dict = field(default_factory=dict)  # slot -> the unknown value heard
     understood: bool = False  # an intent was recognized (even if the decision is clarify/reject)
     choices: list = field(default_factory=list)
-    act_reply: str = ""  # what to say when a confirmed command is executed  # for an ambiguous reference: the values to choose from
+    act_reply: str = ""  # what to say when a confirmed command is executed
+    note: str = ""  # why it asks first, said before the question ("I don't see an apple in the kitchen. ...")
 
     def to_json(self) -> dict:
         return {"outcome": self.outcome, "intent": self.intent or None, "slots": dict(self.slots),
