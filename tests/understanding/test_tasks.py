@@ -426,3 +426,27 @@ def test_an_object_asked_for_from_where_it_is_not_is_said_so(home):
     t = d.on_utterance("yes", 7.0)
     assert t.action == "execute" and t.plan[0] == {"action": "navigate", "location": "shelf"}
     assert t.plan[-1] == {"action": "navigate", "location": "living room"}
+
+
+def test_which_of_two_named_things_is_heavier(home):
+    """Comparisons people ask: the named things are the only candidates ('which is heavier, the glass or the
+    water bottle' was 'Sorry, I can't do that'), asked yes or no too, and ties said as ties."""
+    said = {"which is heavier, the glass or the water bottle": "The water bottle is heavier than the glass.",
+            "is the glass heavier than the water bottle": "No, the water bottle is heavier.",
+            "is the water bottle heavier than the glass": "Yes, the water bottle is heavier than the glass.",
+            "which one is bigger, the red cup or the green ball": "The green ball is bigger than the red cup.",
+            "which of the apple, the phone and the keys is the lightest": "The keys are the lightest of them.",
+            "what is heavier, the apple or the phone": "The apple and the phone are equally heavy.",
+            "is the red cup heavier than the blue cup": "No, they are equally heavy."}
+    for text, answer in said.items():
+        r = home.parse(text)
+        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+
+
+def test_a_comparison_of_unseen_things_is_no_search_for_the_heaviest(parser):
+    """Where the world has not been seen, 'which is heavier, the red cup or the blue cup' cannot be answered by a
+    search for the heaviest (without the comma it offered to find 'the heaviest red cup'); the robot says it has not
+    seen them."""
+    for text in ("which is heavier, the red cup or the blue cup", "which is heavier the red cup or the blue cup"):
+        r = parser.parse(text)
+        assert r.plan == [] and r.reply == "I can't tell yet: I haven't seen the red cup and the blue cup.", r.reply

@@ -153,7 +153,8 @@ class ClauseReading:
                     rel = t.value
             elif t.kind in ("object", "thing", "category"):
                 q = ObjectQuery(name=t.value if t.kind == "object" else "",
-                                category=t.value if t.kind == "category" else "", color=t.extra.get("color", ""))
+                                category=t.value if t.kind == "category" else "", color=t.extra.get("color", ""),
+                                among=tuple(t.extra.get("among", ())), claim=t.extra.get("claim", ""))
                 count = prev
                 if prev is not None and prev.kind == "word" and prev.text in COLORS:
                     q.color = prev.text

@@ -58,8 +58,8 @@ class Deeds:
             if isinstance(r, TaskResult):
                 r.parts = parts + [(r.intent, r.slots)]
                 r.unknown = unknown
-                r.grounded = r.outcome == "reject" and r.reply.startswith(("I don't see", "I don't know anyone",
-                                                                           "Sorry, I can't pour"))
+                r.grounded = r.outcome == "reject" and (r.grounded or r.reply.startswith(
+                    ("I don't see", "I don't know anyone", "Sorry, I can't pour")))
                 return r
             intent, slots, steps_plan, reply = r
             parts.append((intent, slots))
@@ -443,6 +443,10 @@ class Deeds:
                 res = resolve_objects(w, q)
                 if res.known:
                     text = a.which(w, q, res)
+                elif q.among:  # the body's find cannot compare named things: not "the heaviest object" anywhere
+                    names = " and ".join(f"the {x}" for x in q.among)
+                    return TaskResult("reject", "tell", slots, reply=f"I can't tell yet: I haven't seen {names}.",
+                                      grounded=True)
                 else:
                     look = ([{"action": "navigate", "location": q.place}] if q.place else []) + \
                         [{"action": "find", **deferred_slots(q)}]

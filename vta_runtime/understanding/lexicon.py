@@ -204,7 +204,8 @@ class Lexicon:
     def tag(self, words: list[str]) -> list[Tok]:
         """Longest-first tagging of normalized words, then the readings that look at the tags around a word."""
         out = self._longest_first(self._spelled(words))
-        for reading in (self._counts_of, self._is_there, self._holding_asked, self._helped_along, self._verbs_as_nouns,
+        for reading in (self._counts_of, self._is_there, self._holding_asked, self._compared, self._helped_along,
+                        self._verbs_as_nouns,
                         self._shared_furniture, self._what_is_on):
             out = reading(out)
         return out
@@ -279,6 +280,39 @@ class Lexicon:
         end = len(out) - (1 if out and out[-1].text == "now" else 0)
         if end >= 3 and out[end - 1].text in ("holding", "carrying") and any(t.text == "what" for t in out[:end - 2]):
             out[end - 1] = Tok("pquestion", "carrying", out[end - 1].words)
+        return out
+
+    @staticmethod
+    def _compared(out: list[Tok]) -> list[Tok]:
+        """"which is heavier, the glass or the water bottle", "which of the apple and the phone is lighter": the
+        objects named are the only candidates (one thing, `among` them); "is the glass heavier than the water
+        bottle": the same, asked of the first ("claim")."""
+        sup = next((k for k, t in enumerate(out) if t.kind == "superlative"), None)
+        if sup is None or any(t.kind == "verb" for t in out):
+            return out
+        if len(out) > sup + 2 and out[0].text in ("is", "are") and out[sup + 1].text == "than":
+            first = [t for t in out[1:sup] if t.kind == "object"]
+            rest = [t for t in out[sup + 2:] if t.kind == "object"]
+            if len(first) == 1 and len(rest) == 1 and \
+                    all(t.kind == "object" or t.text in ARTICLES for t in out[1:sup] + out[sup + 2:]):
+                names = (_object_name(first[0]), _object_name(rest[0]))
+                return [Tok("qword", "which", ("which",)), Tok("word", "is", ("is",)), out[sup],
+                        Tok("thing", "", tuple(w for t in first + rest for w in t.words),
+                            {"among": names, "claim": names[0]})]
+        if not out or out[0].kind != "qword" or out[0].value not in ("which", "what"):
+            return out
+        for i in range(1, len(out)):
+            j, names = i, []
+            while j < len(out) and (out[j].kind == "object" or out[j].text in ARTICLES or
+                                    out[j].text in ("or", "and", ",")):
+                if out[j].kind == "object":
+                    names.append(_object_name(out[j]))
+                j += 1
+            if len(names) >= 2:
+                while out[j - 1].kind != "object":
+                    j -= 1
+                thing = Tok("thing", "", tuple(w for t in out[i:j] for w in t.words), {"among": tuple(names)})
+                return out[:i] + [thing] + out[j:]  # "which is heavier, the glass or ...": one clause
         return out
 
     @staticmethod
@@ -379,6 +413,11 @@ def phrase_key(phrase: str) -> tuple[str, ...]:
 
 def plural_of(noun: str) -> str:
     return noun if noun.endswith("s") else noun + ("es" if noun.endswith(("sh", "ch", "x")) else "s")
+
+
+def _object_name(t: Tok) -> str:
+    """An object token's name as the world says it ("red cup": its colour and kind)."""
+    return f"{t.extra.get('color', '')} {t.value}".strip()
 
 
 def prep_before(toks: list[Tok], i: int) -> str:

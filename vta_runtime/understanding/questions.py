@@ -16,6 +16,9 @@ __all__ = ["Answers"]
 
 _ADJECTIVE = {"heaviest": "heavy", "lightest": "light", "biggest": "big", "largest": "large", "smallest": "small",
               "thinnest": "thin", "tallest": "tall", "leftmost": "far to the left", "rightmost": "far to the right"}
+_COMPARATIVE = {"heaviest": "heavier", "lightest": "lighter", "biggest": "bigger", "largest": "larger",
+                "smallest": "smaller", "thinnest": "thinner", "tallest": "taller", "leftmost": "further to the left",
+                "rightmost": "further to the right"}
 _NUMBERS = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
 
 
@@ -98,6 +101,8 @@ class Answers:
 
     def which(self, world: WorldView, q: ObjectQuery, res: Resolved) -> str:
         """ "The heaviest object on the kitchen counter is the water bottle." """
+        if q.among and q.superlative and res.items and q.rank <= 1:
+            return self._compared(q, res)
         desc = q.describe(rooms=world.rooms)
         if res.ties and q.rank <= 1:
             names = [f"the {o.name}" for o in res.ties]
@@ -109,6 +114,25 @@ class Answers:
             return (res.reason or f"I don't see {desc}") + "."
         verb = "is" if len(names) == 1 else "are"
         return f"{desc[0].upper()}{desc[1:]} {verb} {_and(names)}."
+
+    @staticmethod
+    def _compared(q: ObjectQuery, res: Resolved) -> str:
+        """ "The water bottle is heavier than the glass."; "No, the water bottle is heavier." (asked whether the
+        glass is); "They are equally heavy." """
+        adj = _ADJECTIVE[q.superlative]
+        if res.ties:
+            return f"No, they are equally {adj}." if q.claim else \
+                f"{_and([f'the {o.name}' for o in res.ties]).capitalize()} are equally {adj}."
+        best = res.items[0]
+        more, be = _COMPARATIVE.get(q.superlative, f"more {adj}"), is_are(best.name)
+        others = [a for a in q.among if a not in (best.name, best.kind)]
+        if q.claim:
+            if q.claim in (best.name, best.kind):
+                return f"Yes, the {best.name} {be} {more} than the {_and(others)}." if others else "Yes."
+            return f"No, the {best.name} {be} {more}."
+        if len(q.among) == 2 and len(others) == 1:
+            return f"The {best.name} {be} {more} than the {others[0]}."
+        return f"The {best.name} {be} the {q.superlative} of them."
 
     def where(self, world: WorldView, q: ObjectQuery) -> str:
         """ "The phone is on the coffee table in the living room." """

@@ -40,6 +40,8 @@ class ObjectQuery:
     superlative: str = ""  # one of SUPERLATIVES
     rank: int = 1  # how many of the top ones ("the three lightest")
     nth: int = 1  # which one of them in order ("the second heaviest": 2)
+    among: tuple[str, ...] = ()  # only these, by name or kind ("which is heavier, the glass or the water bottle")
+    claim: str = ""  # the one said to be it, asked yes or no ("is the glass heavier than the water bottle")
     relation: str = ""  # one of RELATIONS, to `reference`
     reference: "ObjectQuery | None" = None
 
@@ -59,6 +61,8 @@ class ObjectQuery:
         head = f"the {NUMBER_NAMES.get(self.rank, str(self.rank)) + ' ' if self.rank > 1 else ''}" \
                f"{ORDINAL_NAMES.get(self.nth, f'{self.nth}th') + ' ' if self.nth > 1 and self.superlative else ''}" \
                f"{self.superlative + ' ' if self.superlative else ''}{noun}"
+        if self.among:
+            head += " of " + " and ".join(f"the {a}" for a in self.among)
         if self.relation and self.reference is not None:
             head += f" {self.relation.replace('_', ' ')} {self.reference.describe(rooms=rooms)}"
         if self.place:
@@ -130,6 +134,8 @@ def at_place(world: WorldView, o: WorldObjectView, place: str) -> bool:
 
 def _matches(world: WorldView, o: WorldObjectView, q: ObjectQuery) -> bool:
     if q.name and q.name not in (o.name, o.kind):
+        return False
+    if q.among and not any(a in (o.name, o.kind) for a in q.among):
         return False
     if q.color and o.color != q.color:
         return False
