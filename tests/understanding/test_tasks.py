@@ -16,6 +16,13 @@ def home_state():
     return HomeSim().world_state()
 
 
+def assert_says(parser, said: dict[str, str]) -> None:
+    """Each question is answered with exactly that sentence (a say plan)."""
+    for text, answer in said.items():
+        r = parser.parse(text)
+        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+
+
 @pytest.fixture
 def home(domain, home_state):
     clock = lambda: dt.datetime(2026, 3, 4, 15, 7)  # noqa: E731  a Wednesday afternoon
@@ -345,9 +352,7 @@ def test_questions_people_ask_about_things(home):
             "tell me what's on the coffee table": "I see the apple and the phone.",
             "which cup is heavier": "The red cup and the blue cup are equally heavy.",
             "are there any apples": "There is one apple."}
-    for text, answer in said.items():
-        r = home.parse(text)
-        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+    assert_says(home, said)
 
 
 def test_a_word_two_pieces_of_furniture_share_is_asked_about(home):
@@ -391,9 +396,7 @@ def test_the_second_heaviest_is_the_one_after_the_heaviest(home):
     assert r.outcome == "act" and {"action": "pick", "object": "water bottle", "color": ""} in r.plan, r.plan
     said = {"what is the second heaviest object": "The blue book and the red book are equally heavy.",
             "what is the third heaviest thing on the kitchen counter": "I see only two objects on the kitchen counter."}
-    for text, answer in said.items():
-        r = home.parse(text)
-        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+    assert_says(home, said)
 
 
 def test_an_object_asked_for_from_where_it_is_not_is_said_so(home):
@@ -438,9 +441,7 @@ def test_which_of_two_named_things_is_heavier(home):
             "which of the apple, the phone and the keys is the lightest": "The keys are the lightest of them.",
             "what is heavier, the apple or the phone": "The apple and the phone are equally heavy.",
             "is the red cup heavier than the blue cup": "No, they are equally heavy."}
-    for text, answer in said.items():
-        r = home.parse(text)
-        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+    assert_says(home, said)
 
 
 def test_a_comparison_of_unseen_things_is_no_search_for_the_heaviest(parser):
