@@ -337,7 +337,7 @@ class Parser(TextReading, Matching, Decision):
     def _parse_one(self, text, context, asr: float) -> ParseOutcome:
         out = self._read_one(text, context, asr)
         if out.outcome == "reject" and not out.understood and "tell" in self.domain.intents:
-            relay = read_relay(text, self.world, loose=True)  # "find Alex and tell him dinner is ready"
+            relay = read_relay(text, self.world, loose=True, stop_words=self._stop_words)  # "find Alex and tell him dinner is ready"
             if relay is not None:
                 return self._from_task(text, relay, asr)
         return out
@@ -360,7 +360,7 @@ class Parser(TextReading, Matching, Decision):
         past = self._past_question(text, tokens, context, asr)
         if past is not None:
             return past
-        relay = read_relay(text, self.world) if "tell" in self.domain.intents else None
+        relay = read_relay(text, self.world, stop_words=self._stop_words) if "tell" in self.domain.intents else None
         if relay is not None:
             return self._from_task(text, relay, asr)  # "tell Alex that dinner is ready"
         try:
@@ -381,8 +381,11 @@ class Parser(TextReading, Matching, Decision):
             if base.intent == "give" and not self.world.held_object and task.outcome == "act" and \
                     task.intent == "bring" and not task.unknown:
                 return self._from_task(text, task, asr)  # "give it to me" with nothing in hand: fetch "it" first
-            if task.outcome == "clarify" and base.outcome == "reject" and not task.unknown:
-                return self._from_task(text, task, asr)  # "the red cup" alone: asking what to do beats refusing
+            if task.outcome == "clarify" and not task.unknown and (
+                    base.outcome == "reject" or (base.outcome == "clarify" and base.unknown)):
+                # "the red cup" alone: asking what to do beats refusing; "pick up the cup from the table": asking
+                # which cup beats "I don't know an object called 'cup from table'"
+                return self._from_task(text, task, asr)
             if task.outcome not in ("act", "confirm") or (base.outcome in ("act", "confirm") and (
                     task.unknown or not (base.quality < 1.0 and task.outcome == "act"))):
                 return base
