@@ -81,13 +81,18 @@ def test_move_forward_2m_and_turn_left_90(sim: HomeSim, run):
     assert abs(math.degrees(sim.pose()[2] - yaw2) + 45.0) <= 5.0
 
 
-def test_estop_during_navigation_stops_within_300ms(sim: HomeSim, run):
+def navigate_at_speed(sim: HomeSim) -> None:
+    """A goal to the kitchen, stepped until the robot is near its top speed."""
     sim.submit("nav", "navigate", {"location": "kitchen"})
     for _ in range(1000):
         sim.step_control()
         if sim.speed() >= 0.9 * sim.settings.max_speed:
             break
     assert sim.speed() >= 0.5, "the robot never reached speed"
+
+
+def test_estop_during_navigation_stops_within_300ms(sim: HomeSim, run):
+    navigate_at_speed(sim)
     x0, y0, _ = sim.pose()
     sim.estop("test")
     assert sim.data.ctrl[sim.a_base[0]] == 0.0 and sim.data.ctrl[sim.a_base[1]] == 0.0
@@ -109,12 +114,7 @@ def test_halt_from_another_thread_zeroes_the_base_at_once_and_the_next_tick_canc
     velocity reaches the actuators in the call, and no tick after it lets the goal's skill move the base again."""
     import threading
 
-    sim.submit("nav", "navigate", {"location": "kitchen"})
-    for _ in range(1000):
-        sim.step_control()
-        if sim.speed() >= 0.9 * sim.settings.max_speed:
-            break
-    assert sim.speed() >= 0.5, "the robot never reached speed"
+    navigate_at_speed(sim)
     t = threading.Thread(target=sim.halt, args=("test",))
     t.start()
     t.join()
