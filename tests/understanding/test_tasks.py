@@ -16,6 +16,13 @@ def home_state():
     return HomeSim().world_state()
 
 
+def assert_says(parser, said: dict[str, str]) -> None:
+    """Each question is answered with exactly that sentence (a say plan)."""
+    for text, answer in said.items():
+        r = parser.parse(text)
+        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+
+
 @pytest.fixture
 def home(domain, home_state):
     clock = lambda: dt.datetime(2026, 3, 4, 15, 7)  # noqa: E731  a Wednesday afternoon
@@ -345,9 +352,7 @@ def test_questions_people_ask_about_things(home):
             "tell me what's on the coffee table": "I see the apple and the phone.",
             "which cup is heavier": "The red cup and the blue cup are equally heavy.",
             "are there any apples": "There is one apple."}
-    for text, answer in said.items():
-        r = home.parse(text)
-        assert r.plan == [{"action": "say", "text": answer}], (text, r.outcome, r.reply, r.plan)
+    assert_says(home, said)
 
 
 def test_a_word_two_pieces_of_furniture_share_is_asked_about(home):
@@ -380,3 +385,69 @@ def test_which_one_is_asked_where_a_named_source_narrows_nothing(home):
     assert t.action == "ask" and t.reply == "The red cup or the blue cup?"
     t = d.on_utterance("the blue one", 1.0)
     assert t.action == "execute" and t.plan[-1] == {"action": "pick", "object": "cup", "color": "blue"}
+
+
+def test_the_second_heaviest_is_the_one_after_the_heaviest(home):
+    """An ordinal before a superlative ('the second biggest object') picks that place in the order; it was an
+    unexplained word, and the robot offered the biggest one."""
+    r = home.parse("bring me the second biggest object")  # the water bottle first, then the green ball
+    assert r.outcome == "act" and {"action": "pick", "object": "ball", "color": "green"} in r.plan, (r.reply, r.plan)
+    r = home.parse("bring me the 2nd lightest object from the kitchen counter")  # the glass, then the water bottle
+    assert r.outcome == "act" and {"action": "pick", "object": "water bottle", "color": ""} in r.plan, r.plan
+    said = {"what is the second heaviest object": "The blue book and the red book are equally heavy.",
+            "what is the third heaviest thing on the kitchen counter": "I see only two objects on the kitchen counter."}
+    assert_says(home, said)
+
+
+def test_an_object_asked_for_from_where_it_is_not_is_said_so(home):
+    """'bring me the apple from the kitchen': the apple is on the coffee table. The robot went to the kitchen to
+    pick an apple that is not there; it now says so and asks before it takes the one there is ('no' moves
+    nothing); where several fit, which one, from where they are."""
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("bring me the apple from the kitchen", 0.0)
+    assert t.action == "ask" and t.plan == [] and t.reply == (
+        "I don't see an apple in the kitchen. I see the apple on the coffee table. Shall I take that one? Say yes or no.")
+    t = d.on_utterance("no", 1.0)
+    assert t.action == "cancelled" and t.plan == []
+    d.on_utterance("bring me the apple from the kitchen", 2.0)
+    t = d.on_utterance("yes", 3.0)
+    assert t.action == "execute" and t.plan[:2] == [{"action": "navigate", "location": "coffee table"},
+                                                    {"action": "pick", "object": "apple", "color": "red"}]
+    t = d.on_utterance("bring me a book from the kitchen", 4.0)
+    assert t.action == "ask" and t.reply == "I don't see a book in the kitchen. The blue book or the red book?"
+    t = d.on_utterance("the blue one", 5.0)
+    assert t.action == "execute" and t.plan[0] == {"action": "navigate", "location": "shelf"}
+    r = home.parse("bring me a book from the desk")  # where it is: the one there
+    assert r.outcome == "act" and r.plan[:2] == [{"action": "navigate", "location": "desk"},
+                                                 {"action": "pick", "object": "book", "color": "red"}]
+    t = d.on_utterance("bring me the blue book from the kitchen table and then go to the living room", 6.0)
+    assert t.action == "ask" and t.plan == [] and t.reply == (  # was: acted, to the kitchen table for it
+        "I don't see a blue book on the kitchen table. I see the blue book on the shelf. Should I go ahead with "
+        "bringing the blue book to you, then going to the living room? Say yes or no.")
+    t = d.on_utterance("yes", 7.0)
+    assert t.action == "execute" and t.plan[0] == {"action": "navigate", "location": "shelf"}
+    assert t.plan[-1] == {"action": "navigate", "location": "living room"}
+
+
+def test_which_of_two_named_things_is_heavier(home):
+    """Comparisons people ask: the named things are the only candidates ('which is heavier, the glass or the
+    water bottle' was 'Sorry, I can't do that'), asked yes or no too, and ties said as ties."""
+    said = {"which is heavier, the glass or the water bottle": "The water bottle is heavier than the glass.",
+            "is the glass heavier than the water bottle": "No, the water bottle is heavier.",
+            "is the water bottle heavier than the glass": "Yes, the water bottle is heavier than the glass.",
+            "which one is bigger, the red cup or the green ball": "The green ball is bigger than the red cup.",
+            "which of the apple, the phone and the keys is the lightest": "The keys are the lightest of them.",
+            "what is heavier, the apple or the phone": "The apple and the phone are equally heavy.",
+            "is the red cup heavier than the blue cup": "No, they are equally heavy."}
+    assert_says(home, said)
+
+
+def test_a_comparison_of_unseen_things_is_no_search_for_the_heaviest(parser):
+    """Where the world has not been seen, 'which is heavier, the red cup or the blue cup' cannot be answered by a
+    search for the heaviest (without the comma it offered to find 'the heaviest red cup'); the robot says it has not
+    seen them."""
+    for text in ("which is heavier, the red cup or the blue cup", "which is heavier the red cup or the blue cup"):
+        r = parser.parse(text)
+        assert r.plan == [] and r.reply == "I can't tell yet: I haven't seen the red cup and the blue cup.", r.reply

@@ -58,8 +58,8 @@ class Deeds:
             if isinstance(r, TaskResult):
                 r.parts = parts + [(r.intent, r.slots)]
                 r.unknown = unknown
-                r.grounded = r.outcome == "reject" and r.reply.startswith(("I don't see", "I don't know anyone",
-                                                                           "Sorry, I can't pour"))
+                r.grounded = r.outcome == "reject" and (r.grounded or r.reply.startswith(
+                    ("I don't see", "I don't know anyone", "Sorry, I can't pour")))
                 return r
             intent, slots, steps_plan, reply = r
             parts.append((intent, slots))
@@ -129,7 +129,7 @@ class Deeds:
             name = who or "them"
             act = {"action": s.kind, "target": name, **({"destination": s.place} if s.place else {})}
             verb = "Following" if s.kind == "follow" else "Taking"
-            to = f" to the {s.place}" if s.place else ""
+            to = " to you" if s.place == "user" else f" to the {s.place}" if s.place else ""
             return s.kind, slots, self._approach(s.person, who) + [act], f"{verb} {self._say_person(s.person, who)}{to}."
         if s.kind == "tell":
             return self._tell(s)
@@ -443,6 +443,10 @@ class Deeds:
                 res = resolve_objects(w, q)
                 if res.known:
                     text = a.which(w, q, res)
+                elif q.among:  # the body's find cannot compare named things: not "the heaviest object" anywhere
+                    names = " and ".join(f"the {x}" for x in q.among)
+                    return TaskResult("reject", "tell", slots, reply=f"I can't tell yet: I haven't seen {names}.",
+                                      grounded=True)
                 else:
                     look = ([{"action": "navigate", "location": q.place}] if q.place else []) + \
                         [{"action": "find", **deferred_slots(q)}]
@@ -490,7 +494,8 @@ def deed_phrase(intent: str, slots: dict, reply: str) -> str:
 
 def object_slots(q: ObjectQuery) -> dict:
     out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
-           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "ordinal": q.nth if q.nth > 1 else None,
+           "relation": q.relation,
            "reference": q.reference.name if q.reference is not None else None,
            "reference_category": q.reference.category if q.reference is not None and q.reference.category else None}
     return {k: v for k, v in out.items() if v not in ("", None)}
@@ -510,7 +515,8 @@ def person_desc(q: PersonQuery) -> dict:
 def deferred_slots(q: ObjectQuery) -> dict:
     """Plan arguments for an object the robot must pick out when it sees it."""
     out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
-           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "ordinal": q.nth if q.nth > 1 else None,
+           "relation": q.relation,
            "reference": q.reference.name if q.reference is not None else None}
     return {k: v for k, v in out.items() if v not in ("", None)}
 
