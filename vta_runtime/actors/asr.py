@@ -5,7 +5,7 @@ Blocking inference runs in worker threads, never on the event loop, and no handl
 the inbox keeps flowing while the main ASR is busy, so the partials of a "stop" spoken during a
 long transcription still reach the stop spotter at once.
 
-Latency: when the VAD reports a pause (32 ms of silence) the audio so far is transcribed at once,
+Latency: when the VAD reports a pause (64 ms of silence) the audio so far is transcribed at once,
 speculatively, while the end-of-speech hangover runs. If the utterance then ends with the same
 speech end, that result is the final transcript (no second decode); if speech came back, it is
 discarded and the final audio is transcribed as usual.

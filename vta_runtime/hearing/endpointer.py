@@ -32,10 +32,8 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     pause_ms: after this much silence inside an open utterance a 'pause' event carries the audio up to
         then (0 = never). The ASR transcribes it speculatively while the hangover runs, so the final
         transcript is ready when the end is confirmed (its t_end equals the 'end' event's t_end when
-        no speech came back). 32 ms, one silent frame: the verdict on the words comes 32 ms sooner than at 64 ms, and
-        the decode it waits for has that much more time before the silence a whole command asks for (128 ms) is over
-        (benchmarks/latency.py's recordings offline: pause p50 87 -> 55 ms after the true end, 35 pause decodes instead
-        of 33, every final the last pause's; picovoice_dev 99.7% as at 64 ms).
+        no speech came back). 64 ms (two frames: Silero's trailing frames are past; picovoice_dev 99.4% -> 99.7%, and
+        each turn verdict 32 ms sooner than at 96 ms).
     verdicts: wait at each pause for a turn verdict (`Endpointer.verdict`): whether the words so far are a
         whole command nothing can follow ('complete': the utterance ends after complete_ms of silence), a whole
         command that may go on ('continuable': after continue_ms), the start of one ('open': only after
@@ -56,7 +54,7 @@ class EndpointerSettings(msgspec.Struct, kw_only=True, frozen=True):
     pre_roll_ms: float = 320.0
     max_utterance_s: float = 15.0
     partial_interval_ms: float = 320.0
-    pause_ms: float = 32.0
+    pause_ms: float = 64.0
     verdicts: bool = False
     hold_ms: float = 1500.0
     complete_ms: float = 96.0
