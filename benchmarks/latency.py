@@ -517,12 +517,11 @@ async def _memory_child(tmp: Path) -> None:
     lazy_pyav()  # as the ASR does: PyAV only when a file needs FFmpeg
     import ctranslate2  # noqa: F401
     import faster_whisper  # noqa: F401
-    import onnxruntime  # noqa: F401
-    mark("speech libraries (onnxruntime, ctranslate2, faster-whisper; PyAV on first use)")
+    mark("speech libraries (ctranslate2, faster-whisper; PyAV on first use; Silero runs with numpy)")
     from vta_runtime.hearing import AsrSettings, SileroVAD, Transcriber
 
     SileroVAD()
-    mark("Silero VAD (one session per process)")
+    mark("Silero VAD (one per process, numpy: hearing/silero.py)")
     Transcriber(AsrSettings()).load()
     mark("Whisper tiny.en weights (main ASR)")
     over = {"humanoid": {"fast": True}, "recorder": {"path": str(tmp / "mem.rrd")},
@@ -537,7 +536,7 @@ async def _memory_child(tmp: Path) -> None:
     mark("growth while running the demo (decoder buffers, recording, caches)")
     peak = _proc_mb("VmHWM")
     spotter = _pid_mb(rt["asr"].spotter_pid, "VmHWM")
-    # the two processes share the pages of the same libraries and files (CTranslate2, onnxruntime, numpy, python):
+    # the two processes share the pages of the same libraries and files (CTranslate2, numpy, python):
     # RSS counts them in each, the proportional set size once
     pss = _pss_mb("self") + _pss_mb(rt["asr"].spotter_pid)
     await rt.close()

@@ -1,4 +1,5 @@
-"""Silero VAD v6 (the ONNX file inside faster-whisper) run frame by frame with onnxruntime."""
+"""Silero VAD v6 (the ONNX file inside faster-whisper) run frame by frame: with numpy (hearing/silero.py, no
+onnxruntime in the process), or with onnxruntime for a model file that is not the v6 graph."""
 from __future__ import annotations
 
 import collections
@@ -30,25 +31,34 @@ _SESSIONS_LOCK = threading.Lock()
 
 
 def _shared_session(path: str):
-    """One onnxruntime session per model file and process: every SileroVAD of the process shares it.
+    """One session per model file and process: every SileroVAD of the process shares it.
 
-    The model is stateless (the LSTM state is passed in and out of each run), and onnxruntime's run()
-    may be called from several threads at once, so the VAD actor, the ASR's speech gate and the
-    stop spotter all use one copy of the weights and of onnxruntime's buffers.
+    The model is stateless (the LSTM state is passed in and out of each run), and run() may be called from
+    several threads at once, so the VAD actor, the ASR's speech gate and the stop spotter all use one copy of
+    the weights. The v6 graph runs with numpy (hearing.silero: onnxruntime and its session cost a process
+    ~35 MB resident); another model file with onnxruntime.
     """
     with _SESSIONS_LOCK:
         sess = _SESSIONS.get(path)
         if sess is None:
-            import onnxruntime
+            from . import silero
 
-            opts = onnxruntime.SessionOptions()
-            opts.inter_op_num_threads = 1
-            opts.intra_op_num_threads = 1
-            opts.enable_cpu_mem_arena = False
-            opts.log_severity_level = 4
-            sess = _SESSIONS[path] = onnxruntime.InferenceSession(
-                path, providers=["CPUExecutionProvider"], sess_options=opts)
+            try:
+                sess = _SESSIONS[path] = silero.load(path)
+            except (OSError, ValueError, KeyError, IndexError):
+                sess = _SESSIONS[path] = _onnx_session(path)
         return sess
+
+
+def _onnx_session(path: str):
+    import onnxruntime
+
+    opts = onnxruntime.SessionOptions()
+    opts.inter_op_num_threads = 1
+    opts.intra_op_num_threads = 1
+    opts.enable_cpu_mem_arena = False
+    opts.log_severity_level = 4
+    return onnxruntime.InferenceSession(path, providers=["CPUExecutionProvider"], sess_options=opts)
 
 
 class SileroVAD:
