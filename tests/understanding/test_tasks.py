@@ -217,6 +217,8 @@ def test_taken_to_a_room(home):
     assert (r.intent, r.plan[-1]) == ("bring", {"action": "give", "recipient": "tracy"})
     r = home.parse("move the red cup to the bathroom")  # nobody there, nothing to put it on: ask first
     assert r.outcome == "clarify" and not r.plan and "nothing to put it on in the bathroom" in r.reply
+    r = home.parse("put the keys in the bedroom")  # put: there, not into Tracy's hands (it gave them to her)
+    assert (r.intent, r.plan[-1]) == ("place", {"action": "place", "target": "bedroom"}), r.plan
 
 
 def test_what_people_are_doing_and_who_is_where(home):

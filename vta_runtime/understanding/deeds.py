@@ -235,9 +235,9 @@ class Deeds:
         if kind == "put" or (dest_place and not s.user and s.person is None):
             if not dest_place:
                 return TaskResult("clarify", "place", slots, reply="Where should I put it?", missing=["target"])
-            if dest_place in w.rooms and dest_place not in w.furniture and kind != "put" or \
-                    (dest_place in w.rooms and dest_place not in w.furniture and kind == "put" and self._someone_in(dest_place)):
-                # "bring the cup to the bedroom": to the person there, or onto something there
+            if dest_place in w.rooms and dest_place not in w.furniture and kind != "put":
+                # "bring/take the cup to the bedroom": to the person there, or onto something there ("put the keys
+                # in the bedroom" puts them there: it gave them to the person in the room)
                 there = [p for p in w.people.values() if p.known and p.room == dest_place]
                 if len(there) == 1:
                     s2 = replace(s, person=PersonQuery(name=there[0].name), place="")
@@ -288,9 +288,6 @@ class Deeds:
         slots["recipient"] = "user"
         plan = fetch + [{"action": "navigate", "location": "user"}, {"action": "give", "recipient": "user"}]
         return "bring", slots, plan, f"Bringing {label} to you."
-
-    def _someone_in(self, room: str) -> bool:
-        return any(p.known and p.room == room for p in self.world.people.values())
 
     def _fetch(self, q: ObjectQuery, obj) -> list[dict]:
         """Go to the object and pick it up (nothing when it is already in the hand)."""
