@@ -453,3 +453,18 @@ def test_a_comparison_of_unseen_things_is_no_search_for_the_heaviest(parser):
     for text in ("which is heavier, the red cup or the blue cup", "which is heavier the red cup or the blue cup"):
         r = parser.parse(text)
         assert r.plan == [] and r.reply == "I can't tell yet: I haven't seen the red cup and the blue cup.", r.reply
+
+
+def test_he_and_she_are_the_person_asked_about_before(home):
+    """'what is Alex doing' then 'what is he holding': Alex ('he' was nobody: only a person given to, guided or
+    found was remembered). With nobody said before, the robot asks who ('Sorry, I can't do that' before)."""
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    assert d.on_utterance("what is he holding", 0.0).reply == "Sorry, who do you mean?"
+    d.on_utterance("what is Alex doing", 1.0)
+    t = d.on_utterance("what is he holding", 2.0)
+    assert t.plan == [{"action": "say", "text": "Alex isn't holding anything."}], (t.reply, t.plan)
+    d.on_utterance("where is Robin", 3.0)
+    t = d.on_utterance("bring her the apple", 4.0)
+    assert t.action == "execute" and t.plan[-1] == {"action": "give", "recipient": "robin"}

@@ -42,8 +42,11 @@ class DialogContext:
                 v = p.slots.get(key)
                 if isinstance(v, str) and v and v != "user":
                     self.last_place = v
-            who = p.slots.get("recipient") or (p.slots.get("target") if p.intent in _PERSON_TARGETS else None)
-            if isinstance(who, str) and who and who != "user":
+            # the person given to, guided or found, else the one asked about ("what is Alex doing": "he" next)
+            said = (p.slots.get("recipient"), p.slots.get("target") if p.intent in _PERSON_TARGETS else None,
+                    p.slots.get("person"))
+            who = next((w for w in said if isinstance(w, str) and w and w != "user"), None)
+            if who:
                 self.last_person = who
         if outcome.text:
             self.history.append(outcome.text)

@@ -396,10 +396,10 @@ class Deeds:
                 look = [{"action": "find_person", **person_desc(pq)}]
         elif s.topic in PERSON_TOPICS:
             if s.about is not None and s.about.empty and "there" in s.text.split():
-                return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
+                return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?", grounded=True)  # "who is there"
             if s.about is None and s.person_ref:  # "what is he doing": the one said before, told to the user
                 if s.person is None or s.person.empty:
-                    return TaskResult("reject", "tell", slots, reply="Sorry, who do you mean?")
+                    return TaskResult("reject", "tell", slots, reply="Sorry, who do you mean?", grounded=True)
                 s.about, s.person, s.person_ref = s.person, None, False
             pq = s.about or PersonQuery()
             slots.update(about_slots(pq))
