@@ -1,6 +1,10 @@
 """Fast, domain-biased Whisper ASR: short encoder windows, bounded greedy decoding, confidence and a non-speech guard."""
 from __future__ import annotations
 
+import contextlib
+import functools
+import heapq
+import itertools
 import logging
 import math
 import re
@@ -15,6 +19,7 @@ from collections.abc import Callable
 
 from .audio import SAMPLE_RATE, AudioError, as_float32_pcm
 from .models import int8_copy, lazy_pyav, resolve_model
+from .vad import FRAME as _VAD_FRAME
 
 __all__ = ["AsrSettings", "AsrResult", "Transcriber", "build_prompt"]
 
@@ -22,6 +27,11 @@ log = logging.getLogger(__name__)
 
 _HOP = 160  # mel hop: 100 frames a second
 _FULL_FRAMES = 3000  # Whisper's 30 s window
+#: candidates scored in one decoder call (`Transcriber._rescore`): the scores are the same whatever the batch (measured:
+#: 12 candidates at once or 4, 3, 1 at a time, identical log-probabilities), and between two calls another
+#: Transcriber's urgent decode may take its turn (`_Turns`)
+_RESCORE_BATCH = 4
+_GATE_HEAD_FRAMES = 25  # the non-speech gate looks at the first 0.8 s first (Transcriber._heard_speech)
 # Whisper's well-known outputs on non-speech; dropped when the audio itself looks weak.
 _HALLUCINATIONS = {"you", "thank you", "thanks for watching", "thank you for watching", "bye", "so",
                    "please subscribe", "the end", "okay", "oh", "uh", "um", "hmm"}
@@ -104,6 +114,9 @@ class AsrResult(msgspec.Struct, kw_only=True):
     rescored_margins: list[float] = []
     rescore_ms: float = 0.0
     words: list[tuple[str, float, float]] = []  # (word, start s, end s), with transcribe(words=True)
+    # transcribe(rivals=...): (word, log P of it in the place of the transcript's last word, log P of that last word),
+    # both forced through the decoder on the same audio after the same words before
+    rival_scores: list[tuple[str, float, float]] = []
     greedy: bool = False  # decoded greedily and kept so (transcribe(keep_greedy=...)): no beam, n-best or rescoring
 
 
@@ -222,6 +235,51 @@ _MODELS_LOCK = threading.Lock()
 MODEL_WORKERS = 2
 
 
+class _Turns:
+    """Whose model call runs next among the Transcribers of this process that share one model (the robots of a fleet
+    in one process, each with its own ASR): one call at a time, the most urgent waiting one first.
+
+    On a machine of few cores two decodes at once each take about twice as long as one alone (measured with three
+    robots on 2 cores: benchmarks/load.py --actors), so a robot whose turn waits on its pause candidate's words waited
+    for another robot's beam search or rescoring to share the cores with it. One at a time, in order of urgency
+    (`transcribe`'s stages: the decode a turn waits for, then a beam after a greedy decode that was not kept, then
+    rescoring and word timing, then partials; within one stage, the shortest audio first, then first come), each call
+    has the cores to itself and the short, urgent ones are not held up by the long ones. The stop spotter is no
+    user of these turns: its Transcriber has a model of its own (one thread)."""
+
+    def __init__(self) -> None:
+        self._cv = threading.Condition()
+        self._busy = False
+        self._waiting: list[tuple[int, float, int]] = []  # heap of (stage, audio seconds, arrival)
+        self._arrivals = itertools.count()
+
+    @contextlib.contextmanager
+    def turn(self, stage: int, audio_s: float):
+        me = (stage, audio_s, next(self._arrivals))
+        with self._cv:
+            heapq.heappush(self._waiting, me)
+            while self._busy or self._waiting[0] != me:
+                self._cv.wait()
+            heapq.heappop(self._waiting)
+            self._busy = True
+        try:
+            yield
+        finally:
+            with self._cv:
+                self._busy = False
+                self._cv.notify_all()
+
+
+#: stages of `transcribe`, in order of urgency (`_Turns`)
+_FIRST, _BEAM, _AFTER, _PARTIAL = 0, 1, 2, 3
+_TURNS: dict[int, _Turns] = {}
+
+
+def _model_turns(model) -> _Turns:
+    with _MODELS_LOCK:
+        return _TURNS.setdefault(id(model), _Turns())
+
+
 def _shared_model(path: str, device: str, compute: str, cpu_threads: int):
     """One faster-whisper model per (folder, device, compute type, threads) and process."""
     lazy_pyav()
@@ -240,8 +298,8 @@ class Transcriber:
     """faster-whisper/CTranslate2 Whisper with a short encoder window. Thread-safe (one call at a time).
 
     Transcribers of one process with the same model, device and thread count share the weights
-    (`MODEL_WORKERS` CTranslate2 workers); each keeps its own prompt and lock, so two of them decode
-    at the same time.
+    (`MODEL_WORKERS` CTranslate2 workers); each keeps its own prompt and lock, and their model calls take turns
+    (`_Turns`: one at a time, the most urgent stage first).
 
     load() loads the model (not at construction: no work until asked); transcribe() loads on first use.
     """
@@ -281,6 +339,7 @@ class Transcriber:
         # int8 on a CPU: load the model's int8 copy (the same weights, without CTranslate2's float copies at load)
         path = int8_copy(self.model_path, s.cache_dir) if (device, compute) == ("cpu", "int8") else self.model_path
         self._model = _shared_model(str(path), device, compute, s.cpu_threads)
+        self._turns = _model_turns(self._model)
         self.device = device
         self.multilingual = self._model.model.is_multilingual
         if not self.multilingual and s.language not in ("en", "auto"):
@@ -329,7 +388,8 @@ class Transcriber:
                    window: str | None = None, max_new_tokens: int | None = None,
                    rescore: Callable[[list[str]], list[str]] | None = None, words: bool = False,
                    on_text: Callable[[AsrResult], None] | None = None,
-                   keep_greedy: Callable[[AsrResult], bool] | None = None) -> AsrResult:
+                   keep_greedy: Callable[[AsrResult], bool] | None = None,
+                   rivals: Callable[[AsrResult], list[str]] | None = None) -> AsrResult:
         """Transcribe 16 kHz mono float32 audio (blocking: call it through asyncio.to_thread).
 
         Bad input (wrong shape/dtype) raises AudioError; non-speech returns is_speech=False.
@@ -349,6 +409,9 @@ class Transcriber:
             the result; e.g. the words already form a command the parser acts on, or they are no final at all), False
             runs the beam on the same encoder output and goes on as without keep_greedy. on_text then gets the result
             kept. A failing callback counts as False.
+        rivals: given the result (if it is speech), the words to score in the place of its last word (or []): how
+            likely the decoder finds each after the same words before, against the word it heard
+            (`rival_scores`; one more decoder pass, no second encoder pass). Partials too.
         """
         a = np.asarray(pcm)
         if a.ndim != 1:
@@ -359,26 +422,30 @@ class Transcriber:
             if self._model is None:
                 self._load()
             res = self._transcribe(x, partial, use_prompt, window or self.settings.window, max_new_tokens,
-                                   rescore, words, on_text, keep_greedy)
+                                   rescore, words, on_text, keep_greedy, rivals)
         res.asr_ms = (time.perf_counter() - t0) * 1000.0
         return res
 
     def _transcribe(self, x, partial, use_prompt, window, max_new_tokens, rescore=None, words=False,
-                    on_text=None, keep_greedy=None) -> AsrResult:
+                    on_text=None, keep_greedy=None, rivals=None) -> AsrResult:
         s = self.settings
         audio_s = x.size / SAMPLE_RATE
         res = AsrResult(audio_s=audio_s, partial=partial, language=self._tok.language_code)
         if audio_s < 0.1:
             res.reason = "too short"
             return res
-        if s.vad_gate_s > 0 and self._vad.speech_seconds(x) < s.vad_gate_s:
+        if s.vad_gate_s > 0 and not self._heard_speech(x):
             res.reason = "no speech (vad)"
             return res
         # Whisper only sees 30 s at a time; longer audio (rare: the endpointer caps utterances) goes window by window.
         starts = range(0, x.size, _FULL_FRAMES * _HOP)
         first = keep_greedy is not None and not partial and s.beam_size > 1 and len(starts) == 1
-        parts = [self._decode(x[i:i + _FULL_FRAMES * _HOP], use_prompt, window, max_new_tokens, res,
-                              beam=1 if first else None) for i in starts]
+        turn = functools.partial(self._turns.turn, audio_s=audio_s)
+        parts = []
+        for i in starts:
+            with turn(_PARTIAL if partial else _FIRST):
+                parts.append(self._decode(x[i:i + _FULL_FRAMES * _HOP], use_prompt, window, max_new_tokens, res,
+                                          beam=1 if first else None))
         self._fill(res, parts)
         if first:
             try:
@@ -386,16 +453,58 @@ class Transcriber:
             except Exception as e:  # the caller's code: the beam decides then
                 log.warning("keep_greedy callback failed: %s: %s", type(e).__name__, e)
             if not res.greedy:  # the beam, on the same encoder output
-                parts = [self._decode(x, use_prompt, window, max_new_tokens, res, enc=parts[0]["enc"])]
+                with turn(_BEAM):
+                    parts = [self._decode(x, use_prompt, window, max_new_tokens, res, enc=parts[0]["enc"])]
                 self._fill(res, parts)
         self._on_text(on_text, res)
         if not res.is_speech or res.greedy:
             pass
         elif rescore is not None and not partial and len(parts) == 1:
-            self._rescore(res, rescore, *parts[0]["enc"])
+            self._rescore(res, rescore, *parts[0]["enc"], turn=turn)
         if words and res.is_speech and len(parts) == 1:
-            self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
+            with turn(_AFTER):
+                self._align_words(res, parts[0]["enc"][0], min(_FULL_FRAMES, int(round(res.audio_s * 100))))
+        if rivals is not None and res.is_speech and len(parts) == 1:
+            self._score_rivals(res, rivals, *parts[0]["enc"], use_prompt)
         return res
+
+    def _score_rivals(self, res: AsrResult, rivals, enc, frames: int, use_prompt: bool) -> None:
+        """res.rival_scores: each rival word forced in the place of the transcript's last word (caller holds the
+        lock); log-probabilities summed over the word's tokens, after the same start as the decode."""
+        try:
+            cands = [w for w in rivals(res) if isinstance(w, str) and w.strip()]
+        except Exception as e:  # the caller's code: its failure costs only the scores
+            log.warning("rivals callback failed: %s: %s", type(e).__name__, e)
+            return
+        found = list(_WORDS.finditer(res.text))
+        if not cands or not found:
+            return
+        tok = self._tok
+        head, last = res.text[:found[-1].start()].rstrip(), found[-1].group(0)
+        head_ids = tok.encode(" " + head) if head else []
+        texts = [last] + [w.strip() for w in cands]
+        tails = [tok.encode(" " + w) for w in texts]
+        prompt = ([tok.sot_prev] + self._prompt_ids) if (use_prompt and self._prompt_ids) else []
+        start = prompt + list(tok.sot_sequence) + [tok.no_timestamps]
+        import ctranslate2
+
+        a = np.asarray(enc if enc.device == "cpu" else enc.to_device(ctranslate2.Device.cpu))
+        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(texts), axis=0)))
+        out = self._model.model.align(batch, start, [head_ids + t for t in tails], frames)
+        lp = [float(np.sum(np.log(np.maximum(np.asarray(r.text_token_probs[len(head_ids):len(head_ids) + len(t)],
+                                                        np.float64), 1e-12)))) for r, t in zip(out, tails)]
+        res.rival_scores = [(w, round(v, 4), round(lp[0], 4)) for w, v in zip(texts[1:], lp[1:])]
+
+    def _heard_speech(self, x: np.ndarray) -> bool:
+        """Whether Silero hears at least settings.vad_gate_s of speech in x (a clip of its own, fresh state). Its first
+        _GATE_HEAD_FRAMES (0.8 s) are asked first, and decide for nearly every utterance: the same frames from the same fresh state
+        have the same probabilities in the whole clip, so speech there is speech in the whole (the whole is run only
+        when not). The gate is on the way of every pause candidate's verdict: Silero over a 2 s utterance took 5-10 ms
+        (62 frames), over its first 0.8 s 2 ms."""
+        g, head = self.settings.vad_gate_s, _GATE_HEAD_FRAMES * _VAD_FRAME
+        if x.size > head and self._vad.speech_seconds(x[:head]) >= g:
+            return True
+        return self._vad.speech_seconds(x) >= g
 
     def _fill(self, res: AsrResult, parts: list[dict]) -> None:
         """The result's text, scores and judgement from the decoded windows."""
@@ -485,7 +594,7 @@ class Transcriber:
         return {"text": texts[0], "avg_logprob": float(avg), "no_speech_prob": float(out.no_speech_prob),
                 "alternatives": texts[1:], "enc": (enc, n // 2)}
 
-    def _rescore(self, res: AsrResult, rescore, enc, frames: int) -> None:
+    def _rescore(self, res: AsrResult, rescore, enc, frames: int, turn=None) -> None:
         """Score candidate sentences against this utterance's encoder output (caller holds the lock)."""
         import ctranslate2
 
@@ -509,13 +618,17 @@ class Transcriber:
         if 0 not in keep:
             return
         a = np.asarray(enc if enc.device == "cpu" else enc.to_device(ctranslate2.Device.cpu))
-        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(keep), axis=0)))
         # a short piece of the bias prompt: without one the decoder is unsure what kind of speech this is, and the
         # margins separate commands from other speech far worse (measured: 39% vs 88% of right candidates above
         # the 90th percentile of out-of-domain ones); the full prompt costs 8x a bare decode, 24 tokens 3x
         prompt = self._prompt_ids[-self.settings.rescore_prompt_tokens:] if self.settings.rescore_prompt_tokens else []
         start = ([tok.sot_prev] + prompt if prompt else []) + list(tok.sot_sequence) + [tok.no_timestamps]
-        out = self._model.model.align(batch, start, [ids[k] for k in keep], frames)
+        out = []
+        for i in range(0, len(keep), _RESCORE_BATCH):
+            part = keep[i:i + _RESCORE_BATCH]
+            batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(a, len(part), axis=0)))
+            with turn(_AFTER) if turn is not None else contextlib.nullcontext():
+                out += self._model.model.align(batch, start, [ids[k] for k in part], frames)
         lp = {k: float(np.mean(np.log(np.maximum(np.asarray(r.text_token_probs[:-1], np.float64), 1e-12))))
               for k, r in zip(keep, out)}
         ranked = sorted(((lp[k] - lp[0], texts[k]) for k in keep if k), reverse=True)
