@@ -58,8 +58,8 @@ class Deeds:
             if isinstance(r, TaskResult):
                 r.parts = parts + [(r.intent, r.slots)]
                 r.unknown = unknown
-                r.grounded = r.outcome == "reject" and r.reply.startswith(("I don't see", "I don't know anyone",
-                                                                           "Sorry, I can't pour"))
+                r.grounded = r.outcome == "reject" and (r.grounded or r.reply.startswith(
+                    ("I don't see", "I don't know anyone", "Sorry, I can't pour")))
                 return r
             intent, slots, steps_plan, reply = r
             parts.append((intent, slots))
@@ -129,7 +129,7 @@ class Deeds:
             name = who or "them"
             act = {"action": s.kind, "target": name, **({"destination": s.place} if s.place else {})}
             verb = "Following" if s.kind == "follow" else "Taking"
-            to = f" to the {s.place}" if s.place else ""
+            to = " to you" if s.place == "user" else f" to the {s.place}" if s.place else ""
             return s.kind, slots, self._approach(s.person, who) + [act], f"{verb} {self._say_person(s.person, who)}{to}."
         if s.kind == "tell":
             return self._tell(s)
@@ -235,9 +235,9 @@ class Deeds:
         if kind == "put" or (dest_place and not s.user and s.person is None):
             if not dest_place:
                 return TaskResult("clarify", "place", slots, reply="Where should I put it?", missing=["target"])
-            if dest_place in w.rooms and dest_place not in w.furniture and kind != "put" or \
-                    (dest_place in w.rooms and dest_place not in w.furniture and kind == "put" and self._someone_in(dest_place)):
-                # "bring the cup to the bedroom": to the person there, or onto something there
+            if dest_place in w.rooms and dest_place not in w.furniture and kind != "put":
+                # "bring/take the cup to the bedroom": to the person there, or onto something there ("put the keys
+                # in the bedroom" puts them there: it gave them to the person in the room)
                 there = [p for p in w.people.values() if p.known and p.room == dest_place]
                 if len(there) == 1:
                     s2 = replace(s, person=PersonQuery(name=there[0].name), place="")
@@ -288,9 +288,6 @@ class Deeds:
         slots["recipient"] = "user"
         plan = fetch + [{"action": "navigate", "location": "user"}, {"action": "give", "recipient": "user"}]
         return "bring", slots, plan, f"Bringing {label} to you."
-
-    def _someone_in(self, room: str) -> bool:
-        return any(p.known and p.room == room for p in self.world.people.values())
 
     def _fetch(self, q: ObjectQuery, obj) -> list[dict]:
         """Go to the object and pick it up (nothing when it is already in the hand)."""
@@ -399,10 +396,10 @@ class Deeds:
                 look = [{"action": "find_person", **person_desc(pq)}]
         elif s.topic in PERSON_TOPICS:
             if s.about is not None and s.about.empty and "there" in s.text.split():
-                return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?")  # "who is there"
+                return TaskResult("reject", "tell", slots, reply="Sorry, where do you mean?", grounded=True)  # "who is there"
             if s.about is None and s.person_ref:  # "what is he doing": the one said before, told to the user
                 if s.person is None or s.person.empty:
-                    return TaskResult("reject", "tell", slots, reply="Sorry, who do you mean?")
+                    return TaskResult("reject", "tell", slots, reply="Sorry, who do you mean?", grounded=True)
                 s.about, s.person, s.person_ref = s.person, None, False
             pq = s.about or PersonQuery()
             slots.update(about_slots(pq))
@@ -425,6 +422,12 @@ class Deeds:
                 # "what is it" with nothing said before: not every object in the house
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             slots.update(object_slots(q))
+            several = self._furniture_heads.get(q.place, []) if q.place and q.place not in w.furniture else []
+            if len(several) > 1:  # "what is on the table" with a kitchen table and a coffee table: which one
+                slots.pop("source", None)
+                return TaskResult("clarify", "tell", slots, reply=f"Which {q.place}: "
+                                  f"{or_list([f'the {n}' for n in several], 'or')}?", missing=["source"],
+                                  choices=list(several))
             if s.topic == "where" and not q.described and s.person is not None and q.name:
                 text = a.where(w, q)  # "tell Robin where the phone is": what the world says, to her
             elif s.topic == "where" and not q.described:
@@ -437,6 +440,10 @@ class Deeds:
                 res = resolve_objects(w, q)
                 if res.known:
                     text = a.which(w, q, res)
+                elif q.among:  # the body's find cannot compare named things: not "the heaviest object" anywhere
+                    names = " and ".join(f"the {x}" for x in q.among)
+                    return TaskResult("reject", "tell", slots, reply=f"I can't tell yet: I haven't seen {names}.",
+                                      grounded=True)
                 else:
                     look = ([{"action": "navigate", "location": q.place}] if q.place else []) + \
                         [{"action": "find", **deferred_slots(q)}]
@@ -484,7 +491,8 @@ def deed_phrase(intent: str, slots: dict, reply: str) -> str:
 
 def object_slots(q: ObjectQuery) -> dict:
     out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
-           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "superlative": q.superlative, "rank": q.rank if q.rank > 1 else None, "ordinal": q.nth if q.nth > 1 else None,
+           "relation": q.relation,
            "reference": q.reference.name if q.reference is not None else None,
            "reference_category": q.reference.category if q.reference is not None and q.reference.category else None}
     return {k: v for k, v in out.items() if v not in ("", None)}
@@ -504,7 +512,8 @@ def person_desc(q: PersonQuery) -> dict:
 def deferred_slots(q: ObjectQuery) -> dict:
     """Plan arguments for an object the robot must pick out when it sees it."""
     out = {"object": q.name, "color": q.color, "category": q.category, "source": q.place,
-           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "relation": q.relation,
+           "superlative": q.superlative, "count": q.rank if q.rank > 1 else None, "ordinal": q.nth if q.nth > 1 else None,
+           "relation": q.relation,
            "reference": q.reference.name if q.reference is not None else None}
     return {k: v for k, v in out.items() if v not in ("", None)}
 
