@@ -1,5 +1,5 @@
 """Silero VAD v6 (the ONNX file inside faster-whisper) run frame by frame: with numpy (hearing/silero.py, no
-onnxruntime in the process), or with onnxruntime for a model file that is not the v6 graph."""
+onnxruntime in the process), or with onnxruntime for any other model file."""
 from __future__ import annotations
 
 import collections
@@ -36,7 +36,7 @@ def _shared_session(path: str):
     The model is stateless (the LSTM state is passed in and out of each run), and run() may be called from
     several threads at once, so the VAD actor, the ASR's speech gate and the stop spotter all use one copy of
     the weights. The v6 graph runs with numpy (hearing.silero: onnxruntime and its session cost a process
-    ~35 MB resident); another model file with onnxruntime.
+    ~35 MB resident) for the file it was checked against; any other model file with onnxruntime.
     """
     with _SESSIONS_LOCK:
         sess = _SESSIONS.get(path)
