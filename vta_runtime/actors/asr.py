@@ -260,24 +260,15 @@ class AsrActor(Actor):
             return rescorer(hyps)
 
         greedy = keep_greedy if self.settings.greedy_first and turn is not None else None
-
-        def decode() -> Any:
-            if came_back():
-                # speech came back while this waited for the decoder (its robot's or, in a fleet, another robot's
-                # decode): no final, and no turn waits on its verdict; the next pause is decoded instead
-                self.counters["speculative_stale"] += 1
-                return None
-            return self.tr.transcribe(pcm, rescore=rescore, on_text=on_text, keep_greedy=greedy)
-
-        fut = loop.run_in_executor(self._asr_pool, decode)
+        fut = loop.run_in_executor(self._asr_pool, functools.partial(self.tr.transcribe, pcm, rescore=rescore,
+                                                                      on_text=on_text, keep_greedy=greedy))
 
         def done(f: Any) -> None:
             self._busy -= 1
-            res = None if f.cancelled() or f.exception() is not None else f.result()
             if judge is not None and not answered and not f.cancelled():
-                self._verdict(msg, "unknown", "")  # too short, no speech at all, or stale: no words to judge
-            if res is not None and res.is_speech:
-                self._check_text_stop(msg, res.text, res.alternatives)
+                self._verdict(msg, "unknown", "")  # too short, or no speech at all: no words to judge
+            if not f.cancelled() and f.exception() is None and f.result().is_speech:
+                self._check_text_stop(msg, f.result().text, f.result().alternatives)
 
         fut.add_done_callback(done)
         old = self._spec.get(msg.utterance_id)
@@ -426,7 +417,7 @@ class AsrActor(Actor):
         if spec is not None and abs(spec[0] - msg.t_start) < 1e-6 and abs(spec[1] - msg.t_end) < 1e-6:
             try:
                 res = await spec[2]
-                hit = res is not None  # (None: skipped as stale; speech came back)
+                hit = True
             except (asyncio.CancelledError, concurrent.futures.CancelledError):
                 res = None
             if res is not None and spec[3][:1] == ["open"] and res.is_speech and self._rescorer() is not None:
