@@ -19,5 +19,6 @@ def test_a_word_heard_as_a_one_word_command_is_not_acted_on_and_stop_still_is(tm
              if f.startswith("house/") and r["outcome"] == "act"}
     assert not acted  # asked about ("Did you mean ...?") or refused, never done
     stops = [r for f, r in rows.items() if f.startswith("stop/")]
-    # measured 5 of these 8 stopped at once (the other three heard as "Start" or "You can stop": asked or refused)
-    assert sum((r["outcome"], r["intent"]) == ("act", "stop") for r in stops) >= 5, [r["transcript"] for r in stops]
+    # measured 7 of these 8 stopped at once: "Stop" and the "Start"s the audio rescores to "stop" (the dialog stops
+    # on a stop it would ask about; the eval counted those as asked and only 3-5 as stopped, by how the pauses fell)
+    assert sum((r["outcome"], r["intent"]) == ("act", "stop") for r in stops) >= 6, [r["transcript"] for r in stops]

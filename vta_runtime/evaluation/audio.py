@@ -381,9 +381,10 @@ def evaluate_audio(s: EvalSettings) -> dict:
                                        rescored=list(zip(r.rescored, r.rescored_margins)))
                 parse_ms += (time.perf_counter() - t0) * 1000.0
                 turns.append((k, turn))
-            # what the robot did or proposed: the first turn that executes or asks "did you mean"; else the last
+            # what the robot did or proposed: the first turn that executes, stops or asks "did you mean"; else the
+            # last. A stop the parse would ask about ("Start": "Did you mean: stop?") is a stop: the dialog stops
             for k, turn in turns:
-                if turn.parse is not None and (turn.action == "execute" or
+                if turn.parse is not None and (turn.action in ("execute", "stop") or
                                                (turn.action == "ask" and turn.parse.outcome == "confirm")):
                     decisive = k
                     break
@@ -394,7 +395,9 @@ def evaluate_audio(s: EvalSettings) -> dict:
             r = heard.utterances[decisive][2] if decisive is not None else None
             got = p.to_json() if p else {"outcome": "reject", "intent": None, "slots": {}, "plan": [],
                                          "confidence": 0.0, "reply": "no speech heard"}
-            if _is_ood(labels[n]) and any(t.action == "execute" for _k, t in turns):
+            if turn is not None and turn.action == "stop":
+                got = dict(got, outcome="act", intent="stop", plan=list(turn.plan))  # what the robot did
+            if _is_ood(labels[n]) and any(t.action in ("execute", "stop") for _k, t in turns):
                 got = dict(got, outcome="act")  # any utterance the robot acted on is a false acceptance
             ok, why = score_case(got, labels[n])
             loss = _loss(parser, labels[n], heard, decisive, ok)
