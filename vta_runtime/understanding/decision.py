@@ -65,8 +65,7 @@ class Decision:
     def _same_named(self, slot: str, tname: str, val) -> list[str]:
         """The places of this slot's kind that a word names alike ("table": the coffee table and the kitchen
         table); [] when it names none or one."""
-        names = getattr(self.tasks, "_furniture_heads", {}).get(" ".join(
-            w for w in str(val).split() if w not in ARTICLES), [])
+        names = self.tasks.furniture_sharing(" ".join(w for w in str(val).split() if w not in ARTICLES))
         allowed = set(self.vocab.canonical.get(tname, []))
         names = [n for n in names if n in allowed]
         return names if len(names) > 1 else []

@@ -422,7 +422,7 @@ class Deeds:
                 # "what is it" with nothing said before: not every object in the house
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
             slots.update(object_slots(q))
-            several = self._furniture_heads.get(q.place, []) if q.place and q.place not in w.furniture else []
+            several = self.furniture_sharing(q.place) if q.place and q.place not in w.furniture else []
             if len(several) > 1:  # "what is on the table" with a kitchen table and a coffee table: which one
                 slots.pop("source", None)
                 return TaskResult("clarify", "tell", slots, reply=f"Which {q.place}: "

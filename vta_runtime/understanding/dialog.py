@@ -165,8 +165,7 @@ class DialogManager:
         if part.outcome == "clarify" and not part.intent and part.choices and not pend.parts:
             # "Which one: the red cup or the blue cup?" about an object said alone: "the red one" picks the red cup,
             # and the question becomes what to do with it
-            said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
-            hits = [c for c in part.choices if said and said <= set(str(c).split())]
+            hits = named_choices(text, part.choices)
             if len(hits) != 1:
                 return None
             picked = self.parser.parse(f"the {hits[0]}", context=self.context, remember=False)
@@ -205,16 +204,14 @@ class DialogManager:
         if not part.choices or slot not in intent.slots or \
                 not set(part.choices) <= set(self.parser.vocab.canonical.get(intent.slots[slot].type, [])):
             return {}
-        said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
-        hits = [c for c in part.choices if said and said <= set(str(c).split())]
+        hits = named_choices(text, part.choices)
         return {slot: hits[0]} if len(hits) == 1 else {}
 
     def _said_again(self, text: str, part: ParseOutcome, now: float) -> DialogTurn | None:
         """The answer to a question about something no slot of the intent holds ("what is on the table": "Which
         table: the coffee table or the kitchen table?" "The kitchen one."): the command again, with the one of the
         choices the answer names in the place of the word it shares with it ("what is on the kitchen table")."""
-        said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
-        hits = [str(c) for c in part.choices if said and said <= set(str(c).split())]
+        hits = [str(c) for c in named_choices(text, part.choices)]
         if len(hits) != 1:
             return None
         words = norm_words(part.text)
@@ -229,6 +226,13 @@ class DialogManager:
     def _reject_merge(self, p: ParseOutcome) -> DialogTurn:
         self.pending = None
         return DialogTurn("reject", [], p.reply, p)
+
+
+def named_choices(text: str, choices: list) -> list:
+    """The choices asked about that an answer names part of ("the red one": the red cup; "the kitchen one": the
+    kitchen table)."""
+    said = set(norm_words(text)) - BARE_ARTICLES - {"one", "this", "that"}
+    return [c for c in choices if said and said <= set(str(c).split())]
 
 
 def norm_words(text: str) -> list[str]:

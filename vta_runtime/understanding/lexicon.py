@@ -48,10 +48,10 @@ today currently presently house making showing
 
 
 _BE = ("is", "are", "was", "were", "been", "being")
-#: what may stand between "of" and the things counted ("two of the cups")
-#: what a person helped along does ("help Jordan navigate to the sofa")
+#: what a person helped along does ("help Jordan navigate to the sofa"), and the words that say it is going somewhere
 _GOING = frozenset({"navigate", "get", "go", "walk", "move", "find", "make", "come"})
 _ALONG = frozenset({"to", "from", "into", "back", "over", "out", "up", "down", "towards", "toward", "across"})
+#: what may stand between "of" and the things counted ("two of the cups")
 _OF_DETERMINERS = frozenset({"the", "those", "these", "them", "your", "my", "our", "its"})
 
 
@@ -205,8 +205,7 @@ class Lexicon:
         """Longest-first tagging of normalized words, then the readings that look at the tags around a word."""
         out = self._longest_first(self._spelled(words))
         for reading in (self._counts_of, self._is_there, self._holding_asked, self._compared, self._helped_along,
-                        self._verbs_as_nouns,
-                        self._shared_furniture, self._what_is_on):
+                        self._verbs_as_nouns, self._shared_furniture, self._what_is_on):
             out = reading(out)
         return out
 
@@ -326,7 +325,7 @@ class Lexicon:
                     out[k + 2].text in _GOING:
                 after = [t.text for t in out[k + 3:k + 5]] + ["", ""]
                 n = 3 if after[1] == "way" else 2 if after[0] == "it" else 1  # "find his way", "make it to"
-                if (n == 1 and after[0] not in _ALONG) or (out[k + 2].text in ("find", "make") and n == 1):
+                if n == 1 and (after[0] not in _ALONG or out[k + 2].text in ("find", "make")):
                     continue  # "help Alex get the coke", "help Alex find the coke": what they want
                 del out[k + 2:k + 2 + n]
                 break
@@ -339,6 +338,11 @@ class Lexicon:
             if out[k].kind == "verb" and (out[k - 1].text in POSSESSIVES or out[k - 1].text in _BE):
                 out[k] = Tok("word", out[k].text, out[k].words)
         return out
+
+    def furniture_sharing(self, word: str) -> list[str]:
+        """The pieces of furniture a word names alike ("table": the coffee table and the kitchen table); [] when
+        it names one or none."""
+        return list(self._furniture_heads.get(word, []))
 
     def _shared_furniture(self, out: list[Tok]) -> list[Tok]:
         """"the table" where there are several: the one the rest of the command places (_which_furniture)."""

@@ -217,7 +217,7 @@ def resolve_objects(world: WorldView, q: ObjectQuery, exclude: tuple[str, ...] =
         chosen = ranked[:k]
         if len(ranked) > k:
             a, b = _key(world, ranked[k - 1], what, fwd), _key(world, ranked[k], what, fwd)
-            scale = 0.03 if what == "left" else max(abs(a), abs(b), 1e-9) * _TIE
+            scale = _tie_scale(what, a, b)
             if abs(a - b) <= scale:
                 tied = [o for o in ranked if abs(_key(world, o, what, fwd) - a) <= scale]
                 return Resolved(items=chosen, ties=tied)
@@ -225,6 +225,11 @@ def resolve_objects(world: WorldView, q: ObjectQuery, exclude: tuple[str, ...] =
     if len(cands) > 1 and q.rank <= 1:
         return Resolved(items=cands, ties=list(cands))
     return Resolved(items=cands[:max(1, q.rank)] if q.rank > 1 else cands)
+
+
+def _tie_scale(what: str, *keys: float) -> float:
+    """How close two values of a superlative's key are the same: 3 cm sideways, else 2% of the larger."""
+    return 0.03 if what == "left" else max(*(abs(k) for k in keys), 1e-9) * _TIE
 
 
 def _nth(world: WorldView, q: ObjectQuery, ranked: list, keys: list[float], what: str) -> Resolved:
@@ -235,7 +240,7 @@ def _nth(world: WorldView, q: ObjectQuery, ranked: list, keys: list[float], what
         some = replace(q, superlative="", nth=1, rank=1).describe(plural=n != 1, rooms=world.rooms).removeprefix("the ")
         return Resolved(reason=f"I see only {NUMBER_NAMES.get(n, 'one' if n == 1 else str(n))} {some}")
     a = keys[q.nth - 1]
-    scale = 0.03 if what == "left" else max(abs(a), 1e-9) * _TIE
+    scale = _tie_scale(what, a)
     tied = [o for o, k in zip(ranked, keys) if abs(k - a) <= scale]
     return Resolved(items=[ranked[q.nth - 1]], ties=tied if len(tied) > 1 else [])
 
