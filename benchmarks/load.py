@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import functools
 import json
 import os
 import signal
@@ -44,6 +45,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -264,10 +266,18 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
     """Full robots number `ids` (of k, 0-based) in this process; each plays every recording in real time as
     its microphone, in its own rotated order, starting STAGGER_S after the previous robot; per recording:
     true speech end -> VAD end, transcript, first actuator command (ActionAccepted) of that robot."""
-    from latency import LEAD_S, ChunkClock
-
     robots = [f"robot{i + 1}" for i in ids]
     first, rbs = await _open_robots(robots, FULL_ACTORS, tmp)
+    try:
+        return await _speak_speech_robots(ids, k, items, rbs, ready, go)
+    finally:
+        await _close_robots(first, rbs)
+
+
+async def _speak_speech_robots(ids: list[int], k: int, items: list[dict], rbs: list[dict], ready: Path,
+                               go: Path) -> dict:
+    from latency import LEAD_S, ChunkClock
+
     rss_loaded = _status_mb("VmRSS")
     ready.write_text("ready")
     await _wait_file(go)
@@ -326,7 +336,6 @@ async def run_speech_robots(ids: list[int], k: int, items: list[dict], tmp: Path
     estops = sum(len(rb["obs"].stops) for rb in rbs)
     asr = {rb["robot"]: {"finals": [list(x) for x in rb["actors"]["asr"].final_stats],
                          "stop_checks": rb["actors"]["asr"].stop_checks} for rb in rbs}
-    await _close_robots(first, rbs)
     return {"rows": rows, "cpu_pct": cpu, "rss_loaded_mb": rss_loaded, "peak_mb": _status_mb("VmHWM"),
             "estops": estops, "asr": asr}
 
@@ -335,9 +344,16 @@ async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: 
                           stop_file: Path) -> dict:
     """Text-path robots in this process: each gets a typed command every period_s (staggered across the
     robots) until stop_file appears; per command: sent -> first actuator command, or lost."""
+    first, rbs = await _open_robots(robots, TEXT_ACTORS, tmp)
+    try:
+        return await _drive_text_robots(rbs, period_s, ready, go, stop_file)
+    finally:
+        await _close_robots(first, rbs)
+
+
+async def _drive_text_robots(rbs: list[dict], period_s: float, ready: Path, go: Path, stop_file: Path) -> dict:
     from vta_runtime import operator
 
-    first, rbs = await _open_robots(robots, TEXT_ACTORS, tmp)
     rss_loaded = _status_mb("VmRSS")
     ready.write_text("ready")
     await _wait_file(go)
@@ -370,9 +386,38 @@ async def run_text_robots(robots: list[str], period_s: float, tmp: Path, ready: 
                 lost.append({"robot": rb["robot"], "text": rec.transcript, "outcome": rec.outcome or rec.dialog,
                              "reply": rec.reply, "plan": rec.plan_status, "results": rec.results[-1:],
                              "ms": rec.latency_ms(), "sent_s": round(rec.t_ref - t0, 2)})
-    await _close_robots(first, rbs)
     return {"sent": sum(len(v) for v in sent.values()), "lat_ms": lat, "lost": lost, "cpu_pct": cpu,
             "rss_loaded_mb": rss_loaded, "peak_mb": _status_mb("VmHWM")}
+
+
+#: a worker told to end (SIGTERM, SIGINT) that is not gone this long after is ended at once
+TERM_GRACE_S = 5.0
+
+
+async def _until_terminated(work) -> dict | None:
+    """A worker's coroutine `work()`, until it returns or SIGTERM/SIGINT comes (the parent's terminate(), Ctrl-C):
+    then it is cancelled, its robots closed (each run_* closes them in a finally), and None returned. The signal is
+    taken on the event loop (vta_runtime.interrupts), not by a Python handler that raises in whatever code the
+    main thread runs: that SystemExit could land inside cleanup code, and asyncio.run then waited for tasks and
+    executor threads that never ended (a text worker had to be killed with -9). Should closing hang anyway
+    (a zenoh close, a thread that never returns), the process ends itself TERM_GRACE_S after the signal."""
+    from vta_runtime.interrupts import Interrupts, until_stopped
+
+    sig = Interrupts()
+    task = asyncio.ensure_future(until_stopped(work(), sig.stop))
+    stopper = asyncio.ensure_future(sig.stop.wait())
+    await asyncio.wait({task, stopper}, return_when=asyncio.FIRST_COMPLETED)
+    if sig.interrupted:
+        def leave() -> None:
+            sys.stderr.flush()
+            os._exit(sig.exit_code)
+
+        timer = threading.Timer(TERM_GRACE_S, leave)
+        timer.daemon = True
+        timer.start()
+    stopper.cancel()
+    res = await task
+    return None if sig.interrupted else res
 
 
 def _spawn(args: list[str]) -> subprocess.Popen:
@@ -674,19 +719,20 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         ap.error(str(e))
     if a.worker:
-        signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
         creds = json.loads(a.creds)
         if a.worker == "speech":
-            res = asyncio.run(run_speech_robots([int(x) for x in a.ids.split(",")], a.n,
-                                                json.loads(Path(a.items).read_text()), Path(a.work), Path(a.ready),
-                                                Path(a.go)))
+            work = functools.partial(run_speech_robots, [int(x) for x in a.ids.split(",")], a.n,
+                                     json.loads(Path(a.items).read_text()), Path(a.work), Path(a.ready), Path(a.go))
         elif a.worker == "text":
-            res = asyncio.run(run_text_robots(a.ids.split(","), a.period, Path(a.work), Path(a.ready), Path(a.go),
-                                              Path(a.stop)))
+            work = functools.partial(run_text_robots, a.ids.split(","), a.period, Path(a.work), Path(a.ready),
+                                     Path(a.go), Path(a.stop))
         elif a.worker == "source":
-            res = asyncio.run(run_sources(a.endpoint, a.n, a.duration, creds))
+            work = functools.partial(run_sources, a.endpoint, a.n, a.duration, creds)
         else:
-            res = asyncio.run(run_sinks(a.endpoint, a.n, creds, Path(a.ready), Path(a.stop)))
+            work = functools.partial(run_sinks, a.endpoint, a.n, creds, Path(a.ready), Path(a.stop))
+        res = asyncio.run(_until_terminated(work))
+        if res is None:  # terminated: nothing to report
+            return 128 + signal.SIGTERM
         Path(a.out).write_text(json.dumps(res))
         return 0
     a.robots = a.robots or ("16" if a.actors else "1,4,16")

@@ -26,3 +26,33 @@ def test_a_bad_actor_setting_is_refused_before_anything_runs(script, args, says)
                        env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert r.returncode == 2, r.stdout + r.stderr
     assert says in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_a_fleet_worker_ends_when_told_to(tmp_path):
+    """benchmarks/load.py's text-robot worker, terminated as its parent does on a failure (SIGTERM), is gone within
+    seconds, its robots closed; it used to stay until killed with -9."""
+    import signal
+    import time
+
+    w = tmp_path
+    err = (w / "stderr").open("w")
+    p = subprocess.Popen([sys.executable, str(ROOT / "benchmarks" / "load.py"), "--worker", "text", "--ids", "robot1",
+                          "--period", "1", "--work", str(w), "--ready", str(w / "ready"), "--go", str(w / "go"),
+                          "--stop", str(w / "stop"), "--out", str(w / "out.json")], cwd=ROOT,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL, stderr=err)
+    try:
+        deadline = time.monotonic() + 120
+        while not (w / "ready").exists():
+            assert p.poll() is None and time.monotonic() < deadline, "the worker did not come up"
+            time.sleep(0.1)
+        (w / "go").write_text("go")
+        time.sleep(2.0)  # its robot is being driven
+        p.send_signal(signal.SIGTERM)
+        rc = p.wait(15)
+        said = (w / "stderr").read_text()
+        assert rc == 128 + signal.SIGTERM and "Traceback" not in said, said
+    finally:
+        err.close()
+        if p.poll() is None:
+            p.kill()
+            p.wait()
