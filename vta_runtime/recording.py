@@ -3,6 +3,7 @@ shapes of the MuJoCo geoms, the audio assets and waveforms, the layout a recordi
 binary. The recorder actor (`actors/recorder.py`) logs through these."""
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import shutil
@@ -15,6 +16,30 @@ from typing import Any
 import numpy as np
 
 from vta_runtime import messages as m
+
+
+#: rerun's native library allocates with mimalloc, which reads these as the library loads: freed memory goes back to the
+#: OS at once (purge delay 0; mimalloc's default waits 10 ms) and its arenas are committed as they are used, not up
+#: front. Measured on `vta run --fast` (the demo, recording on), peak RSS of the main process: see the commit that set
+#: them (about 8 MB less; the recorder's CPU time the same).
+RERUN_ALLOCATOR_ENV = {"MIMALLOC_PURGE_DELAY": "0", "MIMALLOC_ARENA_EAGER_COMMIT": "0"}
+
+
+@contextlib.contextmanager
+def rerun_allocator():
+    """Import rerun within this block: its allocator gets RERUN_ALLOCATOR_ENV (where the user has not set them), and
+    the environment is as it was afterwards (the processes this one starts later, a viewer among them, get mimalloc's
+    own defaults). Nothing changes when rerun is already loaded (its allocator read its settings then)."""
+    added = []
+    if "rerun_bindings" not in sys.modules:
+        added = [name for name in RERUN_ALLOCATOR_ENV if name not in os.environ]
+    for name in added:
+        os.environ[name] = RERUN_ALLOCATOR_ENV[name]
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
 
 
 def default_recording_path() -> str:

@@ -59,7 +59,7 @@ from vta_runtime.actor import Actor
 from vta_runtime.messages.actions import step_json
 from vta_runtime.errors import UserError
 from vta_runtime.recording import (claim_recording_path, default_blueprint, default_recording_path, envelope,
-                                   geom_archetype, viewer_executable, wav_bytes)
+                                   geom_archetype, rerun_allocator, viewer_executable, wav_bytes)
 
 
 def _free_port() -> int:
@@ -110,7 +110,8 @@ class RecorderActor(Actor):
                   keys.PLAN_RESULT, keys.ROBOT_STATE, keys.WORLD, keys.SCENE, keys.POSES, keys.ESTOP)
 
     async def setup(self) -> None:
-        import rerun as rr
+        with rerun_allocator():  # its allocator's settings, read as the library loads
+            import rerun as rr
 
         self.rr = rr
         s = self.settings
