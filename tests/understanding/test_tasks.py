@@ -401,6 +401,22 @@ def test_the_second_heaviest_is_the_one_after_the_heaviest(home):
     assert_says(home, said)
 
 
+def test_any_ordinal_up_to_twentieth_counts_and_too_few_things_is_said(home):
+    """Ordinals past 'fifth' were unexplained words: 'the sixth biggest' offered the biggest one. And 'bring me the
+    third heaviest object from the kitchen counter' (two objects there) asked which object was meant, where the
+    question about it says there are only two: both doors now say the same, and nothing moves."""
+    r = home.parse("bring me the sixth biggest object")
+    assert r.slots.get("ordinal") == 6 and "sixth" not in str(r.unknown) and r.outcome in ("act", "clarify"), r
+    assert r.plan == [] or {"action": "pick", "object": "water bottle", "color": ""} not in r.plan, r.plan
+    r = home.parse("bring me the third heaviest object from the kitchen counter")
+    assert r.outcome == "reject" and r.plan == [] and r.reply == "I see only two objects on the kitchen counter.", r
+    r = home.parse("what is the third heaviest thing on the kitchen counter")
+    assert r.plan == [{"action": "say", "text": "I see only two objects on the kitchen counter."}], r.plan
+    for text in ("pick up the twelfth lightest object", "bring me the twentieth heaviest object"):
+        r = home.parse(text)
+        assert r.outcome == "reject" and r.plan == [] and r.reply.startswith("I see only"), (text, r.reply)
+
+
 def test_an_object_asked_for_from_where_it_is_not_is_said_so(home):
     """'bring me the apple from the kitchen': the apple is on the coffee table. The robot went to the kitchen to
     pick an apple that is not there; it now says so and asks before it takes the one there is ('no' moves

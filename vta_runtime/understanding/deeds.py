@@ -59,7 +59,7 @@ class Deeds:
                 r.parts = parts + [(r.intent, r.slots)]
                 r.unknown = unknown
                 r.grounded = r.outcome == "reject" and (r.grounded or r.reply.startswith(
-                    ("I don't see", "I don't know anyone", "Sorry, I can't pour")))
+                    ("I don't see", "I see only", "I don't know anyone", "Sorry, I can't pour")))
                 return r
             intent, slots, steps_plan, reply = r
             parts.append((intent, slots))

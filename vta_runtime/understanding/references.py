@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from .numbers import ORDINAL_WORDS
 from .vocabulary import PersonView, WorldObjectView, WorldView
 
 __all__ = ["ObjectQuery", "PersonQuery", "Resolved", "resolve_objects", "resolve_people", "SUPERLATIVES",
@@ -118,9 +119,10 @@ def _plural(noun: str) -> str:
 
 
 NUMBER_NAMES = {2: "two", 3: "three", 4: "four", 5: "five"}
-#: "the second heaviest": which one in the order a superlative makes
-ORDINALS = {"second": 2, "third": 3, "fourth": 4, "fifth": 5, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5}
-ORDINAL_NAMES = {2: "second", 3: "third", 4: "fourth", 5: "fifth"}
+#: "the second heaviest" ... "the twentieth heaviest": which one in the order a superlative makes (the text
+#: normalizer writes "2nd" as "second"; "the first heaviest" is the heaviest)
+ORDINAL_NAMES = {n: word for n, word in enumerate(ORDINAL_WORDS) if n >= 2} | {20: "twentieth"}
+ORDINALS = {word: n for n, word in ORDINAL_NAMES.items()}
 
 
 def at_place(world: WorldView, o: WorldObjectView, place: str) -> bool:
