@@ -484,3 +484,15 @@ def test_he_and_she_are_the_person_asked_about_before(home):
     d.on_utterance("where is Robin", 3.0)
     t = d.on_utterance("bring her the apple", 4.0)
     assert t.action == "execute" and t.plan[-1] == {"action": "give", "recipient": "robin"}
+
+
+def test_something_to_eat_is_any_food_and_fruit_is_food(home):
+    """'bring me something to eat' listed every object in the home (fruit was not a kind of food): the domain's
+    category_includes says food holds fruit, so the apple (a fruit) is brought; 'bring me a fruit' still means
+    fruit, and a drink is no food."""
+    for text in ("bring me something to eat", "bring me some food"):
+        r = home.parse(text)
+        assert r.outcome == "act" and {"action": "pick", "object": "apple", "color": "red"} in r.plan, (text, r.reply)
+    r = home.parse("bring me something to drink")
+    assert r.outcome == "act" and {"action": "pick", "object": "water bottle", "color": ""} in r.plan, r.reply
+    assert_says(home, {"how many snacks are on the coffee table": "There is one food on the coffee table."})

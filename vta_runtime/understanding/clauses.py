@@ -154,6 +154,7 @@ class ClauseReading:
             elif t.kind in ("object", "thing", "category"):
                 q = ObjectQuery(name=t.value if t.kind == "object" else "",
                                 category=t.value if t.kind == "category" else "", color=t.extra.get("color", ""),
+                                kinds=self.category_includes.get(t.value, ()) if t.kind == "category" else (),
                                 among=tuple(t.extra.get("among", ())), claim=t.extra.get("claim", ""))
                 count = prev
                 if prev is not None and prev.kind == "word" and prev.text in COLORS:

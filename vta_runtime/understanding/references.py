@@ -37,6 +37,7 @@ class ObjectQuery:
     name: str = ""  # an object's name or kind ("red cup", "cup")
     color: str = ""
     category: str = ""
+    kinds: tuple[str, ...] = ()  # the categories `category` includes (food: fruit), any of them is one
     place: str = ""  # furniture or room it is at
     superlative: str = ""  # one of SUPERLATIVES
     rank: int = 1  # how many of the top ones ("the three lightest")
@@ -141,7 +142,7 @@ def _matches(world: WorldView, o: WorldObjectView, q: ObjectQuery) -> bool:
         return False
     if q.color and o.color != q.color:
         return False
-    if q.category and o.category != q.category:
+    if q.category and o.category != q.category and o.category not in q.kinds:
         return False
     if o.on == "user" or o.on in world.people:
         return False  # someone has it: it is not on a table any more

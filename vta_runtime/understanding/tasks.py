@@ -37,6 +37,9 @@ class TaskParser(Lexicon, ClauseReading, Composition, Deeds):
         self._static = self._static_lexicon()
         self.pourable = {normalize_name(x) for x in self.cfg.get("pourable") or []}
         self.containers = {normalize_name(x) for x in self.cfg.get("containers") or []}
+        # "something to eat" is food, and an apple (a fruit) is food too: the categories each one includes
+        self.category_includes = {normalize_name(k): tuple(normalize_name(x) for x in v or [])
+                                  for k, v in (self.cfg.get("category_includes") or {}).items()}
         self.update_world(WorldView())
 
     # ---- parse ---------------------------------------------------------------------------------------

@@ -192,11 +192,13 @@ tasks:
     tableware: [dishes, dish, dishware, crockery, tableware]
     drink: [drinks, beverage, beverages, drink, something to drink, anything to drink]
     fruit: [fruits, fruit]
-    food: [food, foods, snack, snacks]
+    food: [food, foods, snack, snacks, something to eat, anything to eat, things to eat, something to snack on]
     book: [books]
     electronics: [electronic, electronics, device, devices, gadget, gadgets]
     toy: [toys]
     personal item: [personal items, personal item, belongings]
+  category_includes:  # a category that holds others: any fruit is food ("bring me something to eat": the apple)
+    food: [fruit]
   topics:
     time: [the time, what time it is, what time is it, the current time, what the time is, wha time it is,
            time of day, what time]
