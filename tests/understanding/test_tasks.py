@@ -353,7 +353,21 @@ def test_questions_people_ask_about_things(home):
     said = {"what is on the kitchen table": "I see the red cup and the blue cup.",
             "tell me what's on the coffee table": "I see the apple and the phone.",
             "which cup is heavier": "The red cup and the blue cup are equally heavy.",
-            "are there any apples": "There is one apple."}
+            "are there any apples": "Yes: the apple."}
+    assert_says(home, said)
+
+
+def test_is_there_is_answered_yes_or_no_from_what_the_robot_has_seen(home):
+    """'is there anything on the bed' answered 'What should I do with the green ball?', and 'are there any books
+    on the shelf' sent the robot to look where its own model of the home already knows: yes or no, and which ones,
+    moving nothing. In a world of names only (a competition arena) it still goes and looks
+    (test_gpsr_phrasings.py: 'Is there a coke in the kitchen')."""
+    said = {"is there anything on the bed": "Yes: the green ball.",
+            "are there any books on the shelf": "Yes: the blue book.",
+            "is there a cup in the kitchen": "Yes: the red cup and the blue cup.",
+            "is there something on the kitchen counter": "Yes: the glass and the water bottle.",
+            "are there any cups in the bedroom": "No, I don't see any cups in the bedroom.",
+            "is there anything in the bathroom": "No, I don't see any objects in the bathroom."}
     assert_says(home, said)
 
 

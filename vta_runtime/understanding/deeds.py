@@ -375,7 +375,8 @@ class Deeds:
         elif s.topic == "count":
             if s.obj is not None and (s.obj.name or s.obj.category or s.obj.place or s.about is None):
                 slots.update(object_slots(s.obj))
-                text = a.count(w, objects=s.obj)
+                asked_if = s.text.split()[:2] in (["is", "there"], ["are", "there"])  # yes or no, and which
+                text = a.exists(w, s.obj) if asked_if else a.count(w, objects=s.obj)
                 if not text:
                     look = ([{"action": "navigate", "location": s.obj.place}] if s.obj.place else []) + \
                         [{"action": "find", "object": s.obj.name or s.obj.category or "object", "count": 0}]

@@ -264,12 +264,12 @@ class Lexicon:
             k += 1
         return out
 
-    @staticmethod
-    def _is_there(out: list[Tok]) -> list[Tok]:
-        """"are there any apples": how many; "is there a coke in the kitchen" (a place said): it goes and looks."""
+    def _is_there(self, out: list[Tok]) -> list[Tok]:
+        """"are there any apples", "is there anything on the bed": how many, answered yes or no from what the robot
+        has seen (deeds._tell); "is there a coke in the kitchen" in a world of names only: it goes and looks."""
         if len(out) > 2 and out[0].text in ("is", "are") and out[1].text == "there" and \
                 any(t.kind in ("object", "category", "thing", "person") for t in out[2:]) and \
-                not any(t.kind == "place" for t in out[2:]):
+                (self.world.observed or not any(t.kind == "place" for t in out[2:])):
             out[:2] = [Tok("qword", "how many", tuple(out[0].words + out[1].words))]
         return out
 

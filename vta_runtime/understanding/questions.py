@@ -8,8 +8,8 @@ from collections.abc import Callable
 
 from rapidfuzz import fuzz
 
-from .references import (ObjectQuery, PersonQuery, Resolved, count_objects, count_people, resolve_objects,
-                         resolve_people)
+from .references import (ObjectQuery, PersonQuery, Resolved, count_objects, count_people, objects_fitting,
+                         resolve_objects, resolve_people)
 from .vocabulary import WorldView, is_are, normalize_name
 
 __all__ = ["Answers"]
@@ -98,6 +98,17 @@ class Answers:
             return ""
         desc = objects.describe(plural=k != 1, rooms=world.rooms).removeprefix("the ")
         return f"There {'is' if k == 1 else 'are'} {_n(k)} {desc}."
+
+    def exists(self, world: WorldView, q: ObjectQuery) -> str:
+        """ "is there anything on the bed": "Yes: the green ball."; "are there any books in the bathroom": "No, I
+        don't see any books in the bathroom." ("" when the world only has names: go and look.)"""
+        found = objects_fitting(world, q)
+        if found is None:
+            return ""
+        if not found:
+            return f"No, I don't see any {q.describe(plural=True, rooms=world.rooms).removeprefix('the ')}."
+        names = [f"the {o.name}" for o in found[:5]] + ([f"{_n(len(found) - 5)} more"] if len(found) > 5 else [])
+        return f"Yes: {_and(names)}."
 
     def which(self, world: WorldView, q: ObjectQuery, res: Resolved) -> str:
         """ "The heaviest object on the kitchen counter is the water bottle." """

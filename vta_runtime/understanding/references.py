@@ -322,9 +322,15 @@ def count_people(world: WorldView, q: PersonQuery) -> int | None:
 
 def count_objects(world: WorldView, q: ObjectQuery) -> int | None:
     """How many objects fit (None: the world only has names, it cannot count what is there)."""
+    found = objects_fitting(world, q)
+    return None if found is None else len(found)
+
+
+def objects_fitting(world: WorldView, q: ObjectQuery) -> list[WorldObjectView] | None:
+    """Every object that fits, superlative aside (None: the world only has names)."""
     if not world.observed:
         return None
-    return sum(1 for o in world.objects.values() if _matches(world, o, replace(q, superlative="", rank=1)))
+    return [o for o in world.objects.values() if _matches(world, o, replace(q, superlative="", rank=1))]
 
 
-__all__ += ["count_people", "count_objects", "at_place", "PersonView", "WorldObjectView"]
+__all__ += ["count_people", "count_objects", "objects_fitting", "at_place", "PersonView", "WorldObjectView"]
