@@ -510,3 +510,14 @@ def test_something_to_eat_is_any_food_and_fruit_is_food(home):
     r = home.parse("bring me something to drink")
     assert r.outcome == "act" and {"action": "pick", "object": "water bottle", "color": ""} in r.plan, r.reply
     assert_says(home, {"how many snacks are on the coffee table": "There is one food on the coffee table."})
+
+
+def test_what_color_a_thing_is_is_said_from_the_home(home):
+    """'what color is the book' was refused ('Sorry, I can't do that'); the robot's model of the home knows each
+    object's color: it says it for each one that fits, moving nothing, and says when it does not know."""
+    said = {"what color is the book": "The blue book is blue and the red book is red.",
+            "what's the color of the cup on the kitchen table": "The red cup is red and the blue cup is blue.",
+            "what color is the apple": "The apple is red.",
+            "tell me the color of the ball": "The green ball is green.",
+            "what color is the phone": "I don't know the color of the phone."}
+    assert_says(home, said)

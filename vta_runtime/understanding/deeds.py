@@ -415,6 +415,16 @@ class Deeds:
                     return "tell", slots, [{"action": "navigate", "location": found.items[0].name},
                                            {"action": "navigate", "location": "user"},
                                            {"action": "say", "text": text}], f"Going to {pq.describe()}."
+        elif s.topic == "color":
+            if s.obj is None or not (s.obj.name or s.obj.category or s.obj.place or s.obj.described):
+                return TaskResult("reject", "tell", slots, reply="Sorry, what do you want to know the color of?",
+                                  grounded=True)
+            slots.update(object_slots(s.obj))
+            res = resolve_objects(w, s.obj)
+            if not res.known:  # a world of names: go and look
+                return "find", object_slots(s.obj), [{"action": "find", **deferred_slots(s.obj)}], \
+                    f"Looking for {s.obj.describe(rooms=w.rooms)}."
+            text = a.color(w, s.obj, res)
         elif s.topic in ("which", "where"):
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")

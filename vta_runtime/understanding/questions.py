@@ -110,6 +110,18 @@ class Answers:
         names = [f"the {o.name}" for o in found[:5]] + ([f"{_n(len(found) - 5)} more"] if len(found) > 5 else [])
         return f"Yes: {_and(names)}."
 
+    @staticmethod
+    def color(world: WorldView, q: ObjectQuery, res: Resolved) -> str:
+        """ "what color is the book": "The blue book is blue and the red book is red."; "The phone has no color I
+        know." (what the robot's model of the home says)."""
+        objs = (res.ties or res.items)[:5]
+        if not objs:
+            return (res.reason or f"I don't see {q.describe(rooms=world.rooms)}") + "."
+        said = [f"the {o.name} {is_are(o.name)} {o.color}" if o.color else f"I don't know the color of the {o.name}"
+                for o in objs]
+        s = _and(said)
+        return s[0].upper() + s[1:] + "."
+
     def which(self, world: WorldView, q: ObjectQuery, res: Resolved) -> str:
         """ "The heaviest object on the kitchen counter is the water bottle." """
         if q.among and q.superlative and res.items and q.rank <= 1:

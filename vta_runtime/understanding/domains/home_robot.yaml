@@ -213,6 +213,8 @@ tasks:
     result: [the result, the total, what the total is, the answer, the count, the results]
     question: [question, a question, the question, their question, his question, her question, questions, an inquiry,
                the inquiry, a query, their inquiry, his inquiry, her inquiry, their query, a question for, the questions]
+    color: [what color, which color, what colour, which colour, the color of, the colour of, what colors,
+            what colours, what is the color of, what's the color of, what is the colour of]
     yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
                something about you, about you, a fact about yourself, a fact about you]
   person_questions:
