@@ -353,7 +353,21 @@ def test_questions_people_ask_about_things(home):
     said = {"what is on the kitchen table": "I see the red cup and the blue cup.",
             "tell me what's on the coffee table": "I see the apple and the phone.",
             "which cup is heavier": "The red cup and the blue cup are equally heavy.",
-            "are there any apples": "There is one apple."}
+            "are there any apples": "Yes: the apple."}
+    assert_says(home, said)
+
+
+def test_is_there_is_answered_yes_or_no_from_what_the_robot_has_seen(home):
+    """'is there anything on the bed' answered 'What should I do with the green ball?', and 'are there any books
+    on the shelf' sent the robot to look where its own model of the home already knows: yes or no, and which ones,
+    moving nothing. In a world of names only (a competition arena) it still goes and looks
+    (test_gpsr_phrasings.py: 'Is there a coke in the kitchen')."""
+    said = {"is there anything on the bed": "Yes: the green ball.",
+            "are there any books on the shelf": "Yes: the blue book.",
+            "is there a cup in the kitchen": "Yes: the red cup and the blue cup.",
+            "is there something on the kitchen counter": "Yes: the glass and the water bottle.",
+            "are there any cups in the bedroom": "No, I don't see any cups in the bedroom.",
+            "is there anything in the bathroom": "No, I don't see any objects in the bathroom."}
     assert_says(home, said)
 
 
@@ -399,6 +413,22 @@ def test_the_second_heaviest_is_the_one_after_the_heaviest(home):
     said = {"what is the second heaviest object": "The blue book and the red book are equally heavy.",
             "what is the third heaviest thing on the kitchen counter": "I see only two objects on the kitchen counter."}
     assert_says(home, said)
+
+
+def test_any_ordinal_up_to_twentieth_counts_and_too_few_things_is_said(home):
+    """Ordinals past 'fifth' were unexplained words: 'the sixth biggest' offered the biggest one. And 'bring me the
+    third heaviest object from the kitchen counter' (two objects there) asked which object was meant, where the
+    question about it says there are only two: both doors now say the same, and nothing moves."""
+    r = home.parse("bring me the sixth biggest object")
+    assert r.slots.get("ordinal") == 6 and "sixth" not in str(r.unknown) and r.outcome in ("act", "clarify"), r
+    assert r.plan == [] or {"action": "pick", "object": "water bottle", "color": ""} not in r.plan, r.plan
+    r = home.parse("bring me the third heaviest object from the kitchen counter")
+    assert r.outcome == "reject" and r.plan == [] and r.reply == "I see only two objects on the kitchen counter.", r
+    r = home.parse("what is the third heaviest thing on the kitchen counter")
+    assert r.plan == [{"action": "say", "text": "I see only two objects on the kitchen counter."}], r.plan
+    for text in ("pick up the twelfth lightest object", "bring me the twentieth heaviest object"):
+        r = home.parse(text)
+        assert r.outcome == "reject" and r.plan == [] and r.reply.startswith("I see only"), (text, r.reply)
 
 
 def test_an_object_asked_for_from_where_it_is_not_is_said_so(home):
@@ -468,3 +498,26 @@ def test_he_and_she_are_the_person_asked_about_before(home):
     d.on_utterance("where is Robin", 3.0)
     t = d.on_utterance("bring her the apple", 4.0)
     assert t.action == "execute" and t.plan[-1] == {"action": "give", "recipient": "robin"}
+
+
+def test_something_to_eat_is_any_food_and_fruit_is_food(home):
+    """'bring me something to eat' listed every object in the home (fruit was not a kind of food): the domain's
+    category_includes says food holds fruit, so the apple (a fruit) is brought; 'bring me a fruit' still means
+    fruit, and a drink is no food."""
+    for text in ("bring me something to eat", "bring me some food"):
+        r = home.parse(text)
+        assert r.outcome == "act" and {"action": "pick", "object": "apple", "color": "red"} in r.plan, (text, r.reply)
+    r = home.parse("bring me something to drink")
+    assert r.outcome == "act" and {"action": "pick", "object": "water bottle", "color": ""} in r.plan, r.reply
+    assert_says(home, {"how many snacks are on the coffee table": "There is one food on the coffee table."})
+
+
+def test_what_color_a_thing_is_is_said_from_the_home(home):
+    """'what color is the book' was refused ('Sorry, I can't do that'); the robot's model of the home knows each
+    object's color: it says it for each one that fits, moving nothing, and says when it does not know."""
+    said = {"what color is the book": "The blue book is blue and the red book is red.",
+            "what's the color of the cup on the kitchen table": "The red cup is red and the blue cup is blue.",
+            "what color is the apple": "The apple is red.",
+            "tell me the color of the ball": "The green ball is green.",
+            "what color is the phone": "I don't know the color of the phone."}
+    assert_says(home, said)

@@ -59,7 +59,7 @@ class Deeds:
                 r.parts = parts + [(r.intent, r.slots)]
                 r.unknown = unknown
                 r.grounded = r.outcome == "reject" and (r.grounded or r.reply.startswith(
-                    ("I don't see", "I don't know anyone", "Sorry, I can't pour")))
+                    ("I don't see", "I see only", "I don't know anyone", "Sorry, I can't pour")))
                 return r
             intent, slots, steps_plan, reply = r
             parts.append((intent, slots))
@@ -375,7 +375,8 @@ class Deeds:
         elif s.topic == "count":
             if s.obj is not None and (s.obj.name or s.obj.category or s.obj.place or s.about is None):
                 slots.update(object_slots(s.obj))
-                text = a.count(w, objects=s.obj)
+                asked_if = s.text.split()[:2] in (["is", "there"], ["are", "there"])  # yes or no, and which
+                text = a.exists(w, s.obj) if asked_if else a.count(w, objects=s.obj)
                 if not text:
                     look = ([{"action": "navigate", "location": s.obj.place}] if s.obj.place else []) + \
                         [{"action": "find", "object": s.obj.name or s.obj.category or "object", "count": 0}]
@@ -414,6 +415,16 @@ class Deeds:
                     return "tell", slots, [{"action": "navigate", "location": found.items[0].name},
                                            {"action": "navigate", "location": "user"},
                                            {"action": "say", "text": text}], f"Going to {pq.describe()}."
+        elif s.topic == "color":
+            if s.obj is None or not (s.obj.name or s.obj.category or s.obj.place or s.obj.described):
+                return TaskResult("reject", "tell", slots, reply="Sorry, what do you want to know the color of?",
+                                  grounded=True)
+            slots.update(object_slots(s.obj))
+            res = resolve_objects(w, s.obj)
+            if not res.known:  # a world of names: go and look
+                return "find", object_slots(s.obj), [{"action": "find", **deferred_slots(s.obj)}], \
+                    f"Looking for {s.obj.describe(rooms=w.rooms)}."
+            text = a.color(w, s.obj, res)
         elif s.topic in ("which", "where"):
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")

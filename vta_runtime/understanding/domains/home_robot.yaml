@@ -192,11 +192,13 @@ tasks:
     tableware: [dishes, dish, dishware, crockery, tableware]
     drink: [drinks, beverage, beverages, drink, something to drink, anything to drink]
     fruit: [fruits, fruit]
-    food: [food, foods, snack, snacks]
+    food: [food, foods, snack, snacks, something to eat, anything to eat, things to eat, something to snack on]
     book: [books]
     electronics: [electronic, electronics, device, devices, gadget, gadgets]
     toy: [toys]
     personal item: [personal items, personal item, belongings]
+  category_includes:  # a category that holds others: any fruit is food ("bring me something to eat": the apple)
+    food: [fruit]
   topics:
     time: [the time, what time it is, what time is it, the current time, what the time is, wha time it is,
            time of day, what time]
@@ -211,6 +213,8 @@ tasks:
     result: [the result, the total, what the total is, the answer, the count, the results]
     question: [question, a question, the question, their question, his question, her question, questions, an inquiry,
                the inquiry, a query, their inquiry, his inquiry, her inquiry, their query, a question for, the questions]
+    color: [what color, which color, what colour, which colour, the color of, the colour of, what colors,
+            what colours, what is the color of, what's the color of, what is the colour of]
     yourself: [something about yourself, about yourself, a thing about yourself, something personal, who you are,
                something about you, about you, a fact about yourself, a fact about you]
   person_questions:
