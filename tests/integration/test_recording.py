@@ -156,3 +156,24 @@ def test_a_missing_viewer_is_a_clear_warning_and_the_recording_is_still_written(
     assert "warning: the Rerun viewer binary '/nonexistent/bin/rerun' does not exist" in stderr
     assert "the recording is still written to" in stderr and "Traceback" not in stderr
     assert report["recording"].endswith("run.rrd") and len(rrd.texts("asr/transcript")) == 1
+
+
+def test_the_recorders_allocator_settings_reach_rerun_and_stay_in_its_process():
+    # rerun's allocator (mimalloc) is given the recorder's settings as rerun loads (it prints its options with
+    # MIMALLOC_VERBOSE), a value the user set wins, and the environment is the user's again afterwards: a viewer or
+    # any process started later gets mimalloc's own defaults
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json, os\nfrom vta_runtime.recording import RERUN_ALLOCATOR_ENV, rerun_allocator\n"
+            "with rerun_allocator():\n    import rerun\n"
+            "print(json.dumps({k: os.environ.get(k) for k in RERUN_ALLOCATOR_ENV}))\n")
+    env = dict(os.environ, MIMALLOC_VERBOSE="1", MIMALLOC_ARENA_EAGER_COMMIT="1")
+    env.pop("MIMALLOC_PURGE_DELAY", None)
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "option 'purge_delay': 0" in proc.stderr  # the recorder's
+    assert "option 'arena_eager_commit': 1" in proc.stderr  # the user's
+    after = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert after == {"MIMALLOC_PURGE_DELAY": None, "MIMALLOC_ARENA_EAGER_COMMIT": "1"}
