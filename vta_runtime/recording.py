@@ -20,8 +20,8 @@ from vta_runtime import messages as m
 
 #: rerun's native library allocates with mimalloc, which reads these as the library loads: freed memory goes back to the
 #: OS at once (purge delay 0; mimalloc's default waits 10 ms) and its arenas are committed as they are used, not up
-#: front. Measured on `vta run --fast` (the demo, recording on), peak RSS of the main process: see the commit that set
-#: them (about 8 MB less; the recorder's CPU time the same).
+#: front. Measured with benchmarks/latency.py --only memory (2026-12-25, 2 runs each, one exclusive hold, load 1.3-1.6):
+#: peak RSS of `vta run --fast` with the recording 310-311 MB before, 301-303 MB with these (--no-record: unchanged).
 RERUN_ALLOCATOR_ENV = {"MIMALLOC_PURGE_DELAY": "0", "MIMALLOC_ARENA_EAGER_COMMIT": "0"}
 
 
