@@ -521,3 +521,17 @@ def test_what_color_a_thing_is_is_said_from_the_home(home):
             "tell me the color of the ball": "The green ball is green.",
             "what color is the phone": "I don't know the color of the phone."}
     assert_says(home, said)
+
+
+def test_the_one_thing_an_answer_named_is_it_next(home):
+    """'what is on the shelf' ('the blue book') then 'what color is it', 'bring it to me': "it" is the book the
+    answer named (it was refused, then the last thing acted on)."""
+    from vta_runtime.understanding import DialogManager
+
+    d = DialogManager(home)
+    t = d.on_utterance("what is on the shelf", 0.0)
+    assert t.plan == [{"action": "say", "text": "The object on the shelf is the blue book."}]
+    t = d.on_utterance("what color is it", 1.0)
+    assert t.plan == [{"action": "say", "text": "The blue book is blue."}], (t.reply, t.plan)
+    t = d.on_utterance("bring it to me", 2.0)
+    assert t.action == "execute" and {"action": "pick", "object": "book", "color": "blue"} in t.plan, t.plan

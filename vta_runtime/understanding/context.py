@@ -34,7 +34,7 @@ class DialogContext:
         for p in parts:
             if not p.intent or p.outcome == "reject":
                 continue
-            obj = p.slots.get("object")
+            obj = p.slots.get("object") or p.resolved.get("object")  # "what is on the shelf": the book is "it" next
             if isinstance(obj, str) and obj:
                 color = p.resolved.get("color", p.slots.get("color", "")) or ""
                 self.last_object = Mention(obj, str(color))

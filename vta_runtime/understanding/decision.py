@@ -254,7 +254,8 @@ class Decision:
         conf = r.quality * (asr ** self.asr_weight if asr > 0 else 0.0)
         out = ParseOutcome(text=text, outcome=r.outcome, intent=r.intent, slots=dict(r.slots), plan=list(r.plan),
                            confidence=conf, reply=r.reply, missing=list(r.missing), quality=r.quality,
-                           understood=bool(r.intent), choices=list(r.choices), act_reply=r.act_reply or r.reply)
+                           understood=bool(r.intent), choices=list(r.choices), act_reply=r.act_reply or r.reply,
+                           resolved=dict(r.resolved))
         if len(r.parts) > 1:
             out.parts = [ParseOutcome(text=text, outcome="act" if k < len(r.parts) - 1 else r.outcome, intent=i,
                                       slots=dict(sl), quality=r.quality, understood=True, confidence=conf,

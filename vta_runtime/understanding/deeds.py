@@ -49,6 +49,7 @@ class Deeds:
         named = getattr(context, "last_person", None)
         last_person = PersonQuery(name=named) if named and named in self.world.people else None
         last_obj = self._it(context)
+        answered = None  # the one object an answer named
         for s in steps:
             if s.person_ref and (s.person is None or s.person.empty) and last_person is not None:
                 s.person = last_person
@@ -67,12 +68,14 @@ class Deeds:
             replies.append(reply)
             last_person = s.person or last_person
             last_obj = s.obj or last_obj
+            answered = s.answered if s.answered is not None else None if s.obj is not None else answered
         quality = 1.0 if not unknown else 0.7 if len(unknown) == 1 else 0.55  # a word unexplained: confirm
         intent = "+".join(p[0] for p in parts)
         slots = dict(parts[0][1]) if len(parts) == 1 else {}
         phrase = ", then ".join(deed_phrase(i, sl, r) for (i, sl), r in zip(parts, replies))
         return TaskResult("act", intent, slots, plan, " ".join(r for r in replies if r), quality, parts=parts,
-                          unknown=unknown, phrase=phrase)
+                          unknown=unknown, phrase=phrase,
+                          resolved={"object": answered.kind, "color": answered.color} if answered is not None else {})
 
     def _what_to_do(self, q: ObjectQuery) -> TaskResult:
         """An object said alone: which one it is in this world, and the question what to do with it (no intent:
@@ -425,6 +428,7 @@ class Deeds:
                 return "find", object_slots(s.obj), [{"action": "find", **deferred_slots(s.obj)}], \
                     f"Looking for {s.obj.describe(rooms=w.rooms)}."
             text = a.color(w, s.obj, res)
+            s.answered = res.items[0] if len(res.items) == 1 and not res.ties else None
         elif s.topic in ("which", "where"):
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
@@ -451,6 +455,7 @@ class Deeds:
                 res = resolve_objects(w, q)
                 if res.known:
                     text = a.which(w, q, res)
+                    s.answered = res.items[0] if len(res.items) == 1 and not res.ties else None
                 elif q.among:  # the body's find cannot compare named things: not "the heaviest object" anywhere
                     names = " and ".join(f"the {x}" for x in q.among)
                     return TaskResult("reject", "tell", slots, reply=f"I can't tell yet: I haven't seen {names}.",

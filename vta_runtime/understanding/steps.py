@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from .references import ObjectQuery, PersonQuery
+from .references import ObjectQuery, PersonQuery, WorldObjectView
 
 __all__ = ["Tok", "Phrase", "Step", "TaskResult", "merge_person"]
 
@@ -74,6 +74,7 @@ class Step:
     visit: bool = False  # tell about a person found first ("find the person in the office and tell me their name"):
     #                      go to them, come back, then say
     container: ObjectQuery | None = None  # pour: into what
+    answered: WorldObjectView | None = None  # tell: the one object the answer named ("it" in the next command)
 
 
 
@@ -95,6 +96,7 @@ class TaskResult:
     grounded: bool = False  # a refusal because of what the world says ("I don't see a girl in the kitchen")
     phrase: str = ""  # what it would do, for "did you mean ...?" ("tell you the time")
     act_reply: str = ""  # for a question asked before acting: what is said on "yes" (else `reply`)
+    resolved: dict = field(default_factory=dict)  # what the world filled in: {"object", "color"} an answer named
 
 
 def merge_person(a: PersonQuery, b: PersonQuery | None) -> PersonQuery:
