@@ -7,6 +7,12 @@ spotter's check that heard a stop took its audio (the capture time of the newest
 (its line arrived), when the ASR actor published the e-stop, when the observer on the robots' event loop got it,
 and when the humanoid commanded zero velocity (HomeSim.halt from zenoh's thread where there is one, else HumanoidActor._stop on the loop); plus the event loop's stalls (a 5 ms sleep
 that woke over 20 ms late). Afterwards, per real "stop" clip of the fleet run: word end -> each of those.
+
+Columns, ms from the word's end: audio (the newest sample the stop check heard), chk0 / chk1 (that check began /
+its line came), pub (the e-stop published), obs (the observer had it), zero v (the body commanded zero velocity);
+then ms: arr (how late the newest audio reached the spotter), wait (its capture -> the check began), turn (of that, the
+wait for the turn among the spotters of one process), chk (the check itself; before the turn was split out, chk held
+the turn's wait too). Per robot, over all its spotter's checks: the turn's wait and the check, on average.
 """
 from __future__ import annotations
 
@@ -25,7 +31,7 @@ for _p in (str(ROOT), str(ROOT / "benchmarks")):
 import load  # noqa: E402
 
 TRACE: dict = {"clock": [], "humanoid": [], "asr_pub": [], "stalls": [], "hits": {}, "obs": {}, "in_thread": [],
-               "stacks": {}}
+               "stacks": {}, "spent": {}}
 
 
 def _instrument_worker(work: Path) -> None:
@@ -125,6 +131,7 @@ def _instrument_worker(work: Path) -> None:
         for rb in robots:
             proc = rb["actors"]["asr"]._spotter_proc
             TRACE["hits"][rb["robot"]] = [(t, h) for t, h in (proc.hits if proc else [])]
+            TRACE["spent"][rb["robot"]] = {"checks": proc.checks if proc else 0, **getattr(proc, "spent", {})}
             TRACE["obs"][rb["robot"]] = [(s.t_mono, s.source, s.reason[:60]) for s in rb["obs"].stops]
         (work / f"trace-{os.getpid()}.json").write_text(json.dumps(TRACE))
         await real_close(first, robots)
@@ -151,17 +158,23 @@ def report(work: Path) -> None:
         traces = [json.loads(p.read_text()) for p in sorted(work.glob(f"{tag}-trace-*.json"))]
         tr = {k: [] for k in ("clock", "humanoid", "asr_pub", "stalls", "in_thread")}
         stacks: dict = {}
-        hits, obs = {}, {}
+        hits, obs, spent = {}, {}, {}
         for t in traces:
             for k in tr:
                 tr[k] += t[k]
             hits.update(t["hits"])
+            spent.update(t.get("spent", {}))
             for k, v in t.get("stacks", {}).items():
                 stacks[k] = stacks.get(k, 0) + v
             obs.update(t["obs"])
         print(f"\n== {tag}: per real 'stop' clip, ms from the word's end (t_true) ==")
+        for rob, sp in sorted(spent.items()):  # every check of the spotter, not only the ones that heard a stop
+            n = max(1, sp.get("checks", 0))
+            if "turn_ms" in sp:
+                print(f"  {rob}: {sp.get('checks', 0)} checks, waiting for the turn {sp['turn_ms'] / n:.0f} ms a check "
+                      f"({100 * sp.get('waits', 0) / n:.0f}% waited), checking {sp['check_ms'] / n:.0f} ms a check")
         print(f"{'robot':>7} {'clip':>22} {'audio':>6} {'chk0':>6} {'chk1':>6} {'pub':>6} {'obs':>6} {'zero v':>7} "
-              f"{'pub->0v':>7} {'arr':>5} {'wait':>5} {'chk':>5} {'stall':>6}  heard")
+              f"{'pub->0v':>7} {'arr':>5} {'wait':>5} {'turn':>5} {'chk':>5} {'stall':>6}  heard")
         by_robot: dict[str, list] = {}
         for rob, v in tr["clock"]:
             by_robot.setdefault(rob, []).append(v)
@@ -197,6 +210,7 @@ def report(work: Path) -> None:
                 print(f"{rob:>7} {r['clip'][:22]:>22} {ms(h['t_mono']) if h else float('nan'):6.0f} {chk0:6.0f} "
                       f"{chk1:6.0f} {ms(pub):6.0f} {ms(ob):6.0f} {ms(zero):7.0f} {(zero - pub) * 1000:7.0f} "
                       f"{h['arrived_ms'] if h else float('nan'):5.0f} {h['waited_ms'] if h else float('nan'):5.0f} "
+                      f"{h.get('turn_ms', float('nan')) if h else float('nan'):5.0f} "
                       f"{h['check_ms'] if h else float('nan'):5.0f} {worst * 1000:6.0f}  "
                       f"{(h or {}).get('stop', '')!r} / {pubs[0][3] if pubs else ''!r}")
                 agg["zero"].append(ms(zero))
@@ -204,7 +218,7 @@ def report(work: Path) -> None:
                 agg["obs"].append(ms(ob))
                 agg["pub"].append(ms(pub))
                 agg["pub->thread"].append((ins[0][1] - pub) * 1000 if ins else float("nan"))
-        for k, v in agg.items():
+        for k, v in agg.items():  # (zero: word end -> zero velocity; pub: -> e-stop published; obs: -> observed)
             print(f"  {k}: p50 {_pct(v, 50):.0f} p95 {_pct(v, 95):.0f} max {max([x for x in v if x == x], default=float('nan')):.0f} ms "
                   f"(n {sum(x == x for x in v)}/{len(v)})")
         stalls = [late * 1000 for _, late in tr["stalls"]]

@@ -208,3 +208,37 @@ def test_the_first_word_of_a_command_heard_alone_never_stops(spotter):
         if stem != "stop":
             looks = all_looks(spotter, load_audio(commands_dir() / f"{stem}.wav"))
             assert not any(hit for *_, hit in looks), (text, looks)
+
+
+def test_the_onset_look_sees_the_first_of_the_word_however_late_it_runs():
+    """A loaded machine runs the first look of an utterance late: its audio is still the word's first min_s (as it
+    was when the look fell due), and the next look takes the newest."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(4)
+    chunks = [(0.1 * rng.standard_normal(512)).astype(np.float32) for _ in range(12)]
+    st = StopStream(tail_s=1.5, every_s=0.064, min_s=0.1)
+    st.begin("u")
+    for i, c in enumerate(chunks):
+        st.feed(c, t_mono=float(i))
+    onset = st.take()  # due since the 4th chunk (2048 samples >= 100 ms); nothing looked until now
+    assert np.array_equal(onset, np.concatenate(chunks[:4])) and st.took_t_mono == 3.0
+    assert st.due(), "the newest audio is next"
+    assert np.array_equal(st.take(), np.concatenate(chunks)) and st.took_t_mono == 11.0
+
+
+@pytest.mark.parametrize("clip", ["988e2f9a_nohash_0", "1eddce1d_nohash_3"])
+def test_a_stop_heard_only_on_its_onset_is_caught_when_the_looks_run_late(spotter, clip):
+    """These speakers' "stop" is heard as "Stop" on its first 100-200 ms and as "Start" once the whole word is in
+    (benchmarks/stop_spotting.py's looks). A machine too busy to look until the word is over (the VAD's end) still
+    runs the onset look on the word's beginning, and it stops; before, that late look took the newest audio and heard
+    "Start" (benchmarks/stop_trace.py's fleet: caught only by the whole-utterance look, +280-610 ms, or not at all)."""
+    from vta_runtime.hearing.spotter import StopListener
+
+    x = load_audio(DATA / "stop" / f"{clip}.wav")
+    ls = StopListener()
+    y = np.concatenate([np.zeros(4800, np.float32), x, np.zeros(16000, np.float32)])
+    for i in range(0, y.size, 512):  # the microphone's frames, and no look taken
+        ls.feed(y[i:i + 512])
+    assert ls.ended == 1 and ls.due()
+    assert spotter.check_audio(ls.take(), whole=ls.stream.took_whole), spotter.last

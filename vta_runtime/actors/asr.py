@@ -109,6 +109,8 @@ class AsrActor(Actor):
         s = self.settings
         self._stopped_utts: dict[str, str] = {}  # utterance_id -> the stop phrase heard
         self._stop_lock = threading.Lock()  # _stopped_utts: the spotter's reader thread marks it too
+        #: utterance_id -> set once its e-stop is published (whichever path marked it first publishes it)
+        self._stops_out: dict[str, threading.Event] = {}
         self._speech_open = ""  # the VAD's open utterance (from zenoh's thread), and the latest one with its end
         self._speech_last, self._speech_last_end = "", 0.0
         self._stop_unplaced = 0.0  # when the spotter heard a stop with no utterance of the VAD's to put it in
@@ -379,14 +381,39 @@ class AsrActor(Actor):
         self._stop_utterance(msg.utterance_id, reason, phrase, msg.t_speech_end_mono)
 
     def _stop_utterance(self, utterance_id: str, reason: str, phrase: str, t_mono: float) -> None:
-        """(the loop, or the spotter's reader thread)"""
+        """(the loop, or the spotter's reader thread) The utterance's e-stop, once: the first path to mark it
+        publishes it; another that finds it marked returns only once that e-stop is out, so that nothing it publishes
+        next (the final transcript) overtakes the stop. (It returned at once: with the spotter's reader thread between
+        marking the utterance and publishing, e.g. waiting for the GIL, the loop found the mark and published the final
+        first; tests/integration/test_hearing_pipeline.py once saw the e-stop 2.4 ms after the final at load 10.)"""
         with self._stop_lock:
             if utterance_id and utterance_id in self._stopped_utts:
-                return
-            self._stopped_utts[utterance_id] = phrase
-            while len(self._stopped_utts) > 256:  # bounded: old utterances are long finished
-                self._stopped_utts.pop(next(iter(self._stopped_utts)))
-        self.estop(reason, utterance_id, t_mono)
+                out = self._stops_out.get(utterance_id)
+            else:
+                self._stopped_utts[utterance_id] = phrase
+                out = None
+                if utterance_id:
+                    self._stops_out[utterance_id] = mine = threading.Event()
+                while len(self._stopped_utts) > 256:  # bounded: old utterances are long finished
+                    oldest = next(iter(self._stopped_utts))
+                    del self._stopped_utts[oldest]
+                    self._stops_out.pop(oldest, None)
+        if out is not None:
+            out.wait(1.0)  # the other path's publish: a few ms at most (bounded: a stop is never held up for long)
+            return
+        try:
+            self.estop(reason, utterance_id, t_mono)
+        finally:
+            if utterance_id:
+                mine.set()
+
+    def _stop_phrase(self, utterance_id: str) -> str | None:
+        """The stop phrase heard in this utterance, once its e-stop is out (None: no stop heard in it)."""
+        with self._stop_lock:
+            phrase, out = self._stopped_utts.get(utterance_id), self._stops_out.get(utterance_id)
+        if phrase and out is not None:
+            out.wait(1.0)
+        return phrase
 
     def _check_text_stop(self, msg: m.UtteranceAudio, text: str, alternatives: list[str] | tuple[str, ...] = ()
                          ) -> None:
@@ -446,7 +473,7 @@ class AsrActor(Actor):
             return
         self._check_text_stop(msg, res.text, res.alternatives)
         out = self._transcript(msg, res, partial=False)
-        phrase = self._stopped_utts.get(msg.utterance_id)
+        phrase = self._stop_phrase(msg.utterance_id)
         if phrase:
             # the e-stop has gone out; the rest of what was said around the stop must not act
             self.log.info("utterance %s held a stop; transcript %r published as %r", msg.utterance_id,

@@ -49,7 +49,7 @@ class StopListener:
     and closes it at the end; `due()` / `take()` are the stream's. (benchmarks/latency.py runs it offline, the
     spotter process live: the same code.)"""
 
-    def __init__(self, tail_s: float = 1.5, every_s: float = 0.064) -> None:
+    def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_whole_s: float = 0.0) -> None:
         from .endpointer import Endpointer
         from .gate import GatedVAD
         from .preprocess import Preprocessor
@@ -58,7 +58,7 @@ class StopListener:
         self.endpointer = Endpointer(vad=GatedVAD(SileroVAD()))
         self.endpointer.expect_verdicts = False  # nobody answers its pauses: the hangover decides
         self.pre = Preprocessor()
-        self.stream = StopStream(tail_s=tail_s, every_s=every_s)
+        self.stream = StopStream(tail_s=tail_s, every_s=every_s, quiet_whole_s=quiet_whole_s)
         self.speech_n = 0  # starts heard so far (an utterance's number while it is open)
         self.ended = 0  # ends heard so far
 
@@ -112,6 +112,7 @@ def _child_main(argv: list[str]) -> int:
 
     def read() -> None:
         ended = 0
+        # (checks and spent are the check loop's, read here at each end of speech)
         try:
             while True:
                 head = inp.read(_HEADER.size)
@@ -128,13 +129,14 @@ def _child_main(argv: list[str]) -> int:
                     cond.notify()
                     if listener.ended != ended:
                         ended = listener.ended
-                        say({"checks": checks})
+                        say({"checks": checks, **{k: round(v, 1) for k, v in spent.items()}})
         finally:
             eof.set()
             with cond:
                 cond.notify()
 
     checks = 0
+    spent = {"turn_ms": 0.0, "check_ms": 0.0, "waits": 0}  # all checks so far: waiting for the turn, checking
     arrived = [0.0]  # how late the newest frame came (s after its capture): the parent's share of a delay
     stopped = 0  # the utterance number whose stop was said (no second stop for the same one)
     threading.Thread(target=read, name="spotter-intake", daemon=True).start()
@@ -146,23 +148,36 @@ def _child_main(argv: list[str]) -> int:
                 cond.wait()
             if eof.is_set():
                 break
-            n, t_mono, tail, lag_in = listener.speech_n, st.t_mono, listener.take(), arrived[0]
-            whole = st.took_whole
-        t_check = time.monotonic()
-        if turn >= 0:
-            fcntl.lockf(turn, fcntl.LOCK_EX)
+        t_due = time.monotonic()
+        waited = _take_turn(turn)
+        t_turn = time.monotonic()
         try:
+            # the audio is taken once the turn is ours: the newest there is when the check can run (taken before
+            # the turn, it was as old as the other spotters' checks took; the onset look's is kept, StopStream)
+            with cond:
+                if not (listener.due() and listener.speech_n != stopped):
+                    continue
+                n, tail, lag_in = listener.speech_n, listener.take(), arrived[0]
+                t_mono, whole = st.took_t_mono, st.took_whole
+            t_check = time.monotonic()
             hit = spot.check_audio(tail, whole=whole)
+            t_done = time.monotonic()
         finally:
-            if turn >= 0:
-                fcntl.lockf(turn, fcntl.LOCK_UN)
+            _give_turn(turn)
         checks += 1
+        spent["turn_ms"] += (t_turn - t_due) * 1000.0
+        spent["check_ms"] += (t_done - t_check) * 1000.0
+        spent["waits"] += waited
         if hit:
             stopped = n
             last = spot.last
             say({"stop": last.text if last else "stop", "confidence": float(last.confidence) if last else 1.0,
                  "t_mono": t_mono, "arrived_ms": lag_in * 1000.0, "waited_ms": (t_check - t_mono) * 1000.0,
-                 "check_ms": (time.monotonic() - t_check) * 1000.0})
+                 "turn_ms": (t_turn - t_due) * 1000.0, "check_ms": (t_done - t_check) * 1000.0, "whole": whole})
+        if turn >= 0:
+            # a spotter waiting for the turn has it next: a POSIX lock is no queue, and the one that just gave it up,
+            # due again at once on a loaded machine, could take it back before the waiter the release woke ran
+            time.sleep(_TURN_YIELD_S)
     if os.environ.get("VTA_SPOTTER_PEAK"):  # benchmarks/latency.py: this process's peak memory, as it ends
         with open("/proc/self/status") as f:
             hwm = [line.split()[1] for line in f if line.startswith("VmHWM:")]
@@ -175,6 +190,27 @@ def _child_main(argv: list[str]) -> int:
 #: one core at its raised priority, the other stays to everything else (two at once once starved a text robots'
 #: process beside 3 full robots at load 15). A POSIX lock on one file they all inherit: it is per process.
 _TURN: list[int] = []
+
+
+#: after a check, this long before the spotter tries for the turn again: a waiter the release woke takes it first
+_TURN_YIELD_S = 0.001
+
+
+def _take_turn(fd: int) -> bool:
+    """The check's turn among the spotters of one parent (`_TURN`); True if another held it and it was waited for."""
+    if fd < 0:
+        return False
+    try:
+        fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return False
+    except OSError:
+        fcntl.lockf(fd, fcntl.LOCK_EX)
+        return True
+
+
+def _give_turn(fd: int) -> None:
+    if fd >= 0:
+        fcntl.lockf(fd, fcntl.LOCK_UN)
 
 
 def _turn_fd() -> int:
@@ -201,6 +237,8 @@ class SpotterProcess:
         self._closing = False
         self._lock = threading.Lock()
         self.checks = 0  # checks the child ran (as of its latest end of speech)
+        #: as of then, over all its checks: ms waiting for the turn (turn_ms), ms checking (check_ms), turns waited for
+        self.spent: dict[str, float] = {}
         self.dropped = 0  # frames the child's full pipe refused
         #: (when the line came, its JSON: t_mono, text, how late the newest audio arrived, how long after its capture
         #: the check began, how long it took), newest last
@@ -279,6 +317,7 @@ class SpotterProcess:
                     log.exception("the stop spotter's on_stop failed")
             elif "checks" in msg:
                 self.checks = int(msg["checks"])
+                self.spent = {k: float(v) for k, v in msg.items() if k != "checks"}
             elif "ready" in msg:
                 self._ready.set()
         rc = proc.wait()

@@ -230,11 +230,19 @@ class StopStream:
     `pre_s` before its start), one more look is due at the whole of it (`took_whole` after its `take()`): the only
     check where a word heard alone is the utterance itself, not the first word of a longer one
     (StopSpotter.check_audio(whole=True)).
+
+    The first look of an utterance (the onset look) is of its first `min_s`, however late it runs: the audio is kept
+    as it was when that look fell due, and `take()` hands it out before the newest. Some speakers' "stop" is heard as
+    "Stop" only on its first 100-200 ms and as "Start" once the whole word is in (Speech Commands 988e2f9a_nohash_0,
+    1eddce1d_nohash_3; benchmarks/stop_spotting.py's looks): a loaded machine that ran that look late heard the whole
+    word instead, and the stop waited for the look at the whole utterance after the VAD's end (+280-610 ms in
+    benchmarks/stop_trace.py's fleet). Run on time, as offline, the onset look sees the same audio either way.
+    `took_t_mono` is the capture time of the newest sample of the audio the latest take() handed out.
     """
 
     def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
                  max_s: float = 20.0, once_in_quiet: bool = True, min_s: float = 0.1, reopen_s: float = 2.0,
-                 pre_s: float = 0.3):
+                 pre_s: float = 0.3, quiet_whole_s: float = 0.0):
         from .gate import QuietDetector
 
         self.tail_n = int(tail_s * SAMPLE_RATE)
@@ -244,6 +252,7 @@ class StopStream:
         self.min_n = int(min_s * SAMPLE_RATE)
         self.reopen_n = int(reopen_s * SAMPLE_RATE)
         self.pre_n = int(pre_s * SAMPLE_RATE)
+        self.quiet_whole_n = int(quiet_whole_s * SAMPLE_RATE)
         self._dormant = ""  # the utterance that quiet paused (not the VAD's end), and the audio since
         self._dormant_n = 0
         self._quiet = QuietDetector()
@@ -259,6 +268,10 @@ class StopStream:
         self.last_look = False  # speech closed with audio no check has heard in quiet: one more check is due
         self.whole_look = False  # the VAD ended an utterance the tail holds whole: a look at all of it is due
         self.took_whole = False  # the latest take() was that look
+        self.took_t_mono = 0.0  # the capture time of the newest sample the latest take() handed out
+        self._onset: tuple[np.ndarray, float, int] | None = None  # the onset look's audio, t_mono, _total
+        self._qwhole: tuple[np.ndarray, float, int] | None = None  # the quiet whole look's, likewise
+        self._whole_quiet = False  # a whole look fell due in the current stretch of quiet
 
     @property
     def active(self) -> bool:
@@ -271,13 +284,15 @@ class StopStream:
         self._dormant, self.last_look, self.whole_look = "", False, False
         self._total = self._checked_at = self._quiet_n = 0
         self._quiet_checked = False
+        self._onset = self._qwhole = None
+        self._whole_quiet = False
 
     def end(self, vad_end: bool = False) -> None:
         """Speech closed; `vad_end`: by the VAD's end of an utterance (not a start it discarded)."""
         open_ = self.active or bool(self._dormant)
         self._closing()
-        if vad_end and open_ and self._total + self.pre_n <= self.tail_n:
-            self.whole_look = True
+        if vad_end and open_ and self._total + self.pre_n <= self.tail_n and not self._whole_quiet:
+            self.whole_look = True  # (after a quiet whole look and no sound since: that look was this one)
         self.utterance_id = self._dormant = ""
 
     def _closing(self) -> None:
@@ -294,11 +309,19 @@ class StopStream:
             self._ring_n -= self._ring.popleft().size
         self.t_mono = t_mono
         if self.active:
+            before = self._total
             self._total += pcm.size
+            if self._checked_at == 0 and before < max(1, self.min_n) <= self._total:
+                # the onset look falls due: its audio is this, whenever it runs
+                self._onset = (self._tail(), t_mono, self._total)
             if self._quiet(pcm):
                 self._quiet_n += pcm.size
             else:
-                self._quiet_n, self._quiet_checked = 0, False
+                self._quiet_n, self._quiet_checked, self._whole_quiet = 0, False, False
+            if (self.quiet_whole_n and not self._whole_quiet and self._quiet_n >= self.quiet_whole_n
+                    and self._total + self.pre_n <= self.tail_n and self._total - self._quiet_n >= self.min_n):
+                # a short utterance gone quiet: the look at the whole of it, on this audio whenever it runs
+                self._qwhole, self._whole_quiet = (self._tail(), t_mono, self._total), True
             if self._total >= self.max_n:
                 self.end()
             elif self._quiet_n >= self.quiet_end_n:
@@ -317,15 +340,30 @@ class StopStream:
 
     def due(self) -> bool:
         """A check should start now."""
-        return self.last_look or self.whole_look or (
+        return self.last_look or self.whole_look or self._onset is not None or self._qwhole is not None or (
             self.active and self._total - self._checked_at >= min(self.every_n, self._total)
             and self._total >= max(1, self.min_n) and not (self.once_in_quiet and self._quiet_checked))
 
     def take(self) -> np.ndarray:
-        """The newest tail_s of audio for a check (marks the check as started)."""
+        """The audio for a check (marks the check as started): the onset look's while it is pending, else the newest
+        tail_s."""
+        if self._onset is not None:
+            x, self.took_t_mono, self._checked_at = self._onset
+            self._onset, self.took_whole = None, False  # a last or whole look still due is the next take's
+            return x
+        if self._qwhole is not None:
+            x, self.took_t_mono, self._checked_at = self._qwhole
+            self._qwhole, self.took_whole = None, True
+            if self._whole_quiet:  # still the same quiet: it heard all there is
+                self._quiet_checked, self.last_look = True, False
+            return x
         self._checked_at = self._total
         self.took_whole, self.last_look, self.whole_look = self.whole_look, False, False
+        self.took_t_mono = self.t_mono
         if self._quiet_n >= self.every_n:
             self._quiet_checked = True
+        return self._tail()
+
+    def _tail(self) -> np.ndarray:
         x = np.concatenate(self._ring) if self._ring else np.zeros(0, np.float32)
         return x[-self.tail_n:]
