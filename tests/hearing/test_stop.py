@@ -242,3 +242,37 @@ def test_a_stop_heard_only_on_its_onset_is_caught_when_the_looks_run_late(spotte
         ls.feed(y[i:i + 512])
     assert ls.ended == 1 and ls.due()
     assert spotter.check_audio(ls.take(), whole=ls.stream.took_whole), spotter.last
+
+
+def test_a_short_utterance_gone_quiet_is_looked_at_whole_before_the_vads_end():
+    """quiet_whole_s: 160 ms of quiet after a short utterance make the whole look due then (on that audio, however
+    late it runs); the VAD's end still gets its own; a longer utterance gets none."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(5)
+    loud = lambda: (0.1 * rng.standard_normal(512)).astype(np.float32)  # noqa: E731
+    quiet = np.zeros(512, np.float32)
+    st = StopStream(tail_s=1.5, every_s=0.064, quiet_whole_s=0.16)
+    st.begin("u")
+    wholes = []
+    for i, c in enumerate([loud() for _ in range(15)] + [quiet] * 5 + [loud()] * 3):
+        st.feed(c, t_mono=float(i))
+        if i == 19:
+            assert st.due()
+        if i >= 19:
+            continue  # a slow check: nothing taken while sound comes back
+        while st.due():
+            st.take()
+            assert not st.took_whole
+    x = st.take()  # the quiet whole look, late: the utterance and its 160 ms of quiet, not what came after
+    assert st.took_whole and st.took_t_mono == 19.0 and x.size == 20 * 512 and not x[-5 * 512:].any()
+    while st.due():
+        st.take()
+    st.end(vad_end=True)
+    assert st.due() and st.take().size > 20 * 512 and st.took_whole
+    st.begin("v")  # 1.28 s of speech: more than the tail holds with the audio before it
+    for c in [loud() for _ in range(40)] + [quiet] * 8:
+        st.feed(c)
+        while st.due():
+            st.take()
+            assert not st.took_whole

@@ -47,9 +47,9 @@ _PIPE_BYTES = 1 << 20
 class StopListener:
     """The stop path on a stream of 16 kHz mono float32 audio: its own VAD opens the StopStream on speech start
     and closes it at the end; `due()` / `take()` are the stream's. (benchmarks/latency.py runs it offline, the
-    spotter process live: the same code.)"""
+    spotter process live: the same code.) quiet_whole_s: StopStream's quiet whole look, 160 ms of quiet."""
 
-    def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_whole_s: float = 0.0) -> None:
+    def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_whole_s: float = 0.16) -> None:
         from .endpointer import Endpointer
         from .gate import GatedVAD
         from .preprocess import Preprocessor

@@ -238,6 +238,16 @@ class StopStream:
     word instead, and the stop waited for the look at the whole utterance after the VAD's end (+280-610 ms in
     benchmarks/stop_trace.py's fleet). Run on time, as offline, the onset look sees the same audio either way.
     `took_t_mono` is the capture time of the newest sample of the audio the latest take() handed out.
+
+    `quiet_whole_s` (0: none; the spotter's StopListener: 0.16): a short utterance (the tail holds it with `pre_s`)
+    that has gone quiet this long gets the look at the whole of it then, on that audio however late it runs, without
+    waiting for the VAD's end (its hangover, ~300 ms after the word); the VAD's end still has its own. A stop heard as
+    "Start" is caught that much sooner. Measured with the spotter's StopListener, every look run (offline): in the
+    fleet's microphone stream (benchmarks/stop_trace.py's recordings back to back) 1eddce1d_nohash_3 +322 -> +162 ms
+    and 988e2f9a_nohash_0 +308 -> +20 ms from the word's end; alone, 563aa4e6_nohash_2 +286 -> +158 ms. The new looks
+    stopped no other clip: ordinary 0/78, picovoice_dev 0/310, Speech Commands' other words 0/290 (344 looks; the
+    closest, "Off", P(Stop) 0.018 at 0.041 of the word heard). With 96 ms, 988e2f9a's look came in the quiet before
+    its "p" and heard "Start"; with 192 ms, 1eddce1d's heard "Start" at ratio < 0.5.
     """
 
     def __init__(self, tail_s: float = 1.5, every_s: float = 0.064, quiet_end_s: float = 0.6,
@@ -267,6 +277,7 @@ class StopStream:
         self._quiet_checked = False  # a check took its audio in the current stretch of quiet
         self.last_look = False  # speech closed with audio no check has heard in quiet: one more check is due
         self.whole_look = False  # the VAD ended an utterance the tail holds whole: a look at all of it is due
+        # (and, quiet_whole_s, one gone quiet: its audio kept in _qwhole)
         self.took_whole = False  # the latest take() was that look
         self.took_t_mono = 0.0  # the capture time of the newest sample the latest take() handed out
         self._onset: tuple[np.ndarray, float, int] | None = None  # the onset look's audio, t_mono, _total
@@ -291,8 +302,8 @@ class StopStream:
         """Speech closed; `vad_end`: by the VAD's end of an utterance (not a start it discarded)."""
         open_ = self.active or bool(self._dormant)
         self._closing()
-        if vad_end and open_ and self._total + self.pre_n <= self.tail_n and not self._whole_quiet:
-            self.whole_look = True  # (after a quiet whole look and no sound since: that look was this one)
+        if vad_end and open_ and self._total + self.pre_n <= self.tail_n:
+            self.whole_look = True
         self.utterance_id = self._dormant = ""
 
     def _closing(self) -> None:
