@@ -189,11 +189,13 @@ def test_stop_stream_looks_at_a_short_utterance_whole_once_the_vad_ended_it():
 
 def test_a_stop_heard_as_start_is_caught_by_the_look_at_the_whole_word(spotter):
     """Speech Commands 563aa4e6_nohash_2: tiny.en hears this "stop" as "Start" at every look, with "Stop" all but as
-    likely in its place (P 0.20 vs 0.21, measured). Only the look at the whole utterance, after the VAD's end, scores
-    the stop words in the place of a word heard alone, and it catches it; no look at the growing word stops."""
+    likely in its place (P 0.20 vs 0.21, measured). Only the looks at the whole utterance (once it has gone quiet for
+    160 ms, and after the VAD's end) score the stop words in the place of a word heard alone: the first catches it; no
+    look at the growing word stops."""
     x = load_audio(DATA / "stop" / "563aa4e6_nohash_2.wav")
     looks = all_looks(spotter, x)
-    assert [hit for _, whole, hit in looks if whole] == [True], looks
+    wholes = [hit for _, whole, hit in looks if whole]
+    assert len(wholes) == 2 and wholes[0], looks
     assert not any(hit for _, whole, hit in looks if not whole), looks
     assert spotter.check_audio(x) is False  # the same audio, not known to be a whole utterance: no rival rule
 
