@@ -356,8 +356,8 @@ class StopStream:
             and self._total >= max(1, self.min_n) and not (self.once_in_quiet and self._quiet_checked))
 
     def take(self) -> np.ndarray:
-        """The audio for a check (marks the check as started): the onset look's while it is pending, else the newest
-        tail_s."""
+        """The audio for a check (marks the check as started): the onset look's while it is pending, then the quiet
+        whole look's, else the newest tail_s."""
         if self._onset is not None:
             x, self.took_t_mono, self._checked_at = self._onset
             self._onset, self.took_whole = None, False  # a last or whole look still due is the next take's
