@@ -189,11 +189,13 @@ def test_stop_stream_looks_at_a_short_utterance_whole_once_the_vad_ended_it():
 
 def test_a_stop_heard_as_start_is_caught_by_the_look_at_the_whole_word(spotter):
     """Speech Commands 563aa4e6_nohash_2: tiny.en hears this "stop" as "Start" at every look, with "Stop" all but as
-    likely in its place (P 0.20 vs 0.21, measured). Only the look at the whole utterance, after the VAD's end, scores
-    the stop words in the place of a word heard alone, and it catches it; no look at the growing word stops."""
+    likely in its place (P 0.20 vs 0.21, measured). Only the looks at the whole utterance (once it has gone quiet for
+    160 ms, and after the VAD's end) score the stop words in the place of a word heard alone: the first catches it; no
+    look at the growing word stops."""
     x = load_audio(DATA / "stop" / "563aa4e6_nohash_2.wav")
     looks = all_looks(spotter, x)
-    assert [hit for _, whole, hit in looks if whole] == [True], looks
+    wholes = [hit for _, whole, hit in looks if whole]
+    assert len(wholes) == 2 and wholes[0], looks
     assert not any(hit for _, whole, hit in looks if not whole), looks
     assert spotter.check_audio(x) is False  # the same audio, not known to be a whole utterance: no rival rule
 
@@ -208,3 +210,71 @@ def test_the_first_word_of_a_command_heard_alone_never_stops(spotter):
         if stem != "stop":
             looks = all_looks(spotter, load_audio(commands_dir() / f"{stem}.wav"))
             assert not any(hit for *_, hit in looks), (text, looks)
+
+
+def test_the_onset_look_sees_the_first_of_the_word_however_late_it_runs():
+    """A loaded machine runs the first look of an utterance late: its audio is still the word's first min_s (as it
+    was when the look fell due), and the next look takes the newest."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(4)
+    chunks = [(0.1 * rng.standard_normal(512)).astype(np.float32) for _ in range(12)]
+    st = StopStream(tail_s=1.5, every_s=0.064, min_s=0.1)
+    st.begin("u")
+    for i, c in enumerate(chunks):
+        st.feed(c, t_mono=float(i))
+    onset = st.take()  # due since the 4th chunk (2048 samples >= 100 ms); nothing looked until now
+    assert np.array_equal(onset, np.concatenate(chunks[:4])) and st.took_t_mono == 3.0
+    assert st.due(), "the newest audio is next"
+    assert np.array_equal(st.take(), np.concatenate(chunks)) and st.took_t_mono == 11.0
+
+
+@pytest.mark.parametrize("clip", ["988e2f9a_nohash_0", "1eddce1d_nohash_3"])
+def test_a_stop_heard_only_on_its_onset_is_caught_when_the_looks_run_late(spotter, clip):
+    """These speakers' "stop" is heard as "Stop" on its first 100-200 ms and as "Start" once the whole word is in
+    (benchmarks/stop_spotting.py's looks). A machine too busy to look until the word is over (the VAD's end) still
+    runs the onset look on the word's beginning, and it stops; before, that late look took the newest audio and heard
+    "Start" (benchmarks/stop_trace.py's fleet: caught only by the whole-utterance look, +280-610 ms, or not at all)."""
+    from vta_runtime.hearing.spotter import StopListener
+
+    x = load_audio(DATA / "stop" / f"{clip}.wav")
+    ls = StopListener()
+    y = np.concatenate([np.zeros(4800, np.float32), x, np.zeros(16000, np.float32)])
+    for i in range(0, y.size, 512):  # the microphone's frames, and no look taken
+        ls.feed(y[i:i + 512])
+    assert ls.ended == 1 and ls.due()
+    assert spotter.check_audio(ls.take(), whole=ls.stream.took_whole), spotter.last
+
+
+def test_a_short_utterance_gone_quiet_is_looked_at_whole_before_the_vads_end():
+    """quiet_whole_s: 160 ms of quiet after a short utterance make the whole look due then (on that audio, however
+    late it runs); the VAD's end still gets its own; a longer utterance gets none."""
+    from vta_runtime.hearing import StopStream
+
+    rng = np.random.default_rng(5)
+    loud = lambda: (0.1 * rng.standard_normal(512)).astype(np.float32)  # noqa: E731
+    quiet = np.zeros(512, np.float32)
+    st = StopStream(tail_s=1.5, every_s=0.064, quiet_whole_s=0.16)
+    st.begin("u")
+    wholes = []
+    for i, c in enumerate([loud() for _ in range(15)] + [quiet] * 5 + [loud()] * 3):
+        st.feed(c, t_mono=float(i))
+        if i == 19:
+            assert st.due()
+        if i >= 19:
+            continue  # a slow check: nothing taken while sound comes back
+        while st.due():
+            st.take()
+            assert not st.took_whole
+    x = st.take()  # the quiet whole look, late: the utterance and its 160 ms of quiet, not what came after
+    assert st.took_whole and st.took_t_mono == 19.0 and x.size == 20 * 512 and not x[-5 * 512:].any()
+    while st.due():
+        st.take()
+    st.end(vad_end=True)
+    assert st.due() and st.take().size > 20 * 512 and st.took_whole
+    st.begin("v")  # 1.28 s of speech: more than the tail holds with the audio before it
+    for c in [loud() for _ in range(40)] + [quiet] * 8:
+        st.feed(c)
+        while st.due():
+            st.take()
+            assert not st.took_whole
