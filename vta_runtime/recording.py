@@ -3,6 +3,7 @@ shapes of the MuJoCo geoms, the audio assets and waveforms, the layout a recordi
 binary. The recorder actor (`actors/recorder.py`) logs through these."""
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import shutil
@@ -15,6 +16,30 @@ from typing import Any
 import numpy as np
 
 from vta_runtime import messages as m
+
+
+#: rerun's native library allocates with mimalloc, which reads these as the library loads: freed memory goes back to the
+#: OS at once (purge delay 0; mimalloc's default waits 10 ms) and its arenas are committed as they are used, not up
+#: front. Measured with benchmarks/latency.py --only memory (2026-12-25, 2 runs each, one exclusive hold, load 1.3-1.6):
+#: peak RSS of `vta run --fast` with the recording 310-311 MB before, 301-303 MB with these (--no-record: unchanged).
+RERUN_ALLOCATOR_ENV = {"MIMALLOC_PURGE_DELAY": "0", "MIMALLOC_ARENA_EAGER_COMMIT": "0"}
+
+
+@contextlib.contextmanager
+def rerun_allocator():
+    """Import rerun within this block: its allocator gets RERUN_ALLOCATOR_ENV (where the user has not set them), and
+    the environment is as it was afterwards (the processes this one starts later, a viewer among them, get mimalloc's
+    own defaults). Nothing changes when rerun is already loaded (its allocator read its settings then)."""
+    added = []
+    if "rerun_bindings" not in sys.modules:
+        added = [name for name in RERUN_ALLOCATOR_ENV if name not in os.environ]
+    for name in added:
+        os.environ[name] = RERUN_ALLOCATOR_ENV[name]
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
 
 
 def default_recording_path() -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from .numbers import ORDINAL_WORDS
 from .vocabulary import PersonView, WorldObjectView, WorldView
 
 __all__ = ["ObjectQuery", "PersonQuery", "Resolved", "resolve_objects", "resolve_people", "SUPERLATIVES",
@@ -36,6 +37,7 @@ class ObjectQuery:
     name: str = ""  # an object's name or kind ("red cup", "cup")
     color: str = ""
     category: str = ""
+    kinds: tuple[str, ...] = ()  # the categories `category` includes (food: fruit), any of them is one
     place: str = ""  # furniture or room it is at
     superlative: str = ""  # one of SUPERLATIVES
     rank: int = 1  # how many of the top ones ("the three lightest")
@@ -118,9 +120,10 @@ def _plural(noun: str) -> str:
 
 
 NUMBER_NAMES = {2: "two", 3: "three", 4: "four", 5: "five"}
-#: "the second heaviest": which one in the order a superlative makes
-ORDINALS = {"second": 2, "third": 3, "fourth": 4, "fifth": 5, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5}
-ORDINAL_NAMES = {2: "second", 3: "third", 4: "fourth", 5: "fifth"}
+#: "the second heaviest" ... "the twentieth heaviest": which one in the order a superlative makes (the text
+#: normalizer writes "2nd" as "second"; "the first heaviest" is the heaviest)
+ORDINAL_NAMES = {n: word for n, word in enumerate(ORDINAL_WORDS) if n >= 2} | {20: "twentieth"}
+ORDINALS = {word: n for n, word in ORDINAL_NAMES.items()}
 
 
 def at_place(world: WorldView, o: WorldObjectView, place: str) -> bool:
@@ -139,7 +142,7 @@ def _matches(world: WorldView, o: WorldObjectView, q: ObjectQuery) -> bool:
         return False
     if q.color and o.color != q.color:
         return False
-    if q.category and o.category != q.category:
+    if q.category and o.category != q.category and o.category not in q.kinds:
         return False
     if o.on == "user" or o.on in world.people:
         return False  # someone has it: it is not on a table any more
@@ -319,9 +322,15 @@ def count_people(world: WorldView, q: PersonQuery) -> int | None:
 
 def count_objects(world: WorldView, q: ObjectQuery) -> int | None:
     """How many objects fit (None: the world only has names, it cannot count what is there)."""
+    found = objects_fitting(world, q)
+    return None if found is None else len(found)
+
+
+def objects_fitting(world: WorldView, q: ObjectQuery) -> list[WorldObjectView] | None:
+    """Every object that fits, superlative aside (None: the world only has names)."""
     if not world.observed:
         return None
-    return sum(1 for o in world.objects.values() if _matches(world, o, replace(q, superlative="", rank=1)))
+    return [o for o in world.objects.values() if _matches(world, o, replace(q, superlative="", rank=1))]
 
 
-__all__ += ["count_people", "count_objects", "at_place", "PersonView", "WorldObjectView"]
+__all__ += ["count_people", "count_objects", "objects_fitting", "at_place", "PersonView", "WorldObjectView"]
