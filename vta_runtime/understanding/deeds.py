@@ -68,7 +68,8 @@ class Deeds:
             replies.append(reply)
             last_person = s.person or last_person
             last_obj = s.obj or last_obj
-            answered = s.answered if s.answered is not None else None if s.obj is not None else answered
+            if s.answered is not None or s.obj is not None:
+                answered = s.answered  # an object said later is "it" instead of what an answer named
         quality = 1.0 if not unknown else 0.7 if len(unknown) == 1 else 0.55  # a word unexplained: confirm
         intent = "+".join(p[0] for p in parts)
         slots = dict(parts[0][1]) if len(parts) == 1 else {}
@@ -428,7 +429,7 @@ class Deeds:
                 return "find", object_slots(s.obj), [{"action": "find", **deferred_slots(s.obj)}], \
                     f"Looking for {s.obj.describe(rooms=w.rooms)}."
             text = a.color(w, s.obj, res)
-            s.answered = res.items[0] if len(res.items) == 1 and not res.ties else None
+            s.answered = res.one
         elif s.topic in ("which", "where"):
             if s.obj is None:
                 return TaskResult("reject", "tell", slots, reply="Sorry, I don't know what you are asking about.")
@@ -455,7 +456,7 @@ class Deeds:
                 res = resolve_objects(w, q)
                 if res.known:
                     text = a.which(w, q, res)
-                    s.answered = res.items[0] if len(res.items) == 1 and not res.ties else None
+                    s.answered = res.one
                 elif q.among:  # the body's find cannot compare named things: not "the heaviest object" anywhere
                     names = " and ".join(f"the {x}" for x in q.among)
                     return TaskResult("reject", "tell", slots, reply=f"I can't tell yet: I haven't seen {names}.",

@@ -25,7 +25,7 @@ NUMBER_WORDS = frozenset(_UNITS_WORDS) | frozenset(_TENS) | frozenset(_FRACTIONS
 _NUM = re.compile(rf"^{NUMBER_RE}$")
 # Ordinals as Whisper may write them ("3rd", "21st") become words ("third", "twenty first"): templates and values
 # hold ordinals as words, so the words are the one form both sides share
-ORDINAL_WORDS = ["", "first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth",
+_ORDINAL_WORDS = ["", "first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth",
                   "eleventh", "twelfth", "thirteenth", "fourteenth", "fifteenth", "sixteenth", "seventeenth",
                   "eighteenth", "nineteenth"]
 _ORDINAL_TENS = {20: "twentieth", 30: "thirtieth", 40: "fortieth", 50: "fiftieth", 60: "sixtieth", 70: "seventieth",
@@ -149,13 +149,18 @@ def ordinals_as_words(text: str) -> str:
                                text)
 
 
+def ordinal_name(v: int) -> str:
+    """3 -> "third", 20 -> "twentieth", 21 -> "twenty first"."""
+    return " ".join(_ordinal_words(v))
+
+
 def _ordinal_words(v: int) -> list[str]:
     """21 -> ["twenty", "first"], 3 -> ["third"], 40 -> ["fortieth"]."""
     if v < 20:
-        return [ORDINAL_WORDS[v]]
+        return [_ORDINAL_WORDS[v]]
     if v % 10 == 0:
         return [_ORDINAL_TENS[v]]
-    return [_TENS_BY_VALUE[v - v % 10], ORDINAL_WORDS[v % 10]]
+    return [_TENS_BY_VALUE[v - v % 10], _ORDINAL_WORDS[v % 10]]
 
 
 def unit_forms(units) -> dict[str, str]:

@@ -112,8 +112,8 @@ class Answers:
 
     @staticmethod
     def color(world: WorldView, q: ObjectQuery, res: Resolved) -> str:
-        """ "what color is the book": "The blue book is blue and the red book is red."; "The phone has no color I
-        know." (what the robot's model of the home says)."""
+        """ "what color is the book": "The blue book is blue and the red book is red."; "I don't know the color of
+        the phone." (what the robot's model of the home says)."""
         objs = (res.ties or res.items)[:5]
         if not objs:
             return (res.reason or f"I don't see {q.describe(rooms=world.rooms)}") + "."

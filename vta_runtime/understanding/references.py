@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from .numbers import ORDINAL_WORDS
+from .numbers import ordinal_name
 from .vocabulary import PersonView, WorldObjectView, WorldView
 
 __all__ = ["ObjectQuery", "PersonQuery", "Resolved", "resolve_objects", "resolve_people", "SUPERLATIVES",
@@ -114,6 +114,11 @@ class Resolved:
     known: bool = True  # False: the world cannot tell; the robot must look when it gets there
     reason: str = ""  # why nothing fits
 
+    @property
+    def one(self):
+        """The one item it came to (None: none, several, or a tie)."""
+        return self.items[0] if len(self.items) == 1 and not self.ties else None
+
 
 def _plural(noun: str) -> str:
     return noun if noun.endswith("s") else noun + ("es" if noun.endswith(("sh", "ch", "x")) else "s")
@@ -122,7 +127,7 @@ def _plural(noun: str) -> str:
 NUMBER_NAMES = {2: "two", 3: "three", 4: "four", 5: "five"}
 #: "the second heaviest" ... "the twentieth heaviest": which one in the order a superlative makes (the text
 #: normalizer writes "2nd" as "second"; "the first heaviest" is the heaviest)
-ORDINAL_NAMES = {n: word for n, word in enumerate(ORDINAL_WORDS) if n >= 2} | {20: "twentieth"}
+ORDINAL_NAMES = {n: ordinal_name(n) for n in range(2, 21)}
 ORDINALS = {word: n for n, word in ORDINAL_NAMES.items()}
 
 
