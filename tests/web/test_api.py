@@ -73,7 +73,9 @@ def test_extract_intent_single_and_complex(client):
 
 
 @pytest.mark.parametrize("text", ["go to the kitchen", "bring me the blue book", "turn left 90 degrees",
-                                  "pick up the cup", "make me a sandwich", "go to the garage"])
+                                  "pick up the cup", "make me a sandwich", "go to the garage",
+                                  "bring me something to eat", "is there anything on the bed",
+                                  "what color is the book", "bring me the sixth biggest object"])
 def test_extract_intent_agrees_with_vta_parse(client, text):
     """Two doors, one understanding: the HTTP parse decides as `vta parse` does."""
     http = client.post("/api/v1/nlp/extract-intent", json={"text": text}).json()
